@@ -1,0 +1,3 @@
+//! Closed-loop harness, scenarios and reports.
+//!
+//! The crate is being built; see the workspace `README.md`.
