@@ -1,0 +1,114 @@
+//! Box limits `u_min ≤ u ≤ u_max` on the input.
+
+use crate::model::check_dim;
+use crate::{InverseError, MAX_DIM, Vector};
+
+/// Box limits `lower ≤ u ≤ upper` on an `n`-input model, in the input's units.
+///
+/// Validated: `lower_i ≤ upper_i`, no NaN; infinite bounds (`±∞`) leave a side open, and
+/// `lower_i = upper_i` fixes an input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    dim: usize,
+    lower: Vector,
+    upper: Vector,
+}
+
+impl Limits {
+    /// Limits `lower[i] ≤ u_i ≤ upper[i]` for `n = lower.len()` inputs.
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::DimensionMismatch`] if the slices differ in length;
+    /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ n ≤ MAX_DIM`;
+    /// [`InverseError::InvalidLimits`] for a NaN bound or `lower[i] > upper[i]`.
+    pub fn new(lower: &[f64], upper: &[f64]) -> Result<Self, InverseError> {
+        if upper.len() != lower.len() {
+            return Err(InverseError::DimensionMismatch {
+                what: "upper limits",
+                expected: lower.len(),
+                got: upper.len(),
+            });
+        }
+        check_dim("limits dimension n", lower.len())?;
+        let mut limits = Self::unbounded(lower.len())?;
+        for (index, (&lo, &hi)) in lower.iter().zip(upper).enumerate() {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(InverseError::InvalidLimits {
+                    index,
+                    lower: lo,
+                    upper: hi,
+                });
+            }
+            limits.lower[index] = lo;
+            limits.upper[index] = hi;
+        }
+        Ok(limits)
+    }
+
+    /// The same limits `−bound ≤ u_i ≤ bound` on each of `dim` inputs.
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ dim ≤ MAX_DIM`;
+    /// [`InverseError::InvalidLimits`] if `bound` is NaN or negative.
+    pub fn symmetric(dim: usize, bound: f64) -> Result<Self, InverseError> {
+        check_dim("limits dimension n", dim)?;
+        let bounds = [bound; MAX_DIM];
+        let neg = [-bound; MAX_DIM];
+        Self::new(
+            neg.get(..dim).unwrap_or(&[]),
+            bounds.get(..dim).unwrap_or(&[]),
+        )
+    }
+
+    /// No limits on `dim` inputs (`−∞ < u_i < ∞`).
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ dim ≤ MAX_DIM`.
+    pub fn unbounded(dim: usize) -> Result<Self, InverseError> {
+        check_dim("limits dimension n", dim)?;
+        Ok(Self {
+            dim,
+            lower: Vector::repeat(f64::NEG_INFINITY),
+            upper: Vector::repeat(f64::INFINITY),
+        })
+    }
+
+    /// Number of inputs `n` the limits apply to.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The lower bounds (leading `n` entries).
+    #[must_use]
+    pub fn lower(&self) -> &Vector {
+        &self.lower
+    }
+
+    /// The upper bounds (leading `n` entries).
+    #[must_use]
+    pub fn upper(&self) -> &Vector {
+        &self.upper
+    }
+
+    /// Whether the leading `n` entries of `u` lie inside the limits.
+    #[must_use]
+    pub fn contains(&self, u: &Vector) -> bool {
+        (0..self.dim).all(|i| self.lower[i] <= u[i] && u[i] <= self.upper[i])
+    }
+
+    /// Projects `u` onto the box, entry by entry (`clamp`); entries beyond `n` are set to
+    /// zero.
+    pub fn project(&self, u: &mut Vector) {
+        for i in 0..MAX_DIM {
+            u[i] = if i < self.dim {
+                u[i].clamp(self.lower[i], self.upper[i])
+            } else {
+                0.0
+            };
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! The model trait the solver inverts, and the U-model's polynomial in the input.
+
+use crate::{InverseError, MAX_DEGREE, MAX_DIM, Matrix, Vector};
+
+/// A model `y = G(u)`, `u ∈ ℝⁿ`, `y ∈ ℝʳ`, that [`crate::Solver`] inverts.
+///
+/// Vectors and matrices have the fixed capacity [`MAX_DIM`]: only the leading `r` (outputs)
+/// and `n` (inputs) entries are meaningful. Implementations write the leading entries of
+/// `value` and the leading `r × n` block of `jacobian`; the solver ignores the rest.
+pub trait InputModel {
+    /// Number of outputs `r` (1..=[`MAX_DIM`]).
+    fn output_dim(&self) -> usize;
+
+    /// Number of inputs `n` (1..=[`MAX_DIM`]).
+    fn input_dim(&self) -> usize;
+
+    /// Writes `G(u)` into `value`.
+    fn value(&self, u: &Vector, value: &mut Vector);
+
+    /// Writes `G(u)` into `value` and the Jacobian `J(u) = ∂G/∂u` (`r × n`) into `jacobian`.
+    fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix);
+}
+
+/// The U-model with its parameters frozen, as a polynomial of degree `N` in the input
+/// (paper Eqs. 5–6 and 12):
+///
+/// ```text
+/// G(u) = c + Σ_{j=1..N} B_j u^{∘j},        J(u) = Σ_{j=1..N} j B_j diag(u^{∘(j−1)}),
+/// ```
+///
+/// where `u^{∘j} = [u_1^j, …, u_n^j]ᵀ` is the element-wise power (Eq. 6), `B_j ∈ ℝ^{r×n}`
+/// (entry `B_j[(ρ, i)]` is the paper's `B_{jρi}` of Eq. 12), and the constant `c ∈ ℝʳ` is the
+/// free response `B_0` (Eq. 13: the RBF term `W φ(z)`, known before `u` is chosen).
+///
+/// Output row `ρ` is `G_ρ(u) = c_ρ + Σ_i p_{ρi}(u_i)` with the scalar polynomials
+/// `p_{ρi}(s) = Σ_j B_j[(ρ, i)] sʲ`, which are evaluated by Horner's rule together with their
+/// derivatives. Refilling the parameters ([`Self::set_constant`], [`Self::set_coefficient`])
+/// copies fixed-size arrays: no allocation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolynomialModel {
+    output_dim: usize,
+    input_dim: usize,
+    degree: usize,
+    constant: Vector,
+    /// `coefficients[j − 1]` is `B_j`.
+    coefficients: [Matrix; MAX_DEGREE],
+}
+
+impl PolynomialModel {
+    /// A model with `r = output_dim` outputs, `n = input_dim` inputs and degree `N = degree`,
+    /// with all parameters zero.
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ r, n ≤ MAX_DIM`;
+    /// [`InverseError::DegreeOutOfRange`] unless `1 ≤ N ≤ MAX_DEGREE`.
+    pub fn new(output_dim: usize, input_dim: usize, degree: usize) -> Result<Self, InverseError> {
+        check_dim("output dimension r", output_dim)?;
+        check_dim("input dimension n", input_dim)?;
+        if !(1..=MAX_DEGREE).contains(&degree) {
+            return Err(InverseError::DegreeOutOfRange {
+                got: degree,
+                max: MAX_DEGREE,
+            });
+        }
+        Ok(Self {
+            output_dim,
+            input_dim,
+            degree,
+            constant: Vector::zeros(),
+            coefficients: [Matrix::zeros(); MAX_DEGREE],
+        })
+    }
+
+    /// The polynomial degree `N`.
+    #[must_use]
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The constant term `c` (the free response `B_0`); entries beyond `r` are zero.
+    #[must_use]
+    pub fn constant(&self) -> &Vector {
+        &self.constant
+    }
+
+    /// The coefficient matrix `B_j`, `1 ≤ j ≤ N` (entries beyond `r × n` are zero), or `None`
+    /// for any other `j`.
+    #[must_use]
+    pub fn coefficient(&self, j: usize) -> Option<&Matrix> {
+        j.checked_sub(1)
+            .filter(|&index| index < self.degree)
+            .and_then(|index| self.coefficients.get(index))
+    }
+
+    /// Sets the constant term `c` from the leading `r` entries of `constant` (the rest are
+    /// ignored and stored as zero).
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::NonFiniteVector`] if a leading entry is not finite; the model is then
+    /// unchanged.
+    pub fn set_constant(&mut self, constant: &Vector) -> Result<(), InverseError> {
+        let r = self.output_dim;
+        if let Some((index, &value)) = constant
+            .iter()
+            .take(r)
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(InverseError::NonFiniteVector {
+                what: "model constant c",
+                index,
+                value,
+            });
+        }
+        self.constant = Vector::zeros();
+        self.constant.rows_mut(0, r).copy_from(&constant.rows(0, r));
+        Ok(())
+    }
+
+    /// Sets `B_j` (`1 ≤ j ≤ N`) from the leading `r × n` block of `coefficient` (the rest is
+    /// ignored and stored as zero).
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::CoefficientIndexOutOfRange`] unless `1 ≤ j ≤ N`;
+    /// [`InverseError::NonFiniteMatrix`] if an entry of the block is not finite. The model is
+    /// unchanged on error.
+    pub fn set_coefficient(&mut self, j: usize, coefficient: &Matrix) -> Result<(), InverseError> {
+        let (r, n) = (self.output_dim, self.input_dim);
+        let block = coefficient.view((0, 0), (r, n));
+        for col in 0..n {
+            for row in 0..r {
+                let value = block[(row, col)];
+                if !value.is_finite() {
+                    return Err(InverseError::NonFiniteMatrix {
+                        what: "model coefficient B_j",
+                        row,
+                        col,
+                        value,
+                    });
+                }
+            }
+        }
+        let degree = self.degree;
+        let target = j
+            .checked_sub(1)
+            .filter(|&index| index < degree)
+            .and_then(|index| self.coefficients.get_mut(index))
+            .ok_or(InverseError::CoefficientIndexOutOfRange { got: j, degree })?;
+        *target = Matrix::zeros();
+        target.view_mut((0, 0), (r, n)).copy_from(&block);
+        Ok(())
+    }
+
+    /// Horner's rule for `q(s) = Σ_j B_j[(row, col)] s^{j−1}` (so `p_{ρi}(s) = s q(s)`).
+    fn horner(&self, row: usize, col: usize, s: f64) -> f64 {
+        self.coefficients
+            .iter()
+            .take(self.degree)
+            .rev()
+            .fold(0.0, |q, b| q * s + b[(row, col)])
+    }
+
+    /// Horner's rule for `q(s)` and its derivative `q′(s)`.
+    fn horner_with_derivative(&self, row: usize, col: usize, s: f64) -> (f64, f64) {
+        self.coefficients
+            .iter()
+            .take(self.degree)
+            .rev()
+            .fold((0.0, 0.0), |(q, dq), b| (q * s + b[(row, col)], dq * s + q))
+    }
+}
+
+impl InputModel for PolynomialModel {
+    fn output_dim(&self) -> usize {
+        self.output_dim
+    }
+
+    fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    fn value(&self, u: &Vector, value: &mut Vector) {
+        *value = self.constant;
+        for col in 0..self.input_dim {
+            let s = u[col];
+            for row in 0..self.output_dim {
+                value[row] += s * self.horner(row, col, s);
+            }
+        }
+    }
+
+    fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+        *value = self.constant;
+        *jacobian = Matrix::zeros();
+        for col in 0..self.input_dim {
+            let s = u[col];
+            for row in 0..self.output_dim {
+                // p = s q, p′ = q + s q′.
+                let (q, dq) = self.horner_with_derivative(row, col, s);
+                value[row] += s * q;
+                jacobian[(row, col)] = q + s * dq;
+            }
+        }
+    }
+}
+
+/// Checks `1 ≤ dim ≤ MAX_DIM`.
+pub(crate) fn check_dim(what: &'static str, dim: usize) -> Result<(), InverseError> {
+    if (1..=MAX_DIM).contains(&dim) {
+        Ok(())
+    } else {
+        Err(InverseError::DimensionOutOfRange {
+            what,
+            got: dim,
+            max: MAX_DIM,
+        })
+    }
+}

@@ -1,0 +1,148 @@
+//! Iteration cap, tolerances and Levenberg–Marquardt damping of [`crate::Solver`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::InverseError;
+
+/// Settings of [`crate::Solver`]. Every field has a default (see [`SolverSettings::default`]),
+/// so a scenario file names only what it changes.
+///
+/// Damping is relative: the Levenberg–Marquardt step solves
+/// `(J_FᵀJ_F + λ s I) Δ = J_Fᵀ e` with `s = ‖J_F‖_F² / min(r, m)` (the mean squared singular
+/// value of the Jacobian's `m` free columns), so `λ` is dimensionless and the same settings
+/// suit models of any scale. `λ = 0` is the undamped Newton / Gauss–Newton / minimum-norm step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverSettings {
+    /// Largest number of steps tried (accepted or rejected), ≥ 1. Default 30.
+    pub max_iterations: u32,
+    /// Stop when the residual `‖G(u) − x‖₂` is at most this (output units), ≥ 0.
+    /// Default 1e-10.
+    pub residual_tolerance: f64,
+    /// Stop (converged) when an undamped step is at most `step_tolerance · (1 + ‖u‖₂)`: the
+    /// iterate has settled to working precision. ≥ 0, default 1e-12.
+    pub step_tolerance: f64,
+    /// Stop (converged, stationary) when the projected gradient of `½‖G(u) − x‖²` is at most
+    /// `gradient_tolerance · ‖J‖_F ‖G(u) − x‖` (the cosine between the residual and the range
+    /// of the free Jacobian columns): a least-squares solution, or a point the limits hold.
+    /// ≥ 0, default 1e-10.
+    pub gradient_tolerance: f64,
+    /// An undamped factorisation whose smallest pivot is below this fraction of its largest
+    /// counts as singular and the step is damped instead. In `[0, 1)`, default 1e-12.
+    pub singular_pivot_ratio: f64,
+    /// First `λ` when damping switches on (a step failed to reduce the residual, or `J` was
+    /// singular). Positive, default 1e-3.
+    pub damping_initial: f64,
+    /// Factor on `λ` after a rejected step, > 1. Default 10.
+    pub damping_increase: f64,
+    /// Factor on `λ` after an accepted step, in `(0, 1)`. Default 0.1.
+    pub damping_decrease: f64,
+    /// Below this, `λ` returns to 0 (undamped steps, quadratic convergence). In
+    /// `[0, damping_initial)`, default 1e-9.
+    pub damping_min: f64,
+    /// Give up (stop, not converged) when `λ` would exceed this: no step that reduces the
+    /// residual could be found. Greater than `damping_initial`, default 1e12.
+    pub damping_max: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 30,
+            residual_tolerance: 1e-10,
+            step_tolerance: 1e-12,
+            gradient_tolerance: 1e-10,
+            singular_pivot_ratio: 1e-12,
+            damping_initial: 1e-3,
+            damping_increase: 10.0,
+            damping_decrease: 0.1,
+            damping_min: 1e-9,
+            damping_max: 1e12,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Checks every field against its documented range.
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::InvalidSetting`] naming the first field out of range.
+    pub fn validate(&self) -> Result<(), InverseError> {
+        let checks: [(&'static str, f64, bool, &'static str); 10] = [
+            (
+                "max_iterations",
+                f64::from(self.max_iterations),
+                self.max_iterations >= 1,
+                "at least 1",
+            ),
+            (
+                "residual_tolerance",
+                self.residual_tolerance,
+                non_negative(self.residual_tolerance),
+                "finite and non-negative",
+            ),
+            (
+                "step_tolerance",
+                self.step_tolerance,
+                non_negative(self.step_tolerance),
+                "finite and non-negative",
+            ),
+            (
+                "gradient_tolerance",
+                self.gradient_tolerance,
+                non_negative(self.gradient_tolerance),
+                "finite and non-negative",
+            ),
+            (
+                "singular_pivot_ratio",
+                self.singular_pivot_ratio,
+                (0.0..1.0).contains(&self.singular_pivot_ratio),
+                "in [0, 1)",
+            ),
+            (
+                "damping_initial",
+                self.damping_initial,
+                self.damping_initial.is_finite() && self.damping_initial > 0.0,
+                "finite and positive",
+            ),
+            (
+                "damping_increase",
+                self.damping_increase,
+                self.damping_increase.is_finite() && self.damping_increase > 1.0,
+                "finite and greater than 1",
+            ),
+            (
+                "damping_decrease",
+                self.damping_decrease,
+                self.damping_decrease > 0.0 && self.damping_decrease < 1.0,
+                "in (0, 1)",
+            ),
+            (
+                "damping_min",
+                self.damping_min,
+                self.damping_min >= 0.0 && self.damping_min < self.damping_initial,
+                "in [0, damping_initial)",
+            ),
+            (
+                "damping_max",
+                self.damping_max,
+                self.damping_max.is_finite() && self.damping_max > self.damping_initial,
+                "finite and greater than damping_initial",
+            ),
+        ];
+        match checks.into_iter().find(|&(_, _, ok, _)| !ok) {
+            Some((name, value, _, requirement)) => Err(InverseError::InvalidSetting {
+                name,
+                value,
+                requirement,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Finite and `≥ 0`.
+fn non_negative(value: f64) -> bool {
+    value.is_finite() && value >= 0.0
+}

@@ -1,0 +1,1 @@
+//! Placeholder so the workspace manifest parses; replaced by the integration tests.
