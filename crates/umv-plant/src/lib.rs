@@ -1,3 +1,96 @@
-//! SNAME 6-DOF marine-vehicle models for control studies.
+//! SNAME 6-DOF ROV and USV models, thruster allocation, LTI blocks and disturbances for
+//! marine-vehicle control studies: the plants of the U-model paper (Section IV-A, Table 2,
+//! Eqs. 59–81), fast enough to sit inside Monte Carlo sweeps.
 //!
-//! The crate is being built; see the workspace `README.md`.
+//! # The models
+//!
+//! **ROV** ([`Rov`], paper Eq. 63, SNAME notation of Table 1; Fossen 2011):
+//!
+//! $$ M\dot\nu + C(\nu)\nu + D(\nu_r)\nu_r + g(\eta) = \tau + \tau_d, \qquad
+//!    \tau = T f, \qquad \dot\eta = J(\eta)\nu, $$
+//!
+//! with $M = M_{RB} + M_A$ ([`rigid_body`]), the Coriolis–centripetal
+//! $C(\nu)\nu = C_{RB}(\nu)\nu + C_A(\nu_r)\nu_r$ from the inertia matrices
+//! ([`coriolis_force`]), damping $D(\nu_r)\nu_r = D_l\nu_r + d_q\circ|\nu_r|\circ\nu_r$ on the
+//! velocity relative to the current ([`Damping`]), restoring forces
+//! $g(\eta) = -[(W-B)k;\,(W r_G - B r_B)\times k]$, $k = R^\top e_3$ ([`Restoring`]), the
+//! 6×m thruster matrix $T$ ([`thrusters`]) and the kinematics
+//! $J(\eta) = \mathrm{diag}(R_{zyx}, T_\Theta)$ ([`kinematics`]). Internally attitude is a
+//! unit quaternion (same ODE, no singularity, no trigonometry per step); outputs are Euler
+//! angles. [`RovParams::paper`] is Table 2 with DESIGN.md's choices: $M_A = 0$, $r_G = 0$,
+//! $r_B = (0, 0, -0.05)$ m, $W = B = 1128.2$ N.
+//!
+//! **Paper USV** ([`UsvPaper`], Eqs. 71–73, 77–78, 81): first- (or second-) order Nomoto
+//! steering $T\dot r + r = K\delta$, the thruster $u(s)/c(s) = (-28.77s + 16.28)/(s^2 +
+//! 45.09s + 16.33)$ and $\dot x = u\cos\psi - v\sin\psi$, $\dot y = u\sin\psi + v\cos\psi$
+//! (Eq. 72's sign fixed), sway speed $v = 0.01$ m/s as a disturbance.
+//!
+//! **3-DOF surface vessel** ([`Usv3Dof`], Eqs. 74–76) with CyberShip II parameters
+//! (Skjetne, Smogeli and Fossen 2004).
+//!
+//! **Building blocks**: an allocation-free [`Allocator`] (weighted pseudo-inverse with
+//! thrust limits and unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
+//! exact zero-order-hold [`DiscreteStateSpace`], a fixed-size [`rk4_step`], seeded
+//! disturbances ([`Current`], [`SensorNoise`], [`PayloadChange`]), and the [`Plant`] trait
+//! the simulation harness drives.
+//!
+//! # Example
+//!
+//! ```
+//! use umv_plant::{Allocator, Plant, Rov};
+//! use nalgebra::Vector6;
+//!
+//! let mut rov = Rov::paper()?;
+//! let allocator = Allocator::paper_rov(50.0)?;
+//! // 40 N surge, zero sway, heave and yaw moment.
+//! let alloc = allocator.allocate(&Vector6::new(40.0, 0.0, 0.0, 0.0, 0.0, 0.0))?;
+//! for _ in 0..100 {
+//!     rov.step(0.01, alloc.forces_n.as_slice())?;
+//! }
+//! let mut y = [0.0; 12];
+//! rov.output(&mut y);
+//! assert!(y[6] > 0.0); // surge speed u
+//! # Ok::<(), umv_plant::PlantError>(())
+//! ```
+//!
+//! # References
+//! - T. I. Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Wiley.
+//! - R. Skjetne, Ø. N. Smogeli, T. I. Fossen (2004), "A nonlinear ship manoeuvering model:
+//!   identification and adaptive control with experiments for a model ship", *Modeling,
+//!   Identification and Control* 25(1), 3–27.
+//! - K. Nomoto, T. Taguchi, K. Honda, S. Hirano (1957), "On the steering qualities of ships",
+//!   *International Shipbuilding Progress* 4(35), 354–370.
+//! - C. F. Van Loan (1978), "Computing integrals involving the matrix exponential", *IEEE
+//!   Transactions on Automatic Control* 23(3), 395–404.
+//! - G. F. Franklin, J. D. Powell, M. L. Workman (1998), *Digital Control of Dynamic
+//!   Systems*, 3rd ed., Addison-Wesley.
+//! - IMO (2002), Resolution MSC.137(76), *Standards for Ship Manoeuvrability*.
+//! - E. Hairer, S. P. Nørsett, G. Wanner (1993), *Solving Ordinary Differential Equations I*,
+//!   2nd ed., Springer.
+
+pub mod damping;
+pub mod disturbance;
+mod error;
+pub mod kinematics;
+pub mod lti;
+pub mod plant;
+pub mod restoring;
+pub mod rigid_body;
+pub mod rk4;
+pub mod rov;
+pub mod thrusters;
+pub mod usv3dof;
+pub mod usv_paper;
+
+pub use damping::Damping;
+pub use disturbance::{Current, CurrentSettings, PayloadChange, SensorNoise, SensorNoiseSettings};
+pub use error::PlantError;
+pub use lti::{DiscreteStateSpace, StateSpace, TransferFunction};
+pub use plant::Plant;
+pub use restoring::{GRAVITY_MPS2, Restoring};
+pub use rigid_body::{coriolis_force, coriolis_matrix, rigid_body_mass_matrix};
+pub use rk4::rk4_step;
+pub use rov::{ROV_OUTPUT_DIM, ROV_STATE_DIM, Rov, RovParams, RovStateVector, RovUncertainty};
+pub use thrusters::{Allocation, Allocator, DofSelection, paper_rov_configuration};
+pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
+pub use usv3dof::{Usv3Dof, Usv3DofParams};

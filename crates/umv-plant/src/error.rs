@@ -1,0 +1,164 @@
+//! The error type of umv-plant.
+
+use thiserror::Error;
+
+/// What can go wrong when building, configuring or stepping a plant model.
+///
+/// Every variant carries the numbers that explain the failure.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum PlantError {
+    /// A slice, vector or matrix has the wrong size.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Dimension {
+        /// Which slice or setting.
+        what: &'static str,
+        /// The size the model was built for.
+        expected: usize,
+        /// The size it was given.
+        got: usize,
+    },
+    /// A parameter, input or state contains NaN or an infinity where a finite number is needed.
+    #[error("{what} is not finite (NaN or infinite)")]
+    NonFinite {
+        /// Which value.
+        what: &'static str,
+    },
+    /// A scalar parameter lies outside its valid range.
+    #[error("{what} = {value} is outside its valid range [{min}, {max}]")]
+    OutOfRange {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// The smallest valid value.
+        min: f64,
+        /// The largest valid value.
+        max: f64,
+    },
+    /// A matrix that must be symmetric is not.
+    #[error("{what} is not symmetric: largest |A - A^T| entry is {max_asymmetry:e}")]
+    NotSymmetric {
+        /// Which matrix.
+        what: &'static str,
+        /// The largest absolute entry of `A - A^T`.
+        max_asymmetry: f64,
+    },
+    /// A matrix that must be symmetric positive definite is not.
+    #[error("{what} is not positive definite: smallest eigenvalue {min_eigenvalue:e}")]
+    NotPositiveDefinite {
+        /// Which matrix.
+        what: &'static str,
+        /// Its smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
+    /// A damping matrix would feed energy into the vehicle (its symmetric part is indefinite).
+    #[error(
+        "{what} is not dissipative: smallest eigenvalue of its symmetric part {min_eigenvalue:e}"
+    )]
+    NotDissipative {
+        /// Which damping term.
+        what: &'static str,
+        /// Smallest eigenvalue of `(D + D^T) / 2`.
+        min_eigenvalue: f64,
+    },
+    /// The ZYX Euler-angle kinematics are singular at this pitch angle (|θ| → 90°).
+    #[error(
+        "Euler-angle kinematics are singular at pitch {pitch_rad} rad (|cos θ| = {cos_pitch:e})"
+    )]
+    EulerSingularity {
+        /// The pitch angle θ.
+        pitch_rad: f64,
+        /// |cos θ|, below the singularity tolerance.
+        cos_pitch: f64,
+    },
+    /// The selected rows of a thruster configuration matrix cannot be met independently.
+    #[error(
+        "thruster allocation for the selected DOFs is singular: smallest singular value {min_singular_value:e} (largest {max_singular_value:e})"
+    )]
+    SingularAllocation {
+        /// Smallest singular value of the weighted selected configuration matrix.
+        min_singular_value: f64,
+        /// Largest singular value, for scale.
+        max_singular_value: f64,
+    },
+    /// A transfer function is not proper (numerator degree above denominator degree).
+    #[error(
+        "transfer function is not proper: numerator degree {numerator_degree} > denominator degree {denominator_degree}"
+    )]
+    NotProper {
+        /// Degree of the numerator polynomial.
+        numerator_degree: usize,
+        /// Degree of the denominator polynomial.
+        denominator_degree: usize,
+    },
+    /// A polynomial is identically zero where a nonzero one is needed.
+    #[error("{what} polynomial is zero")]
+    ZeroPolynomial {
+        /// Which polynomial.
+        what: &'static str,
+    },
+    /// The DC gain does not exist: the system has a pole at s = 0 (or z = 1).
+    #[error(
+        "DC gain is infinite: the system has a pole at the origin (denominator at s = 0 is {denominator_at_zero:e})"
+    )]
+    PoleAtOrigin {
+        /// The value of the denominator (or det(−A)) at s = 0.
+        denominator_at_zero: f64,
+    },
+    /// Integration produced a non-finite state; the model's state was left as before the step.
+    #[error("the state became non-finite during the step (component {component}); state restored")]
+    Diverged {
+        /// Index of the first non-finite state component.
+        component: usize,
+    },
+}
+
+/// `Ok` if `value` is finite, else [`PlantError::NonFinite`] naming `what`.
+pub(crate) fn check_finite(value: f64, what: &'static str) -> Result<(), PlantError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(PlantError::NonFinite { what })
+    }
+}
+
+/// `Ok` if `value` is finite and > 0, else a typed error naming `what`.
+pub(crate) fn check_positive(value: f64, what: &'static str) -> Result<(), PlantError> {
+    check_finite(value, what)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(PlantError::OutOfRange {
+            what,
+            value,
+            min: f64::MIN_POSITIVE,
+            max: f64::INFINITY,
+        })
+    }
+}
+
+/// `Ok` if every entry of `values` is finite, else [`PlantError::NonFinite`] naming `what`.
+pub(crate) fn check_all_finite<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+    what: &'static str,
+) -> Result<(), PlantError> {
+    if values.into_iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(PlantError::NonFinite { what })
+    }
+}
+
+/// `Ok` if `got == expected`, else [`PlantError::Dimension`] naming `what`.
+pub(crate) fn check_len(got: usize, expected: usize, what: &'static str) -> Result<(), PlantError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(PlantError::Dimension {
+            what,
+            expected,
+            got,
+        })
+    }
+}

@@ -1,0 +1,721 @@
+//! The 6-DOF ROV of the paper (Eq. 63, Table 2) and any vehicle of the same form.
+//!
+//! Equations of motion (paper Eq. 63 with an ocean current through the relative velocity,
+//! Fossen 2011, Sections 6.5 and 8.3):
+//!
+//! ```text
+//! M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g(η) = τ + τ_d,   τ = T diag(g∘e) f
+//! ν_r = ν − ν_c,  ν_c = [Rᵀ v_c; 0],  ν̇_c = [−ω × Rᵀ v_c; 0]   (v_c constant in NED over a sample)
+//! η̇ = J(η) ν
+//! ```
+//!
+//! with C_RB, C_A from [`coriolis_force`], D from [`Damping`], g from [`Restoring`], thruster
+//! forces f (N), per-thruster gains g (parameter uncertainty) and efficiencies e (faults).
+//!
+//! # Attitude as a quaternion
+//! The state integrates attitude as a unit quaternion q instead of Euler angles:
+//! [x, y, z, q₀, q₁, q₂, q₃, u, v, w, p, q, r] (13 entries, [`ROV_STATE_DIM`]). This is the
+//! same ODE as η̇ = J(η) ν in other coordinates: ṗ = R(q) v is η̇₁ = R_zyx(Θ) v because
+//! R(q) = R_zyx(Θ) for the Θ of q, and q̇ = T_q(q) ω maps to Θ̇ = T_Θ(Θ) ω (Fossen 2011,
+//! Section 2.2); the tests check both against the Euler form. It has two advantages: no
+//! singularity at θ = ±90° and no trigonometry in the derivative (R and the down vector of
+//! g(η) are quadratic in q), which makes the RK4 step several times cheaper. The quaternion
+//! is renormalised after every RK4 step; R(q) is computed in homogeneous form so the stages
+//! inside a step see an exact rotation. Euler angles are computed only in [`Plant::output`].
+//!
+//! # Outputs and inputs
+//! Input: the m thruster forces f (N). Output (12): [x, y, z, φ, θ, ψ, u, v, w, p, q, r]
+//! (NED position in m, ZYX Euler angles in rad, body velocities in m/s and rad/s).
+
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector4, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::PlantError;
+use crate::damping::Damping;
+use crate::disturbance::PayloadChange;
+use crate::error::{check_all_finite, check_len, check_positive};
+use crate::kinematics::{
+    euler_from_rotation, quaternion_from_euler, quaternion_rate, rotation_from_quaternion, skew,
+};
+use crate::plant::Plant;
+use crate::restoring::{GRAVITY_MPS2, Restoring};
+use crate::rigid_body::{check_symmetric, check_symmetric_positive_definite, coriolis_force};
+use crate::rk4::rk4_step;
+use crate::thrusters::paper_rov_configuration;
+
+/// Length of the ROV state vector [x, y, z, q₀, q₁, q₂, q₃, u, v, w, p, q, r].
+pub const ROV_STATE_DIM: usize = 13;
+/// Number of ROV outputs [x, y, z, φ, θ, ψ, u, v, w, p, q, r].
+pub const ROV_OUTPUT_DIM: usize = 12;
+
+/// The ROV state vector type.
+pub type RovStateVector = SVector<f64, ROV_STATE_DIM>;
+
+/// Parameters of a 6-DOF vehicle with `M` thrusters (paper Eq. 63).
+///
+/// Validated by [`Rov::new`] (or [`RovParams::validate`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RovParams<const M: usize = 4> {
+    /// M_RB (kg, kg·m, kg·m²), symmetric positive definite.
+    pub rigid_body_mass: Matrix6<f64>,
+    /// M_A, symmetric (zero by default).
+    pub added_mass: Matrix6<f64>,
+    /// Linear and quadratic damping.
+    pub damping: Damping,
+    /// Weight, buoyancy and where they act.
+    pub restoring: Restoring,
+    /// T, the 6×M thruster configuration matrix.
+    pub thruster_configuration: SMatrix<f64, 6, M>,
+    /// Per-thruster gain (1 = nominal; for parameter uncertainty), ≥ 0.
+    pub thruster_gains: SVector<f64, M>,
+    /// RK4 substeps per sample (≥ 1).
+    pub substeps: usize,
+}
+
+impl RovParams<4> {
+    /// The paper's ROV: Table 2 (M_RB, T, D_linear, D_quadratic, W = B = 1128.2 N) with
+    /// DESIGN.md's choices for what Table 2 leaves open: M_A = 0, r_G = 0,
+    /// r_B = (0, 0, −0.05) m; unit thruster gains; one RK4 step per sample.
+    #[must_use]
+    pub fn paper() -> Self {
+        #[rustfmt::skip]
+        let rigid_body_mass = Matrix6::new(
+            115.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 115.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 115.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 6.1, -1.6e-4, -0.185,
+            0.0, 0.0, 0.0, -1.6e-4, 5.98, 6e-4,
+            0.0, 0.0, 0.0, -0.185, 6e-4, 9.59,
+        );
+        Self {
+            rigid_body_mass,
+            added_mass: Matrix6::zeros(),
+            damping: Damping::paper_rov(),
+            restoring: Restoring::paper_rov(),
+            thruster_configuration: paper_rov_configuration(),
+            thruster_gains: SVector::repeat(1.0),
+            substeps: 1,
+        }
+    }
+}
+
+impl<const M: usize> RovParams<M> {
+    /// A vehicle with the given M_RB and thruster configuration, no added mass, no damping,
+    /// no restoring forces, unit gains, one substep; complete it with the `with_*` methods.
+    #[must_use]
+    pub fn new(rigid_body_mass: Matrix6<f64>, thruster_configuration: SMatrix<f64, 6, M>) -> Self {
+        Self {
+            rigid_body_mass,
+            added_mass: Matrix6::zeros(),
+            damping: Damping::zero(),
+            restoring: Restoring::zero(),
+            thruster_configuration,
+            thruster_gains: SVector::repeat(1.0),
+            substeps: 1,
+        }
+    }
+
+    /// Replaces M_A.
+    #[must_use]
+    pub fn with_added_mass(mut self, added_mass: Matrix6<f64>) -> Self {
+        self.added_mass = added_mass;
+        self
+    }
+
+    /// Replaces the damping.
+    #[must_use]
+    pub fn with_damping(mut self, damping: Damping) -> Self {
+        self.damping = damping;
+        self
+    }
+
+    /// Replaces the restoring-force parameters.
+    #[must_use]
+    pub fn with_restoring(mut self, restoring: Restoring) -> Self {
+        self.restoring = restoring;
+        self
+    }
+
+    /// Replaces the per-thruster gains.
+    #[must_use]
+    pub fn with_thruster_gains(mut self, gains: SVector<f64, M>) -> Self {
+        self.thruster_gains = gains;
+        self
+    }
+
+    /// Sets the number of RK4 substeps per sample.
+    #[must_use]
+    pub fn with_substeps(mut self, substeps: usize) -> Self {
+        self.substeps = substeps;
+        self
+    }
+
+    /// Applies parameter uncertainty (see [`RovUncertainty`]) to these parameters.
+    ///
+    /// # Errors
+    /// [`RovUncertainty::validate`]'s errors, and [`PlantError::Dimension`] if a non-empty
+    /// `thruster_gain_scale` does not have one entry per thruster.
+    pub fn with_uncertainty(mut self, uncertainty: &RovUncertainty) -> Result<Self, PlantError> {
+        uncertainty.validate()?;
+        let u = uncertainty;
+        for i in 0..6 {
+            for j in 0..6 {
+                let s = match (i < 3, j < 3) {
+                    (true, true) => u.mass_scale,
+                    (false, false) => u.inertia_scale,
+                    // The m S(r_G) coupling blocks scale with the mass.
+                    _ => u.mass_scale,
+                };
+                self.rigid_body_mass[(i, j)] *= s;
+            }
+        }
+        self.added_mass *= u.added_mass_scale;
+        self.damping = self.damping.scaled(
+            &Vector6::from(u.linear_damping_scale),
+            &Vector6::from(u.quadratic_damping_scale),
+        );
+        if !u.thruster_gain_scale.is_empty() {
+            check_len(u.thruster_gain_scale.len(), M, "thruster gain scales")?;
+            for (g, s) in self.thruster_gains.iter_mut().zip(&u.thruster_gain_scale) {
+                *g *= s;
+            }
+        }
+        Ok(self)
+    }
+
+    /// Checks the parameters: M_RB symmetric positive definite, M_A symmetric,
+    /// M = M_RB + M_A symmetric positive definite, damping dissipative, restoring forces valid,
+    /// T and gains finite, gains ≥ 0, substeps ≥ 1.
+    ///
+    /// # Errors
+    /// The first violated condition, as a typed error.
+    pub fn validate(&self) -> Result<(), PlantError> {
+        check_symmetric_positive_definite(&self.rigid_body_mass, "rigid-body mass matrix M_RB")?;
+        check_symmetric(&self.added_mass, "added-mass matrix M_A")?;
+        check_symmetric_positive_definite(
+            &(self.rigid_body_mass + self.added_mass),
+            "mass matrix M = M_RB + M_A",
+        )?;
+        self.damping.validate()?;
+        self.restoring.validate()?;
+        check_all_finite(
+            self.thruster_configuration.iter(),
+            "thruster configuration matrix",
+        )?;
+        check_all_finite(self.thruster_gains.iter(), "thruster gains")?;
+        if let Some(&value) = self.thruster_gains.iter().find(|g| **g < 0.0) {
+            return Err(PlantError::OutOfRange {
+                what: "thruster gain",
+                value,
+                min: 0.0,
+                max: f64::INFINITY,
+            });
+        }
+        if self.substeps == 0 {
+            return Err(PlantError::OutOfRange {
+                what: "RK4 substeps",
+                value: 0.0,
+                min: 1.0,
+                max: f64::INFINITY,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Multiplicative parameter uncertainty for a plant that differs from the nominal model.
+/// Every scale defaults to 1 (no change).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RovUncertainty {
+    /// Scales the translational block of M_RB (and its m S(r_G) coupling blocks), > 0.
+    /// Weight and buoyancy are not changed: this is inertia uncertainty, not a payload.
+    pub mass_scale: f64,
+    /// Scales the rotational (inertia) block of M_RB, > 0.
+    pub inertia_scale: f64,
+    /// Scales M_A, ≥ 0.
+    pub added_mass_scale: f64,
+    /// Scales each DOF's linear damping row, ≥ 0.
+    pub linear_damping_scale: [f64; 6],
+    /// Scales each DOF's quadratic damping coefficient, ≥ 0.
+    pub quadratic_damping_scale: [f64; 6],
+    /// Scales each thruster's gain, ≥ 0 (empty = all 1).
+    pub thruster_gain_scale: Vec<f64>,
+}
+
+impl Default for RovUncertainty {
+    fn default() -> Self {
+        Self {
+            mass_scale: 1.0,
+            inertia_scale: 1.0,
+            added_mass_scale: 1.0,
+            linear_damping_scale: [1.0; 6],
+            quadratic_damping_scale: [1.0; 6],
+            thruster_gain_scale: Vec::new(),
+        }
+    }
+}
+
+impl RovUncertainty {
+    /// Checks that all scales are finite, mass and inertia scales > 0, the others ≥ 0.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] or [`PlantError::OutOfRange`].
+    pub fn validate(&self) -> Result<(), PlantError> {
+        check_positive(self.mass_scale, "mass scale")?;
+        check_positive(self.inertia_scale, "inertia scale")?;
+        let rest = std::iter::once(&self.added_mass_scale)
+            .chain(&self.linear_damping_scale)
+            .chain(&self.quadratic_damping_scale)
+            .chain(&self.thruster_gain_scale);
+        for &value in rest {
+            if !value.is_finite() {
+                return Err(PlantError::NonFinite {
+                    what: "uncertainty scale",
+                });
+            }
+            if value < 0.0 {
+                return Err(PlantError::OutOfRange {
+                    what: "uncertainty scale",
+                    value,
+                    min: 0.0,
+                    max: f64::INFINITY,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A 6-DOF ROV (paper Eq. 63) with `M` thrusters; see the module docs for the model, the
+/// state layout and the outputs.
+#[derive(Debug, Clone)]
+pub struct Rov<const M: usize = 4> {
+    params: RovParams<M>,
+    /// M_RB after payload changes.
+    rigid_body_mass: Matrix6<f64>,
+    /// (M_RB + M_A)⁻¹.
+    mass_inverse: Matrix6<f64>,
+    has_added_mass: bool,
+    /// Restoring parameters after payload changes.
+    restoring: Restoring,
+    /// W − B (N).
+    net_weight_n: f64,
+    /// W r_G − B r_B (N·m).
+    restoring_moment_arm: Vector3<f64>,
+    /// T diag(gains ∘ efficiency).
+    thrust_map: SMatrix<f64, 6, M>,
+    efficiency: SVector<f64, M>,
+    current_ned_mps: Vector3<f64>,
+    disturbance_force: Vector6<f64>,
+    state: RovStateVector,
+    initial_state: RovStateVector,
+}
+
+impl Rov<4> {
+    /// The paper's ROV ([`RovParams::paper`]) at rest at the origin, level, heading north.
+    ///
+    /// # Errors
+    /// None in practice (the preset is valid); kept fallible like [`Rov::new`].
+    pub fn paper() -> Result<Self, PlantError> {
+        Self::new(RovParams::paper())
+    }
+}
+
+impl<const M: usize> Rov<M> {
+    /// A vehicle at rest at the origin, level, heading north.
+    ///
+    /// # Errors
+    /// [`RovParams::validate`]'s errors.
+    pub fn new(params: RovParams<M>) -> Result<Self, PlantError> {
+        params.validate()?;
+        let mass = params.rigid_body_mass + params.added_mass;
+        let mass_inverse = invert_mass(&mass)?;
+        let mut state = RovStateVector::zeros();
+        state[3] = 1.0;
+        let mut rov = Self {
+            rigid_body_mass: params.rigid_body_mass,
+            mass_inverse,
+            has_added_mass: params.added_mass.iter().any(|v| *v != 0.0),
+            restoring: params.restoring,
+            net_weight_n: 0.0,
+            restoring_moment_arm: Vector3::zeros(),
+            thrust_map: params.thruster_configuration,
+            efficiency: SVector::repeat(1.0),
+            current_ned_mps: Vector3::zeros(),
+            disturbance_force: Vector6::zeros(),
+            state,
+            initial_state: state,
+            params,
+        };
+        rov.update_restoring_terms();
+        rov.update_thrust_map();
+        Ok(rov)
+    }
+
+    /// Sets the initial state (also the state [`Plant::reset`] returns to): NED position (m),
+    /// ZYX Euler angles (rad), body velocities ν.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] for non-finite values.
+    pub fn with_initial_state(
+        mut self,
+        position_ned_m: &Vector3<f64>,
+        euler_rad: &Vector3<f64>,
+        velocity_body: &Vector6<f64>,
+    ) -> Result<Self, PlantError> {
+        check_all_finite(
+            position_ned_m
+                .iter()
+                .chain(euler_rad.iter())
+                .chain(velocity_body.iter()),
+            "initial state",
+        )?;
+        let q = quaternion_from_euler(euler_rad.x, euler_rad.y, euler_rad.z);
+        let mut s = RovStateVector::zeros();
+        s.fixed_rows_mut::<3>(0).copy_from(position_ned_m);
+        s.fixed_rows_mut::<4>(3).copy_from(&q);
+        s.fixed_rows_mut::<6>(7).copy_from(velocity_body);
+        self.state = s;
+        self.initial_state = s;
+        Ok(self)
+    }
+
+    /// The parameters given at construction (before payload changes and faults).
+    #[must_use]
+    pub fn params(&self) -> &RovParams<M> {
+        &self.params
+    }
+
+    /// The present mass matrix M = M_RB + M_A (after payload changes).
+    #[must_use]
+    pub fn mass_matrix(&self) -> Matrix6<f64> {
+        self.rigid_body_mass + self.params.added_mass
+    }
+
+    /// The present restoring-force parameters (after payload changes).
+    #[must_use]
+    pub fn restoring(&self) -> &Restoring {
+        &self.restoring
+    }
+
+    /// The body velocity ν = [u, v, w, p, q, r].
+    #[must_use]
+    pub fn velocity_body(&self) -> Vector6<f64> {
+        self.state.fixed_rows::<6>(7).into_owned()
+    }
+
+    /// The attitude quaternion [q₀, q₁, q₂, q₃] (unit, scalar first).
+    #[must_use]
+    pub fn quaternion(&self) -> Vector4<f64> {
+        self.state.fixed_rows::<4>(3).into_owned()
+    }
+
+    /// The rotation matrix R from BODY to NED.
+    #[must_use]
+    pub fn rotation(&self) -> Matrix3<f64> {
+        rotation_from_quaternion(&self.quaternion())
+    }
+
+    /// Kinetic energy ½ νᵀ M ν (J), with M = M_RB + M_A.
+    #[must_use]
+    pub fn kinetic_energy_j(&self) -> f64 {
+        let nu = self.velocity_body();
+        0.5 * nu.dot(&(self.mass_matrix() * nu))
+    }
+
+    /// Sets a constant ocean current v_c in NED (m/s), held until changed. Sample a
+    /// [`Current`](crate::Current) and set it between steps for a varying one.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`].
+    pub fn set_current_ned(&mut self, current_ned_mps: &Vector3<f64>) -> Result<(), PlantError> {
+        check_all_finite(current_ned_mps.iter(), "ocean current")?;
+        self.current_ned_mps = *current_ned_mps;
+        Ok(())
+    }
+
+    /// Sets an additive generalised disturbance force τ_d (N, N·m) in BODY, held until changed.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`].
+    pub fn set_disturbance_force(&mut self, tau_d: &Vector6<f64>) -> Result<(), PlantError> {
+        check_all_finite(tau_d.iter(), "disturbance force")?;
+        self.disturbance_force = *tau_d;
+        Ok(())
+    }
+
+    /// Sets each thruster's efficiency e ∈ [0, 1] (1 = healthy, 0 = dead) for fault studies.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] outside [0, 1].
+    pub fn set_thruster_efficiency(
+        &mut self,
+        efficiency: &SVector<f64, M>,
+    ) -> Result<(), PlantError> {
+        check_all_finite(efficiency.iter(), "thruster efficiency")?;
+        if let Some(&value) = efficiency.iter().find(|e| !(0.0..=1.0).contains(*e)) {
+            return Err(PlantError::OutOfRange {
+                what: "thruster efficiency",
+                value,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+        self.efficiency = *efficiency;
+        self.update_thrust_map();
+        Ok(())
+    }
+
+    /// The thruster efficiencies.
+    #[must_use]
+    pub fn thruster_efficiency(&self) -> &SVector<f64, M> {
+        &self.efficiency
+    }
+
+    /// Applies a payload change (mass and buoyancy step; see [`PayloadChange`]): updates
+    /// M_RB (a point mass Δm at r_p adds [Δm I, −Δm S(r_p); Δm S(r_p), −Δm S(r_p)²]),
+    /// M⁻¹, W, B, r_G and r_B. Allocates nothing. On error nothing changes.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] for a non-finite change; [`PlantError::OutOfRange`] if W or
+    /// B would become negative; [`PlantError::NotPositiveDefinite`] if M would lose positive
+    /// definiteness (e.g. dropping more mass than the vehicle has).
+    pub fn apply_payload_change(&mut self, change: &PayloadChange) -> Result<(), PlantError> {
+        change.validate()?;
+        let dm = change.mass_kg;
+        let r_p = Vector3::from(change.position_m);
+        let s = skew(&r_p);
+        let mut point_mass = Matrix6::zeros();
+        point_mass
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * dm));
+        point_mass
+            .fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-dm * s));
+        point_mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(dm * s));
+        point_mass
+            .fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-dm * s * s));
+        let rigid_body_mass = self.rigid_body_mass + point_mass;
+        // Symmetric by construction; positive definiteness is checked by the Cholesky
+        // factorisation inside `invert_mass` (stack only: no allocation on success).
+        let mass_inverse = invert_mass(&(rigid_body_mass + self.params.added_mass))?;
+
+        let old = self.restoring;
+        let d_weight = dm * GRAVITY_MPS2;
+        let weight_n = old.weight_n + d_weight;
+        let buoyancy_n = old.buoyancy_n + change.buoyancy_n;
+        for (what, value) in [
+            ("weight after payload change (N)", weight_n),
+            ("buoyancy after payload change (N)", buoyancy_n),
+        ] {
+            if value < 0.0 {
+                return Err(PlantError::OutOfRange {
+                    what,
+                    value,
+                    min: 0.0,
+                    max: f64::INFINITY,
+                });
+            }
+        }
+        let weighted_mean = |w0: f64, r0: &Vector3<f64>, dw: f64, total: f64| {
+            if total > 0.0 {
+                (r0 * w0 + r_p * dw) / total
+            } else {
+                *r0
+            }
+        };
+        self.restoring = Restoring {
+            weight_n,
+            buoyancy_n,
+            centre_of_gravity_m: weighted_mean(
+                old.weight_n,
+                &old.centre_of_gravity_m,
+                d_weight,
+                weight_n,
+            ),
+            centre_of_buoyancy_m: weighted_mean(
+                old.buoyancy_n,
+                &old.centre_of_buoyancy_m,
+                change.buoyancy_n,
+                buoyancy_n,
+            ),
+        };
+        self.rigid_body_mass = rigid_body_mass;
+        self.mass_inverse = mass_inverse;
+        self.update_restoring_terms();
+        Ok(())
+    }
+
+    /// The state derivative ẋ at the present state for thruster forces `forces_n`, with the
+    /// present current and disturbance force (layout as the state).
+    #[must_use]
+    pub fn state_derivative(&self, forces_n: &SVector<f64, M>) -> RovStateVector {
+        let tau = self.thrust_map * forces_n + self.disturbance_force;
+        self.derivative(&self.state, &tau)
+    }
+
+    /// The right-hand side of Eq. 63 in quaternion coordinates, for total applied force `tau`.
+    #[inline]
+    fn derivative(&self, x: &RovStateVector, tau: &Vector6<f64>) -> RovStateVector {
+        let q = x.fixed_rows::<4>(3).into_owned();
+        let nu = x.fixed_rows::<6>(7).into_owned();
+        let v = nu.fixed_rows::<3>(0).into_owned();
+        let w = nu.fixed_rows::<3>(3).into_owned();
+        let r = rotation_from_quaternion(&q);
+        let position_rate = r * v;
+        let q_rate = quaternion_rate(&q, &w);
+        // k = Rᵀ e₃ (NED down in BODY) is R's third row.
+        let down = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        let restoring_force = {
+            let f = -self.net_weight_n * down;
+            let m = -self.restoring_moment_arm.cross(&down);
+            Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+        };
+        let current_body = r.tr_mul(&self.current_ned_mps);
+        let nu_r = Vector6::new(
+            v.x - current_body.x,
+            v.y - current_body.y,
+            v.z - current_body.z,
+            w.x,
+            w.y,
+            w.z,
+        );
+        let mut rhs = tau
+            - coriolis_force(&self.rigid_body_mass, &nu)
+            - self.params.damping.force(&nu_r)
+            - restoring_force;
+        if self.has_added_mass {
+            let m_a = &self.params.added_mass;
+            let current_accel = -w.cross(&current_body);
+            let nu_c_dot = Vector6::new(
+                current_accel.x,
+                current_accel.y,
+                current_accel.z,
+                0.0,
+                0.0,
+                0.0,
+            );
+            rhs += m_a * nu_c_dot - coriolis_force(m_a, &nu_r);
+        }
+        let nu_dot = self.mass_inverse * rhs;
+        let mut dx = RovStateVector::zeros();
+        dx.fixed_rows_mut::<3>(0).copy_from(&position_rate);
+        dx.fixed_rows_mut::<4>(3).copy_from(&q_rate);
+        dx.fixed_rows_mut::<6>(7).copy_from(&nu_dot);
+        dx
+    }
+
+    fn update_restoring_terms(&mut self) {
+        let r = &self.restoring;
+        self.net_weight_n = r.weight_n - r.buoyancy_n;
+        self.restoring_moment_arm =
+            r.centre_of_gravity_m * r.weight_n - r.centre_of_buoyancy_m * r.buoyancy_n;
+    }
+
+    fn update_thrust_map(&mut self) {
+        let mut t = self.params.thruster_configuration;
+        for j in 0..M {
+            let g = self.params.thruster_gains[j] * self.efficiency[j];
+            t.column_mut(j).scale_mut(g);
+        }
+        self.thrust_map = t;
+    }
+}
+
+/// (M_RB + M_A)⁻¹ by Cholesky (stack only).
+fn invert_mass(mass: &Matrix6<f64>) -> Result<Matrix6<f64>, PlantError> {
+    match mass.cholesky() {
+        Some(c) => Ok(c.inverse()),
+        None => Err(PlantError::NotPositiveDefinite {
+            what: "mass matrix M = M_RB + M_A",
+            min_eigenvalue: crate::rigid_body::min_symmetric_eigenvalue(mass),
+        }),
+    }
+}
+
+impl<const M: usize> Plant for Rov<M> {
+    fn input_dim(&self) -> usize {
+        M
+    }
+
+    fn output_dim(&self) -> usize {
+        ROV_OUTPUT_DIM
+    }
+
+    fn state_dim(&self) -> usize {
+        ROV_STATE_DIM
+    }
+
+    fn step(&mut self, sample_period_s: f64, input: &[f64]) -> Result<(), PlantError> {
+        check_positive(sample_period_s, "sample period (s)")?;
+        check_len(input.len(), M, "ROV input (thruster forces)")?;
+        check_all_finite(input.iter(), "ROV input (thruster forces)")?;
+        let forces = SVector::<f64, M>::from_column_slice(input);
+        let tau = self.thrust_map * forces + self.disturbance_force;
+        let substeps = self.params.substeps.max(1);
+        // usize -> f64 is exact for any realistic substep count.
+        #[allow(clippy::cast_precision_loss)]
+        let dt = sample_period_s / substeps as f64;
+        let mut x = self.state;
+        for _ in 0..substeps {
+            x = rk4_step(&x, dt, 1, |s| self.derivative(s, &tau));
+            let norm = x.fixed_rows::<4>(3).norm();
+            x.fixed_rows_mut::<4>(3).unscale_mut(norm);
+        }
+        if let Some(component) = x.iter().position(|v| !v.is_finite()) {
+            return Err(PlantError::Diverged { component });
+        }
+        self.state = x;
+        Ok(())
+    }
+
+    fn output(&self, output: &mut [f64]) {
+        let euler = euler_from_rotation(&self.rotation());
+        let values = [
+            self.state[0],
+            self.state[1],
+            self.state[2],
+            euler.x,
+            euler.y,
+            euler.z,
+            self.state[7],
+            self.state[8],
+            self.state[9],
+            self.state[10],
+            self.state[11],
+            self.state[12],
+        ];
+        for (o, v) in output.iter_mut().zip(values) {
+            *o = v;
+        }
+    }
+
+    fn state(&self) -> &[f64] {
+        self.state.as_slice()
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError> {
+        check_len(state.len(), ROV_STATE_DIM, "ROV state")?;
+        check_all_finite(state.iter(), "ROV state")?;
+        let mut s = RovStateVector::from_column_slice(state);
+        let norm = s.fixed_rows::<4>(3).norm();
+        if norm < 1e-9 {
+            return Err(PlantError::OutOfRange {
+                what: "attitude quaternion norm",
+                value: norm,
+                min: 1e-9,
+                max: f64::INFINITY,
+            });
+        }
+        s.fixed_rows_mut::<4>(3).unscale_mut(norm);
+        self.state = s;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.state = self.initial_state;
+    }
+}

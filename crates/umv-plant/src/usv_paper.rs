@@ -1,0 +1,340 @@
+//! The paper's USV control-experiment model: Nomoto steering, the Eq. 81 thruster, and the
+//! planar kinematics Eqs. 71–73.
+//!
+//! ```text
+//! ψ̇ = r,                      r/δ(s) = K/(1 + T s)                      (Eq. 78, first order)
+//!                            or r/δ(s) = K(1 + T₃s)/((1 + T₁s)(1 + T₂s))  (Eq. 77, second order)
+//! u(s)/c(s) = (−28.77 s + 16.28)/(s² + 45.09 s + 16.33)                   (Eq. 81)
+//! ẋ = u cos ψ − v sin ψ                                                    (Eq. 71)
+//! ẏ = u sin ψ + v cos ψ                                                    (Eq. 72, sign fixed)
+//! ```
+//!
+//! Inputs: [δ (rudder angle, rad), c (thruster command of Eq. 81, dimensionless/volts)].
+//! Outputs: [ψ (rad), u (m/s), x (m), y (m), r (rad/s)]. The sway speed v is a disturbance
+//! (paper: 0.01 m/s). ψ is not wrapped to (−π, π].
+//!
+//! The paper's Eq. 72 prints ẏ = u sin ψ − v cos ψ; rotating the body velocity [u, v] by ψ
+//! gives +v cos ψ, which is what is implemented. Eq. 78 prints r/δ = K/(s(1 + Ts)); that right
+//! side is ψ/δ (Eq. 80 integrates it once more for y), so the yaw rate obeys T ṙ + r = K δ.
+//!
+//! The rudder angle is clipped to ±`rudder_limit_rad` (a physical stop) and the thruster
+//! command to ±`thruster_command_limit` when set.
+//!
+//! State (7): [ψ, yaw₁, yaw₂, surge₁, surge₂, x, y]: for the first-order Nomoto model
+//! yaw₁ = r and yaw₂ = 0; for the second-order model [yaw₁, yaw₂] is the controllable-canonical
+//! state of Eq. 77 with r = C·[yaw₁, yaw₂]; [surge₁, surge₂] is that of Eq. 81 with
+//! u = C·[surge₁, surge₂].
+
+use nalgebra::{SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::PlantError;
+use crate::error::{check_all_finite, check_finite, check_len, check_positive};
+use crate::lti::{StateSpace, TransferFunction};
+use crate::plant::Plant;
+use crate::rk4::rk4_step;
+
+/// Length of the paper-USV state vector.
+pub const USV_PAPER_STATE_DIM: usize = 7;
+/// Number of paper-USV outputs [ψ, u, x, y, r].
+pub const USV_PAPER_OUTPUT_DIM: usize = 5;
+
+/// First-order Nomoto constants (Eq. 78): T ṙ + r = K δ.
+///
+/// The paper gives no values. The defaults are ours, for a 2 m USV at the experiment's
+/// 0.2–0.8 m/s: T = 1 s is the yaw time constant Fossen uses for the 2 m Otter USV
+/// (Fossen 2021, Python Vehicle Simulator `otter.py`: N_r = −M₆₆/T_yaw, T_yaw = 1 s);
+/// K = 0.25 1/s gives a steady turn rate of 0.153 rad/s (8.75°/s) at 35° rudder, a turning
+/// diameter 2U/r ≈ 6.5 m ≈ 3.3 L at 0.5 m/s, inside IMO's 5 L tactical-diameter criterion
+/// (IMO MSC.137(76)). A 5° heading step then needs about 0.6 s at full rudder plus T, far
+/// within the experiment's 30 s between steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NomotoFirstOrder {
+    /// K, the rudder-to-yaw-rate gain (1/s).
+    pub gain_per_s: f64,
+    /// T, the yaw time constant (s, > 0).
+    pub time_constant_s: f64,
+}
+
+impl Default for NomotoFirstOrder {
+    fn default() -> Self {
+        Self {
+            gain_per_s: 0.25,
+            time_constant_s: 1.0,
+        }
+    }
+}
+
+/// Second-order Nomoto constants (Eq. 77): r/δ = K(1 + T₃s)/((1 + T₁s)(1 + T₂s)).
+///
+/// Defaults: K as [`NomotoFirstOrder`], and T₁ = 1.2 s, T₂ = 0.3 s, T₃ = 0.5 s, so that the
+/// equivalent first-order constant T = T₁ + T₂ − T₃ (paper, text before Eq. 78) is the
+/// first-order default's 1 s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NomotoSecondOrder {
+    /// K (1/s).
+    pub gain_per_s: f64,
+    /// T₁ (s, > 0).
+    pub t1_s: f64,
+    /// T₂ (s, > 0).
+    pub t2_s: f64,
+    /// T₃ (s), the zero's time constant.
+    pub t3_s: f64,
+}
+
+impl Default for NomotoSecondOrder {
+    fn default() -> Self {
+        Self {
+            gain_per_s: 0.25,
+            t1_s: 1.2,
+            t2_s: 0.3,
+            t3_s: 0.5,
+        }
+    }
+}
+
+/// Which Nomoto model steers the USV.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum YawModel {
+    /// Eq. 78 (the paper's choice).
+    FirstOrder(NomotoFirstOrder),
+    /// Eq. 77.
+    SecondOrder(NomotoSecondOrder),
+}
+
+impl Default for YawModel {
+    fn default() -> Self {
+        Self::FirstOrder(NomotoFirstOrder::default())
+    }
+}
+
+/// Parameters of [`UsvPaper`], all in one place. Defaults are the paper's experiment with our
+/// choices for what it leaves open (documented per field).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UsvPaperParams {
+    /// Steering model (default first-order Nomoto, K = 0.25 1/s, T = 1 s).
+    pub yaw: YawModel,
+    /// Sway speed v (m/s) entering the kinematics as a disturbance (paper: 0.01 m/s).
+    pub sway_speed_mps: f64,
+    /// Rudder stop |δ| ≤ this (rad; default 35° = 0.6109 rad, a common rudder limit); `None`
+    /// for no limit.
+    pub rudder_limit_rad: Option<f64>,
+    /// Thruster command limit |c| ≤ this; `None` (default) for no limit (the paper gives
+    /// none; the controllers limit their own commands).
+    pub thruster_command_limit: Option<f64>,
+    /// RK4 substeps per sample (≥ 1).
+    pub substeps: usize,
+}
+
+impl Default for UsvPaperParams {
+    fn default() -> Self {
+        Self {
+            yaw: YawModel::default(),
+            sway_speed_mps: 0.01,
+            rudder_limit_rad: Some(35f64.to_radians()),
+            thruster_command_limit: None,
+            substeps: 1,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum YawDynamics {
+    FirstOrder {
+        gain_per_s: f64,
+        time_constant_s: f64,
+    },
+    SecondOrder(StateSpace<2>),
+}
+
+/// The paper's USV experiment model (see module docs).
+#[derive(Debug, Clone)]
+pub struct UsvPaper {
+    params: UsvPaperParams,
+    yaw: YawDynamics,
+    surge: StateSpace<2>,
+    state: SVector<f64, USV_PAPER_STATE_DIM>,
+    initial_state: SVector<f64, USV_PAPER_STATE_DIM>,
+}
+
+impl UsvPaper {
+    /// The model at rest at the origin, heading north (ψ = 0).
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] for invalid Nomoto constants,
+    /// sway speed, limits (must be > 0) or substeps (must be ≥ 1).
+    pub fn new(params: UsvPaperParams) -> Result<Self, PlantError> {
+        check_finite(params.sway_speed_mps, "sway speed (m/s)")?;
+        if let Some(limit) = params.rudder_limit_rad {
+            check_positive(limit, "rudder limit (rad)")?;
+        }
+        if let Some(limit) = params.thruster_command_limit {
+            check_positive(limit, "thruster command limit")?;
+        }
+        if params.substeps == 0 {
+            return Err(PlantError::OutOfRange {
+                what: "RK4 substeps",
+                value: 0.0,
+                min: 1.0,
+                max: f64::INFINITY,
+            });
+        }
+        let yaw = match params.yaw {
+            YawModel::FirstOrder(n) => {
+                check_finite(n.gain_per_s, "Nomoto gain K")?;
+                check_positive(n.time_constant_s, "Nomoto time constant T (s)")?;
+                YawDynamics::FirstOrder {
+                    gain_per_s: n.gain_per_s,
+                    time_constant_s: n.time_constant_s,
+                }
+            }
+            YawModel::SecondOrder(n) => YawDynamics::SecondOrder(
+                TransferFunction::nomoto_second_order(n.gain_per_s, n.t1_s, n.t2_s, n.t3_s)?
+                    .realise::<2>()?,
+            ),
+        };
+        let surge = TransferFunction::usv_thruster_eq81().realise::<2>()?;
+        Ok(Self {
+            params,
+            yaw,
+            surge,
+            state: SVector::zeros(),
+            initial_state: SVector::zeros(),
+        })
+    }
+
+    /// Sets the initial state (also the state [`Plant::reset`] returns to); layout as in the
+    /// module docs.
+    ///
+    /// # Errors
+    /// As [`Plant::set_state`].
+    pub fn with_initial_state(mut self, state: &[f64]) -> Result<Self, PlantError> {
+        self.set_state(state)?;
+        self.initial_state = self.state;
+        Ok(self)
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &UsvPaperParams {
+        &self.params
+    }
+
+    /// Sets the sway-speed disturbance v (m/s).
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`].
+    pub fn set_sway_speed(&mut self, sway_speed_mps: f64) -> Result<(), PlantError> {
+        check_finite(sway_speed_mps, "sway speed (m/s)")?;
+        self.params.sway_speed_mps = sway_speed_mps;
+        Ok(())
+    }
+
+    /// The yaw rate r (rad/s) of a state.
+    fn yaw_rate(&self, x: &SVector<f64, USV_PAPER_STATE_DIM>) -> f64 {
+        match &self.yaw {
+            YawDynamics::FirstOrder { .. } => x[1],
+            YawDynamics::SecondOrder(ss) => ss.output(&Vector2::new(x[1], x[2]), 0.0),
+        }
+    }
+
+    /// The surge speed u (m/s) of a state.
+    fn surge_speed(&self, x: &SVector<f64, USV_PAPER_STATE_DIM>) -> f64 {
+        // Eq. 81 is strictly proper (D = 0): u does not depend on the command directly.
+        self.surge.output(&Vector2::new(x[3], x[4]), 0.0)
+    }
+
+    fn derivative(
+        &self,
+        x: &SVector<f64, USV_PAPER_STATE_DIM>,
+        rudder_rad: f64,
+        command: f64,
+    ) -> SVector<f64, USV_PAPER_STATE_DIM> {
+        let psi = x[0];
+        let r = self.yaw_rate(x);
+        let yaw_rate = match &self.yaw {
+            YawDynamics::FirstOrder {
+                gain_per_s,
+                time_constant_s,
+            } => Vector2::new((gain_per_s * rudder_rad - x[1]) / time_constant_s, 0.0),
+            YawDynamics::SecondOrder(ss) => ss.derivative(&Vector2::new(x[1], x[2]), rudder_rad),
+        };
+        let surge_rate = self.surge.derivative(&Vector2::new(x[3], x[4]), command);
+        let u = self.surge_speed(x);
+        let v = self.params.sway_speed_mps;
+        let (s, c) = psi.sin_cos();
+        SVector::<f64, USV_PAPER_STATE_DIM>::from([
+            r,
+            yaw_rate.x,
+            yaw_rate.y,
+            surge_rate.x,
+            surge_rate.y,
+            u * c - v * s,
+            u * s + v * c,
+        ])
+    }
+}
+
+fn clip(value: f64, limit: Option<f64>) -> f64 {
+    match limit {
+        Some(l) => value.clamp(-l, l),
+        None => value,
+    }
+}
+
+impl Plant for UsvPaper {
+    fn input_dim(&self) -> usize {
+        2
+    }
+
+    fn output_dim(&self) -> usize {
+        USV_PAPER_OUTPUT_DIM
+    }
+
+    fn state_dim(&self) -> usize {
+        USV_PAPER_STATE_DIM
+    }
+
+    fn step(&mut self, sample_period_s: f64, input: &[f64]) -> Result<(), PlantError> {
+        check_positive(sample_period_s, "sample period (s)")?;
+        check_len(input.len(), 2, "USV input [rudder, thruster command]")?;
+        check_all_finite(input.iter(), "USV input [rudder, thruster command]")?;
+        let rudder = clip(input[0], self.params.rudder_limit_rad);
+        let command = clip(input[1], self.params.thruster_command_limit);
+        let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
+            self.derivative(s, rudder, command)
+        });
+        if let Some(component) = x.iter().position(|v| !v.is_finite()) {
+            return Err(PlantError::Diverged { component });
+        }
+        self.state = x;
+        Ok(())
+    }
+
+    fn output(&self, output: &mut [f64]) {
+        let x = &self.state;
+        let values = [x[0], self.surge_speed(x), x[5], x[6], self.yaw_rate(x)];
+        for (o, v) in output.iter_mut().zip(values) {
+            *o = v;
+        }
+    }
+
+    fn state(&self) -> &[f64] {
+        self.state.as_slice()
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError> {
+        check_len(state.len(), USV_PAPER_STATE_DIM, "USV state")?;
+        check_all_finite(state.iter(), "USV state")?;
+        self.state = SVector::from_column_slice(state);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.state = self.initial_state;
+    }
+}
