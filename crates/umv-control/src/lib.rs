@@ -1,4 +1,37 @@
-//! The U-model IMC controller and its baselines.
-//!
-//! The crate is being built; see the workspace `README.md`.
+//! Controllers for unmanned marine vehicles behind one [`Controller`] trait: the U-model
+//! internal-model-control (IMC) adaptive controller of Hussain et al. and the baselines it
+//! is compared with.
 #![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
+mod controller;
+mod error;
+mod limits;
+
+pub use controller::{Controller, Diagnostics, MAX_CHANNELS, StepFlags, check_len};
+pub use error::ControlError;
+pub use limits::CommandLimits;
+
+mod channel;
+mod fuzzy;
+mod heading;
+mod pid;
+mod rate;
+mod sliding_mode;
+mod validate;
+
+pub use channel::{ChannelController, PerAxis};
+pub use fuzzy::{
+    AndOperator, FUZZY_SETS, FuzzyChannel, FuzzyController, FuzzySettings, RULE_TABLE, SET_PEAKS,
+    fuzzy_surface,
+};
+pub use heading::{HeadingFrame, earth_to_body};
+pub use pid::{PidChannel, PidController, PidSettings};
+pub use rate::DerivativeSource;
+pub use sliding_mode::{
+    NominalModel, PAPER_ROV_BOUNDARY_LAYER, PAPER_ROV_DIVISOR, PAPER_ROV_TUNING,
+    PAPER_USV_BOUNDARY_LAYER, PAPER_USV_DIVISOR, PAPER_USV_TUNING, ROV_BANDWIDTH,
+    SlidingModeChannel, SlidingModeController, SlidingModeSettings, USV_BANDWIDTH,
+    boundary_layer_saturation,
+};

@@ -1,0 +1,196 @@
+//! Per-channel (SISO) baselines and the [`PerAxis`] controller that runs r of them side
+//! by side.
+//!
+//! The FLC, SMC and PID baselines control each tracked output with its own command,
+//! ignoring the coupling between channels (that coupling is what the U-model learns):
+//! channel i computes $u_i = C_i(r_i, y_i)$, then the vector $u$ is clipped to the
+//! [`CommandLimits`].
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use crate::{CommandLimits, ControlError, Controller, Diagnostics, MAX_CHANNELS, check_len};
+
+/// A single-input single-output control law for one channel of a [`PerAxis`] controller.
+///
+/// [`PerAxis`] calls [`ChannelController::step`] only with finite inputs (it guards
+/// non-finite ones itself) and clips the returned value to the channel's limits; an
+/// implementation must keep its internal state finite whatever finite inputs it gets, and
+/// may return a non-finite value on overflow (the guard replaces it by the last command).
+pub trait ChannelController: Sized {
+    /// The settings one channel is built from (a scenario-file struct).
+    type Settings;
+
+    /// The report name of a [`PerAxis`] controller of this channel type.
+    const NAME: &'static str;
+
+    /// Builds one channel sampled every `sample_period_s` seconds.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::OutOfRange`] or [`ControlError::InvalidParameter`] when a setting
+    /// or the sample period is invalid.
+    fn new(settings: &Self::Settings, sample_period_s: f64) -> Result<Self, ControlError>;
+
+    /// Computes the unclipped command for one sample from a finite `reference` and
+    /// `measurement`. `lower ≤ upper` are the channel's command limits (possibly infinite),
+    /// for laws that need them (e.g. the PID's anti-windup).
+    fn step(&mut self, reference: f64, measurement: f64, lower: f64, upper: f64) -> f64;
+
+    /// Returns the channel to its freshly built state.
+    fn reset(&mut self);
+}
+
+/// r independent [`ChannelController`]s behind the [`Controller`] trait:
+/// `reference_dim = measurement_dim = command_dim = r`, channel i maps
+/// `(reference[i], measurement[i])` to `command[i]`.
+///
+/// Guards: a channel whose reference or measurement is not finite holds its last command,
+/// its state untouched, and [`crate::StepFlags::non_finite_input`] is set (the other
+/// channels keep working: a dropped depth reading does not freeze surge and sway).
+/// Every command passes through [`CommandLimits::apply`], so it is finite and inside the
+/// limits; [`crate::StepFlags::saturated`] reports a clip.
+#[derive(Debug, Clone)]
+pub struct PerAxis<C> {
+    name: String,
+    channels: Vec<C>,
+    limits: CommandLimits,
+    last_command: Vec<f64>,
+    candidate: Vec<f64>,
+    diagnostics: Diagnostics,
+}
+
+impl<C: ChannelController> PerAxis<C> {
+    /// One channel per entry of `settings`, all sampled every `sample_period_s` seconds,
+    /// with command limits `limits` (one entry per channel). Named [`ChannelController::NAME`].
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::Dimension`] when `limits` has a different length than `settings`,
+    /// [`ControlError::InvalidParameter`] when there are no channels, and the channel
+    /// constructor's errors.
+    pub fn new(
+        settings: &[C::Settings],
+        sample_period_s: f64,
+        limits: CommandLimits,
+    ) -> Result<Self, ControlError> {
+        if settings.is_empty() {
+            return Err(ControlError::InvalidParameter {
+                name: "channel settings",
+                reason: "a per-axis controller needs at least one channel",
+            });
+        }
+        if limits.len() != settings.len() {
+            return Err(ControlError::Dimension {
+                what: "command limits (one per channel)",
+                expected: settings.len(),
+                got: limits.len(),
+            });
+        }
+        let channels = settings
+            .iter()
+            .map(|s| C::new(s, sample_period_s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut last_command = alloc::vec![0.0; channels.len()];
+        limits.zero_command(&mut last_command);
+        let candidate = last_command.clone();
+        let mut controller = Self {
+            name: String::from(C::NAME),
+            channels,
+            limits,
+            last_command,
+            candidate,
+            diagnostics: Diagnostics::default(),
+        };
+        controller.diagnostics.channels = controller.channels.len().min(MAX_CHANNELS);
+        Ok(controller)
+    }
+
+    /// Renames the controller (e.g. to tell two tunings apart in one comparison).
+    #[must_use]
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The channels, in order.
+    pub fn channels(&self) -> &[C] {
+        &self.channels
+    }
+
+    /// The command limits.
+    pub fn limits(&self) -> &CommandLimits {
+        &self.limits
+    }
+}
+
+impl<C: ChannelController> Controller for PerAxis<C> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reference_dim(&self) -> usize {
+        self.channels.len()
+    }
+
+    fn measurement_dim(&self) -> usize {
+        self.channels.len()
+    }
+
+    fn command_dim(&self) -> usize {
+        self.channels.len()
+    }
+
+    fn step(
+        &mut self,
+        reference: &[f64],
+        measurement: &[f64],
+        command: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let r = self.channels.len();
+        check_len("reference", reference, r)?;
+        check_len("measurement", measurement, r)?;
+        check_len("command", command, r)?;
+        let mut non_finite_input = false;
+        let inputs = reference.iter().zip(measurement);
+        let bounds = self.limits.lower().iter().zip(self.limits.upper());
+        for ((((channel, candidate), &last), (&r_i, &y_i)), (&lower, &upper)) in self
+            .channels
+            .iter_mut()
+            .zip(&mut self.candidate)
+            .zip(&self.last_command)
+            .zip(inputs)
+            .zip(bounds)
+        {
+            *candidate = if r_i.is_finite() && y_i.is_finite() {
+                channel.step(r_i, y_i, lower, upper)
+            } else {
+                non_finite_input = true;
+                last
+            };
+        }
+        let saturated = self
+            .limits
+            .apply(&self.candidate, &self.last_command, command);
+        self.last_command.copy_from_slice(command);
+        self.diagnostics.flags.non_finite_input = non_finite_input;
+        self.diagnostics.flags.saturated = saturated;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        for channel in &mut self.channels {
+            channel.reset();
+        }
+        self.limits.zero_command(&mut self.last_command);
+        let channels = self.diagnostics.channels;
+        self.diagnostics = Diagnostics {
+            channels,
+            ..Diagnostics::default()
+        };
+    }
+
+    fn diagnostics(&self) -> Option<&Diagnostics> {
+        Some(&self.diagnostics)
+    }
+}

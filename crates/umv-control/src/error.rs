@@ -1,0 +1,37 @@
+//! The error type of umv-control.
+
+use thiserror::Error;
+
+/// What can go wrong when building or stepping a controller.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A slice or setting has the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Dimension {
+        /// Which slice or setting.
+        what: &'static str,
+        /// The length the controller was built for.
+        expected: usize,
+        /// The length it was given.
+        got: usize,
+    },
+    /// A parameter is outside its valid range or not finite.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// Which parameter.
+        name: &'static str,
+        /// Why it is invalid.
+        reason: &'static str,
+    },
+    /// A numeric parameter is NaN, infinite or outside its valid range.
+    #[error("parameter `{name}` = {value} is out of range: expected {expected}")]
+    OutOfRange {
+        /// Which parameter.
+        name: &'static str,
+        /// The value it was given.
+        value: f64,
+        /// The range it must lie in, e.g. `"finite and > 0"`.
+        expected: &'static str,
+    },
+}

@@ -1,0 +1,8 @@
+//! Integration tests of umv-control (one binary).
+
+mod fuzzy;
+mod guards;
+mod heading;
+mod pid;
+mod sliding_mode;
+mod surge;
