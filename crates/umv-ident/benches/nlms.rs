@@ -1,0 +1,55 @@
+//! One sample of online identification for r = n = 3, N = 3, K = 5 (the ROV's size):
+//! predict + nLMS update + free response + commit. Target ≤ 150 ns (issue 4).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use umv_ident::{Adaptation, Nlms, OnlineLearner, RbfConfig, UModel, UModelConfig};
+
+fn online_sample(c: &mut Criterion) {
+    let model = UModel::new(UModelConfig::paper(3, 3, RbfConfig::paper_rov())).expect("valid");
+    let mut learner = OnlineLearner::new(model.clone(), Adaptation::paper()).expect("valid");
+    let mut k = 0usize;
+    let next = |k: usize, phase: f64| {
+        let t = k as f64 * 0.01;
+        [
+            5.0 + (t + phase).sin(),
+            5.0 + (1.3 * t + phase).cos(),
+            1.0 + (0.7 * t).sin(),
+        ]
+    };
+    c.bench_function("ident/observe+commit 3x3 N=3 K=5", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let y = next(k, 0.0);
+            let observation = learner.observe(black_box(&y)).expect("finite");
+            black_box(observation);
+            black_box(learner.free_response_scaled());
+            learner
+                .commit(black_box(&[0.3, -0.2, 0.1]))
+                .expect("finite");
+        })
+    });
+
+    let mut model = model;
+    let mut nlms = Nlms::new(Adaptation::paper(), &model).expect("valid");
+    let mut phi = model.new_regressor();
+    let mut history = model.new_history();
+    history.push(&[5.0, 4.0, 1.0]);
+    model
+        .write_free_regressor(&history, &mut phi)
+        .expect("sizes");
+    model
+        .write_input_regressor(&[0.3, -0.2, 0.1], &mut phi)
+        .expect("sizes");
+    c.bench_function("ident/nlms update 3x3 N=3 K=5", |b| {
+        b.iter(|| {
+            let report = nlms
+                .update(&mut model, black_box(&phi), black_box(&[5.01, 4.02, 0.99]))
+                .expect("finite");
+            black_box(report);
+        })
+    });
+}
+
+criterion_group!(benches, online_sample);
+criterion_main!(benches);

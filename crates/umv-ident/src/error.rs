@@ -1,0 +1,51 @@
+//! The error type of umv-ident.
+
+use thiserror::Error;
+
+/// What can go wrong when building, updating or fitting a U-model.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum IdentError {
+    /// A configuration field is out of range.
+    #[error("invalid U-model configuration `{field}`: {reason}")]
+    InvalidConfig {
+        /// The offending field, as named in the configuration.
+        field: &'static str,
+        /// Why it is invalid.
+        reason: &'static str,
+    },
+    /// A slice has the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Dimension {
+        /// Which slice.
+        what: &'static str,
+        /// The length the model was built for.
+        expected: usize,
+        /// The length it was given.
+        got: usize,
+    },
+    /// A signal or parameter is NaN or infinite; nothing was changed.
+    #[error("{what} is not finite; the model was left untouched")]
+    NonFinite {
+        /// Which signal.
+        what: &'static str,
+    },
+    /// A regressor row is zero while the normalised step has ε = 0 (μ would be infinite).
+    #[error("regressor row {row} is zero and the normalised learning rate has ε = 0")]
+    ZeroRegressor {
+        /// The output row.
+        row: usize,
+    },
+    /// A batch fit could not be made.
+    #[error(
+        "batch identification: {reason} ({samples} usable samples, {parameters} parameters per row)"
+    )]
+    Batch {
+        /// Why the fit failed.
+        reason: &'static str,
+        /// Samples available after the horizon and lags are accounted for.
+        samples: usize,
+        /// Parameters per output row.
+        parameters: usize,
+    },
+}

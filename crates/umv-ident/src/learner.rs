@@ -1,0 +1,225 @@
+//! Online identification with a prediction horizon: pairing each regressor Φ_k with the
+//! measurement y_{k+H} it predicts.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::config::MAX_DIM;
+use crate::history::OutputHistory;
+use crate::learning_rate::Adaptation;
+use crate::model::{check_finite, check_len};
+use crate::nlms::{Nlms, UpdateReport};
+use crate::{IdentError, UModel};
+
+/// What [`OnlineLearner::observe`] found for the new measurement y_k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// The model's prediction ŷ_{k|k−H} = θ_k Φ_{k−H} of this measurement, physical units,
+    /// with the parameters before this sample's update (`None` during the first H samples,
+    /// or when Φ_{k−H} was made from a missing measurement).
+    pub prediction: Option<[f64; MAX_DIM]>,
+    /// The update made from (Φ_{k−H}, y_k), if one was made.
+    pub update: Option<UpdateReport>,
+}
+
+/// A U-model identified online (Fig. 3): at each sample the learner
+///
+/// 1. [`observe`](Self::observe)s y_k: updates θ by nLMS from the pair (Φ_{k−H}, y_k) taken
+///    from a preallocated ring, and forms the free part of Φ_k from y_k and its history;
+/// 2. offers the free response c_k and the input coefficients B_j for the inverse (through
+///    [`model`](Self::model) and [`free_response_scaled`](Self::free_response_scaled));
+/// 3. [`commit`](Self::commit)s the chosen u_k: completes Φ_k and pushes it into the ring.
+///
+/// H = 1 is the paper's time indexing (y(t) from u(t−1)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnlineLearner {
+    model: UModel,
+    nlms: Nlms,
+    history: OutputHistory,
+    /// Φ_k under construction.
+    current: Vec<f64>,
+    /// Whether Φ_k was made from a missing measurement.
+    current_missing: bool,
+    /// The last H committed regressors, oldest first from `head`.
+    ring: Vec<f64>,
+    ring_missing: Vec<bool>,
+    ring_filled: usize,
+    head: usize,
+    adapting: bool,
+    /// The free response c_k (scaled), valid after `observe`.
+    free: [f64; MAX_DIM],
+}
+
+impl OnlineLearner {
+    /// A learner for `model`, adapting by `adaptation` (anchored at the model's current
+    /// parameters).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] for invalid adaptation constants.
+    pub fn new(model: UModel, adaptation: Adaptation) -> Result<Self, IdentError> {
+        let nlms = Nlms::new(adaptation, &model)?;
+        let horizon = model.horizon();
+        let len = model.layout().len();
+        Ok(Self {
+            history: model.new_history(),
+            current: vec![0.0; len],
+            current_missing: true,
+            ring: vec![0.0; len * horizon],
+            ring_missing: vec![true; horizon],
+            ring_filled: 0,
+            head: 0,
+            adapting: true,
+            free: [0.0; MAX_DIM],
+            nlms,
+            model,
+        })
+    }
+
+    /// The model being identified.
+    pub fn model(&self) -> &UModel {
+        &self.model
+    }
+
+    /// The update rule.
+    pub fn nlms(&self) -> &Nlms {
+        &self.nlms
+    }
+
+    /// Replaces the parameters (e.g. with a batch fit) and re-anchors leakage and projection
+    /// on them.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] or [`IdentError::NonFinite`]; nothing changes then.
+    pub fn set_parameters(&mut self, theta: &[f64]) -> Result<(), IdentError> {
+        self.nlms.set_anchor(theta)?;
+        self.model.set_parameters(theta)
+    }
+
+    /// Turns adaptation on or off (off: the model is frozen, predictions continue).
+    pub fn set_adapting(&mut self, adapting: bool) {
+        self.adapting = adapting;
+    }
+
+    /// Whether the learner adapts.
+    pub fn is_adapting(&self) -> bool {
+        self.adapting
+    }
+
+    /// Forgets every signal (history, ring, gate) and puts the parameters back at the
+    /// model's initial value.
+    pub fn reset(&mut self) {
+        self.model.reset_parameters();
+        self.clear_signals();
+    }
+
+    /// Forgets every signal but keeps the parameters.
+    pub fn clear_signals(&mut self) {
+        self.history.clear();
+        self.ring_missing.fill(true);
+        self.ring_filled = 0;
+        self.head = 0;
+        self.current_missing = true;
+        self.nlms.reset();
+    }
+
+    /// Takes the measurement y_k (physical units): learns from (Φ_{k−H}, y_k) and prepares
+    /// the free part of Φ_k.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for a wrong length; [`IdentError::NonFinite`] for a
+    /// non-finite y_k, after which nothing has changed (call
+    /// [`observe_missing`](Self::observe_missing) to let time advance);
+    /// errors of [`Nlms::update`], after which the parameters are unchanged but the sample
+    /// is otherwise taken.
+    pub fn observe(&mut self, y: &[f64]) -> Result<Observation, IdentError> {
+        check_len("measurement", y, self.model.outputs())?;
+        check_finite("measurement", y)?;
+        let mut observation = Observation {
+            prediction: None,
+            update: None,
+        };
+        let mut result = Ok(());
+        if self.ring_filled == self.model.horizon() && !self.ring_missing[self.head] {
+            let len = self.current.len();
+            let oldest = &self.ring[self.head * len..(self.head + 1) * len];
+            let mut prediction = [0.0; MAX_DIM];
+            let rows = self.model.outputs();
+            self.model.predict(oldest, &mut prediction[..rows])?;
+            observation.prediction = Some(prediction);
+            if self.adapting {
+                match self.nlms.update(&mut self.model, oldest, y) {
+                    Ok(report) => observation.update = Some(report),
+                    Err(err) => result = Err(err),
+                }
+            }
+        }
+        self.history.push(y);
+        self.current_missing = false;
+        self.prepare_free_response()?;
+        result.map(|()| observation)
+    }
+
+    /// Lets a sample pass without a usable measurement (sensor dropout): no update, the
+    /// history repeats its newest entry, and the regressor committed next is marked missing
+    /// so it is never paired with a measurement.
+    pub fn observe_missing(&mut self) {
+        if !self.history.is_empty() {
+            let newest: [f64; MAX_DIM] = core::array::from_fn(|i| {
+                if i < self.model.outputs() {
+                    self.history.get(0, i)
+                } else {
+                    0.0
+                }
+            });
+            self.history.push(&newest[..self.model.outputs()]);
+        }
+        self.current_missing = true;
+        // The free response stays computable from the held history; errors cannot occur
+        // here because the buffers were sized by the model.
+        if !self.history.is_empty() {
+            let _ = self.prepare_free_response();
+        }
+    }
+
+    fn prepare_free_response(&mut self) -> Result<(), IdentError> {
+        self.model
+            .write_free_regressor(&self.history, &mut self.current)?;
+        let rows = self.model.outputs();
+        self.model
+            .free_response_scaled(&self.current, &mut self.free[..rows])
+    }
+
+    /// The scaled free response c_k,ρ = W_ρ φ(z_k,ρ) + A_ρ z_k + b_ρ of every row, for the
+    /// inverse: the model's scaled prediction of y_{k+H} is `c + Σ_j B_j u_s^{∘j}`.
+    pub fn free_response_scaled(&self) -> &[f64] {
+        &self.free[..self.model.outputs()]
+    }
+
+    /// The regressor Φ_k under construction (its input part is that of the last commit
+    /// until [`commit`](Self::commit) is called).
+    pub fn current_regressor(&self) -> &[f64] {
+        &self.current
+    }
+
+    /// Takes the command u_k (physical units) that was applied: completes Φ_k with the input
+    /// powers and pushes it into the ring.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for a wrong length and [`IdentError::NonFinite`] for a
+    /// non-finite u_k (nothing changes then).
+    pub fn commit(&mut self, u: &[f64]) -> Result<(), IdentError> {
+        check_finite("input", u)?;
+        self.model.write_input_regressor(u, &mut self.current)?;
+        let len = self.current.len();
+        let slot = self.head;
+        self.ring[slot * len..(slot + 1) * len].copy_from_slice(&self.current);
+        self.ring_missing[slot] = self.current_missing;
+        self.head = (self.head + 1) % self.model.horizon();
+        self.ring_filled = (self.ring_filled + 1).min(self.model.horizon());
+        Ok(())
+    }
+}

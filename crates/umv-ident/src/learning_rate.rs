@@ -1,0 +1,210 @@
+//! The nLMS step size μ (Eqs. 15–16, 58) and the robust-adaptation options.
+
+use serde::{Deserialize, Serialize};
+
+use crate::IdentError;
+
+/// How the step size μ_ρ of each output row is chosen from ‖Φ_ρ‖².
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LearningRate {
+    /// Plain LMS: μ = `rate` whatever the regressor.
+    Fixed {
+        /// The step μ > 0.
+        rate: f64,
+    },
+    /// Normalised LMS: μ = μ̄ / (ε + ‖Φ‖²), stable for 0 < μ̄ < 2. The paper's "learning
+    /// rate 0.3" is μ̄ = 0.3.
+    Normalised {
+        /// μ̄ in (0, 2).
+        rate: f64,
+        /// ε ≥ 0 regularises a small regressor.
+        #[serde(default = "default_epsilon")]
+        epsilon: f64,
+    },
+    /// The paper's adaptive rate at a fraction κ of the Eq. 58 bound:
+    /// μ = κ · 2 / (Ẏ_m (ε + ‖Φ‖²)) with Ẏ_m = 1 for this linear-in-parameters model
+    /// (Section V-C uses κ = 0.9).
+    Bounded {
+        /// κ in (0, 1).
+        fraction: f64,
+        /// ε ≥ 0 regularises a small regressor.
+        #[serde(default = "default_epsilon")]
+        epsilon: f64,
+    },
+}
+
+fn default_epsilon() -> f64 {
+    1e-6
+}
+
+impl LearningRate {
+    /// The paper's fixed normalised rate, μ̄ = 0.3.
+    pub fn paper() -> Self {
+        Self::Normalised {
+            rate: 0.3,
+            epsilon: default_epsilon(),
+        }
+    }
+
+    /// The paper's adaptive rate, κ = 0.9 of the Eq. 58 bound.
+    pub fn paper_adaptive() -> Self {
+        Self::Bounded {
+            fraction: 0.9,
+            epsilon: default_epsilon(),
+        }
+    }
+
+    /// Checks the mode's constants.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] for a non-finite or out-of-range constant. μ̄ ≥ 2 and
+    /// κ ≥ 1 are accepted (they are what the property tests use to show the bound failing)
+    /// but must be positive.
+    pub fn validate(&self) -> Result<(), IdentError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let (ok, field) = match *self {
+            Self::Fixed { rate } => (positive(rate), "learning_rate.rate"),
+            Self::Normalised { rate, epsilon } => (
+                positive(rate) && epsilon.is_finite() && epsilon >= 0.0,
+                "learning_rate.rate/epsilon",
+            ),
+            Self::Bounded { fraction, epsilon } => (
+                positive(fraction) && epsilon.is_finite() && epsilon >= 0.0,
+                "learning_rate.fraction/epsilon",
+            ),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(IdentError::InvalidConfig {
+                field,
+                reason: "must be finite and positive (ε finite and ≥ 0)",
+            })
+        }
+    }
+
+    /// The step μ for a row with ‖Φ‖² = `norm_sq`.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::ZeroRegressor`] (with row `row`) when a normalised mode meets a zero
+    /// regressor with ε = 0.
+    pub fn step(&self, norm_sq: f64, row: usize) -> Result<f64, IdentError> {
+        let normalise = |numerator: f64, epsilon: f64| {
+            let denominator = epsilon + norm_sq;
+            if denominator > 0.0 {
+                Ok(numerator / denominator)
+            } else {
+                Err(IdentError::ZeroRegressor { row })
+            }
+        };
+        match *self {
+            Self::Fixed { rate } => Ok(rate),
+            Self::Normalised { rate, epsilon } => normalise(rate, epsilon),
+            Self::Bounded { fraction, epsilon } => normalise(fraction * 2.0, epsilon),
+        }
+    }
+}
+
+/// Robust modifications of the nLMS update, each optional and off in the paper's preset.
+///
+/// The energy relations of Section III (see [`crate::energy`]) assume the plain update of
+/// Eqs. 15–16. What each modification does to them:
+/// - the dead zone skips rows whose |e| ≤ threshold: a skipped step changes nothing, so the
+///   relations hold trivially for it and unchanged for the others;
+/// - leakage (σ-modification) adds −μσ(θ − θ₀): it trades the lossless identity (Eq. 51) for
+///   bounded parameters without excitation; the bound of Eq. 42 then holds only up to a term
+///   in σ‖θ* − θ₀‖²;
+/// - projection onto a ball around θ₀ never increases ‖θ̃‖ when θ* lies in the ball (the ball
+///   is convex), so the step inequality of Eq. 40 still holds;
+/// - excitation gating skips the whole update when the regressor has changed too little
+///   since the previous sample, like the dead zone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RobustAdaptation {
+    /// No update of a row while its scaled prediction error |e_ρ| is at or below this.
+    #[serde(default)]
+    pub dead_zone: Option<f64>,
+    /// σ of the σ-modification: θ ← θ + μ(eΦ − σ(θ − θ₀)).
+    #[serde(default)]
+    pub leakage: Option<f64>,
+    /// Radius R of the projection that keeps ‖θ_ρ − θ₀,ρ‖ ≤ R for every row.
+    #[serde(default)]
+    pub projection_radius: Option<f64>,
+    /// No update while ‖Φ_ρ,k − Φ_ρ,k−1‖² of every row is below this.
+    #[serde(default)]
+    pub excitation_threshold: Option<f64>,
+}
+
+impl RobustAdaptation {
+    /// Checks every threshold is finite and non-negative (radius positive).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] naming the field.
+    pub fn validate(&self) -> Result<(), IdentError> {
+        let non_negative = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v >= 0.0);
+        let checks = [
+            (non_negative(self.dead_zone), "robust.dead_zone"),
+            (non_negative(self.leakage), "robust.leakage"),
+            (
+                self.projection_radius
+                    .is_none_or(|v| v.is_finite() && v > 0.0),
+                "robust.projection_radius",
+            ),
+            (
+                non_negative(self.excitation_threshold),
+                "robust.excitation_threshold",
+            ),
+        ];
+        for (ok, field) in checks {
+            if !ok {
+                return Err(IdentError::InvalidConfig {
+                    field,
+                    reason: "must be finite and non-negative (radius positive)",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How a model adapts: the step-size rule and the robust modifications.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adaptation {
+    /// The step-size rule.
+    #[serde(default = "LearningRate::paper")]
+    pub learning_rate: LearningRate,
+    /// The robust modifications (all off by default).
+    #[serde(default)]
+    pub robust: RobustAdaptation,
+}
+
+impl Default for Adaptation {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Adaptation {
+    /// The paper's adaptation: normalised LMS with μ̄ = 0.3, no robust modification.
+    pub fn paper() -> Self {
+        Self {
+            learning_rate: LearningRate::paper(),
+            robust: RobustAdaptation::default(),
+        }
+    }
+
+    /// Checks both parts.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] naming the field.
+    pub fn validate(&self) -> Result<(), IdentError> {
+        self.learning_rate.validate()?;
+        self.robust.validate()
+    }
+}

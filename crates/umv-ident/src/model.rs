@@ -1,0 +1,341 @@
+//! The MIMO U-model: its parameters, regressor and prediction (Eqs. 4–14).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::IdentError;
+use crate::config::{Layout, UModelConfig};
+use crate::history::OutputHistory;
+use crate::rbf::Rbf;
+
+/// A coupled MIMO U-model, linear in its parameters θ (Eqs. 5, 12, 13):
+///
+/// ```text
+/// ŷ_ρ = θ_ρ · Φ_ρ,   Φ_ρ = [φ(z_ρ); z; 1; u; u^{∘2}; …; u^{∘N}],   ρ = 1..r
+/// ```
+///
+/// in scaled units. The regressor of all rows is a flat slice of r·P entries, row after
+/// row, laid out by [`Layout`]; every method that takes one checks its length. Dimensions are
+/// fixed at construction: nothing here allocates after [`UModel::new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct UModel {
+    config: UModelConfig,
+    layout: Layout,
+    theta: Vec<f64>,
+    rbf: Option<Rbf>,
+    input_scale: Vec<f64>,
+    output_scale: Vec<f64>,
+}
+
+impl UModel {
+    /// A model with every parameter at `config.initial_parameter` (the paper: 0.1).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] when the configuration is invalid (K = 0, N = 0,
+    /// non-positive width, mismatched scales, …).
+    pub fn new(config: UModelConfig) -> Result<Self, IdentError> {
+        config.validate()?;
+        let layout = Layout::of(&config);
+        let resolve = |scales: &[f64], len| {
+            if scales.is_empty() {
+                vec![1.0; len]
+            } else {
+                scales.to_vec()
+            }
+        };
+        let input_scale = resolve(&config.input_scale, config.inputs);
+        let output_scale = resolve(&config.output_scale, config.outputs);
+        Ok(Self {
+            theta: vec![config.initial_parameter; layout.len()],
+            rbf: config.free_response.rbf.as_ref().map(Rbf::new),
+            layout,
+            config,
+            input_scale,
+            output_scale,
+        })
+    }
+
+    /// The configuration the model was built from.
+    pub fn config(&self) -> &UModelConfig {
+        &self.config
+    }
+
+    /// Where each parameter sits.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// Number of outputs r.
+    pub fn outputs(&self) -> usize {
+        self.layout.outputs
+    }
+
+    /// Number of inputs n.
+    pub fn inputs(&self) -> usize {
+        self.layout.inputs
+    }
+
+    /// The prediction horizon H.
+    pub fn horizon(&self) -> usize {
+        self.config.horizon
+    }
+
+    /// Entries per row P.
+    pub fn row_len(&self) -> usize {
+        self.layout.row_len()
+    }
+
+    /// All parameters θ, row after row (r·P entries).
+    pub fn parameters(&self) -> &[f64] {
+        &self.theta
+    }
+
+    /// The parameters θ_ρ of one output row.
+    pub fn row_parameters(&self, row: usize) -> &[f64] {
+        let p = self.row_len();
+        &self.theta[row * p..(row + 1) * p]
+    }
+
+    /// Mutable parameters, for the update laws in this crate.
+    pub(crate) fn parameters_mut(&mut self) -> &mut [f64] {
+        &mut self.theta
+    }
+
+    /// Replaces every parameter.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for a wrong length and [`IdentError::NonFinite`] for a
+    /// non-finite entry; the model is then unchanged.
+    pub fn set_parameters(&mut self, theta: &[f64]) -> Result<(), IdentError> {
+        check_len("parameters", theta, self.theta.len())?;
+        check_finite("parameters", theta)?;
+        self.theta.copy_from_slice(theta);
+        Ok(())
+    }
+
+    /// Puts every parameter back at the configured initial value.
+    pub fn reset_parameters(&mut self) {
+        self.theta.fill(self.config.initial_parameter);
+    }
+
+    /// Per-input scale (the model sees `u_i / input_scale[i]`).
+    pub fn input_scale(&self) -> &[f64] {
+        &self.input_scale
+    }
+
+    /// Per-output scale (the model predicts `y_ρ / output_scale[ρ]`).
+    pub fn output_scale(&self) -> &[f64] {
+        &self.output_scale
+    }
+
+    /// How many past measurements the free response needs, including the newest.
+    pub fn history_depth(&self) -> usize {
+        let free = &self.config.free_response;
+        let linear = free.linear.as_ref().map_or(0, |linear| {
+            linear
+                .lags
+                .max(usize::from(!linear.difference_scale.is_empty()))
+        });
+        let rbf = free.rbf.as_ref().map_or(0, |rbf| rbf.lag);
+        linear.max(rbf) + 1
+    }
+
+    /// An output history of the depth this model needs.
+    pub fn new_history(&self) -> OutputHistory {
+        OutputHistory::new(self.outputs(), self.history_depth())
+    }
+
+    /// A zeroed regressor buffer of r·P entries.
+    pub fn new_regressor(&self) -> Vec<f64> {
+        vec![0.0; self.layout.len()]
+    }
+
+    /// Writes the free part of every row of Φ_k from the measured outputs in `history`
+    /// (newest = y_k): the RBF activations φ(z_{k,ρ}) of Eq. 14, the linear features z_k
+    /// (scaled outputs, lags, velocities) and the bias 1.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] when `phi` is not r·P long or the history has other
+    /// dimensions than [`UModel::new_history`].
+    pub fn write_free_regressor(
+        &self,
+        history: &OutputHistory,
+        phi: &mut [f64],
+    ) -> Result<(), IdentError> {
+        check_len("regressor", phi, self.layout.len())?;
+        if history.depth() < self.history_depth() {
+            return Err(IdentError::Dimension {
+                what: "output history depth",
+                expected: self.history_depth(),
+                got: history.depth(),
+            });
+        }
+        let free = &self.config.free_response;
+        let p = self.row_len();
+        for (row, phi_row) in phi.chunks_exact_mut(p).enumerate() {
+            let (rbf_part, rest) = phi_row.split_at_mut(self.layout.neurons);
+            if let (Some(rbf), Some(config)) = (&self.rbf, &free.rbf) {
+                rbf.activations(history.get(config.lag, row), rbf_part);
+            }
+            let (linear_part, rest) = rest.split_at_mut(self.layout.features);
+            if let Some(linear) = &free.linear {
+                let mut out = linear_part.iter_mut();
+                let sources = if linear.coupled {
+                    0..self.outputs()
+                } else {
+                    row..row + 1
+                };
+                for source in sources {
+                    let scale = self.output_scale[source];
+                    for lag in 0..=linear.lags {
+                        if let Some(slot) = out.next() {
+                            *slot = history.get(lag, source) / scale;
+                        }
+                    }
+                    if let (Some(&difference_scale), Some(slot)) =
+                        (linear.difference_scale.get(source), out.next())
+                    {
+                        *slot =
+                            (history.get(0, source) - history.get(1, source)) / difference_scale;
+                    }
+                }
+            }
+            if self.layout.bias {
+                rest[0] = 1.0;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the input part of every row of Φ_k: the scaled powers u_s, u_s^{∘2}, …,
+    /// u_s^{∘N} of Eq. 6 (u_s = u / input_scale, `u` in physical units).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for wrong lengths.
+    pub fn write_input_regressor(&self, u: &[f64], phi: &mut [f64]) -> Result<(), IdentError> {
+        check_len("input", u, self.inputs())?;
+        check_len("regressor", phi, self.layout.len())?;
+        let free = self.layout.free_len();
+        let n = self.inputs();
+        for phi_row in phi.chunks_exact_mut(self.row_len()) {
+            let powers = &mut phi_row[free..];
+            for (i, (&ui, &scale)) in u.iter().zip(&self.input_scale).enumerate() {
+                let us = ui / scale;
+                let mut power = us;
+                for j in 0..self.layout.degree {
+                    powers[j * n + i] = power;
+                    power *= us;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The scaled prediction of one row, θ_ρ · Φ_ρ.
+    pub fn predict_row_scaled(&self, row: usize, phi: &[f64]) -> f64 {
+        let p = self.row_len();
+        dot(self.row_parameters(row), &phi[row * p..(row + 1) * p])
+    }
+
+    /// The prediction ŷ = θ Φ (Eq. 5) in physical units, into `y_hat` (length r).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for wrong lengths.
+    pub fn predict(&self, phi: &[f64], y_hat: &mut [f64]) -> Result<(), IdentError> {
+        check_len("regressor", phi, self.layout.len())?;
+        check_len("prediction", y_hat, self.outputs())?;
+        for (row, (out, scale)) in y_hat.iter_mut().zip(&self.output_scale).enumerate() {
+            *out = self.predict_row_scaled(row, phi) * scale;
+        }
+        Ok(())
+    }
+
+    /// The scaled free response c_ρ = W_ρ φ + A_ρ z + b_ρ of every row (the constant of the
+    /// polynomial that the inverse solves, Eq. 17), into `c` (length r).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for wrong lengths.
+    pub fn free_response_scaled(&self, phi: &[f64], c: &mut [f64]) -> Result<(), IdentError> {
+        check_len("regressor", phi, self.layout.len())?;
+        check_len("free response", c, self.outputs())?;
+        let p = self.row_len();
+        let free = self.layout.free_len();
+        for (row, out) in c.iter_mut().enumerate() {
+            *out = dot(
+                &self.theta[row * p..row * p + free],
+                &phi[row * p..row * p + free],
+            );
+        }
+        Ok(())
+    }
+
+    /// The scaled input coefficient B_{j,ρ,i} of Eq. 12: how u_{s,i}^j enters row ρ.
+    pub fn input_coefficient(&self, power: usize, row: usize, input: usize) -> f64 {
+        self.theta[row * self.row_len() + self.layout.input_power_index(power, input)]
+    }
+
+    /// The scaled Jacobian ∂ŷ_s/∂u_s = Σ_j j B_j diag(u_s^{∘(j−1)}) at the scaled input
+    /// `u_scaled`, row-major into `jacobian` (r·n entries).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for wrong lengths.
+    pub fn jacobian_scaled(
+        &self,
+        u_scaled: &[f64],
+        jacobian: &mut [f64],
+    ) -> Result<(), IdentError> {
+        let n = self.inputs();
+        check_len("input", u_scaled, n)?;
+        check_len("jacobian", jacobian, self.outputs() * n)?;
+        for (row, out_row) in jacobian.chunks_exact_mut(n).enumerate() {
+            for (i, (out, &u)) in out_row.iter_mut().zip(u_scaled).enumerate() {
+                let mut derivative = 0.0;
+                let mut u_power = 1.0;
+                for j in 1..=self.layout.degree {
+                    derivative += j as f64 * self.input_coefficient(j, row, i) * u_power;
+                    u_power *= u;
+                }
+                *out = derivative;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `Σ a_i b_i`.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Checks a slice's length.
+pub(crate) fn check_len(
+    what: &'static str,
+    slice: &[f64],
+    expected: usize,
+) -> Result<(), IdentError> {
+    if slice.len() == expected {
+        Ok(())
+    } else {
+        Err(IdentError::Dimension {
+            what,
+            expected,
+            got: slice.len(),
+        })
+    }
+}
+
+/// Checks that every entry is finite.
+pub(crate) fn check_finite(what: &'static str, slice: &[f64]) -> Result<(), IdentError> {
+    if slice.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(IdentError::NonFinite { what })
+    }
+}

@@ -1,0 +1,215 @@
+//! The normalised-LMS update of the U-model's parameters (Eqs. 15–16).
+
+use alloc::vec::Vec;
+
+use num_traits::Float;
+
+use crate::config::MAX_DIM;
+use crate::learning_rate::{Adaptation, LearningRate};
+use crate::model::{check_finite, check_len, dot};
+use crate::{IdentError, UModel};
+
+/// What one update did, per output row. Fixed-size: recording it allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateReport {
+    /// Number of rows filled in.
+    pub rows: usize,
+    /// A-priori prediction ŷ_ρ = θ_ρ Φ_ρ before the update, physical units.
+    pub prediction: [f64; MAX_DIM],
+    /// A-priori prediction error e_ρ = y_ρ − θ_ρ Φ_ρ in scaled units (the error of Eqs.
+    /// 15–16).
+    pub error: [f64; MAX_DIM],
+    /// The step μ_ρ the learning-rate rule gave (whether or not it was applied).
+    pub step: [f64; MAX_DIM],
+    /// ‖Φ_ρ‖².
+    pub regressor_norm_sq: [f64; MAX_DIM],
+    /// Whether the row's parameters were changed (a dead zone or the excitation gate may
+    /// skip a row).
+    pub updated: [bool; MAX_DIM],
+}
+
+impl UpdateReport {
+    fn empty(rows: usize) -> Self {
+        Self {
+            rows,
+            prediction: [0.0; MAX_DIM],
+            error: [0.0; MAX_DIM],
+            step: [0.0; MAX_DIM],
+            regressor_norm_sq: [0.0; MAX_DIM],
+            updated: [false; MAX_DIM],
+        }
+    }
+
+    /// μ_ρ‖Φ_ρ‖² of one row: the quantity the Eq. 58 bound keeps inside (0, 2).
+    pub fn step_times_norm(&self, row: usize) -> f64 {
+        self.step[row] * self.regressor_norm_sq[row]
+    }
+
+    /// Whether row `row` satisfied the Eq. 58 bound 0 < μ‖Φ‖² < 2 (Ẏ_m = 1).
+    pub fn within_bound(&self, row: usize) -> bool {
+        let product = self.step_times_norm(row);
+        product > 0.0 && product < 2.0
+    }
+
+    /// Whether every row satisfied the Eq. 58 bound.
+    pub fn all_within_bound(&self) -> bool {
+        (0..self.rows).all(|row| self.within_bound(row))
+    }
+}
+
+/// The nLMS update with its learning-rate rule and robust modifications.
+///
+/// Eqs. 15–16, for every row ρ: `θ_ρ ← θ_ρ + μ_ρ e_ρ Φ_ρᵀ`, with `e_ρ = y_ρ − θ_ρ Φ_ρ` (scaled)
+/// and μ_ρ from the [`LearningRate`]. The buffers are allocated once in [`Nlms::new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nlms {
+    adaptation: Adaptation,
+    /// θ₀, the parameters leakage pulls towards and projection is centred on.
+    anchor: Vec<f64>,
+    /// The regressor of the previous call, for the excitation gate.
+    previous: Vec<f64>,
+    has_previous: bool,
+    /// The candidate parameters, checked for finiteness before they replace θ.
+    candidate: Vec<f64>,
+}
+
+impl Nlms {
+    /// An update rule for `model`, anchored at its current parameters.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] for invalid adaptation constants.
+    pub fn new(adaptation: Adaptation, model: &UModel) -> Result<Self, IdentError> {
+        adaptation.validate()?;
+        Ok(Self {
+            adaptation,
+            anchor: model.parameters().to_vec(),
+            previous: model.new_regressor(),
+            has_previous: false,
+            candidate: model.parameters().to_vec(),
+        })
+    }
+
+    /// The adaptation settings.
+    pub fn adaptation(&self) -> &Adaptation {
+        &self.adaptation
+    }
+
+    /// Replaces the learning-rate rule.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::InvalidConfig`] for invalid constants; the rule is then unchanged.
+    pub fn set_learning_rate(&mut self, learning_rate: LearningRate) -> Result<(), IdentError> {
+        learning_rate.validate()?;
+        self.adaptation.learning_rate = learning_rate;
+        Ok(())
+    }
+
+    /// Sets θ₀, the anchor of leakage and projection (e.g. to a batch fit).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] or [`IdentError::NonFinite`].
+    pub fn set_anchor(&mut self, anchor: &[f64]) -> Result<(), IdentError> {
+        check_len("anchor", anchor, self.anchor.len())?;
+        check_finite("anchor", anchor)?;
+        self.anchor.copy_from_slice(anchor);
+        Ok(())
+    }
+
+    /// Forgets the previous regressor (the excitation gate starts afresh).
+    pub fn reset(&mut self) {
+        self.has_previous = false;
+    }
+
+    /// One update of `model` from the regressor `phi` (r·P) and the measurement `y`
+    /// (physical units, length r) it predicts.
+    ///
+    /// # Errors
+    ///
+    /// [`IdentError::Dimension`] for wrong lengths, [`IdentError::NonFinite`] for a
+    /// non-finite regressor, measurement or resulting parameter, [`IdentError::ZeroRegressor`]
+    /// for a zero row with ε = 0. On any error the parameters (and the gate's memory) are
+    /// left untouched.
+    pub fn update(
+        &mut self,
+        model: &mut UModel,
+        phi: &[f64],
+        y: &[f64],
+    ) -> Result<UpdateReport, IdentError> {
+        let rows = model.outputs();
+        let p = model.row_len();
+        check_len("regressor", phi, rows * p)?;
+        check_len("measurement", y, rows)?;
+        check_len("parameters", model.parameters(), self.candidate.len())?;
+        check_finite("regressor", phi)?;
+        check_finite("measurement", y)?;
+
+        let mut report = UpdateReport::empty(rows);
+        for row in 0..rows {
+            let phi_row = &phi[row * p..(row + 1) * p];
+            let scale = model.output_scale()[row];
+            let prediction = model.predict_row_scaled(row, phi);
+            let norm_sq = dot(phi_row, phi_row);
+            report.prediction[row] = prediction * scale;
+            report.error[row] = y[row] / scale - prediction;
+            report.regressor_norm_sq[row] = norm_sq;
+            report.step[row] = self.adaptation.learning_rate.step(norm_sq, row)?;
+        }
+
+        let robust = self.adaptation.robust;
+        let gated = robust.excitation_threshold.is_some_and(|threshold| {
+            self.has_previous
+                && phi
+                    .chunks_exact(p)
+                    .zip(self.previous.chunks_exact(p))
+                    .all(|(now, before)| squared_distance(now, before) < threshold)
+        });
+
+        self.candidate.copy_from_slice(model.parameters());
+        for row in 0..rows {
+            let error = report.error[row];
+            let skip = gated
+                || robust
+                    .dead_zone
+                    .is_some_and(|zone| Float::abs(error) <= zone);
+            if skip {
+                continue;
+            }
+            let step = report.step[row];
+            let theta = &mut self.candidate[row * p..(row + 1) * p];
+            let anchor = &self.anchor[row * p..(row + 1) * p];
+            let phi_row = &phi[row * p..(row + 1) * p];
+            let leakage = robust.leakage.unwrap_or(0.0);
+            for ((t, &a), &f) in theta.iter_mut().zip(anchor).zip(phi_row) {
+                *t += step * (error * f - leakage * (*t - a));
+            }
+            if let Some(radius) = robust.projection_radius {
+                project_onto_ball(theta, anchor, radius);
+            }
+            report.updated[row] = true;
+        }
+        check_finite("updated parameters", &self.candidate)?;
+        model.parameters_mut().copy_from_slice(&self.candidate);
+        self.previous.copy_from_slice(phi);
+        self.has_previous = true;
+        Ok(report)
+    }
+}
+
+/// ‖a − b‖².
+fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Moves `theta` onto the ball ‖θ − centre‖ ≤ radius if it lies outside.
+fn project_onto_ball(theta: &mut [f64], centre: &[f64], radius: f64) {
+    let distance = Float::sqrt(squared_distance(theta, centre));
+    if distance > radius {
+        let shrink = radius / distance;
+        for (t, &c) in theta.iter_mut().zip(centre) {
+            *t = c + (*t - c) * shrink;
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! Invalid configurations fail at construction; non-finite or degenerate data are rejected
+//! with the parameters left untouched.
+
+use umv_ident::{
+    Adaptation, FreeResponse, IdentError, LearningRate, LinearTerms, Nlms, OnlineLearner,
+    RbfConfig, RobustAdaptation, SavedModel, UModel, UModelConfig,
+};
+
+fn paper() -> UModelConfig {
+    UModelConfig::paper(2, 2, RbfConfig::paper_usv())
+}
+
+fn field_of(err: IdentError) -> &'static str {
+    match err {
+        IdentError::InvalidConfig { field, .. } => field,
+        other => panic!("expected InvalidConfig, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_configurations_name_the_field() {
+    let cases: Vec<(UModelConfig, &str)> = vec![
+        (
+            UModelConfig {
+                degree: 0,
+                ..paper()
+            },
+            "degree",
+        ),
+        (
+            UModelConfig {
+                degree: 6,
+                ..paper()
+            },
+            "degree",
+        ),
+        (
+            UModelConfig {
+                outputs: 0,
+                ..paper()
+            },
+            "outputs",
+        ),
+        (
+            UModelConfig {
+                inputs: 7,
+                ..paper()
+            },
+            "inputs",
+        ),
+        (
+            UModelConfig {
+                horizon: 0,
+                ..paper()
+            },
+            "horizon",
+        ),
+        (
+            UModelConfig {
+                initial_parameter: f64::NAN,
+                ..paper()
+            },
+            "initial_parameter",
+        ),
+        (
+            UModelConfig {
+                input_scale: vec![1.0],
+                ..paper()
+            },
+            "input_scale",
+        ),
+        (
+            UModelConfig {
+                output_scale: vec![1.0, -2.0],
+                ..paper()
+            },
+            "output_scale",
+        ),
+        (
+            UModelConfig {
+                free_response: FreeResponse {
+                    rbf: Some(RbfConfig {
+                        centres: vec![],
+                        width: None,
+                        lag: 0,
+                    }),
+                    ..FreeResponse::default()
+                },
+                ..paper()
+            },
+            "free_response.rbf.centres",
+        ),
+        (
+            UModelConfig {
+                free_response: FreeResponse {
+                    rbf: Some(RbfConfig {
+                        centres: vec![0.0, 1.0],
+                        width: Some(0.0),
+                        lag: 0,
+                    }),
+                    ..FreeResponse::default()
+                },
+                ..paper()
+            },
+            "free_response.rbf.width",
+        ),
+        (
+            UModelConfig {
+                free_response: FreeResponse {
+                    rbf: Some(RbfConfig {
+                        centres: vec![1.0, 1.0],
+                        width: None,
+                        lag: 0,
+                    }),
+                    ..FreeResponse::default()
+                },
+                ..paper()
+            },
+            "free_response.rbf.width",
+        ),
+        (
+            UModelConfig {
+                free_response: FreeResponse {
+                    linear: Some(LinearTerms {
+                        lags: 1,
+                        difference_scale: vec![0.1, 0.1],
+                        coupled: false,
+                    }),
+                    ..FreeResponse::default()
+                },
+                ..paper()
+            },
+            "free_response.linear.difference_scale",
+        ),
+    ];
+    for (config, field) in cases {
+        assert_eq!(field_of(UModel::new(config).expect_err("invalid")), field);
+    }
+    let bad_rate = Adaptation {
+        learning_rate: LearningRate::Normalised {
+            rate: -0.3,
+            epsilon: 0.0,
+        },
+        robust: RobustAdaptation::default(),
+    };
+    let model = UModel::new(paper()).expect("valid");
+    assert!(matches!(
+        Nlms::new(bad_rate, &model),
+        Err(IdentError::InvalidConfig { .. })
+    ));
+}
+
+#[test]
+fn unknown_fields_are_rejected() {
+    let json = r#"{"outputs":1,"inputs":1,"degre":3}"#;
+    let err = serde_json::from_str::<UModelConfig>(json).expect_err("typo");
+    assert!(err.to_string().contains("degre"), "{err}");
+}
+
+#[test]
+fn non_finite_data_leave_the_parameters_untouched() {
+    let mut model = UModel::new(paper()).expect("valid");
+    let mut nlms = Nlms::new(Adaptation::paper(), &model).expect("valid");
+    let before = model.parameters().to_vec();
+    let mut phi = model.new_regressor();
+    phi.fill(0.5);
+    for (phi, y) in [
+        (phi.clone(), vec![f64::NAN, 0.0]),
+        (phi.clone(), vec![0.0, f64::INFINITY]),
+        (
+            {
+                let mut bad = phi.clone();
+                bad[3] = f64::NAN;
+                bad
+            },
+            vec![0.0, 0.0],
+        ),
+    ] {
+        let err = nlms.update(&mut model, &phi, &y).expect_err("non-finite");
+        assert!(matches!(err, IdentError::NonFinite { .. }), "{err:?}");
+        assert_eq!(model.parameters(), &before[..]);
+    }
+    // A huge fixed step that overflows is refused as a whole.
+    let mut overflow = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::Fixed { rate: 1e300 },
+            robust: RobustAdaptation::default(),
+        },
+        &model,
+    )
+    .expect("valid");
+    let err = overflow
+        .update(&mut model, &phi, &[1e300, 1e300])
+        .expect_err("overflow");
+    assert!(matches!(err, IdentError::NonFinite { .. }), "{err:?}");
+    assert_eq!(model.parameters(), &before[..]);
+
+    // The learner refuses a non-finite measurement or command and changes nothing.
+    let mut learner = OnlineLearner::new(model.clone(), Adaptation::paper()).expect("valid");
+    learner.observe(&[0.1, 0.2]).expect("finite");
+    learner.commit(&[0.0, 0.0]).expect("finite");
+    let snapshot = learner.clone();
+    assert!(learner.observe(&[f64::NAN, 0.2]).is_err());
+    assert!(learner.commit(&[f64::NEG_INFINITY, 0.0]).is_err());
+    assert_eq!(learner, snapshot);
+    assert!(
+        learner.observe(&[0.1]).is_err(),
+        "wrong length must be refused"
+    );
+}
+
+#[test]
+fn a_zero_regressor_with_zero_epsilon_is_refused() {
+    let config = UModelConfig {
+        free_response: FreeResponse::default(),
+        ..paper()
+    };
+    let mut model = UModel::new(config).expect("valid");
+    let before = model.parameters().to_vec();
+    let mut nlms = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::Normalised {
+                rate: 0.5,
+                epsilon: 0.0,
+            },
+            robust: RobustAdaptation::default(),
+        },
+        &model,
+    )
+    .expect("valid");
+    let phi = model.new_regressor();
+    let err = nlms
+        .update(&mut model, &phi, &[1.0, 1.0])
+        .expect_err("zero regressor");
+    assert_eq!(err, IdentError::ZeroRegressor { row: 0 });
+    assert_eq!(model.parameters(), &before[..]);
+}
+
+#[test]
+fn saved_models_are_validated_on_load() {
+    let model = UModel::new(paper()).expect("valid");
+    let mut saved = SavedModel::from(&model);
+    saved.parameters.pop();
+    assert!(matches!(
+        UModel::try_from(saved),
+        Err(IdentError::Dimension { .. })
+    ));
+    let mut saved = SavedModel::from(&model);
+    saved.parameters[0] = f64::NAN;
+    assert!(matches!(
+        UModel::try_from(saved),
+        Err(IdentError::NonFinite { .. })
+    ));
+}

@@ -1,0 +1,62 @@
+//! Batch least squares recovers the true model and agrees with the online learner's limit.
+
+use proptest::prelude::*;
+use umv_ident::{
+    Adaptation, IdentError, LearningRate, OnlineLearner, RobustAdaptation, UModel, fit_batch,
+};
+
+use crate::learner::replay;
+use crate::support::{
+    config_with_rbf_width, normalised_excitation, relative_distance, rng, simulate_truth,
+    stable_truth,
+};
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// From noise-free, persistently exciting data (λ_min of the normalised regressor
+    /// covariance ≥ 1e-3, measured) the fit recovers θ* to 1e-8 (relative), and the online
+    /// learner run over the same log ends at the same parameters.
+    #[test]
+    fn batch_recovers_the_truth_and_matches_the_online_limit(config in config_with_rbf_width(Some(0.25)), seed in any::<u64>()) {
+        let mut rng = rng(seed);
+        let model = UModel::new(config).expect("valid");
+        let truth = stable_truth(&model, &mut rng);
+        let (inputs, outputs) = simulate_truth(&model, &truth, 3_000, &mut rng);
+        prop_assume!(normalised_excitation(&model, &inputs, &outputs) >= 1e-3);
+        let fit = fit_batch(&model, &inputs, &outputs).expect("exciting log");
+        let error = relative_distance(&fit.parameters, &truth);
+        prop_assert!(error < 1e-8, "batch relative error {error:e} (condition {:?})", fit.condition);
+        prop_assert!(fit.residual_rms.iter().all(|&rms| rms < 1e-9));
+
+        let mut learner = OnlineLearner::new(
+            model,
+            Adaptation {
+                learning_rate: LearningRate::Normalised { rate: 1.0, epsilon: 0.0 },
+                robust: RobustAdaptation::default(),
+            },
+        ).expect("valid");
+        for _ in 0..8 {
+            learner.clear_signals();
+            replay(&mut learner, &inputs, &outputs);
+        }
+        let gap = relative_distance(learner.model().parameters(), &fit.parameters);
+        prop_assert!(gap < 1e-6, "online limit differs from the batch fit by {gap:e}");
+    }
+}
+
+#[test]
+fn an_unexciting_log_is_refused() {
+    let model = UModel::new(umv_ident::UModelConfig::paper(
+        1,
+        1,
+        umv_ident::RbfConfig::paper_usv(),
+    ))
+    .expect("valid");
+    let inputs = vec![0.5; 500];
+    let outputs = vec![0.2; 500];
+    let err = fit_batch(&model, &inputs, &outputs).expect_err("constant log");
+    assert!(matches!(err, IdentError::Batch { .. }), "{err:?}");
+    let err = fit_batch(&model, &inputs[..3], &outputs[..3]).expect_err("short log");
+    assert!(matches!(err, IdentError::Batch { .. }), "{err:?}");
+}

@@ -1,0 +1,215 @@
+//! Online identification: convergence on noise-free data from a true U-model (through the
+//! horizon ring), the robust modifications, and dropouts.
+
+use proptest::prelude::*;
+use umv_ident::{
+    Adaptation, FreeResponse, LearningRate, Nlms, OnlineLearner, RobustAdaptation, UModel,
+    UModelConfig,
+};
+
+use crate::support::{
+    config, config_with_rbf_width, normalised_excitation, relative_distance, rng, simulate_truth,
+    stable_truth, uniform,
+};
+
+/// Runs `learner` over a logged sequence as the controller would: observe y_k, commit u_k.
+pub fn replay(learner: &mut OnlineLearner, inputs: &[f64], outputs: &[f64]) {
+    let (r, n) = (learner.model().outputs(), learner.model().inputs());
+    for (u, y) in inputs.chunks_exact(n).zip(outputs.chunks_exact(r)) {
+        learner.observe(y).expect("finite data");
+        learner.commit(u).expect("finite input");
+    }
+}
+
+fn normalised(rate: f64) -> Adaptation {
+    Adaptation {
+        learning_rate: LearningRate::Normalised { rate, epsilon: 0.0 },
+        robust: RobustAdaptation::default(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Noise-free data from a random true U-model under random inputs drive the relative
+    /// parameter error below 1e-6 with μ̄ = 1, for every horizon H = 1..3 (the ring pairs Φ_k
+    /// with y_{k+H}, or this would not converge), whenever the data are persistently exciting:
+    /// the normalised regressor covariance has λ_min ≥ 1e-3 (measured; about one draw in
+    /// twenty is not, e.g. when the outputs rarely visit an RBF centre, and is skipped).
+    #[test]
+    fn online_nlms_converges_to_the_true_model(config in config_with_rbf_width(Some(0.25)), seed in any::<u64>()) {
+        let mut rng = rng(seed);
+        let model = UModel::new(config).expect("valid");
+        let truth = stable_truth(&model, &mut rng);
+        let (inputs, outputs) = simulate_truth(&model, &truth, 20_000, &mut rng);
+        prop_assume!(normalised_excitation(&model, &inputs, &outputs) >= 1e-3);
+        let mut learner = OnlineLearner::new(model, normalised(1.0)).expect("valid");
+        replay(&mut learner, &inputs, &outputs);
+        let error = relative_distance(learner.model().parameters(), &truth);
+        prop_assert!(error < 1e-6, "relative parameter error {error:e}");
+    }
+}
+
+#[test]
+fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.horizon = 2;
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    let mut phis = Vec::new();
+    for (k, y) in [0.1, 0.2, 0.3, 0.4].into_iter().enumerate() {
+        let observation = learner.observe(&[y]).expect("finite");
+        if k < 2 {
+            assert!(observation.prediction.is_none() && observation.update.is_none());
+        } else {
+            // The error is y_k minus the prediction from Φ_{k−2} with the current θ.
+            let phi: &Vec<f64> = &phis[k - 2];
+            let report = observation.update.expect("updated");
+            let before = report.prediction[0];
+            assert!((report.error[0] - (y - before)).abs() < 1e-15);
+            assert!(phi.iter().all(|v| v.is_finite()));
+        }
+        learner.commit(&[0.5 * k as f64]).expect("finite");
+        phis.push(learner.current_regressor().to_vec());
+    }
+}
+
+#[test]
+fn dead_zone_skips_small_errors() {
+    let model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::paper(),
+            robust: RobustAdaptation {
+                dead_zone: Some(0.05),
+                ..RobustAdaptation::default()
+            },
+        },
+        &model,
+    )
+    .expect("valid");
+    let mut model = model;
+    let phi = vec![1.0; model.parameters().len()];
+    let prediction: f64 = model.parameters().iter().sum();
+    let before = model.parameters().to_vec();
+    let report = nlms
+        .update(&mut model, &phi, &[prediction + 0.04])
+        .expect("finite");
+    assert!(!report.updated[0]);
+    assert_eq!(model.parameters(), &before[..]);
+    let report = nlms
+        .update(&mut model, &phi, &[prediction + 0.06])
+        .expect("finite");
+    assert!(report.updated[0]);
+    assert_ne!(model.parameters(), &before[..]);
+}
+
+proptest! {
+    /// Projection keeps every row within its radius of θ₀ whatever the data.
+    #[test]
+    fn projection_keeps_parameters_in_the_ball(config in config(), seed in any::<u64>(), radius in 0.01f64..2.0) {
+        let mut rng = rng(seed);
+        let mut model = UModel::new(config).expect("valid");
+        let anchor = model.parameters().to_vec();
+        let mut nlms = Nlms::new(
+            Adaptation {
+                learning_rate: LearningRate::Normalised { rate: 1.0, epsilon: 1e-9 },
+                robust: RobustAdaptation { projection_radius: Some(radius), ..RobustAdaptation::default() },
+            },
+            &model,
+        ).expect("valid");
+        let len = model.parameters().len();
+        let p = model.row_len();
+        for _ in 0..50 {
+            let phi = uniform(&mut rng, len, 1.0);
+            let y = uniform(&mut rng, model.outputs(), 100.0);
+            nlms.update(&mut model, &phi, &y).expect("finite");
+            for (row, centre) in model.parameters().chunks_exact(p).zip(anchor.chunks_exact(p)) {
+                let distance: f64 = row.iter().zip(centre).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+                prop_assert!(distance <= radius * (1.0 + 1e-12), "distance {distance} > radius {radius}");
+            }
+        }
+    }
+
+    /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ).
+    #[test]
+    fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0) {
+        let mut rng = rng(seed);
+        let config = UModelConfig { free_response: FreeResponse { bias: true, ..FreeResponse::default() }, ..UModelConfig::paper(1, 2, umv_ident::RbfConfig::paper_usv()) };
+        let mut model = UModel::new(config).expect("valid");
+        let anchor = model.parameters().to_vec();
+        let len = anchor.len();
+        let mut nlms = Nlms::new(
+            Adaptation {
+                learning_rate: LearningRate::Fixed { rate: 0.5 },
+                robust: RobustAdaptation { leakage: Some(sigma), ..RobustAdaptation::default() },
+            },
+            &model,
+        ).expect("valid");
+        let start = uniform(&mut rng, len, 1.0);
+        model.set_parameters(&start).expect("finite");
+        let phi = uniform(&mut rng, len, 1.0);
+        let prediction: f64 = start.iter().zip(&phi).map(|(t, f)| t * f).sum();
+        nlms.update(&mut model, &phi, &[prediction]).expect("finite");
+        for ((after, before), a) in model.parameters().iter().zip(&start).zip(&anchor) {
+            let expected = a + (before - a) * (1.0 - 0.5 * sigma);
+            prop_assert!((after - expected).abs() <= 1e-12);
+        }
+    }
+}
+
+#[test]
+fn excitation_gate_skips_a_repeated_regressor() {
+    let mut model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::paper(),
+            robust: RobustAdaptation {
+                excitation_threshold: Some(1e-6),
+                ..RobustAdaptation::default()
+            },
+        },
+        &model,
+    )
+    .expect("valid");
+    let phi = vec![0.3; model.parameters().len()];
+    assert!(
+        nlms.update(&mut model, &phi, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    let held = model.parameters().to_vec();
+    assert!(
+        !nlms
+            .update(&mut model, &phi, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    assert_eq!(model.parameters(), &held[..]);
+    let moved: Vec<f64> = phi.iter().map(|v| v + 0.01).collect();
+    assert!(
+        nlms.update(&mut model, &moved, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+}
+
+#[test]
+fn a_dropout_is_never_paired_with_a_measurement() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.horizon = 2;
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
+    learner.observe(&[0.1]).expect("finite");
+    learner.commit(&[0.2]).expect("finite");
+    learner.observe_missing();
+    learner.commit(&[0.2]).expect("finite");
+    // y_2 pairs with Φ_0 (valid): an update.
+    assert!(learner.observe(&[0.3]).expect("finite").update.is_some());
+    learner.commit(&[0.2]).expect("finite");
+    // y_3 would pair with Φ_1, made from the missing sample: no update, no prediction.
+    let observation = learner.observe(&[0.4]).expect("finite");
+    assert!(observation.update.is_none() && observation.prediction.is_none());
+}

@@ -1,0 +1,9 @@
+//! Integration tests of umv-ident: the energy relations of Section III, convergence, the
+//! horizon pairing, batch identification, persistence and bad input.
+
+mod bad_input;
+mod batch;
+mod energy;
+mod learner;
+mod model;
+mod support;
