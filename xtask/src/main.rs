@@ -19,7 +19,7 @@ const HIGH_PROPTEST_CASES: &str = "4096";
 /// The property tests that `verify` reruns at [`HIGH_PROPTEST_CASES`]: (package, test target,
 /// name filter). These are the energy relations of the paper's Section III and the
 /// never-emit-NaN guarantees.
-const ROBUSTNESS_TESTS: &[(&str, &str, &str)] = &[];
+const ROBUSTNESS_TESTS: &[(&str, &str, &str)] = &[("umv-ident", "lib", "energy::")];
 
 /// Crates that must build without the standard library (issue 8: the controller core goes
 /// onto a microcontroller).
