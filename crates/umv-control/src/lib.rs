@@ -32,6 +32,14 @@ pub use rate::DerivativeSource;
 pub use sliding_mode::{
     NominalModel, PAPER_ROV_BOUNDARY_LAYER, PAPER_ROV_DIVISOR, PAPER_ROV_TUNING,
     PAPER_USV_BOUNDARY_LAYER, PAPER_USV_DIVISOR, PAPER_USV_TUNING, ROV_BANDWIDTH,
-    SlidingModeChannel, SlidingModeController, SlidingModeSettings, USV_BANDWIDTH,
+    SlidingModeChannel, SlidingModeController, SlidingModeSettings, SlidingSurface, USV_BANDWIDTH,
     boundary_layer_saturation,
 };
+
+#[cfg(feature = "std")]
+mod excitation;
+mod umodel;
+
+#[cfg(feature = "std")]
+pub use excitation::{Excitation, ExcitationSignal};
+pub use umodel::{ImcFilter, UModelController, UModelSettings};

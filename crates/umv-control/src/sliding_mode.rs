@@ -1,10 +1,15 @@
 //! Sliding mode controller (paper Section IV-C, Eqs. 65–70, Tables 3–4), one per channel.
 //!
-//! Per channel, with the tracking error $e = y - y_d$ and the sliding variable
+//! Per channel, with the tracking error $e = y - y_d$, a sliding variable s of the
+//! channel's relative degree (Slotine and Li 1991, Eq. 7.3,
+//! $s = (\tfrac{d}{dt} + \gamma)^{n-1} e$, and its integral form), with γ > 0 the bandwidth:
 //!
-//! $$ s = \dot e + \gamma e, \qquad \gamma > 0 \text{ (the bandwidth)}, $$
+//! - [`SlidingSurface::ErrorRate`], the paper's: $s = \dot e + \gamma e$, for a channel of
+//!   relative degree two (a position driven by a force);
+//! - [`SlidingSurface::ErrorIntegral`]: $s = e + \gamma \int e\, dt$, for a channel of
+//!   relative degree one (a speed driven by a thrust), with integral action.
 //!
-//! the control law (Eq. 67) is the equivalent control plus a switching term whose sign
+//! The control law (Eq. 67) is the equivalent control plus a switching term whose sign
 //! function (Eq. 69) is softened by the boundary layer of thickness Φ (Eq. 70):
 //!
 //! $$ u = u_{eq} - K\, \mathrm{sat}(s / \Phi), \qquad
@@ -13,16 +18,30 @@
 //! so inside the layer ($|s| < \Phi$) the switching term is linear in s, $-K s / \Phi$,
 //! and outside it is $\mp K$. A positive command must push y up (a force along the axis).
 //!
-//! The equivalent control is optional. From a nominal second-order model of the channel,
-//! $m \ddot y + d_l \dot y + d_q |\dot y| \dot y = u$ ([`NominalModel`]), setting
-//! $\dot s = \ddot y - \ddot y_d + \gamma \dot e = 0$ with $\ddot y_d = 0$ (no controller
-//! sees the reference ahead of time) gives
+//! The equivalent control is optional. From a nominal model of the channel
+//! ([`NominalModel`]) $m \dot v + d_l v + d_q |v| v = u$, where $v = \dot y$ for the rate
+//! surface and $v = y$ for the integral one, setting $\dot s = 0$ with the reference's
+//! derivatives taken as zero (no controller sees the reference ahead of time) gives
 //!
-//! $$ u_{eq} = -m \gamma \dot e + d_l \dot y + d_q |\dot y| \dot y, $$
+//! $$ u_{eq} = -m \gamma \epsilon + d_l v + d_q |v| v, \qquad
+//!    \epsilon = \dot e \ \text{(rate surface)}, \quad \epsilon = e \ \text{(integral surface)}, $$
 //!
 //! and on the nominal model the closed loop obeys $\dot s = -(K/m)\,\mathrm{sat}(s/\Phi)$,
 //! the constant reaching law of Eq. 68 with $F = K/m$ outside the layer. Without the
 //! nominal model $u_{eq} = 0$ and the switching term does all the work.
+//!
+//! The integral surface's integrator takes the step $h e$ only while the result stays
+//! inside the boundary layer or moves s towards it (conditional integration, as the PID's
+//! anti-windup), so a saturated reaching phase does not wind it up.
+//!
+//! Why two surfaces: the rate surface feeds ẏ back, and on the USV's surge channel
+//! (Eq. 81, whose $-28.77 s$ term passes the command straight into ẏ with the wrong sign)
+//! that is unstable. A run of the Table 4 surge preset with the rate surface
+//! (γ = 2, command ±2, 0.2 m/s reference) limit-cycles at the full switching gain, y
+//! swinging between about −0.43 and 0.83 m/s with a 3 s period; for every γ from 0.5 to
+//! 10, with or without a 0.5 s rate filter, the MSE over the three speed windows is
+//! 0.29–0.76 (m/s)², worse than a zero command. The integral surface tracks (see
+//! [`USV_BANDWIDTH`]).
 //!
 //! # The paper's presets (Tables 3–4) in our units
 //!
@@ -39,14 +58,15 @@
 //!   feedback, so we take the standard reaching-law sign $-K\,\mathrm{sat}(s/\Phi)$;
 //! - the $-s^2$ term of the z and USV-surge equations is even in s, so it would push
 //!   harder one way than the other (at $|s| = \Phi$ the normalised command would be
-//!   $-7/6$ one way and $+5/6$ the other) and no sliding-mode argument supports it: we
+//!   $+5/6$ one way and $-7/6$ the other) and no sliding-mode argument supports it: we
 //!   drop it and keep the odd, saturated part.
 //!
-//! The paper gives no bandwidth γ; ours are [`ROV_BANDWIDTH`] and [`USV_BANDWIDTH`].
+//! The paper gives no bandwidth γ; ours are [`ROV_BANDWIDTH`] and [`USV_BANDWIDTH`], and
+//! the USV's surge preset uses the integral surface (above).
 //!
-//! Reference: Slotine and Li (1991), *Applied Nonlinear Control*, ch. 7 (boundary layer,
-//! Sec. 7.3); Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*,
-//! Sec. 12.3.
+//! Reference: Slotine and Li (1991), *Applied Nonlinear Control*, Prentice Hall, ch. 7
+//! (sliding surfaces, Sec. 7.1; the boundary layer, Sec. 7.3); Fossen (2011), *Handbook of
+//! Marine Craft Hydrodynamics and Motion Control*, Wiley, ch. 12.
 
 use num_traits::Float;
 use serde::{Deserialize, Serialize};
@@ -62,16 +82,18 @@ pub fn boundary_layer_saturation(s: f64, boundary_layer: f64) -> f64 {
 }
 
 /// Nominal model of one channel for the equivalent control:
-/// $m \ddot y + d_l \dot y + d_q |\dot y| \dot y = u$, in the channel's command units
-/// (e.g. the ROV's surge, Table 2: m = 115 kg, $d_l$ = 26.114 N·s/m, $d_q$ = 145.76 N·s²/m²).
+/// $m \dot v + d_l v + d_q |v| v = u$ in the channel's command units, with $v = \dot y$
+/// for [`SlidingSurface::ErrorRate`] (e.g. the ROV's surge, Table 2: m = 115 kg,
+/// $d_l$ = 26.114 N·s/m, $d_q$ = 145.76 N·s²/m²) and $v = y$ for
+/// [`SlidingSurface::ErrorIntegral`] (a speed channel).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NominalModel {
-    /// m, command per output acceleration (kg for a force on a position). Finite, > 0.
+    /// m, command per unit of $\dot v$ (kg for a force on a position). Finite, > 0.
     pub mass: f64,
-    /// $d_l$, command per output rate (N·s/m). Finite, ≥ 0.
+    /// $d_l$, command per unit of v (N·s/m). Finite, ≥ 0.
     pub linear_damping: f64,
-    /// $d_q$, command per squared output rate (N·s²/m²). Finite, ≥ 0.
+    /// $d_q$, command per unit of $v^2$ (N·s²/m²). Finite, ≥ 0.
     pub quadratic_damping: f64,
 }
 
@@ -88,25 +110,40 @@ impl NominalModel {
         Ok(())
     }
 
-    /// The equivalent control $u_{eq} = -m\gamma\dot e + d_l \dot y + d_q|\dot y|\dot y$
-    /// (module docs).
-    fn equivalent_control(&self, bandwidth: f64, error_rate: f64, output_rate: f64) -> f64 {
-        -self.mass * bandwidth * error_rate
-            + self.linear_damping * output_rate
-            + self.quadratic_damping * Float::abs(output_rate) * output_rate
+    /// The equivalent control $u_{eq} = -m\gamma\epsilon + d_l v + d_q|v|v$ (module docs).
+    fn equivalent_control(&self, bandwidth: f64, epsilon: f64, v: f64) -> f64 {
+        -self.mass * bandwidth * epsilon
+            + self.linear_damping * v
+            + self.quadratic_damping * Float::abs(v) * v
     }
+}
+
+/// The sliding variable s (module docs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlidingSurface {
+    /// $s = \dot e + \gamma e$ (the paper's; relative degree two). s and Φ are in output
+    /// units per second.
+    #[default]
+    ErrorRate,
+    /// $s = e + \gamma \int e\,dt$ (relative degree one, integral action). s and Φ are in
+    /// output units.
+    ErrorIntegral,
 }
 
 /// Settings of one SMC channel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SlidingModeSettings {
-    /// γ, the bandwidth of the sliding surface $s = \dot e + \gamma e$, in 1/s: on the
-    /// surface the error decays as $e^{-\gamma t}$. Finite, > 0.
+    /// The sliding variable.
+    pub surface: SlidingSurface,
+    /// γ, the bandwidth of the sliding surface, in 1/s: on the surface the error decays as
+    /// $e^{-\gamma t}$. Finite, > 0.
     pub bandwidth: f64,
     /// K, the switching gain, in command units (N for a force). Finite, ≥ 0.
     pub switching_gain: f64,
-    /// Φ, the boundary-layer thickness on s, in output units per second. Finite, > 0.
+    /// Φ, the boundary-layer thickness on s, in the units of s (see [`SlidingSurface`]).
+    /// Finite, > 0.
     pub boundary_layer: f64,
     /// Nominal model for the equivalent control; `None`: $u_{eq} = 0$.
     pub nominal: Option<NominalModel>,
@@ -120,6 +157,7 @@ pub struct SlidingModeSettings {
 impl Default for SlidingModeSettings {
     fn default() -> Self {
         Self {
+            surface: SlidingSurface::ErrorRate,
             bandwidth: 1.0,
             switching_gain: 1.0,
             boundary_layer: PAPER_ROV_BOUNDARY_LAYER,
@@ -150,14 +188,26 @@ pub const PAPER_USV_DIVISOR: [f64; 2] = [10.0, 6.0];
 pub const PAPER_USV_BOUNDARY_LAYER: f64 = 0.7;
 
 /// Our sliding-surface bandwidth γ for the ROV's x, y, z channels, in 1/s (the paper
-/// gives none). On the surface the approach speed is γ|e|, so γ must be small enough
-/// that the thrusters can brake from the top speed the demand allows: with 100 N on
-/// 115 kg the ROV tops out near 0.75 m/s and brakes at about 1.5 m/s².
+/// gives none). On the surge axis alone (feasibility-study set-up: |X| ≤ 100 N, 5 m then
+/// 10 m) the Table 3 preset gives MSE 3.894 / 3.571 / 3.533 / 3.529 m² (0–20 s) for
+/// γ = 0.25 / 0.5 / 1 / 2, against the time-optimal floor 3.53, without overshoot: γ = 1
+/// is within 0.1 % of the floor and keeps the slowest surface that does.
 pub const ROV_BANDWIDTH: f64 = 1.0;
 
-/// Our sliding-surface bandwidth γ for the USV's heading and surge-speed channels, in 1/s
-/// (the paper gives none).
-pub const USV_BANDWIDTH: [f64; 2] = [1.0, 1.0];
+/// Our sliding-surface bandwidths γ for the USV's heading (rate surface) and surge-speed
+/// (integral surface) channels, in 1/s (the paper gives none), from runs on the paper's
+/// USV set-up (h = 0.01 s; Nomoto K = 0.25 1/s, T = 1 s, rudder ±35°, the 5° heading
+/// steps every 30 s; Eq. 81 with command ±2 and 0.2 / 0.4 / 0.8 m/s over
+/// 0–60 / 60–180 / 180–240 s), with the Table 4 gains:
+///
+/// - heading: MSE per step 1.9e-3 / 9.0e-4 / 4.3e-4 / 2.9e-4 rad² for γ = 1 / 2 / 5 / 10,
+///   overshoot of a 5° step 0 / 1.1 / 10.5 % for γ = 2 / 5 / 10: γ = 5;
+/// - surge: MSE per window 4.7e-3, 2.1e-3, 1.2e-2 (γ = 0.1); 4.3e-3, 1.8e-3, 9.8e-3
+///   (γ = 0.3); 4.5e-3, 1.8e-3, 9.5e-3 (γ = 0.5); 1.3e-2, 4.6e-3, 1.0e-2 (γ = 0.8).
+///   Inside the layer the law is a PI with $k_p = K/\Phi$, $k_i = \gamma K/\Phi$, whose
+///   loop on Eq. 81 is stable only for γ < 0.84 (Routh): γ = 0.3 takes the flat optimum
+///   with margin. (Best PI over a grid for comparison: 2.4e-3, 1.2e-3, 9.5e-3.)
+pub const USV_BANDWIDTH: [f64; 2] = [5.0, 0.3];
 
 impl SlidingModeSettings {
     /// Checks every setting.
@@ -196,20 +246,30 @@ impl SlidingModeSettings {
     }
 
     /// Table 4's USV presets for the heading and surge-speed channels:
-    /// $K = $ [`PAPER_USV_TUNING`] / [`PAPER_USV_DIVISOR`] × `command_scale` (rudder limit, thruster command
-    /// limit), Φ = [`PAPER_USV_BOUNDARY_LAYER`], γ = [`USV_BANDWIDTH`], no nominal model.
+    /// $K = $ [`PAPER_USV_TUNING`] / [`PAPER_USV_DIVISOR`] × `command_scale` (rudder limit,
+    /// thruster command limit), Φ = [`PAPER_USV_BOUNDARY_LAYER`], γ = [`USV_BANDWIDTH`], no
+    /// nominal model; the heading on the rate surface, the surge speed on the integral
+    /// surface (module docs: the rate surface limit-cycles on Eq. 81).
+    ///
     ///
     /// # Errors
     ///
     /// [`ControlError::OutOfRange`] when a command scale is not finite and > 0.
     pub fn paper_usv(command_scale: [f64; 2]) -> Result<[Self; 2], ControlError> {
-        paper_preset(
+        let [heading, surge] = paper_preset(
             PAPER_USV_TUNING,
             PAPER_USV_DIVISOR,
             command_scale,
             USV_BANDWIDTH,
             PAPER_USV_BOUNDARY_LAYER,
-        )
+        )?;
+        Ok([
+            heading,
+            Self {
+                surface: SlidingSurface::ErrorIntegral,
+                ..surge
+            },
+        ])
     }
 }
 
@@ -238,6 +298,9 @@ fn paper_preset<const N: usize>(
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlidingModeChannel {
     settings: SlidingModeSettings,
+    sample_period_s: f64,
+    /// ∫e dt of the integral surface, in output units · s; always finite.
+    error_integral: f64,
     rate: RateEstimator,
 }
 
@@ -245,6 +308,11 @@ impl SlidingModeChannel {
     /// The channel's settings.
     pub fn settings(&self) -> &SlidingModeSettings {
         &self.settings
+    }
+
+    /// The integral surface's ∫e dt (0 for the rate surface).
+    pub fn error_integral(&self) -> f64 {
+        self.error_integral
     }
 }
 
@@ -260,6 +328,8 @@ impl ChannelController for SlidingModeChannel {
         settings.validate()?;
         Ok(Self {
             settings: *settings,
+            sample_period_s,
+            error_integral: 0.0,
             rate: RateEstimator::new(
                 settings.derivative_source,
                 sample_period_s,
@@ -272,17 +342,43 @@ impl ChannelController for SlidingModeChannel {
         let s = &self.settings;
         let error = saturate_finite(measurement - reference);
         let rates = self.rate.update(reference, measurement);
-        let error_rate = saturate_finite(rates.measurement - rates.reference);
-        // Finite + (possibly infinite) is never NaN; sat maps ±∞ to ±1.
-        let sliding = error_rate + s.bandwidth * error;
+        // (s, ε, v) of the module docs. Finite + (possibly infinite) is never NaN, and sat
+        // maps ±∞ to ±1.
+        let (sliding, epsilon, v) = match s.surface {
+            SlidingSurface::ErrorRate => {
+                let error_rate = saturate_finite(rates.measurement - rates.reference);
+                (
+                    error_rate + s.bandwidth * error,
+                    error_rate,
+                    rates.measurement,
+                )
+            }
+            SlidingSurface::ErrorIntegral => {
+                let integral = self.error_integral + self.sample_period_s * error;
+                let candidate = error + s.bandwidth * integral;
+                let held = error + s.bandwidth * self.error_integral;
+                // Conditional integration; NaN fails both tests and freezes the integrator.
+                let integrate = Float::abs(candidate) < s.boundary_layer
+                    || Float::abs(candidate) < Float::abs(held);
+                if integrate && integral.is_finite() {
+                    self.error_integral = integral;
+                }
+                (
+                    error + s.bandwidth * self.error_integral,
+                    error,
+                    measurement,
+                )
+            }
+        };
         let switching = -s.switching_gain * boundary_layer_saturation(sliding, s.boundary_layer);
         let equivalent = s.nominal.map_or(0.0, |nominal| {
-            nominal.equivalent_control(s.bandwidth, error_rate, rates.measurement)
+            nominal.equivalent_control(s.bandwidth, epsilon, v)
         });
         equivalent + switching
     }
 
     fn reset(&mut self) {
+        self.error_integral = 0.0;
         self.rate.reset();
     }
 }

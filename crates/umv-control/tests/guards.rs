@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use umv_control::{
     CommandLimits, ControlError, Controller, DerivativeSource, FuzzyController, FuzzySettings,
     HeadingFrame, NominalModel, PidController, PidSettings, SlidingModeController,
-    SlidingModeSettings,
+    SlidingModeSettings, SlidingSurface,
 };
 
 const H: f64 = 0.01;
@@ -17,13 +17,15 @@ enum Baseline {
     Fuzzy,
     SlidingMode,
     SlidingModeNominal,
+    SlidingModeIntegral,
     Pid,
 }
 
-const BASELINES: [Baseline; 4] = [
+const BASELINES: [Baseline; 5] = [
     Baseline::Fuzzy,
     Baseline::SlidingMode,
     Baseline::SlidingModeNominal,
+    Baseline::SlidingModeIntegral,
     Baseline::Pid,
 ];
 
@@ -40,13 +42,21 @@ fn fuzzy(limits: CommandLimits) -> FuzzyController {
     FuzzyController::new(&[s; 3], H, limits).expect("valid")
 }
 
-fn sliding_mode(limits: CommandLimits, with_nominal: bool) -> SlidingModeController {
-    let nominal = with_nominal.then_some(NominalModel {
+/// The SMC variant of `baseline` (rate surface, with or without the nominal model, or
+/// the integral surface).
+fn sliding_mode(baseline: Baseline, limits: CommandLimits) -> SlidingModeController {
+    let nominal = matches!(baseline, Baseline::SlidingModeNominal).then_some(NominalModel {
         mass: 115.0,
         linear_damping: 26.114,
         quadratic_damping: 145.76,
     });
+    let surface = if matches!(baseline, Baseline::SlidingModeIntegral) {
+        SlidingSurface::ErrorIntegral
+    } else {
+        SlidingSurface::ErrorRate
+    };
     let s = SlidingModeSettings {
+        surface,
         switching_gain: 100.0,
         nominal,
         derivative_filter_s: 0.02,
@@ -70,9 +80,8 @@ fn pid(limits: CommandLimits) -> PidController {
 fn build(baseline: Baseline, limits: CommandLimits) -> Box<dyn Controller> {
     match baseline {
         Baseline::Fuzzy => Box::new(fuzzy(limits)),
-        Baseline::SlidingMode => Box::new(sliding_mode(limits, false)),
-        Baseline::SlidingModeNominal => Box::new(sliding_mode(limits, true)),
         Baseline::Pid => Box::new(pid(limits)),
+        _ => Box::new(sliding_mode(baseline, limits)),
     }
 }
 
@@ -80,13 +89,8 @@ fn build(baseline: Baseline, limits: CommandLimits) -> Box<dyn Controller> {
 fn build_framed(baseline: Baseline, limits: CommandLimits) -> Box<dyn Controller> {
     let framed: Result<Box<dyn Controller>, ControlError> = match baseline {
         Baseline::Fuzzy => HeadingFrame::new(fuzzy(limits)).map(|c| Box::new(c) as _),
-        Baseline::SlidingMode => {
-            HeadingFrame::new(sliding_mode(limits, false)).map(|c| Box::new(c) as _)
-        }
-        Baseline::SlidingModeNominal => {
-            HeadingFrame::new(sliding_mode(limits, true)).map(|c| Box::new(c) as _)
-        }
         Baseline::Pid => HeadingFrame::new(pid(limits)).map(|c| Box::new(c) as _),
+        _ => HeadingFrame::new(sliding_mode(baseline, limits)).map(|c| Box::new(c) as _),
     };
     framed.expect("3 channels")
 }

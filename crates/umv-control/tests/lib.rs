@@ -4,5 +4,5 @@ mod fuzzy;
 mod guards;
 mod heading;
 mod pid;
+mod plants;
 mod sliding_mode;
-mod surge;

@@ -7,7 +7,7 @@ use umv_control::{
     PidSettings,
 };
 
-use crate::surge;
+use crate::plants;
 
 const H: f64 = 0.01;
 
@@ -163,15 +163,15 @@ fn settings_are_validated_and_parse_with_defaults() {
 fn documented_gains_reach_a_surge_step() {
     let omega = 1.0;
     let settings = PidSettings {
-        kp: surge::MASS_KG * omega * omega,
-        kd: 2.0 * surge::MASS_KG * omega - surge::LINEAR_DAMPING,
+        kp: plants::ROV_MASS_KG * omega * omega,
+        kd: 2.0 * plants::ROV_MASS_KG * omega - plants::ROV_LINEAR_DAMPING,
         ..PidSettings::default()
     };
     let mut controller = pid(
         settings,
         CommandLimits::symmetric(1, 100.0).expect("limits"),
     );
-    let x = surge::step_response(&mut controller, 5.0, 20.0);
+    let x = plants::rov_surge_step(&mut controller, 5.0, 20.0);
     let peak = x.iter().copied().fold(f64::MIN, f64::max);
     let last = x.last().copied().unwrap_or(f64::NAN);
     assert!(peak < 5.25, "overshoot: peak {peak} m");

@@ -5,10 +5,10 @@ use proptest::prelude::*;
 use umv_control::{
     CommandLimits, ControlError, Controller, DerivativeSource, NominalModel,
     PAPER_ROV_BOUNDARY_LAYER, PAPER_USV_BOUNDARY_LAYER, SlidingModeController, SlidingModeSettings,
-    boundary_layer_saturation,
+    SlidingSurface, boundary_layer_saturation,
 };
 
-use crate::surge;
+use crate::plants;
 
 const H: f64 = 0.01;
 
@@ -133,7 +133,10 @@ fn paper_presets_in_command_units() {
             .all(|s| s.boundary_layer == PAPER_ROV_BOUNDARY_LAYER)
     );
     assert_eq!(PAPER_ROV_BOUNDARY_LAYER, 0.1);
+    assert!(rov.iter().all(|s| s.surface == SlidingSurface::ErrorRate));
     let usv = SlidingModeSettings::paper_usv([0.6, 2.0]).expect("valid scales");
+    assert_eq!(usv[0].surface, SlidingSurface::ErrorRate);
+    assert_eq!(usv[1].surface, SlidingSurface::ErrorIntegral);
     // Table 4: K₁/10 = 0.4, K₂/6 = 0.5.
     assert_eq!(usv[0].switching_gain, 0.4 * 0.6);
     assert_eq!(usv[1].switching_gain, 0.5 * 2.0);
@@ -189,13 +192,108 @@ fn rov_preset_reaches_a_surge_step() {
     let [surge_law, _, _] = SlidingModeSettings::paper_rov([100.0, 70.7, 70.7]).expect("valid");
     let mut controller = SlidingModeController::new(
         &[surge_law],
-        surge::H,
+        plants::H,
         CommandLimits::symmetric(1, 100.0).expect("limits"),
     )
     .expect("valid");
-    let x = surge::step_response(&mut controller, 5.0, 20.0);
+    let x = plants::rov_surge_step(&mut controller, 5.0, 20.0);
     let peak = x.iter().copied().fold(f64::MIN, f64::max);
     let last = x.last().copied().unwrap_or(f64::NAN);
     assert!(peak < 5.05, "overshoot: peak {peak} m");
     assert!((last - 5.0).abs() < 0.01, "final position {last} m");
+}
+
+fn integral_surface(gamma: f64, k: f64, phi: f64) -> SlidingModeSettings {
+    SlidingModeSettings {
+        surface: SlidingSurface::ErrorIntegral,
+        ..settings(gamma, k, phi)
+    }
+}
+
+#[test]
+fn integral_surface_is_linear_in_s_inside_the_layer() {
+    // Constant error e: after n samples ∫e = n h e (backward Euler), s = e + γ n h e.
+    let (gamma, k, phi) = (0.5, 2.0, 1.0);
+    let mut controller = smc(integral_surface(gamma, k, phi));
+    let (reference, y) = (0.4, 0.3);
+    let e = y - reference;
+    let mut u = [0.0];
+    for n in 1..=100 {
+        controller.step(&[reference], &[y], &mut u).expect("dims");
+        let sliding = e + gamma * n as f64 * H * e;
+        assert!(sliding.abs() < phi);
+        assert!(
+            (u[0] + k * sliding / phi).abs() < 1e-12,
+            "n = {n}: {} vs {}",
+            u[0],
+            -k * sliding / phi
+        );
+    }
+}
+
+#[test]
+fn integral_surface_does_not_wind_up_outside_the_layer() {
+    let (gamma, k, phi) = (0.5, 2.0, 0.1);
+    let mut controller = smc(integral_surface(gamma, k, phi));
+    let mut u = [0.0];
+    // e = −1: |s| ≥ 1 > Φ, and integrating would only push s further out.
+    for _ in 0..1000 {
+        controller.step(&[1.0], &[0.0], &mut u).expect("dims");
+        assert_eq!(u[0], k);
+    }
+    assert_eq!(controller.channels()[0].error_integral(), 0.0);
+    // Back inside the layer the integrator runs again: e = −0.05, s = e + γ h e.
+    controller.step(&[1.0], &[0.95], &mut u).expect("dims");
+    let e: f64 = 0.95 - 1.0;
+    assert!((controller.channels()[0].error_integral() - H * e).abs() < 1e-15);
+    assert!((u[0] + k * (e + gamma * H * e) / phi).abs() < 1e-12);
+}
+
+#[test]
+fn integral_surface_equivalent_control_uses_the_output_as_velocity() {
+    let nominal = NominalModel {
+        mass: 2.7,
+        linear_damping: 1.0,
+        quadratic_damping: 0.5,
+    };
+    let (gamma, k, phi) = (0.3, 1.0, 0.7);
+    let mut controller = smc(SlidingModeSettings {
+        nominal: Some(nominal),
+        ..integral_surface(gamma, k, phi)
+    });
+    let (reference, y) = (0.8, 0.5);
+    let e = y - reference;
+    let mut u = [0.0];
+    controller.step(&[reference], &[y], &mut u).expect("dims");
+    let sliding = e + gamma * H * e;
+    let expected = -nominal.mass * gamma * e
+        + nominal.linear_damping * y
+        + nominal.quadratic_damping * y.abs() * y
+        - k * sliding / phi;
+    assert!((u[0] - expected).abs() < 1e-12, "{} vs {expected}", u[0]);
+}
+
+/// On the USV's non-minimum-phase thruster (Eq. 81) the Table 4 surge preset tracks a
+/// 0.4 m/s step on the integral surface, while the rate surface does worse than a zero
+/// command (MSE above the reference's own square, 0.16).
+#[test]
+fn usv_surge_preset_tracks_where_the_rate_surface_cannot() {
+    let [_, surge_law] = SlidingModeSettings::paper_usv([0.61, 2.0]).expect("valid");
+    let limits = || CommandLimits::symmetric(1, 2.0).expect("limits");
+    let mut integral = SlidingModeController::new(&[surge_law], H, limits()).expect("valid");
+    let speeds = plants::usv_surge_step(&mut integral, 0.4, 60.0);
+    let tail = &speeds[speeds.len() - 1000..];
+    assert!(
+        tail.iter().all(|v| (v - 0.4).abs() < 0.01),
+        "last 10 s: {:?}",
+        tail.last()
+    );
+    let rate_law = SlidingModeSettings {
+        surface: SlidingSurface::ErrorRate,
+        ..surge_law
+    };
+    let mut rate = SlidingModeController::new(&[rate_law], H, limits()).expect("valid");
+    let speeds = plants::usv_surge_step(&mut rate, 0.4, 60.0);
+    let mse = speeds.iter().map(|v| (v - 0.4).powi(2)).sum::<f64>() / speeds.len() as f64;
+    assert!(mse > 0.16, "rate surface MSE {mse}");
 }
