@@ -7,10 +7,10 @@ use crate::InverseError;
 /// Settings of [`crate::Solver`]. Every field has a default (see [`SolverSettings::default`]),
 /// so a scenario file names only what it changes.
 ///
-/// Damping is relative: the Levenberg–Marquardt step solves
-/// `(J_FᵀJ_F + λ s I) Δ = J_Fᵀ e` with `s = ‖J_F‖_F² / min(r, m)` (the mean squared singular
-/// value of the Jacobian's `m` free columns), so `λ` is dimensionless and the same settings
-/// suit models of any scale. `λ = 0` is the undamped Newton / Gauss–Newton / minimum-norm step.
+/// The damping `μ` of the Levenberg–Marquardt step `(J_FᵀJ_F + μI) Δ = J_Fᵀ e` is set and
+/// tested relative to `s = max_i ‖J_{:,i}‖²` (the largest diagonal entry of `J_FᵀJ_F`), so
+/// the `damping_*` settings are dimensionless and suit models of any scale. `μ = 0` is the
+/// undamped Newton / Gauss–Newton / minimum-norm step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSettings {
@@ -19,30 +19,27 @@ pub struct SolverSettings {
     /// Stop when the residual `‖G(u) − x‖₂` is at most this (output units), ≥ 0.
     /// Default 1e-10.
     pub residual_tolerance: f64,
-    /// Stop (converged) when an undamped step is at most `step_tolerance · (1 + ‖u‖₂)`: the
-    /// iterate has settled to working precision. ≥ 0, default 1e-12.
+    /// Stop (converged) when a step is at most `step_tolerance · (1 + ‖u‖₂)`: the iterate
+    /// has settled to working precision. ≥ 0, default 1e-12.
     pub step_tolerance: f64,
     /// Stop (converged, stationary) when the projected gradient of `½‖G(u) − x‖²` is at most
     /// `gradient_tolerance · ‖J‖_F ‖G(u) − x‖` (the cosine between the residual and the range
     /// of the free Jacobian columns): a least-squares solution, or a point the limits hold.
-    /// ≥ 0, default 1e-10.
+    /// ≥ 0, default 1e-12.
     pub gradient_tolerance: f64,
     /// An undamped factorisation whose smallest pivot is below this fraction of its largest
     /// counts as singular and the step is damped instead. In `[0, 1)`, default 1e-12.
     pub singular_pivot_ratio: f64,
-    /// First `λ` when damping switches on (a step failed to reduce the residual, or `J` was
-    /// singular). Positive, default 1e-3.
+    /// `μ = damping_initial · s` when damping switches on (a step failed to reduce the
+    /// residual, or `J` was singular). Positive, default 1e-3.
     pub damping_initial: f64,
-    /// Factor on `λ` after a rejected step, > 1. Default 10.
+    /// Factor on `μ` after a rejected step, > 1. Default 10.
     pub damping_increase: f64,
-    /// Factor on `λ` after an accepted step, in `(0, 1)`. Default 0.1.
+    /// Factor on `μ` after an accepted step, in `(0, 1)`. Default 0.1.
     pub damping_decrease: f64,
-    /// Below this, `λ` returns to 0 (undamped steps, quadratic convergence). In
+    /// Below `damping_min · s`, `μ` returns to 0 (undamped steps, quadratic convergence). In
     /// `[0, damping_initial)`, default 1e-9.
     pub damping_min: f64,
-    /// Give up (stop, not converged) when `λ` would exceed this: no step that reduces the
-    /// residual could be found. Greater than `damping_initial`, default 1e12.
-    pub damping_max: f64,
 }
 
 impl Default for SolverSettings {
@@ -51,13 +48,12 @@ impl Default for SolverSettings {
             max_iterations: 30,
             residual_tolerance: 1e-10,
             step_tolerance: 1e-12,
-            gradient_tolerance: 1e-10,
+            gradient_tolerance: 1e-12,
             singular_pivot_ratio: 1e-12,
             damping_initial: 1e-3,
             damping_increase: 10.0,
             damping_decrease: 0.1,
             damping_min: 1e-9,
-            damping_max: 1e12,
         }
     }
 }
@@ -69,7 +65,7 @@ impl SolverSettings {
     ///
     /// [`InverseError::InvalidSetting`] naming the first field out of range.
     pub fn validate(&self) -> Result<(), InverseError> {
-        let checks: [(&'static str, f64, bool, &'static str); 10] = [
+        let checks: [(&'static str, f64, bool, &'static str); 9] = [
             (
                 "max_iterations",
                 f64::from(self.max_iterations),
@@ -123,12 +119,6 @@ impl SolverSettings {
                 self.damping_min,
                 self.damping_min >= 0.0 && self.damping_min < self.damping_initial,
                 "in [0, damping_initial)",
-            ),
-            (
-                "damping_max",
-                self.damping_max,
-                self.damping_max.is_finite() && self.damping_max > self.damping_initial,
-                "finite and greater than damping_initial",
             ),
         ];
         match checks.into_iter().find(|&(_, _, ok, _)| !ok) {

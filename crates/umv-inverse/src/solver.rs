@@ -16,12 +16,10 @@ pub enum StopReason {
     /// local minimum of the residual (a singular Jacobian). Converged, with a residual that
     /// may be non-zero.
     Stationary,
-    /// An undamped step fell below `step_tolerance · (1 + ‖u‖)`: the iterate has settled to
-    /// working precision. Converged.
+    /// A step fell below `step_tolerance · (1 + ‖u‖)`: the iterate has settled to working
+    /// precision, or no step larger than that reduces the residual (the damping, which
+    /// bounds the step by `‖J_Fᵀe‖ / μ`, grew until the step was that small). Converged.
     StepTolerance,
-    /// The damping `λ` exceeded `damping_max` without a step that reduces the residual. Not
-    /// converged: the best iterate found is returned.
-    DampingLimit,
     /// `max_iterations` steps were tried. Not converged: the best iterate found is returned.
     MaxIterations,
 }
@@ -47,8 +45,7 @@ pub struct SolveReport {
     /// `‖G(u) − x‖₂` at the returned `u`, in output units.
     pub residual_norm: f64,
     /// Whether the iteration converged (see [`StopReason::is_converged`]); `false` means
-    /// the best admissible iterate is returned after [`StopReason::DampingLimit`] or
-    /// [`StopReason::MaxIterations`].
+    /// the best admissible iterate is returned after [`StopReason::MaxIterations`].
     pub converged: bool,
     /// Why the iteration stopped.
     pub stop: StopReason,
@@ -57,21 +54,25 @@ pub struct SolveReport {
 /// Solves `G(u) = x` for the input `u` inside box limits — the U-model's control law
 /// (paper Eq. 17). Holds only its settings: no heap, no scratch.
 ///
-/// Each iteration, with residual `e = x − G(u)`, Jacobian `J = J(u)` and `λ` the current
-/// relative damping:
+/// Each iteration, with residual `e = x − G(u)`, Jacobian `J = J(u)` and damping `μ ≥ 0`:
 ///
 /// 1. **Active set.** An input at a limit whose descent direction `(Jᵀe)_i` points out of
-///    the box is held there; the step uses the other, free columns `J_F` (`r × m`).
+///    the box is held there (Bertsekas 1982); the step uses the other, free columns `J_F`
+///    (`r × m`).
 /// 2. **Step** `Δ = J_F⁺ e`, the Newton step of Eq. 17 generalised to any shape:
-///    - `λ = 0`, `r = m`: Newton, `J_F Δ = e` (LU with partial pivoting);
-///    - `λ = 0`, `r > m`: Gauss–Newton least squares, `J_FᵀJ_F Δ = J_Fᵀe` (the paper's
+///    - `μ = 0`, `r = m`: Newton, `J_F Δ = e` (LU with partial pivoting);
+///    - `μ = 0`, `r > m`: Gauss–Newton least squares, `J_FᵀJ_F Δ = J_Fᵀe` (the paper's
 ///      2-input 3-output case, Eq. 12);
-///    - `λ = 0`, `r < m`: minimum norm, `Δ = J_Fᵀ (J_F J_Fᵀ)⁻¹ e`;
-///    - `λ > 0`: Levenberg–Marquardt, `Δ = (J_FᵀJ_F + λsI)⁻¹ J_Fᵀe = J_Fᵀ (J_F J_Fᵀ + λsI)⁻¹ e`
-///      (Cholesky on the smaller of the two), `s = ‖J_F‖_F² / min(r, m)`.
-/// 3. **Projection.** `u' = clamp(u + Δ, u_min, u_max)`; `u'` is accepted only if
-///    `‖x − G(u')‖ < ‖e‖`, and `λ` shrinks (to 0 below `damping_min`); otherwise `λ` grows.
-///    A singular undamped factorisation also switches damping on.
+///    - `μ = 0`, `r < m`: minimum norm, `Δ = J_Fᵀ (J_F J_Fᵀ)⁻¹ e`;
+///    - `μ > 0`: Levenberg–Marquardt, `Δ = (J_FᵀJ_F + μI)⁻¹ J_Fᵀe = J_Fᵀ (J_F J_Fᵀ + μI)⁻¹ e`
+///      (Cholesky on the smaller of the two).
+/// 3. **Projection and acceptance.** `u' = clamp(u + Δ, u_min, u_max)` is accepted only if
+///    it reduces the residual, `‖x − G(u')‖ < ‖e‖` (evaluated as a difference of squares).
+/// 4. **Damping.** A rejected step, or a numerically singular undamped factorisation,
+///    switches damping on at `μ = damping_initial · s` (`s = max_i ‖J_{:,i}‖²`, the largest
+///    diagonal entry of `J_FᵀJ_F`; Madsen, Nielsen and Tingleff 2004) or multiplies it by
+///    `damping_increase`; an accepted step multiplies it by `damping_decrease`, and below
+///    `damping_min · s` it returns to 0.
 ///
 /// Well-conditioned problems therefore take undamped steps and converge quadratically; the
 /// returned `u` is always the best admissible iterate seen.
@@ -140,6 +141,7 @@ impl Solver {
         let mut u = *warm_start;
         limits.project(&mut u);
         let mut current = evaluate(model, &u, target, r, n)?;
+        // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
         let mut damping = 0.0;
         let mut iterations = 0_u32;
         let stop = loop {
@@ -148,8 +150,9 @@ impl Solver {
             }
             let descent = current.jacobian.tr_mul(&current.residual);
             let free = free_inputs(&u, &descent, limits, n);
-            let (gradient_norm, jacobian_norm) = free_norms(&descent, &current.jacobian, &free, n);
-            if gradient_norm <= settings.gradient_tolerance * jacobian_norm * current.residual_norm
+            let norms = free_norms(&descent, &current.jacobian, &free, n);
+            if norms.gradient
+                <= settings.gradient_tolerance * norms.jacobian * current.residual_norm
             {
                 break StopReason::Stationary;
             }
@@ -167,7 +170,7 @@ impl Solver {
                 settings.singular_pivot_ratio,
             );
             if let Some(step) = step {
-                if damping == 0.0 && step.norm() <= settings.step_tolerance * (1.0 + u.norm()) {
+                if step.norm() <= settings.step_tolerance * (1.0 + u.norm()) {
                     break StopReason::StepTolerance;
                 }
                 let mut trial = u + step;
@@ -175,19 +178,23 @@ impl Solver {
                 let candidate = is_finite(&trial, n)
                     .then(|| evaluate(model, &trial, target, r, n).ok())
                     .flatten()
-                    .filter(|candidate| candidate.residual_norm < current.residual_norm);
+                    .filter(|candidate| reduces_residual(&current.residual, &candidate.residual));
                 if let Some(candidate) = candidate {
                     u = trial;
                     current = candidate;
-                    damping = lower_damping(damping, settings);
+                    damping *= settings.damping_decrease;
+                    if damping < settings.damping_min * norms.max_column_sq {
+                        damping = 0.0;
+                    }
                     continue;
                 }
             }
             // A singular undamped factorisation, or a step that did not reduce the residual.
-            damping = raise_damping(damping, settings);
-            if damping > settings.damping_max {
-                break StopReason::DampingLimit;
-            }
+            damping = if damping == 0.0 {
+                settings.damping_initial * norms.max_column_sq
+            } else {
+                damping * settings.damping_increase
+            };
         };
         Ok((
             u,
@@ -266,15 +273,41 @@ fn free_inputs(u: &Vector, descent: &Vector, limits: &Limits, n: usize) -> [bool
     })
 }
 
-/// The projected gradient norm `‖(Jᵀe)_F‖` and the free columns' Frobenius norm `‖J_F‖_F`.
-fn free_norms(descent: &Vector, jacobian: &Matrix, free: &[bool; MAX_DIM], n: usize) -> (f64, f64) {
+/// Whether `‖e′‖² < ‖e‖²`, computed as `Σ_i (e_i − e′_i)(e_i + e′_i) > 0`: unlike comparing
+/// the norms, this resolves a reduction far below `ε ‖e‖²` (a least-squares residual that is
+/// large in some outputs while a step still improves others), so iterations are not cut off
+/// at `√ε` accuracy.
+fn reduces_residual(current: &Vector, trial: &Vector) -> bool {
+    (current - trial).dot(&(current + trial)) > 0.0
+}
+
+/// Norms over the free inputs.
+struct FreeNorms {
+    /// The projected gradient `‖(Jᵀe)_F‖`.
+    gradient: f64,
+    /// `‖J_F‖_F`.
+    jacobian: f64,
+    /// `max_i ‖J_{:,i}‖²` over free columns, the largest diagonal entry of `J_FᵀJ_F`: the
+    /// scale of the damping `μ`.
+    max_column_sq: f64,
+}
+
+/// [`FreeNorms`] of the free inputs.
+fn free_norms(descent: &Vector, jacobian: &Matrix, free: &[bool; MAX_DIM], n: usize) -> FreeNorms {
     let mut gradient_sq = 0.0;
     let mut jacobian_sq = 0.0;
+    let mut max_column_sq = 0.0_f64;
     for i in (0..n).filter(|&i| free[i]) {
         gradient_sq += descent[i] * descent[i];
-        jacobian_sq += jacobian.column(i).norm_squared();
+        let column_sq = jacobian.column(i).norm_squared();
+        jacobian_sq += column_sq;
+        max_column_sq = max_column_sq.max(column_sq);
     }
-    (Float::sqrt(gradient_sq), Float::sqrt(jacobian_sq))
+    FreeNorms {
+        gradient: Float::sqrt(gradient_sq),
+        jacobian: Float::sqrt(jacobian_sq),
+        max_column_sq,
+    }
 }
 
 /// The step `Δ = J_F⁺ e` on the free inputs (zero on held ones), damped when `damping > 0`;
@@ -318,7 +351,7 @@ fn step(
         let ratio = add_damping(&mut normal, m, damping, singular_pivot_ratio);
         solve_symmetric_positive(m, &normal, &free_jacobian.tr_mul(e), ratio)?
     } else {
-        // Minimum norm: Δ = J_Fᵀ (J_F J_Fᵀ + λsI)⁻¹ e (r × r).
+        // Minimum norm: Δ = J_Fᵀ (J_F J_Fᵀ + μI)⁻¹ e (r × r).
         let mut gram = free_jacobian * free_jacobian.transpose();
         let ratio = add_damping(&mut gram, r, damping, singular_pivot_ratio);
         let multiplier = solve_symmetric_positive(r, &gram, e, ratio)?;
@@ -331,37 +364,17 @@ fn step(
     is_finite(&full, n).then_some(full)
 }
 
-/// Adds `λ s I` to the leading `dim × dim` block (`s` its mean diagonal entry) and returns
-/// the pivot ratio the factorisation must meet: the singularity test when undamped, none
-/// when damped (the shift makes the matrix positive definite).
+/// Adds `μ I` to the leading `dim × dim` block and returns the pivot ratio the
+/// factorisation must meet: the singularity test when undamped, none when damped (the shift
+/// makes the matrix positive definite).
 fn add_damping(matrix: &mut Matrix, dim: usize, damping: f64, singular_pivot_ratio: f64) -> f64 {
     if damping == 0.0 {
         return singular_pivot_ratio;
     }
-    let scale = matrix.trace() / dim as f64;
     for i in 0..dim {
-        matrix[(i, i)] += damping * scale;
+        matrix[(i, i)] += damping;
     }
     0.0
-}
-
-/// `λ` after a rejected step: `damping_initial` from 0, else times `damping_increase`.
-fn raise_damping(damping: f64, settings: &SolverSettings) -> f64 {
-    if damping == 0.0 {
-        settings.damping_initial
-    } else {
-        damping * settings.damping_increase
-    }
-}
-
-/// `λ` after an accepted step: times `damping_decrease`, and 0 below `damping_min`.
-fn lower_damping(damping: f64, settings: &SolverSettings) -> f64 {
-    let lowered = damping * settings.damping_decrease;
-    if lowered < settings.damping_min {
-        0.0
-    } else {
-        lowered
-    }
 }
 
 /// Whether the leading `len` entries are finite.

@@ -1,1 +1,11 @@
-//! Placeholder so the workspace manifest parses; replaced by the integration tests.
+//! Integration tests of umv-inverse (one binary; see each module).
+
+mod common;
+mod errors;
+mod model;
+mod mutants;
+mod overdetermined;
+mod robustness;
+mod siso;
+mod square;
+mod underdetermined;

@@ -1,0 +1,296 @@
+//! Bad input gives a typed error: non-finite targets, warm starts and models, mismatched
+//! dimensions, invalid limits and settings.
+
+use umv_inverse::{
+    InputModel, InverseError, Limits, MAX_DIM, Matrix, PolynomialModel, Solver, SolverSettings,
+    Vector,
+};
+
+/// A model with configurable dimensions and values, for the cases `PolynomialModel`'s own
+/// validation rules out.
+struct Custom {
+    r: usize,
+    n: usize,
+    value: f64,
+    jacobian: f64,
+}
+
+impl InputModel for Custom {
+    fn output_dim(&self) -> usize {
+        self.r
+    }
+    fn input_dim(&self) -> usize {
+        self.n
+    }
+    fn value(&self, _: &Vector, value: &mut Vector) {
+        value.fill(self.value);
+    }
+    fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+        self.value(u, value);
+        jacobian.fill(self.jacobian);
+    }
+}
+
+fn solve(
+    model: &impl InputModel,
+    target: &Vector,
+    warm: &Vector,
+    n: usize,
+) -> Result<(), InverseError> {
+    Solver::default()
+        .solve(model, target, warm, &Limits::unbounded(n).expect("valid"))
+        .map(|_| ())
+}
+
+#[test]
+fn non_finite_target_or_warm_start_is_an_error() {
+    let model = PolynomialModel::new(2, 2, 1).expect("valid");
+    let mut target = Vector::zeros();
+    target[1] = f64::NAN;
+    assert!(matches!(
+        solve(&model, &target, &Vector::zeros(), 2),
+        Err(InverseError::NonFiniteVector {
+            what: "target x",
+            index: 1,
+            ..
+        })
+    ));
+    let mut warm = Vector::zeros();
+    warm[0] = f64::NEG_INFINITY;
+    assert!(matches!(
+        solve(&model, &Vector::zeros(), &warm, 2),
+        Err(InverseError::NonFiniteVector {
+            what: "warm start u",
+            index: 0,
+            ..
+        })
+    ));
+    // Entries beyond r and n are not read.
+    let mut padded = Vector::repeat(f64::NAN);
+    padded.rows_mut(0, 2).fill(0.0);
+    assert!(solve(&model, &padded, &padded, 2).is_ok());
+}
+
+#[test]
+fn non_finite_model_value_or_jacobian_is_an_error() {
+    let nan_value = Custom {
+        r: 2,
+        n: 2,
+        value: f64::NAN,
+        jacobian: 1.0,
+    };
+    assert!(matches!(
+        solve(&nan_value, &Vector::zeros(), &Vector::zeros(), 2),
+        Err(InverseError::NonFiniteVector {
+            what: "model value G(u)",
+            ..
+        })
+    ));
+    let inf_jacobian = Custom {
+        r: 2,
+        n: 2,
+        value: 0.5,
+        jacobian: f64::INFINITY,
+    };
+    assert!(matches!(
+        solve(&inf_jacobian, &Vector::zeros(), &Vector::zeros(), 2),
+        Err(InverseError::NonFiniteMatrix {
+            what: "model Jacobian J(u)",
+            row: 0,
+            col: 0,
+            ..
+        })
+    ));
+    // A residual x − G(u) that overflows.
+    let huge = Custom {
+        r: 1,
+        n: 1,
+        value: f64::MAX,
+        jacobian: 1.0,
+    };
+    assert!(matches!(
+        solve(&huge, &Vector::repeat(-f64::MAX), &Vector::zeros(), 1),
+        Err(InverseError::NonFiniteVector {
+            what: "residual x − G(u)",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn mismatched_or_out_of_range_dimensions_are_errors() {
+    let model = PolynomialModel::new(2, 3, 2).expect("valid");
+    assert_eq!(
+        Solver::default().solve(
+            &model,
+            &Vector::zeros(),
+            &Vector::zeros(),
+            &Limits::unbounded(2).expect("valid")
+        ),
+        Err(InverseError::DimensionMismatch {
+            what: "limits",
+            expected: 3,
+            got: 2
+        })
+    );
+    let too_big = Custom {
+        r: MAX_DIM + 1,
+        n: 1,
+        value: 0.0,
+        jacobian: 1.0,
+    };
+    assert!(matches!(
+        solve(&too_big, &Vector::zeros(), &Vector::zeros(), 1),
+        Err(InverseError::DimensionOutOfRange { got: 7, .. })
+    ));
+    let no_inputs = Custom {
+        r: 1,
+        n: 0,
+        value: 0.0,
+        jacobian: 1.0,
+    };
+    assert!(matches!(
+        Solver::default().solve(
+            &no_inputs,
+            &Vector::zeros(),
+            &Vector::zeros(),
+            &Limits::unbounded(1).expect("valid")
+        ),
+        Err(InverseError::DimensionOutOfRange { got: 0, .. })
+    ));
+}
+
+#[test]
+fn invalid_limits_are_errors() {
+    assert_eq!(
+        Limits::new(&[0.0, 2.0], &[1.0, 1.0]),
+        Err(InverseError::InvalidLimits {
+            index: 1,
+            lower: 2.0,
+            upper: 1.0
+        })
+    );
+    assert!(matches!(
+        Limits::new(&[f64::NAN], &[1.0]),
+        Err(InverseError::InvalidLimits { index: 0, .. })
+    ));
+    assert_eq!(
+        Limits::new(&[0.0, 0.0], &[1.0]),
+        Err(InverseError::DimensionMismatch {
+            what: "upper limits",
+            expected: 2,
+            got: 1
+        })
+    );
+    assert!(matches!(
+        Limits::new(&[], &[]),
+        Err(InverseError::DimensionOutOfRange { got: 0, .. })
+    ));
+    assert!(matches!(
+        Limits::unbounded(MAX_DIM + 1),
+        Err(InverseError::DimensionOutOfRange { .. })
+    ));
+    assert!(matches!(
+        Limits::symmetric(2, -1.0),
+        Err(InverseError::InvalidLimits { .. })
+    ));
+    // Infinite and equal bounds are valid.
+    let limits = Limits::new(&[f64::NEG_INFINITY, 3.0], &[0.0, 3.0]).expect("valid");
+    assert_eq!(limits.dim(), 2);
+}
+
+#[test]
+fn invalid_settings_are_errors_naming_the_field() {
+    let defaults = SolverSettings::default();
+    assert_eq!(defaults.validate(), Ok(()));
+    let cases: [(SolverSettings, &str); 9] = [
+        (
+            SolverSettings {
+                max_iterations: 0,
+                ..defaults
+            },
+            "max_iterations",
+        ),
+        (
+            SolverSettings {
+                residual_tolerance: -1.0,
+                ..defaults
+            },
+            "residual_tolerance",
+        ),
+        (
+            SolverSettings {
+                step_tolerance: f64::NAN,
+                ..defaults
+            },
+            "step_tolerance",
+        ),
+        (
+            SolverSettings {
+                gradient_tolerance: f64::INFINITY,
+                ..defaults
+            },
+            "gradient_tolerance",
+        ),
+        (
+            SolverSettings {
+                singular_pivot_ratio: 1.0,
+                ..defaults
+            },
+            "singular_pivot_ratio",
+        ),
+        (
+            SolverSettings {
+                damping_initial: 0.0,
+                ..defaults
+            },
+            "damping_initial",
+        ),
+        (
+            SolverSettings {
+                damping_increase: 1.0,
+                ..defaults
+            },
+            "damping_increase",
+        ),
+        (
+            SolverSettings {
+                damping_decrease: 1.0,
+                ..defaults
+            },
+            "damping_decrease",
+        ),
+        (
+            SolverSettings {
+                damping_min: 1.0,
+                ..defaults
+            },
+            "damping_min",
+        ),
+    ];
+    for (settings, field) in cases {
+        match Solver::new(settings) {
+            Err(InverseError::InvalidSetting { name, .. }) => assert_eq!(name, field),
+            other => panic!("{field}: expected InvalidSetting, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn settings_round_trip_through_json_with_defaults_and_no_unknown_fields() {
+    let settings: SolverSettings =
+        serde_json::from_str(r#"{ "max_iterations": 7 }"#).expect("partial settings parse");
+    assert_eq!(
+        settings,
+        SolverSettings {
+            max_iterations: 7,
+            ..SolverSettings::default()
+        }
+    );
+    let json = serde_json::to_string(&settings).expect("serialises");
+    assert_eq!(
+        serde_json::from_str::<SolverSettings>(&json).expect("parses"),
+        settings
+    );
+    assert!(serde_json::from_str::<SolverSettings>(r#"{ "max_iteration": 7 }"#).is_err());
+}

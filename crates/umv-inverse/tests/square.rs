@@ -1,0 +1,99 @@
+//! Square models (`r = n`): Newton's method (Eq. 17) from a warm start.
+
+use proptest::prelude::*;
+use umv_inverse::{Limits, MAX_DEGREE, MAX_DIM, Solver, SolverSettings, StopReason};
+
+use crate::common::{
+    check_admissible, check_padding, check_square_solution, naive_residual_norm, naive_value,
+    random_vector, rng, well_conditioned,
+};
+
+proptest! {
+    /// Well-conditioned random models with a known `u*`: from a warm start perturbed by up to
+    /// 0.2 per input the solver meets the target to 1e-10 within 10 iterations.
+    #[test]
+    fn reaches_the_target_within_ten_iterations(
+        n in 1..=MAX_DIM, degree in 1..=MAX_DEGREE, seed in any::<u64>(),
+    ) {
+        let mut rng = rng(seed);
+        let model = well_conditioned(&mut rng, n, n, degree);
+        let u_star = random_vector(&mut rng, n, 0.8);
+        let warm_start = u_star + random_vector(&mut rng, n, 0.2);
+        let target = naive_value(&model, n, n, &u_star);
+        let limits = Limits::symmetric(n, 1.0).expect("valid");
+        let (u, report) = Solver::default()
+            .solve(&model, &target, &warm_start, &limits)
+            .expect("finite problem");
+        check_square_solution(&model, n, &target, &u, report.iterations, 10)
+            .map_err(TestCaseError::fail)?;
+        check_admissible(&u, &limits).map_err(TestCaseError::fail)?;
+        check_padding(&u, n).map_err(TestCaseError::fail)?;
+        prop_assert!(report.converged);
+        prop_assert_eq!(report.stop, StopReason::ResidualTolerance);
+        let recomputed = naive_residual_norm(&model, n, n, &target, &u);
+        prop_assert!((report.residual_norm - recomputed).abs() <= 1e-12);
+    }
+
+    /// Undamped Newton converges quadratically on well-conditioned problems:
+    /// `‖e_{k+1}‖ ≤ C ‖e_k‖²` with a modest `C`, seen by capping the iterations at `k` and
+    /// `k + 1`. (A damped or gradient-like step would converge only linearly and fail this.)
+    #[test]
+    fn convergence_is_quadratic(
+        n in 1..=MAX_DIM, degree in 2..=MAX_DEGREE, seed in any::<u64>(),
+    ) {
+        let mut rng = rng(seed);
+        let model = well_conditioned(&mut rng, n, n, degree);
+        let u_star = random_vector(&mut rng, n, 0.8);
+        let warm_start = u_star + random_vector(&mut rng, n, 0.2);
+        let target = naive_value(&model, n, n, &u_star);
+        let limits = Limits::symmetric(n, 1.0).expect("valid");
+        let residual_after = |iterations: u32| {
+            let settings = SolverSettings { max_iterations: iterations, ..SolverSettings::default() };
+            let (u, _) = Solver::new(settings)
+                .expect("valid settings")
+                .solve(&model, &target, &warm_start, &limits)
+                .expect("finite problem");
+            naive_residual_norm(&model, n, n, &target, &u)
+        };
+        let mut previous = naive_residual_norm(&model, n, n, &target, &warm_start);
+        for k in 1..=6 {
+            let current = residual_after(k);
+            // Below ~1e-7 the next residual is at round-off level, where the ratio means nothing.
+            if previous > 1e-7 {
+                prop_assert!(
+                    current <= 10.0 * previous * previous,
+                    "iteration {k}: residual {current:e} after {previous:e} is not quadratic"
+                );
+            }
+            previous = current;
+        }
+    }
+}
+
+/// A target outside the reachable set of the box: the solver stops at a limit, converged as a
+/// stationary point, with the best residual the box allows (here one input is held at its
+/// upper limit and the other solves its own equation).
+#[test]
+fn unreachable_target_stops_on_the_limit() {
+    // G(u) = (2 u_1, u_2 + u_2³): decoupled, so the constrained optimum is known.
+    let mut model = umv_inverse::PolynomialModel::new(2, 2, 3).expect("valid");
+    let mut b1 = umv_inverse::Matrix::zeros();
+    b1[(0, 0)] = 2.0;
+    b1[(1, 1)] = 1.0;
+    let mut b3 = umv_inverse::Matrix::zeros();
+    b3[(1, 1)] = 1.0;
+    model.set_coefficient(1, &b1).expect("finite");
+    model.set_coefficient(3, &b3).expect("finite");
+    let limits = Limits::new(&[-1.0, -1.0], &[1.0, 1.0]).expect("valid");
+    let mut target = umv_inverse::Vector::zeros();
+    target[0] = 5.0; // needs u_1 = 2.5 > 1
+    target[1] = 0.5; // u_2 + u_2³ = 0.5: u_2 ≈ 0.4534
+    let (u, report) = Solver::default()
+        .solve(&model, &target, &umv_inverse::Vector::zeros(), &limits)
+        .expect("finite problem");
+    assert_eq!(u[0], 1.0);
+    let u2 = u[1];
+    assert!((u2 + u2.powi(3) - 0.5).abs() < 1e-10, "u_2 = {u2}");
+    assert!(report.converged, "{report:?}");
+    assert!((report.residual_norm - 3.0).abs() < 1e-9, "{report:?}");
+}
