@@ -34,4 +34,10 @@ pub enum ControlError {
         /// The range it must lie in, e.g. `"finite and > 0"`.
         expected: &'static str,
     },
+    /// The U-model could not be built or updated.
+    #[error("U-model: {0}")]
+    Model(#[from] umv_ident::IdentError),
+    /// The Newton–Raphson inverse could not be built.
+    #[error("inverse: {0}")]
+    Inverse(#[from] umv_inverse::InverseError),
 }

@@ -1,8 +1,10 @@
 //! Integration tests of umv-control (one binary).
 
+mod excitation;
 mod fuzzy;
 mod guards;
 mod heading;
 mod pid;
 mod plants;
 mod sliding_mode;
+mod umodel;

@@ -1,0 +1,181 @@
+//! Excitation signals for identifying a plant before closed-loop control: random steps or a
+//! chirp, within the command limits. A logged excitation run fitted by
+//! `umv_ident::fit_batch` initialises [`crate::UModelController`] (issue 6, part 7).
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{CommandLimits, ControlError};
+
+/// The shape of an excitation signal. Amplitudes are per command channel, in command units,
+/// and are clipped to the command limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ExcitationSignal {
+    /// Each channel holds a level drawn uniformly from [−amplitude, amplitude] for a hold
+    /// time drawn uniformly from [min_hold_s, max_hold_s], independently of the others.
+    RandomSteps {
+        /// Amplitude per channel.
+        amplitude: Vec<f64>,
+        /// Shortest hold, s (> 0).
+        min_hold_s: f64,
+        /// Longest hold, s (≥ min_hold_s).
+        max_hold_s: f64,
+    },
+    /// A linear chirp amplitude·sin(2π(f₀t + (f₁ − f₀)t²/(2T)) + φ_i) sweeping f₀ → f₁ over
+    /// T, with channel i phase-shifted by φ_i = 2πi/n so the channels are not collinear.
+    Chirp {
+        /// Amplitude per channel.
+        amplitude: Vec<f64>,
+        /// Start frequency f₀, Hz.
+        start_hz: f64,
+        /// End frequency f₁, Hz.
+        end_hz: f64,
+        /// Sweep duration T, s.
+        duration_s: f64,
+    },
+}
+
+/// A seeded excitation generator; [`Excitation::next`] gives one command per sample.
+#[derive(Debug, Clone)]
+pub struct Excitation {
+    signal: ExcitationSignal,
+    limits: CommandLimits,
+    sample_period_s: f64,
+    rng: ChaCha8Rng,
+    sample: u64,
+    levels: Vec<f64>,
+    remaining: Vec<u64>,
+}
+
+impl Excitation {
+    /// A generator for `limits.len()` channels at sample period `sample_period_s`.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::Dimension`] when an amplitude list does not have one entry per
+    /// channel; [`ControlError::InvalidParameter`] for non-finite or negative amplitudes, or
+    /// invalid hold times, frequencies, duration or sample period.
+    pub fn new(
+        signal: ExcitationSignal,
+        limits: CommandLimits,
+        sample_period_s: f64,
+        seed: u64,
+    ) -> Result<Self, ControlError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(sample_period_s) {
+            return Err(invalid("sample_period_s", "must be finite and positive"));
+        }
+        let amplitude = match &signal {
+            ExcitationSignal::RandomSteps {
+                amplitude,
+                min_hold_s,
+                max_hold_s,
+            } => {
+                if !(positive(*min_hold_s) && max_hold_s.is_finite() && max_hold_s >= min_hold_s) {
+                    return Err(invalid(
+                        "excitation hold times",
+                        "need 0 < min_hold_s ≤ max_hold_s, finite",
+                    ));
+                }
+                amplitude
+            }
+            ExcitationSignal::Chirp {
+                amplitude,
+                start_hz,
+                end_hz,
+                duration_s,
+            } => {
+                let frequency = |f: f64| f.is_finite() && f >= 0.0;
+                if !(frequency(*start_hz) && frequency(*end_hz) && positive(*duration_s)) {
+                    return Err(invalid(
+                        "excitation chirp",
+                        "frequencies must be finite and ≥ 0, duration finite and > 0",
+                    ));
+                }
+                amplitude
+            }
+        };
+        if amplitude.len() != limits.len() {
+            return Err(ControlError::Dimension {
+                what: "excitation amplitude (one per channel)",
+                expected: limits.len(),
+                got: amplitude.len(),
+            });
+        }
+        if amplitude.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
+            return Err(invalid("excitation amplitude", "must be finite and ≥ 0"));
+        }
+        let channels = limits.len();
+        Ok(Self {
+            signal,
+            limits,
+            sample_period_s,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            sample: 0,
+            levels: vec![0.0; channels],
+            remaining: vec![0; channels],
+        })
+    }
+
+    /// Writes the next command (inside the limits) and advances one sample.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::Dimension`] when `command` does not have one entry per channel.
+    pub fn next(&mut self, command: &mut [f64]) -> Result<(), ControlError> {
+        crate::check_len("excitation command", command, self.limits.len())?;
+        let t = self.sample as f64 * self.sample_period_s;
+        match &self.signal {
+            ExcitationSignal::RandomSteps {
+                amplitude,
+                min_hold_s,
+                max_hold_s,
+            } => {
+                let channels = self
+                    .levels
+                    .iter_mut()
+                    .zip(&mut self.remaining)
+                    .zip(amplitude);
+                for ((level, remaining), &a) in channels {
+                    if *remaining == 0 {
+                        *level = if a > 0.0 {
+                            self.rng.random_range(-a..=a)
+                        } else {
+                            0.0
+                        };
+                        let hold = self.rng.random_range(*min_hold_s..=*max_hold_s);
+                        *remaining = ((hold / self.sample_period_s).round() as u64).max(1);
+                    }
+                    *remaining -= 1;
+                }
+            }
+            ExcitationSignal::Chirp {
+                amplitude,
+                start_hz,
+                end_hz,
+                duration_s,
+            } => {
+                let tau = t % duration_s;
+                let phase = 2.0
+                    * core::f64::consts::PI
+                    * (start_hz * tau + (end_hz - start_hz) * tau * tau / (2.0 * duration_s));
+                let channels = self.levels.len() as f64;
+                for (i, (level, &a)) in self.levels.iter_mut().zip(amplitude).enumerate() {
+                    let shift = 2.0 * core::f64::consts::PI * i as f64 / channels;
+                    *level = a * (phase + shift).sin();
+                }
+            }
+        }
+        for (i, (out, &level)) in command.iter_mut().zip(&self.levels).enumerate() {
+            *out = self.limits.clamp(i, level).0;
+        }
+        self.sample += 1;
+        Ok(())
+    }
+}
+
+fn invalid(name: &'static str, reason: &'static str) -> ControlError {
+    ControlError::InvalidParameter { name, reason }
+}

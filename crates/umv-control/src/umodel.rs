@@ -1,0 +1,406 @@
+//! The U-model internal-model-control (IMC) adaptive controller (Figs. 2–3).
+//!
+//! At sample k, with measurement y_k and reference r_k:
+//!
+//! ```text
+//! E_k   = y_k − ŷ_{k|k−H}                       model mismatch (Eq. 19)
+//! θ     ← nLMS update from (Φ_{k−H}, y_k)        Eqs. 15–16
+//! x_k   = F(r_k − E_k)                          IMC filter, the target for ŷ_{k+H}
+//! u_k   = G⁻¹(x_k)                              Newton–Raphson on the frozen model (Eq. 17)
+//! ```
+//!
+//! with G(u) = c_k + Σ_j B_j u^{∘j} the U-model's prediction of y_{k+H} and u_k limited. With a
+//! perfect model the loop gives y = F r delayed by H, and a constant output disturbance is
+//! removed by the mismatch feedback (Eq. 2). H = 1, F = identity, RBF-only free response,
+//! θ = 0.1 and μ̄ = 0.3 is the paper's bare structure ([`UModelSettings::paper`]).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use num_traits::Float;
+use serde::{Deserialize, Serialize};
+use umv_ident::{Adaptation, OnlineLearner, UModel, UModelConfig};
+use umv_inverse::{InverseError, Limits, PolynomialModel, Solver, SolverSettings};
+
+use crate::controller::{Controller, Diagnostics, check_len};
+use crate::{CommandLimits, ControlError, MAX_CHANNELS};
+
+/// The IMC filter F between the corrected reference r − E and the model's target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ImcFilter {
+    /// F = 1: the paper's bare structure.
+    #[default]
+    Identity,
+    /// A unit-gain first-order low-pass per channel, x_k = a x_{k−1} + (1 − a) v_k with
+    /// a = exp(−h/τ); τ = 0 is the identity for that channel. The state starts at the first
+    /// measurement, so a reference step is approached smoothly from where the vehicle is.
+    FirstOrder {
+        /// Time constant τ ≥ 0 of each output channel, s.
+        time_constants_s: Vec<f64>,
+    },
+}
+
+/// Everything that defines a U-model IMC controller; plain data, so scenario files carry it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UModelSettings {
+    /// The model's structure (outputs = tracked channels, inputs = commands).
+    pub model: UModelConfig,
+    /// The nLMS learning-rate rule and robust options.
+    #[serde(default)]
+    pub adaptation: Adaptation,
+    /// Whether the model adapts online (`false`: frozen at its initial parameters).
+    #[serde(default = "default_true")]
+    pub adaptive: bool,
+    /// The IMC filter F.
+    #[serde(default)]
+    pub filter: ImcFilter,
+    /// Settings of the Newton–Raphson inverse.
+    #[serde(default)]
+    pub solver: SolverSettings,
+    /// Sample period h, s.
+    pub sample_period_s: f64,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+impl UModelSettings {
+    /// The paper's structure (Section IV-D.3): H = 1, N = 3, K = 5 RBF neurons, θ = 0.1, nLMS
+    /// μ̄ = 0.3, no IMC filter.
+    pub fn paper(model: UModelConfig, sample_period_s: f64) -> Self {
+        Self {
+            model,
+            adaptation: Adaptation::paper(),
+            adaptive: true,
+            filter: ImcFilter::Identity,
+            solver: SolverSettings::default(),
+            sample_period_s,
+        }
+    }
+}
+
+/// The U-model IMC controller. Builds once, then steps without allocating.
+#[derive(Debug, Clone)]
+pub struct UModelController {
+    name: &'static str,
+    settings: UModelSettings,
+    learner: OnlineLearner,
+    /// θ at construction (or after [`UModelController::set_initial_parameters`]).
+    initial_parameters: Vec<f64>,
+    solver: Solver,
+    polynomial: PolynomialModel,
+    limits: CommandLimits,
+    /// The command limits in the model's scaled input units.
+    scaled_limits: Limits,
+    /// Filter pole a per channel (0 = identity).
+    filter_pole: [f64; MAX_CHANNELS],
+    filter_state: [f64; MAX_CHANNELS],
+    filter_started: bool,
+    last_command: Vec<f64>,
+    candidate: Vec<f64>,
+    diagnostics: Diagnostics,
+}
+
+impl UModelController {
+    /// A controller with the given settings and command limits (one per model input).
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::Model`] for an invalid model or adaptation setting,
+    /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::InvalidParameter`]
+    /// for an invalid filter or sample period, and [`ControlError::Dimension`] when the limits
+    /// or filter do not match the model's dimensions.
+    pub fn new(settings: UModelSettings, limits: CommandLimits) -> Result<Self, ControlError> {
+        let h = settings.sample_period_s;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "sample_period_s",
+                reason: "must be finite and positive",
+            });
+        }
+        let model = UModel::new(settings.model.clone())?;
+        let (r, n) = (model.outputs(), model.inputs());
+        if limits.len() != n {
+            return Err(ControlError::Dimension {
+                what: "command limits (one per model input)",
+                expected: n,
+                got: limits.len(),
+            });
+        }
+        let filter_pole = filter_poles(&settings.filter, r, h)?;
+        let scaled_limits = scale_limits(&limits, model.input_scale())?;
+        let polynomial = PolynomialModel::new(r, n, model.layout().degree)?;
+        let solver = Solver::new(settings.solver)?;
+        let initial_parameters = model.parameters().to_vec();
+        let mut learner = OnlineLearner::new(model, settings.adaptation)?;
+        learner.set_adapting(settings.adaptive);
+        let mut last_command = vec![0.0; n];
+        limits.zero_command(&mut last_command);
+        Ok(Self {
+            name: "u-model",
+            candidate: last_command.clone(),
+            last_command,
+            settings,
+            learner,
+            initial_parameters,
+            solver,
+            polynomial,
+            limits,
+            scaled_limits,
+            filter_pole,
+            filter_state: [0.0; MAX_CHANNELS],
+            filter_started: false,
+            diagnostics: Diagnostics::default(),
+        })
+    }
+
+    /// Renames the controller in reports (e.g. `"u-model-paper"`).
+    pub fn with_name(mut self, name: &'static str) -> Self {
+        self.name = name;
+        self
+    }
+
+    /// The settings it was built with.
+    pub fn settings(&self) -> &UModelSettings {
+        &self.settings
+    }
+
+    /// The online model.
+    pub fn learner(&self) -> &OnlineLearner {
+        &self.learner
+    }
+
+    /// The command limits.
+    pub fn limits(&self) -> &CommandLimits {
+        &self.limits
+    }
+
+    /// Starts from given parameters (e.g. a batch fit of an excitation run,
+    /// `umv_ident::fit_batch`) instead of the configured initial value; [`Controller::reset`]
+    /// returns to them, and leakage and projection are anchored on them.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::Model`] for a wrong length or non-finite entries; nothing changes
+    /// then.
+    pub fn set_initial_parameters(&mut self, theta: &[f64]) -> Result<(), ControlError> {
+        self.learner.set_parameters(theta)?;
+        self.initial_parameters.copy_from_slice(theta);
+        Ok(())
+    }
+
+    /// Advances the filter and returns the target of channel `i` for corrected reference `v`.
+    fn filter(&mut self, i: usize, v: f64) -> f64 {
+        let a = self.filter_pole[i];
+        let x = a * self.filter_state[i] + (1.0 - a) * v;
+        self.filter_state[i] = x;
+        x
+    }
+
+    /// Loads the frozen model's polynomial in u_k into the inverse's model.
+    fn load_polynomial(&mut self) -> Result<(), InverseError> {
+        let model = self.learner.model();
+        let (r, n) = (model.outputs(), model.inputs());
+        let mut constant = umv_inverse::Vector::zeros();
+        for (out, &c) in constant.iter_mut().zip(self.learner.free_response_scaled()) {
+            *out = c;
+        }
+        self.polynomial.set_constant(&constant)?;
+        for j in 1..=model.layout().degree {
+            let coefficient = umv_inverse::Matrix::from_fn(|row, input| {
+                if row < r && input < n {
+                    model.input_coefficient(j, row, input)
+                } else {
+                    0.0
+                }
+            });
+            self.polynomial.set_coefficient(j, &coefficient)?;
+        }
+        Ok(())
+    }
+
+    /// Holds the last safe command (a non-finite measurement or reference).
+    fn hold(&mut self, measurement_finite: bool, command: &mut [f64]) {
+        if !measurement_finite {
+            self.learner.observe_missing();
+        }
+        // The held command is what the plant receives, so it is what Φ_k must carry.
+        let _committed = self.learner.commit(&self.last_command);
+        command.copy_from_slice(&self.last_command);
+        self.diagnostics.flags.non_finite_input = true;
+    }
+}
+
+impl Controller for UModelController {
+    fn name(&self) -> &str {
+        self.name
+    }
+
+    fn reference_dim(&self) -> usize {
+        self.learner.model().outputs()
+    }
+
+    fn measurement_dim(&self) -> usize {
+        self.learner.model().outputs()
+    }
+
+    fn command_dim(&self) -> usize {
+        self.learner.model().inputs()
+    }
+
+    fn step(
+        &mut self,
+        reference: &[f64],
+        measurement: &[f64],
+        command: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let (r, n) = (self.reference_dim(), self.command_dim());
+        check_len("reference", reference, r)?;
+        check_len("measurement", measurement, r)?;
+        check_len("command", command, n)?;
+        self.diagnostics = Diagnostics {
+            channels: r,
+            ..Diagnostics::default()
+        };
+
+        let measurement_finite = measurement.iter().all(|v| v.is_finite());
+        if !measurement_finite {
+            self.hold(false, command);
+            return Ok(());
+        }
+        // Learn from y_k and form the free response of Φ_k. An update that would make the
+        // parameters non-finite is refused inside the learner (they stay as they were).
+        let observation = self.learner.observe(measurement).ok();
+        let mut mismatch = [0.0; MAX_CHANNELS];
+        if let Some(observation) = observation {
+            if let Some(prediction) = observation.prediction {
+                for i in 0..r {
+                    mismatch[i] = measurement[i] - prediction[i];
+                    self.diagnostics.model_output[i] = prediction[i];
+                }
+            }
+            if let Some(update) = observation.update {
+                self.diagnostics.flags.adapted = update.updated[..r].iter().any(|&u| u);
+                for i in 0..r {
+                    self.diagnostics.learning_rate[i] = update.step[i];
+                    self.diagnostics.regressor_norm_sq[i] = update.regressor_norm_sq[i];
+                }
+                self.diagnostics.flags.learning_rate_bound_violated = !update.all_within_bound();
+            }
+        }
+        if !reference.iter().all(|v| v.is_finite()) {
+            self.hold(true, command);
+            return Ok(());
+        }
+
+        if !self.filter_started {
+            self.filter_state[..r].copy_from_slice(measurement);
+            self.filter_started = true;
+        }
+        let model = self.learner.model();
+        let mut target = umv_inverse::Vector::zeros();
+        let mut warm_start = umv_inverse::Vector::zeros();
+        for (i, (&u, &scale)) in self
+            .last_command
+            .iter()
+            .zip(model.input_scale())
+            .enumerate()
+        {
+            warm_start[i] = u / scale;
+        }
+        let output_scale: [f64; MAX_CHANNELS] =
+            core::array::from_fn(|i| model.output_scale().get(i).copied().unwrap_or(1.0));
+        for i in 0..r {
+            let x = self.filter(i, reference[i] - mismatch[i]);
+            target[i] = x / output_scale[i];
+        }
+
+        let solved = self.load_polynomial().and_then(|()| {
+            self.solver
+                .solve(&self.polynomial, &target, &warm_start, &self.scaled_limits)
+        });
+        match solved {
+            Ok((u_scaled, report)) => {
+                let input_scale = self.learner.model().input_scale();
+                for (i, out) in self.candidate.iter_mut().enumerate() {
+                    *out = u_scaled[i] * input_scale[i];
+                }
+                self.diagnostics.solver_iterations = report.iterations;
+                self.diagnostics.solver_residual = report.residual_norm;
+            }
+            Err(_) => {
+                self.candidate.copy_from_slice(&self.last_command);
+                self.diagnostics.flags.inverse_fallback = true;
+            }
+        }
+        let clipped = self
+            .limits
+            .apply(&self.candidate, &self.last_command, command);
+        self.diagnostics.flags.saturated = clipped;
+        self.last_command.copy_from_slice(command);
+        // The applied command completes Φ_k; it is finite and inside the limits.
+        let _committed = self.learner.commit(command);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.learner.clear_signals();
+        // The initial parameters were validated when they were set.
+        let _restored = self.learner.set_parameters(&self.initial_parameters);
+        self.limits.zero_command(&mut self.last_command);
+        self.filter_started = false;
+        self.filter_state = [0.0; MAX_CHANNELS];
+        self.diagnostics = Diagnostics::default();
+    }
+
+    fn diagnostics(&self) -> Option<&Diagnostics> {
+        Some(&self.diagnostics)
+    }
+}
+
+/// Filter poles a = exp(−h/τ) per channel.
+fn filter_poles(
+    filter: &ImcFilter,
+    channels: usize,
+    sample_period_s: f64,
+) -> Result<[f64; MAX_CHANNELS], ControlError> {
+    let mut poles = [0.0; MAX_CHANNELS];
+    if let ImcFilter::FirstOrder { time_constants_s } = filter {
+        if time_constants_s.len() != channels {
+            return Err(ControlError::Dimension {
+                what: "filter.time_constants_s (one per output)",
+                expected: channels,
+                got: time_constants_s.len(),
+            });
+        }
+        for (pole, &tau) in poles.iter_mut().zip(time_constants_s) {
+            if !(tau.is_finite() && tau >= 0.0) {
+                return Err(ControlError::InvalidParameter {
+                    name: "filter.time_constants_s",
+                    reason: "every time constant must be finite and ≥ 0",
+                });
+            }
+            *pole = if tau > 0.0 {
+                Float::exp(-sample_period_s / tau)
+            } else {
+                0.0
+            };
+        }
+    }
+    Ok(poles)
+}
+
+/// The command limits divided by the model's input scales.
+fn scale_limits(limits: &CommandLimits, input_scale: &[f64]) -> Result<Limits, ControlError> {
+    let n = limits.len();
+    let mut lower = [0.0; MAX_CHANNELS];
+    let mut upper = [0.0; MAX_CHANNELS];
+    for i in 0..n {
+        lower[i] = limits.lower()[i] / input_scale[i];
+        upper[i] = limits.upper()[i] / input_scale[i];
+    }
+    Ok(Limits::new(&lower[..n], &upper[..n])?)
+}

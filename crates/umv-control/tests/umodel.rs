@@ -1,0 +1,327 @@
+//! The U-model IMC controller on plants that are themselves U-models: the closed-loop
+//! equations against closed forms (perfect model: y = F r delayed by H), offset removal under
+//! a constant output disturbance (Eq. 2), adaptive tracking after learning, and the guards.
+
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use umv_control::{CommandLimits, Controller, ImcFilter, UModelController, UModelSettings};
+use umv_ident::{
+    Adaptation, FreeResponse, LearningRate, LinearTerms, RobustAdaptation, UModel, UModelConfig,
+};
+
+const H: f64 = 0.01;
+
+/// A 2-output, 2-input cubic structure with a linear free response in the own output, a
+/// bias and horizon `horizon`.
+fn structure(horizon: usize) -> UModelConfig {
+    UModelConfig {
+        outputs: 2,
+        inputs: 2,
+        degree: 3,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags: 0,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon,
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    }
+}
+
+/// A true plant of the controller's structure: y_{k+H} = θ* Φ_k, plus an optional constant
+/// disturbance on the measured output.
+struct TruePlant {
+    model: UModel,
+    history: umv_ident::OutputHistory,
+    phi: Vec<f64>,
+    /// True outputs y_{k+1..k+H} still to come (ring of the last H predictions).
+    pending: std::collections::VecDeque<Vec<f64>>,
+    output: Vec<f64>,
+    disturbance: Vec<f64>,
+}
+
+impl TruePlant {
+    fn new(config: UModelConfig, theta: &[f64], y0: &[f64]) -> Self {
+        let mut model = UModel::new(config).expect("valid");
+        model.set_parameters(theta).expect("finite");
+        let horizon = model.horizon();
+        let r = model.outputs();
+        let mut history = model.new_history();
+        history.push(y0);
+        Self {
+            phi: model.new_regressor(),
+            pending: (1..horizon).map(|_| y0.to_vec()).collect(),
+            history,
+            model,
+            output: y0.to_vec(),
+            disturbance: vec![0.0; r],
+        }
+    }
+
+    /// The measured output y_k (true output plus disturbance).
+    fn measure(&self) -> Vec<f64> {
+        self.output
+            .iter()
+            .zip(&self.disturbance)
+            .map(|(y, d)| y + d)
+            .collect()
+    }
+
+    /// Applies u_k: the output H samples later is θ*Φ_k(y_k, u_k).
+    fn apply(&mut self, u: &[f64]) {
+        self.model
+            .write_free_regressor(&self.history, &mut self.phi)
+            .expect("sizes");
+        self.model
+            .write_input_regressor(u, &mut self.phi)
+            .expect("sizes");
+        let mut next = vec![0.0; self.model.outputs()];
+        self.model.predict(&self.phi, &mut next).expect("sizes");
+        self.pending.push_back(next);
+        self.output = self.pending.pop_front().expect("H ≥ 1");
+        self.history.push(&self.output.clone());
+    }
+}
+
+/// A stable, well-posed true θ* for [`structure`]: own-output coefficient in [−0.5, 0.5],
+/// bias in [−0.5, 0.5], B_1 with a dominant diagonal of magnitude 0.5–1 (invertible), small
+/// quadratic and cubic terms (G monotone in each input on the limits used below).
+fn true_parameters(model: &UModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let layout = model.layout();
+    let p = layout.row_len();
+    let mut theta = vec![0.0; layout.len()];
+    for row in 0..layout.outputs {
+        let t = &mut theta[row * p..(row + 1) * p];
+        t[0] = rng.random_range(-0.5..0.5);
+        t[1] = rng.random_range(-0.5..0.5);
+        for i in 0..layout.inputs {
+            let b1 = layout.input_power_index(1, i);
+            t[b1] = if i == row {
+                let magnitude = rng.random_range(0.5..1.0);
+                if rng.random_bool(0.5) {
+                    magnitude
+                } else {
+                    -magnitude
+                }
+            } else {
+                rng.random_range(-0.2..0.2)
+            };
+            t[layout.input_power_index(2, i)] = rng.random_range(-0.01..0.01);
+            t[layout.input_power_index(3, i)] = rng.random_range(-0.005..0.005);
+        }
+    }
+    theta
+}
+
+fn controller(settings: UModelSettings, bound: f64) -> UModelController {
+    let n = settings.model.inputs;
+    UModelController::new(settings, CommandLimits::symmetric(n, bound).expect("valid"))
+        .expect("valid settings")
+}
+
+/// Runs the loop for `samples` with reference `reference(k)`, returning the measured outputs.
+fn run(
+    controller: &mut UModelController,
+    plant: &mut TruePlant,
+    samples: usize,
+    reference: impl Fn(usize) -> Vec<f64>,
+) -> Vec<Vec<f64>> {
+    let mut u = vec![0.0; controller.command_dim()];
+    (0..samples)
+        .map(|k| {
+            let y = plant.measure();
+            controller.step(&reference(k), &y, &mut u).expect("sizes");
+            plant.apply(&u);
+            y
+        })
+        .collect()
+}
+
+/// With the true model and no adaptation, the loop is y_{k+H} = F(r) exactly: deadbeat
+/// after H samples for F = 1, and the first-order closed form x_k = r + (y_0 − r) a^{k+1} for
+/// a first-order F with pole a = exp(−h/τ).
+#[test]
+fn a_perfect_model_gives_y_equal_f_r_delayed_by_h() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for horizon in [1, 3] {
+        let config = structure(horizon);
+        let model = UModel::new(config.clone()).expect("valid");
+        let theta = true_parameters(&model, &mut rng);
+        let y0 = [0.2, -0.1];
+        let r = [1.0, 0.5];
+
+        let mut settings = UModelSettings::paper(config.clone(), H);
+        settings.adaptive = false;
+        // The closed form holds to the inverse's stopping tolerance: stop on the residual only.
+        settings.solver.residual_tolerance = 1e-14;
+        settings.solver.step_tolerance = 0.0;
+        settings.solver.gradient_tolerance = 0.0;
+        let mut deadbeat = controller(settings.clone(), 1e3);
+        deadbeat.set_initial_parameters(&theta).expect("finite");
+        let mut plant = TruePlant::new(config.clone(), &theta, &y0);
+        let y = run(&mut deadbeat, &mut plant, 20, |_| r.to_vec());
+        for (k, yk) in y.iter().enumerate().skip(horizon) {
+            for i in 0..2 {
+                assert!((yk[i] - r[i]).abs() < 1e-12, "H={horizon} k={k}: y={yk:?}");
+            }
+        }
+
+        let tau = 0.05;
+        settings.filter = ImcFilter::FirstOrder {
+            time_constants_s: vec![tau, tau],
+        };
+        let mut filtered = controller(settings, 1e3);
+        filtered.set_initial_parameters(&theta).expect("finite");
+        let mut plant = TruePlant::new(config, &theta, &y0);
+        let y = run(&mut filtered, &mut plant, 40, |_| r.to_vec());
+        let a = (-H / tau).exp();
+        for (k, yk) in y.iter().enumerate().skip(horizon) {
+            // y_k = x_{k−H}, and x_j = r + (y_0 − r) a^{j+1} (the state starts at y_0).
+            let j = (k - horizon) as i32;
+            for i in 0..2 {
+                let expected = r[i] + (y0[i] - r[i]) * a.powi(j + 1);
+                assert!(
+                    (yk[i] - expected).abs() < 1e-12,
+                    "H={horizon} k={k}: {} vs {expected}",
+                    yk[i]
+                );
+            }
+        }
+    }
+}
+
+/// Eq. 2: a constant output disturbance leaves no steady-state offset, with the model frozen
+/// at the truth (the disturbance then enters the free response and the mismatch) and with
+/// the model adapting.
+#[test]
+fn a_constant_output_disturbance_is_removed() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for adaptive in [false, true] {
+        let config = structure(2);
+        let model = UModel::new(config.clone()).expect("valid");
+        let theta = true_parameters(&model, &mut rng);
+        let mut settings = UModelSettings::paper(config.clone(), H);
+        settings.adaptive = adaptive;
+        settings.filter = ImcFilter::FirstOrder {
+            time_constants_s: vec![0.03, 0.03],
+        };
+        let mut imc = controller(settings, 1e3);
+        imc.set_initial_parameters(&theta).expect("finite");
+        let mut plant = TruePlant::new(config, &theta, &[0.0, 0.0]);
+        plant.disturbance = vec![0.3, -0.2];
+        let r = [0.8, -0.4];
+        let y = run(&mut imc, &mut plant, 600, |_| r.to_vec());
+        let last = y.last().expect("samples");
+        for i in 0..2 {
+            assert!(
+                (last[i] - r[i]).abs() < 1e-9,
+                "adaptive={adaptive}: offset {} on channel {i}",
+                last[i] - r[i]
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// From θ = 0.1, on a random well-posed true U-model: after 400 samples of random step
+    /// references (learning), a step to a new reference is tracked to 1e-6.
+    #[test]
+    fn adaptive_tracking_after_learning(seed in any::<u64>()) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let config = structure(1);
+        let model = UModel::new(config.clone()).expect("valid");
+        let theta = true_parameters(&model, &mut rng);
+        let mut settings = UModelSettings::paper(config.clone(), H);
+        settings.adaptation = Adaptation {
+            learning_rate: LearningRate::Normalised { rate: 0.5, epsilon: 1e-9 },
+            robust: RobustAdaptation::default(),
+        };
+        let mut imc = controller(settings, 5.0);
+        let mut plant = TruePlant::new(config, &theta, &[0.0, 0.0]);
+        let levels: Vec<Vec<f64>> = (0..20)
+            .map(|_| vec![rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)])
+            .collect();
+        run(&mut imc, &mut plant, 400, |k| levels[k / 20].clone());
+        let target = [0.6, -0.3];
+        let y = run(&mut imc, &mut plant, 300, |_| target.to_vec());
+        let last = y.last().expect("samples");
+        for i in 0..2 {
+            prop_assert!((last[i] - target[i]).abs() < 1e-6, "channel {i}: y = {}, r = {}", last[i], target[i]);
+        }
+    }
+
+    /// Whatever it is fed (finite, huge, NaN, infinite references and measurements), the
+    /// controller writes finite commands inside its limits and never panics; a NaN
+    /// measurement leaves the parameters untouched.
+    #[test]
+    fn commands_are_always_finite_and_limited(
+        inputs in prop::collection::vec(
+            (prop::collection::vec(signal(), 2), prop::collection::vec(signal(), 2)),
+            1..60,
+        ),
+        paper in any::<bool>(),
+    ) {
+        let config = if paper {
+            UModelConfig::paper(2, 2, umv_ident::RbfConfig::paper_usv())
+        } else {
+            structure(3)
+        };
+        let mut imc = controller(UModelSettings::paper(config, H), 2.0);
+        let mut u = vec![0.0; 2];
+        for (reference, measurement) in &inputs {
+            let before = imc.learner().model().parameters().to_vec();
+            imc.step(reference, measurement, &mut u).expect("sizes");
+            for &v in &u {
+                prop_assert!(v.is_finite() && (-2.0..=2.0).contains(&v), "command {v}");
+            }
+            prop_assert!(imc.learner().model().parameters().iter().all(|t| t.is_finite()));
+            if measurement.iter().any(|m| !m.is_finite()) {
+                prop_assert_eq!(imc.learner().model().parameters(), &before[..]);
+                prop_assert!(imc.diagnostics().is_some_and(|d| d.flags.non_finite_input));
+            }
+        }
+    }
+}
+
+/// Finite values of every magnitude, and the non-finite ones.
+fn signal() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -10.0f64..10.0,
+        1 => -1e300f64..1e300,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+    ]
+}
+
+#[test]
+fn bad_settings_fail_at_construction() {
+    let config = structure(1);
+    let limits = CommandLimits::symmetric(2, 1.0).expect("valid");
+    let mut settings = UModelSettings::paper(config.clone(), 0.0);
+    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
+    settings.sample_period_s = H;
+    settings.filter = ImcFilter::FirstOrder {
+        time_constants_s: vec![0.1],
+    };
+    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
+    settings.filter = ImcFilter::FirstOrder {
+        time_constants_s: vec![0.1, f64::NAN],
+    };
+    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
+    settings.filter = ImcFilter::Identity;
+    settings.model.degree = 0;
+    assert!(UModelController::new(settings.clone(), limits).is_err());
+    settings.model.degree = 3;
+    let wrong = CommandLimits::symmetric(3, 1.0).expect("valid");
+    assert!(UModelController::new(settings, wrong).is_err());
+}
