@@ -68,6 +68,8 @@
 //! - E. Hairer, S. P. Nørsett, G. Wanner (1993), *Solving Ordinary Differential Equations I*,
 //!   2nd ed., Springer.
 
+#![forbid(unsafe_code)]
+
 pub mod damping;
 pub mod disturbance;
 mod error;
@@ -90,7 +92,10 @@ pub use plant::Plant;
 pub use restoring::{GRAVITY_MPS2, Restoring};
 pub use rigid_body::{coriolis_force, coriolis_matrix, rigid_body_mass_matrix};
 pub use rk4::rk4_step;
-pub use rov::{ROV_OUTPUT_DIM, ROV_STATE_DIM, Rov, RovParams, RovStateVector, RovUncertainty};
+pub use rov::{
+    ROV_OUTPUT_DIM, ROV_POSITION_INDEX, ROV_QUATERNION_INDEX, ROV_STATE_DIM, ROV_VELOCITY_INDEX,
+    Rov, RovParams, RovStateVector, RovUncertainty,
+};
 pub use thrusters::{Allocation, Allocator, DofSelection, paper_rov_configuration};
 pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
 pub use usv3dof::{Usv3Dof, Usv3DofParams};

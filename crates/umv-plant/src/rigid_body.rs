@@ -126,15 +126,13 @@ pub fn check_symmetric_positive_definite<const N: usize>(
 }
 
 /// The Coriolis–centripetal matrix C(ν) of the symmetric inertia matrix `m`
-/// (Fossen 2011, Theorem 3.2; see the module docs). Skew-symmetric for every ν.
-///
-/// Only M₁₁, M₁₂ and M₂₂ are read (M₂₁ = M₁₂ᵀ), so a non-symmetric input is treated as its
-/// upper-block-triangle's symmetric completion; the models validate symmetry up front.
+/// (Fossen 2011, Theorem 3.2; see the module docs), with [p₁; p₂] = M ν. Skew-symmetric for
+/// every ν.
 #[must_use]
 pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
-    let (p1, p2) = momenta(m, nu);
-    let s1 = skew(&p1);
-    let s2 = skew(&p2);
+    let mom = m * nu;
+    let s1 = skew(&mom.fixed_rows::<3>(0).into_owned());
+    let s2 = skew(&mom.fixed_rows::<3>(3).into_owned());
     let mut c = Matrix6::zeros();
     c.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s1));
     c.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-s1));
@@ -142,31 +140,29 @@ pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
     c
 }
 
-/// The Coriolis–centripetal force C(ν) ν without forming C (the hot path of the models).
-///
-/// With the momenta p₁ = M₁₁ν₁ + M₁₂ν₂ and p₂ = M₂₁ν₁ + M₂₂ν₂ (ν₁ = [u, v, w]ᵀ,
-/// ν₂ = [p, q, r]ᵀ), C(ν)ν = [ν₂ × p₁; ν₁ × p₁ + ν₂ × p₂], exactly
-/// [`coriolis_matrix`]`(m, ν) * ν`.
+/// The Coriolis–centripetal force C(ν) ν without forming C: exactly
+/// [`coriolis_matrix`]`(m, ν) * ν`, computed as [`coriolis_from_momenta`]`(ν, M ν)`.
 #[inline]
 #[must_use]
 pub fn coriolis_force(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
-    let (p1, p2) = momenta(m, nu);
-    let v = nu.fixed_rows::<3>(0).into_owned();
-    let w = nu.fixed_rows::<3>(3).into_owned();
-    let top = w.cross(&p1);
-    let bottom = v.cross(&p1) + w.cross(&p2);
-    Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z)
+    coriolis_from_momenta(nu, &(m * nu))
 }
 
-/// The momenta p₁ = M₁₁ν₁ + M₁₂ν₂, p₂ = M₁₂ᵀν₁ + M₂₂ν₂.
+/// C(ν)ν from the velocity ν = [ν₁; ν₂] (ν₁ = [u, v, w]ᵀ, ν₂ = [p, q, r]ᵀ) and the momenta
+/// [p₁; p₂] = M ν: C(ν)ν = [ν₂ × p₁; ν₁ × p₁ + ν₂ × p₂] (Kirchhoff's equations).
 #[inline]
-fn momenta(m: &Matrix6<f64>, nu: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let v = nu.fixed_rows::<3>(0);
-    let w = nu.fixed_rows::<3>(3);
-    let m11 = m.fixed_view::<3, 3>(0, 0);
-    let m12 = m.fixed_view::<3, 3>(0, 3);
-    let m22 = m.fixed_view::<3, 3>(3, 3);
-    let p1 = m11 * v + m12 * w;
-    let p2 = m12.tr_mul(&v) + m22 * w;
-    (p1, p2)
+#[must_use]
+pub fn coriolis_from_momenta(nu: &Vector6<f64>, momenta: &Vector6<f64>) -> Vector6<f64> {
+    let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+    let (a, b, c, d, e, f) = (
+        momenta[0], momenta[1], momenta[2], momenta[3], momenta[4], momenta[5],
+    );
+    Vector6::new(
+        q * c - r * b,
+        r * a - p * c,
+        p * b - q * a,
+        v * c - w * b + q * f - r * e,
+        w * a - u * c + r * d - p * f,
+        u * b - v * a + p * e - q * d,
+    )
 }

@@ -9,12 +9,13 @@
 //! η̇ = J(η) ν
 //! ```
 //!
-//! with C_RB, C_A from [`coriolis_force`], D from [`Damping`], g from [`Restoring`], thruster
+//! with C_RB, C_A from [`coriolis_force`](crate::coriolis_force), D from [`Damping`], g from [`Restoring`], thruster
 //! forces f (N), per-thruster gains g (parameter uncertainty) and efficiencies e (faults).
 //!
 //! # Attitude as a quaternion
 //! The state integrates attitude as a unit quaternion q instead of Euler angles:
-//! [x, y, z, q₀, q₁, q₂, q₃, u, v, w, p, q, r] (13 entries, [`ROV_STATE_DIM`]). This is the
+//! [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z] (13 entries, [`ROV_STATE_DIM`]; velocities first
+//! as in Fossen's MSS models, and every group 16-byte aligned for the derivative). This is the
 //! same ODE as η̇ = J(η) ν in other coordinates: ṗ = R(q) v is η̇₁ = R_zyx(Θ) v because
 //! R(q) = R_zyx(Θ) for the Θ of q, and q̇ = T_q(q) ω maps to Θ̇ = T_Θ(Θ) ω (Fossen 2011,
 //! Section 2.2); the tests check both against the Euler form. It has two advantages: no
@@ -35,16 +36,24 @@ use crate::damping::Damping;
 use crate::disturbance::PayloadChange;
 use crate::error::{check_all_finite, check_len, check_positive};
 use crate::kinematics::{
-    euler_from_rotation, quaternion_from_euler, quaternion_rate, rotation_from_quaternion, skew,
+    euler_from_rotation, quaternion_from_euler, rotation_from_quaternion, skew,
 };
 use crate::plant::Plant;
 use crate::restoring::{GRAVITY_MPS2, Restoring};
-use crate::rigid_body::{check_symmetric, check_symmetric_positive_definite, coriolis_force};
+use crate::rigid_body::{
+    check_symmetric, check_symmetric_positive_definite, coriolis_from_momenta,
+};
 use crate::rk4::rk4_step;
 use crate::thrusters::paper_rov_configuration;
 
-/// Length of the ROV state vector [x, y, z, q₀, q₁, q₂, q₃, u, v, w, p, q, r].
+/// Length of the ROV state vector [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z].
 pub const ROV_STATE_DIM: usize = 13;
+/// Index of ν = [u, v, w, p, q, r] in the ROV state vector.
+pub const ROV_VELOCITY_INDEX: usize = 0;
+/// Index of the quaternion [q₀, q₁, q₂, q₃] in the ROV state vector.
+pub const ROV_QUATERNION_INDEX: usize = 6;
+/// Index of the NED position [x, y, z] in the ROV state vector.
+pub const ROV_POSITION_INDEX: usize = 10;
 /// Number of ROV outputs [x, y, z, φ, θ, ψ, u, v, w, p, q, r].
 pub const ROV_OUTPUT_DIM: usize = 12;
 
@@ -333,7 +342,7 @@ impl<const M: usize> Rov<M> {
         let mass = params.rigid_body_mass + params.added_mass;
         let mass_inverse = invert_mass(&mass)?;
         let mut state = RovStateVector::zeros();
-        state[3] = 1.0;
+        state[ROV_QUATERNION_INDEX] = 1.0;
         let mut rov = Self {
             rigid_body_mass: params.rigid_body_mass,
             mass_inverse,
@@ -374,9 +383,11 @@ impl<const M: usize> Rov<M> {
         )?;
         let q = quaternion_from_euler(euler_rad.x, euler_rad.y, euler_rad.z);
         let mut s = RovStateVector::zeros();
-        s.fixed_rows_mut::<3>(0).copy_from(position_ned_m);
-        s.fixed_rows_mut::<4>(3).copy_from(&q);
-        s.fixed_rows_mut::<6>(7).copy_from(velocity_body);
+        s.fixed_rows_mut::<3>(ROV_POSITION_INDEX)
+            .copy_from(position_ned_m);
+        s.fixed_rows_mut::<4>(ROV_QUATERNION_INDEX).copy_from(&q);
+        s.fixed_rows_mut::<6>(ROV_VELOCITY_INDEX)
+            .copy_from(velocity_body);
         self.state = s;
         self.initial_state = s;
         Ok(self)
@@ -403,13 +414,15 @@ impl<const M: usize> Rov<M> {
     /// The body velocity ν = [u, v, w, p, q, r].
     #[must_use]
     pub fn velocity_body(&self) -> Vector6<f64> {
-        self.state.fixed_rows::<6>(7).into_owned()
+        self.state.fixed_rows::<6>(ROV_VELOCITY_INDEX).into_owned()
     }
 
     /// The attitude quaternion [q₀, q₁, q₂, q₃] (unit, scalar first).
     #[must_use]
     pub fn quaternion(&self) -> Vector4<f64> {
-        self.state.fixed_rows::<4>(3).into_owned()
+        self.state
+            .fixed_rows::<4>(ROV_QUATERNION_INDEX)
+            .into_owned()
     }
 
     /// The rotation matrix R from BODY to NED.
@@ -558,54 +571,85 @@ impl<const M: usize> Rov<M> {
     }
 
     /// The right-hand side of Eq. 63 in quaternion coordinates, for total applied force `tau`.
+    ///
+    /// Written out in scalars on purpose: R(q) is formed unnormalised and every product with
+    /// it is scaled by 1/|q|² afterwards (the division then overlaps the products), and no
+    /// vector is assembled piecewise and read back whole (store-forwarding stalls).
     #[inline]
     fn derivative(&self, x: &RovStateVector, tau: &Vector6<f64>) -> RovStateVector {
-        let q = x.fixed_rows::<4>(3).into_owned();
-        let nu = x.fixed_rows::<6>(7).into_owned();
-        let v = nu.fixed_rows::<3>(0).into_owned();
-        let w = nu.fixed_rows::<3>(3).into_owned();
-        let r = rotation_from_quaternion(&q);
-        let position_rate = r * v;
-        let q_rate = quaternion_rate(&q, &w);
-        // k = Rᵀ e₃ (NED down in BODY) is R's third row.
-        let down = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
-        let restoring_force = {
-            let f = -self.net_weight_n * down;
-            let m = -self.restoring_moment_arm.cross(&down);
-            Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
-        };
-        let current_body = r.tr_mul(&self.current_ned_mps);
-        let nu_r = Vector6::new(
-            v.x - current_body.x,
-            v.y - current_body.y,
-            v.z - current_body.z,
-            w.x,
-            w.y,
-            w.z,
-        );
-        let mut rhs = tau
-            - coriolis_force(&self.rigid_body_mass, &nu)
-            - self.params.damping.force(&nu_r)
-            - restoring_force;
+        let (u, v, w, p, q, r) = (x[0], x[1], x[2], x[3], x[4], x[5]);
+        let (q0, q1, q2, q3) = (x[6], x[7], x[8], x[9]);
+
+        // R(q)·|q|², homogeneous form (see `rotation_from_quaternion`).
+        let (aa, bb, cc, dd) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
+        let (ab, ac, ad) = (q0 * q1, q0 * q2, q0 * q3);
+        let (bc, bd, cd) = (q1 * q2, q1 * q3, q2 * q3);
+        let inv_norm2 = 1.0 / (aa + bb + cc + dd);
+        let r11 = aa + bb - cc - dd;
+        let r12 = 2.0 * (bc - ad);
+        let r13 = 2.0 * (bd + ac);
+        let r21 = 2.0 * (bc + ad);
+        let r22 = aa - bb + cc - dd;
+        let r23 = 2.0 * (cd - ab);
+        let r31 = 2.0 * (bd - ac);
+        let r32 = 2.0 * (cd + ab);
+        let r33 = aa - bb - cc + dd;
+
+        // η̇₁ = R v.
+        let x_rate = (r11 * u + r12 * v + r13 * w) * inv_norm2;
+        let y_rate = (r21 * u + r22 * v + r23 * w) * inv_norm2;
+        let z_rate = (r31 * u + r32 * v + r33 * w) * inv_norm2;
+        // q̇ = T_q(q) ω.
+        let q0_rate = 0.5 * (-q1 * p - q2 * q - q3 * r);
+        let q1_rate = 0.5 * (q0 * p - q3 * q + q2 * r);
+        let q2_rate = 0.5 * (q3 * p + q0 * q - q1 * r);
+        let q3_rate = 0.5 * (-q2 * p + q1 * q + q0 * r);
+
+        // k = Rᵀ e₃, and the restoring force g = −[(W − B) k; (W r_G − B r_B) × k].
+        let (kx, ky, kz) = (r31 * inv_norm2, r32 * inv_norm2, r33 * inv_norm2);
+        let arm = &self.restoring_moment_arm;
+        let net = self.net_weight_n;
+        let g = [
+            -net * kx,
+            -net * ky,
+            -net * kz,
+            -(arm.y * kz - arm.z * ky),
+            -(arm.z * kx - arm.x * kz),
+            -(arm.x * ky - arm.y * kx),
+        ];
+
+        // Current in BODY, v_c^b = Rᵀ v_c, and the relative velocity ν_r.
+        let c = &self.current_ned_mps;
+        let ucb = (r11 * c.x + r21 * c.y + r31 * c.z) * inv_norm2;
+        let vcb = (r12 * c.x + r22 * c.y + r32 * c.z) * inv_norm2;
+        let wcb = (r13 * c.x + r23 * c.y + r33 * c.z) * inv_norm2;
+        let nu = Vector6::new(u, v, w, p, q, r);
+        let nu_r = Vector6::new(u - ucb, v - vcb, w - wcb, p, q, r);
+
+        // C_RB(ν)ν = [ω × p₁; v × p₁ + ω × p₂] with [p₁; p₂] = M_RB ν.
+        let mom = self.rigid_body_mass * nu;
+        let coriolis = coriolis_from_momenta(&nu, &mom);
+        let damping = self.params.damping.force(&nu_r);
+        let mut rhs = Vector6::from_fn(|i, _| tau[i] - coriolis[i] - damping[i] - g[i]);
         if self.has_added_mass {
+            // − C_A(ν_r)ν_r + M_A ν̇_c with ν̇_c = [−ω × v_c^b; 0].
             let m_a = &self.params.added_mass;
-            let current_accel = -w.cross(&current_body);
-            let nu_c_dot = Vector6::new(
-                current_accel.x,
-                current_accel.y,
-                current_accel.z,
+            let added_coriolis = coriolis_from_momenta(&nu_r, &(m_a * nu_r));
+            let current_accel = Vector6::new(
+                -(q * wcb - r * vcb),
+                -(r * ucb - p * wcb),
+                -(p * vcb - q * ucb),
                 0.0,
                 0.0,
                 0.0,
             );
-            rhs += m_a * nu_c_dot - coriolis_force(m_a, &nu_r);
+            rhs += m_a * current_accel - added_coriolis;
         }
         let nu_dot = self.mass_inverse * rhs;
-        let mut dx = RovStateVector::zeros();
-        dx.fixed_rows_mut::<3>(0).copy_from(&position_rate);
-        dx.fixed_rows_mut::<4>(3).copy_from(&q_rate);
-        dx.fixed_rows_mut::<6>(7).copy_from(&nu_dot);
-        dx
+        RovStateVector::from([
+            nu_dot[0], nu_dot[1], nu_dot[2], nu_dot[3], nu_dot[4], nu_dot[5], q0_rate, q1_rate,
+            q2_rate, q3_rate, x_rate, y_rate, z_rate,
+        ])
     }
 
     fn update_restoring_terms(&mut self) {
@@ -662,8 +706,9 @@ impl<const M: usize> Plant for Rov<M> {
         let mut x = self.state;
         for _ in 0..substeps {
             x = rk4_step(&x, dt, 1, |s| self.derivative(s, &tau));
-            let norm = x.fixed_rows::<4>(3).norm();
-            x.fixed_rows_mut::<4>(3).unscale_mut(norm);
+            let norm = x.fixed_rows::<4>(ROV_QUATERNION_INDEX).norm();
+            x.fixed_rows_mut::<4>(ROV_QUATERNION_INDEX)
+                .unscale_mut(norm);
         }
         if let Some(component) = x.iter().position(|v| !v.is_finite()) {
             return Err(PlantError::Diverged { component });
@@ -675,18 +720,18 @@ impl<const M: usize> Plant for Rov<M> {
     fn output(&self, output: &mut [f64]) {
         let euler = euler_from_rotation(&self.rotation());
         let values = [
-            self.state[0],
-            self.state[1],
-            self.state[2],
+            self.state[ROV_POSITION_INDEX],
+            self.state[ROV_POSITION_INDEX + 1],
+            self.state[ROV_POSITION_INDEX + 2],
             euler.x,
             euler.y,
             euler.z,
-            self.state[7],
-            self.state[8],
-            self.state[9],
-            self.state[10],
-            self.state[11],
-            self.state[12],
+            self.state[0],
+            self.state[1],
+            self.state[2],
+            self.state[3],
+            self.state[4],
+            self.state[5],
         ];
         for (o, v) in output.iter_mut().zip(values) {
             *o = v;
@@ -701,7 +746,7 @@ impl<const M: usize> Plant for Rov<M> {
         check_len(state.len(), ROV_STATE_DIM, "ROV state")?;
         check_all_finite(state.iter(), "ROV state")?;
         let mut s = RovStateVector::from_column_slice(state);
-        let norm = s.fixed_rows::<4>(3).norm();
+        let norm = s.fixed_rows::<4>(ROV_QUATERNION_INDEX).norm();
         if norm < 1e-9 {
             return Err(PlantError::OutOfRange {
                 what: "attitude quaternion norm",
@@ -710,7 +755,8 @@ impl<const M: usize> Plant for Rov<M> {
                 max: f64::INFINITY,
             });
         }
-        s.fixed_rows_mut::<4>(3).unscale_mut(norm);
+        s.fixed_rows_mut::<4>(ROV_QUATERNION_INDEX)
+            .unscale_mut(norm);
         self.state = s;
         Ok(())
     }

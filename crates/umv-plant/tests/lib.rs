@@ -1,1 +1,12 @@
-mod placeholder;
+//! Integration tests of umv-plant (one test binary; one module per concept).
+
+// mod disturbance;
+// mod errors;
+mod kinematics;
+mod lti;
+mod rigid_body;
+mod rk4;
+// mod rov;
+// mod thrusters;
+// mod usv3dof;
+// mod usv_paper;
