@@ -41,7 +41,7 @@
 //! gains, bounds the step response here: the ROV saturates for errors beyond
 //! $|X|_{max}/k_p$. On the surge axis alone (the feasibility study's 5 m then 10 m steps,
 //! |X| ≤ 100 N) the ζ = 1 PD of this rule gives MSE 4.51 / 3.59 / 3.54 / 3.53 m² over
-//! 0–20 s for ω = 0.5 / 1 / 1.5 / 2 rad/s, without overshoot, against the time-optimal
+//! 0–20 s for ω = 0.5 / 1 / 1.5 / 2 rad/s, overshoot under 1 mm, against the time-optimal
 //! floor 3.53.
 //!
 //! Reference: Åström and Hägglund (2006), *Advanced PID Control*, ISA, ch. 3 (filtering,
