@@ -1,1 +1,169 @@
-fn main() {}
+//! The per-step hot paths allocate nothing: ROV steps, allocator calls, USV steps, the
+//! discrete LTI block and the disturbance samplers, counted by a global allocator.
+//!
+//! A global allocator is per binary, hence this separate test binary. The count is per
+//! thread, so allocations of the test harness on other threads do not interfere.
+
+// `unsafe impl GlobalAlloc` cannot be written without unsafe code; the library itself
+// forbids it (`#![forbid(unsafe_code)]` in src/lib.rs).
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use nalgebra::{Vector3, Vector4, Vector6};
+use umv_plant::{
+    Allocator, Current, CurrentSettings, PayloadChange, Plant, Rov, SensorNoise,
+    SensorNoiseSettings, TransferFunction, Usv3Dof, Usv3DofParams, UsvPaper, UsvPaperParams,
+};
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// `System`, counting alloc / alloc_zeroed / realloc calls of the current thread.
+struct CountingSystem;
+
+fn record() {
+    // The thread-local may already be destroyed while a thread exits.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: each method forwards its arguments unchanged to `System`, which upholds the
+// `GlobalAlloc` contract; counting touches only a thread-local `Cell`.
+unsafe impl GlobalAlloc for CountingSystem {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        record();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        record();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        record();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingSystem = CountingSystem;
+
+/// Number of heap allocations `f` makes on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    // The instrument works: a Vec allocates.
+    let n = allocations(|| {
+        let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
+        drop(v);
+    });
+    assert!(n >= 1);
+}
+
+#[test]
+fn ten_thousand_rov_steps_and_allocations_allocate_nothing() {
+    let mut rov = Rov::paper()
+        .and_then(|r| {
+            r.with_initial_state(
+                &Vector3::zeros(),
+                &Vector3::new(0.1, -0.1, 0.2),
+                &Vector6::new(0.2, 0.0, 0.0, 0.0, 0.1, 0.0),
+            )
+        })
+        .expect("valid");
+    let allocator = Allocator::paper_rov(50.0).expect("valid");
+    let mut current = Current::new(&CurrentSettings {
+        speed_mps: 0.2,
+        speed_std_mps: 0.05,
+        direction_std_rad: 0.1,
+        time_constant_s: 30.0,
+        ..CurrentSettings::default()
+    })
+    .expect("valid");
+    let mut noise = SensorNoise::new(&SensorNoiseSettings {
+        std_dev: vec![0.01; 12],
+        seed: 3,
+    })
+    .expect("valid");
+    let payload = PayloadChange {
+        time_s: 50.0,
+        mass_kg: 5.0,
+        buoyancy_n: 20.0,
+        position_m: [0.1, 0.0, 0.0],
+    };
+    let mut y = [0.0; 12];
+    let mut max_unmet = 0.0f64;
+    let mut applied = false;
+    let n = allocations(|| {
+        for k in 0..10_000 {
+            let t = f64::from(k) * 0.01;
+            let demand = Vector6::new(30.0 * (0.01 * t).sin(), 20.0, -10.0, 0.0, 0.0, 0.0);
+            let alloc = allocator.allocate(&demand).expect("finite");
+            max_unmet = max_unmet.max(alloc.unmet.amax());
+            let v_c = current.advance(0.01).expect("valid");
+            rov.set_current_ned(&v_c).expect("finite");
+            rov.set_disturbance_force(&Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.1 * t.sin()))
+                .expect("finite");
+            if k == 2500 {
+                rov.set_thruster_efficiency(&Vector4::new(1.0, 0.7, 1.0, 1.0))
+                    .expect("valid");
+            }
+            if payload.is_due(t) && !applied {
+                rov.apply_payload_change(&payload).expect("valid");
+                applied = true;
+            }
+            rov.step(0.01, alloc.forces_n.as_slice()).expect("finite");
+            rov.output(&mut y);
+            noise.apply(&mut y).expect("12 channels");
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "{n} heap allocations in 10,000 ROV steps and allocator calls"
+    );
+    assert!(applied, "the payload change ran inside the counted loop");
+    assert!((rov.mass_matrix()[(0, 0)] - 120.0).abs() < 1e-12);
+    assert!(y.iter().all(|v| v.is_finite()));
+    assert!(max_unmet < 1e-9, "the demands were admissible");
+}
+
+#[test]
+fn usv_and_lti_steps_allocate_nothing() {
+    let mut usv = UsvPaper::new(UsvPaperParams::default()).expect("valid");
+    let mut ship = Usv3Dof::new(Usv3DofParams::cybership2()).expect("valid");
+    let mut block = TransferFunction::usv_thruster_eq81()
+        .realise::<2>()
+        .and_then(|ss| ss.discretise_zoh(0.01))
+        .expect("valid");
+    let mut y5 = [0.0; 5];
+    let mut y6 = [0.0; 6];
+    let mut acc = 0.0;
+    let n = allocations(|| {
+        for k in 0..10_000 {
+            let s = (f64::from(k) * 0.001).sin();
+            usv.step(0.01, &[0.2 * s, 0.5]).expect("finite");
+            usv.output(&mut y5);
+            ship.step(0.01, &[2.0, 0.1 * s]).expect("finite");
+            ship.output(&mut y6);
+            acc += block.step(s);
+        }
+    });
+    assert_eq!(n, 0, "{n} heap allocations in 10,000 USV / LTI steps");
+    assert!(acc.is_finite() && y5[1] > 0.0 && y6[1] > 0.0);
+}

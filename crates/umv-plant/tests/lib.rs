@@ -1,12 +1,12 @@
 //! Integration tests of umv-plant (one test binary; one module per concept).
 
-// mod disturbance;
-// mod errors;
+mod disturbance;
+mod errors;
 mod kinematics;
 mod lti;
 mod rigid_body;
 mod rk4;
-// mod rov;
-// mod thrusters;
-// mod usv3dof;
-// mod usv_paper;
+mod rov;
+mod thrusters;
+mod usv3dof;
+mod usv_paper;
