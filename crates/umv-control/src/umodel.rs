@@ -14,6 +14,7 @@
 //! removed by the mismatch feedback (Eq. 2). H = 1, F = identity, RBF-only free response,
 //! θ = 0.1 and μ̄ = 0.3 is the paper's bare structure ([`UModelSettings::paper`]).
 
+use alloc::string::String;
 use alloc::vec;
 use alloc::vec::Vec;
 
@@ -85,7 +86,7 @@ impl UModelSettings {
 /// The U-model IMC controller. Builds once, then steps without allocating.
 #[derive(Debug, Clone)]
 pub struct UModelController {
-    name: &'static str,
+    name: String,
     settings: UModelSettings,
     learner: OnlineLearner,
     /// θ at construction (or after [`UModelController::set_initial_parameters`]).
@@ -140,7 +141,7 @@ impl UModelController {
         let mut last_command = vec![0.0; n];
         limits.zero_command(&mut last_command);
         Ok(Self {
-            name: "u-model",
+            name: String::from("u-model"),
             candidate: last_command.clone(),
             last_command,
             settings,
@@ -158,8 +159,9 @@ impl UModelController {
     }
 
     /// Renames the controller in reports (e.g. `"u-model-paper"`).
-    pub fn with_name(mut self, name: &'static str) -> Self {
-        self.name = name;
+    #[must_use]
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
         self
     }
 
@@ -222,6 +224,41 @@ impl UModelController {
         Ok(())
     }
 
+    /// Solves G(u) = x from the warm start (the previous command, as the paper). When that
+    /// stops above the residual tolerance (the target is out of reach, or the warm start sits
+    /// on a flat part or a local extremum of the polynomial, where Newton stalls), it solves
+    /// again from the centre of the limits and keeps the better of the two.
+    fn invert(
+        &self,
+        target: &umv_inverse::Vector,
+        warm_start: &umv_inverse::Vector,
+    ) -> Result<(umv_inverse::Vector, umv_inverse::SolveReport), InverseError> {
+        let first = self
+            .solver
+            .solve(&self.polynomial, target, warm_start, &self.scaled_limits)?;
+        if first.1.residual_norm <= self.solver.settings().residual_tolerance {
+            return Ok(first);
+        }
+        let mut centre = umv_inverse::Vector::zeros();
+        self.scaled_limits.project(&mut centre);
+        let second = self
+            .solver
+            .solve(&self.polynomial, target, &centre, &self.scaled_limits)?;
+        let iterations = first.1.iterations + second.1.iterations;
+        let (u, report) = if second.1.residual_norm < first.1.residual_norm {
+            second
+        } else {
+            first
+        };
+        Ok((
+            u,
+            umv_inverse::SolveReport {
+                iterations,
+                ..report
+            },
+        ))
+    }
+
     /// Holds the last safe command (a non-finite measurement or reference).
     fn hold(&mut self, measurement_finite: bool, command: &mut [f64]) {
         if !measurement_finite {
@@ -236,7 +273,7 @@ impl UModelController {
 
 impl Controller for UModelController {
     fn name(&self) -> &str {
-        self.name
+        &self.name
     }
 
     fn reference_dim(&self) -> usize {
@@ -318,10 +355,9 @@ impl Controller for UModelController {
             target[i] = x / output_scale[i];
         }
 
-        let solved = self.load_polynomial().and_then(|()| {
-            self.solver
-                .solve(&self.polynomial, &target, &warm_start, &self.scaled_limits)
-        });
+        let solved = self
+            .load_polynomial()
+            .and_then(|()| self.invert(&target, &warm_start));
         match solved {
             Ok((u_scaled, report)) => {
                 let input_scale = self.learner.model().input_scale();

@@ -1,0 +1,101 @@
+//! Every controller of a scenario on the same plant, reference and events.
+
+use rayon::prelude::*;
+
+use crate::SimError;
+use crate::harness::{RunOptions, simulate};
+use crate::metrics::{self, RunSummary};
+use crate::record::Record;
+use crate::reference::Reference;
+use crate::scenario::Scenario;
+
+/// One controller's run and its metrics.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The controller's name.
+    pub controller: String,
+    /// The recorded signals.
+    pub record: Record,
+    /// Whole-run metrics.
+    pub summary: RunSummary,
+    /// The scenario's tables for this run: [table][window][channel] MSE.
+    pub tables: Vec<Vec<Vec<f64>>>,
+}
+
+impl RunResult {
+    /// The tuning objective: the sum of every table cell (NaN-free runs only; a run that
+    /// failed or left a window empty scores +∞).
+    pub fn objective(&self) -> f64 {
+        let total: f64 = self.tables.iter().flatten().flatten().sum();
+        if total.is_finite() && self.summary.completed {
+            total
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The runs of every controller of a scenario.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The runs, in the scenario's controller order.
+    pub runs: Vec<RunResult>,
+}
+
+/// Runs one controller and computes its metrics.
+///
+/// # Errors
+///
+/// As [`simulate`].
+pub fn run_one(
+    scenario: &Scenario,
+    name: &str,
+    options: &RunOptions,
+) -> Result<RunResult, SimError> {
+    let spec = scenario.controller(name)?;
+    let record = simulate(scenario, spec, options)?;
+    Ok(evaluate(scenario, name, record))
+}
+
+/// The metrics of a recorded run.
+pub fn evaluate(scenario: &Scenario, name: &str, record: Record) -> RunResult {
+    let reference = Reference::new(&scenario.reference);
+    let summary = metrics::summarise(&record, &reference, scenario.sample_period_s);
+    let tables = scenario
+        .tables
+        .iter()
+        .map(|table| {
+            table
+                .windows_s
+                .iter()
+                .map(|window| {
+                    table
+                        .channels
+                        .iter()
+                        .map(|&channel| metrics::window_mse(&record, channel, window[0], window[1]))
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    RunResult {
+        controller: name.to_string(),
+        record,
+        summary,
+        tables,
+    }
+}
+
+/// Runs every controller of the scenario (in parallel, one per core).
+///
+/// # Errors
+///
+/// The first controller that cannot be built or run.
+pub fn compare(scenario: &Scenario, options: &RunOptions) -> Result<Comparison, SimError> {
+    let runs = scenario
+        .controllers
+        .par_iter()
+        .map(|spec| run_one(scenario, spec.name(), options))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Comparison { runs })
+}

@@ -1,0 +1,106 @@
+//! What a run records, per sample, as struct-of-arrays preallocated for the whole run.
+
+use umv_control::StepFlags;
+
+/// The signals of one closed-loop run. Per-sample vectors are row-major: entry `k·m + i`
+/// is channel i at sample k.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Tracked channels r (reference, model output, learning rate).
+    pub tracked: usize,
+    /// Measured signals m (tracked outputs, then auxiliary signals).
+    pub measured: usize,
+    /// Command channels n.
+    pub commands: usize,
+    /// Names of the measured signals.
+    pub signal_names: &'static [&'static str],
+    /// Names of the commands.
+    pub command_names: &'static [&'static str],
+    /// t_k, s.
+    pub time_s: Vec<f64>,
+    /// r_k (samples × r).
+    pub reference: Vec<f64>,
+    /// The plant's true signals y_k before noise and sensor faults (samples × m).
+    pub output: Vec<f64>,
+    /// What the controller was given (samples × r; noise, bias and dropouts included).
+    pub measurement: Vec<f64>,
+    /// u_k (samples × n).
+    pub command: Vec<f64>,
+    /// The controller's model output ŷ_k (samples × r; NaN without a model).
+    pub model_output: Vec<f64>,
+    /// The nLMS step μ per row (samples × r; 0 without adaptation).
+    pub learning_rate: Vec<f64>,
+    /// Inverse iterations per sample.
+    pub solver_iterations: Vec<u32>,
+    /// Inverse residual per sample.
+    pub solver_residual: Vec<f64>,
+    /// Controller guards and events per sample.
+    pub flags: Vec<StepFlags>,
+    /// Whether an actuator saturated (a thruster or a stop) per sample.
+    pub actuator_saturated: Vec<bool>,
+    /// Why the run stopped early, if it did (e.g. the plant diverged).
+    pub failure: Option<String>,
+}
+
+impl Record {
+    /// An empty record with room for `samples` samples.
+    pub fn with_capacity(
+        samples: usize,
+        tracked: usize,
+        signal_names: &'static [&'static str],
+        command_names: &'static [&'static str],
+    ) -> Self {
+        let (measured, commands) = (signal_names.len(), command_names.len());
+        Self {
+            tracked,
+            measured,
+            commands,
+            signal_names,
+            command_names,
+            time_s: Vec::with_capacity(samples),
+            reference: Vec::with_capacity(samples * tracked),
+            output: Vec::with_capacity(samples * measured),
+            measurement: Vec::with_capacity(samples * tracked),
+            command: Vec::with_capacity(samples * commands),
+            model_output: Vec::with_capacity(samples * tracked),
+            learning_rate: Vec::with_capacity(samples * tracked),
+            solver_iterations: Vec::with_capacity(samples),
+            solver_residual: Vec::with_capacity(samples),
+            flags: Vec::with_capacity(samples),
+            actuator_saturated: Vec::with_capacity(samples),
+            failure: None,
+        }
+    }
+
+    /// Number of samples recorded.
+    pub fn samples(&self) -> usize {
+        self.time_s.len()
+    }
+
+    /// Channel `i` of a per-sample vector with `width` channels.
+    pub fn channel<'a>(data: &'a [f64], width: usize, i: usize) -> impl Iterator<Item = f64> + 'a {
+        data.iter().skip(i).step_by(width.max(1)).copied()
+    }
+
+    /// The tracking error r − y of tracked channel `i`, per sample.
+    pub fn error(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        Self::channel(&self.reference, self.tracked, i)
+            .zip(Self::channel(&self.output, self.measured, i))
+            .map(|(r, y)| r - y)
+    }
+
+    /// Whether every recorded signal is finite (the model output may be NaN by design for
+    /// controllers without a model, and is not checked).
+    pub fn all_finite(&self) -> bool {
+        [
+            &self.time_s,
+            &self.reference,
+            &self.output,
+            &self.command,
+            &self.learning_rate,
+            &self.solver_residual,
+        ]
+        .iter()
+        .all(|data| data.iter().all(|v| v.is_finite()))
+    }
+}
