@@ -125,22 +125,33 @@ pub fn quaternion_from_euler(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Vec
 #[inline]
 #[must_use]
 pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
+    let (scaled, inv_norm2) = scaled_rotation_from_quaternion(q);
+    scaled * inv_norm2
+}
+
+/// |q|² R(q/|q|) (each entry a quadratic form in q) and 1/|q|², for a nonzero q.
+///
+/// Lets a caller form products with R first and scale them by 1/|q|² afterwards, so that the
+/// division runs alongside the products (the ROV derivative does).
+#[inline]
+#[must_use]
+pub fn scaled_rotation_from_quaternion(q: &Vector4<f64>) -> (Matrix3<f64>, f64) {
     let (a, b, c, d) = (q[0], q[1], q[2], q[3]);
-    let s = 1.0 / (a * a + b * b + c * c + d * d);
     let (aa, bb, cc, dd) = (a * a, b * b, c * c, d * d);
     let (ab, ac, ad) = (a * b, a * c, a * d);
     let (bc, bd, cd) = (b * c, b * d, c * d);
-    Matrix3::new(
-        s * (aa + bb - cc - dd),
-        2.0 * s * (bc - ad),
-        2.0 * s * (bd + ac),
-        2.0 * s * (bc + ad),
-        s * (aa - bb + cc - dd),
-        2.0 * s * (cd - ab),
-        2.0 * s * (bd - ac),
-        2.0 * s * (cd + ab),
-        s * (aa - bb - cc + dd),
-    )
+    let scaled = Matrix3::new(
+        aa + bb - cc - dd,
+        2.0 * (bc - ad),
+        2.0 * (bd + ac),
+        2.0 * (bc + ad),
+        aa - bb + cc - dd,
+        2.0 * (cd - ab),
+        2.0 * (bd - ac),
+        2.0 * (cd + ab),
+        aa - bb - cc + dd,
+    );
+    (scaled, 1.0 / (aa + bb + cc + dd))
 }
 
 /// The quaternion kinematics q̇ = T_q(q) ω, T_q(q) = ½ [−εᵀ; η I + S(ε)] (Fossen 2011,

@@ -36,7 +36,8 @@ use crate::damping::Damping;
 use crate::disturbance::PayloadChange;
 use crate::error::{check_all_finite, check_len, check_positive};
 use crate::kinematics::{
-    euler_from_rotation, quaternion_from_euler, rotation_from_quaternion, skew,
+    euler_from_rotation, quaternion_from_euler, quaternion_rate, rotation_from_quaternion,
+    scaled_rotation_from_quaternion, skew,
 };
 use crate::plant::Plant;
 use crate::restoring::{GRAVITY_MPS2, Restoring};
@@ -309,10 +310,6 @@ pub struct Rov<const M: usize = 4> {
     has_added_mass: bool,
     /// Restoring parameters after payload changes.
     restoring: Restoring,
-    /// W − B (N).
-    net_weight_n: f64,
-    /// W r_G − B r_B (N·m).
-    restoring_moment_arm: Vector3<f64>,
     /// T diag(gains ∘ efficiency).
     thrust_map: SMatrix<f64, 6, M>,
     efficiency: SVector<f64, M>,
@@ -348,8 +345,6 @@ impl<const M: usize> Rov<M> {
             mass_inverse,
             has_added_mass: params.added_mass.iter().any(|v| *v != 0.0),
             restoring: params.restoring,
-            net_weight_n: 0.0,
-            restoring_moment_arm: Vector3::zeros(),
             thrust_map: params.thruster_configuration,
             efficiency: SVector::repeat(1.0),
             current_ned_mps: Vector3::zeros(),
@@ -358,7 +353,6 @@ impl<const M: usize> Rov<M> {
             initial_state: state,
             params,
         };
-        rov.update_restoring_terms();
         rov.update_thrust_map();
         Ok(rov)
     }
@@ -558,7 +552,6 @@ impl<const M: usize> Rov<M> {
         };
         self.rigid_body_mass = rigid_body_mass;
         self.mass_inverse = mass_inverse;
-        self.update_restoring_terms();
         Ok(())
     }
 
@@ -572,91 +565,70 @@ impl<const M: usize> Rov<M> {
 
     /// The right-hand side of Eq. 63 in quaternion coordinates, for total applied force `tau`.
     ///
-    /// Written out in scalars on purpose: R(q) is formed unnormalised and every product with
-    /// it is scaled by 1/|q|² afterwards (the division then overlaps the products), and no
-    /// vector is assembled piecewise and read back whole (store-forwarding stalls).
+    /// R(q) enters only through products (R v, Rᵀ v_c, the down vector k = Rᵀe₃), each formed
+    /// with |q|²R and scaled by 1/|q|² afterwards so that the division overlaps them.
     #[inline]
     fn derivative(&self, x: &RovStateVector, tau: &Vector6<f64>) -> RovStateVector {
-        let (u, v, w, p, q, r) = (x[0], x[1], x[2], x[3], x[4], x[5]);
-        let (q0, q1, q2, q3) = (x[6], x[7], x[8], x[9]);
+        let nu = x.fixed_rows::<6>(ROV_VELOCITY_INDEX).into_owned();
+        let quaternion = x.fixed_rows::<4>(ROV_QUATERNION_INDEX).into_owned();
+        let v = Vector3::new(nu[0], nu[1], nu[2]);
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let (r_scaled, inv_norm2) = scaled_rotation_from_quaternion(&quaternion);
 
-        // R(q)·|q|², homogeneous form (see `rotation_from_quaternion`).
-        let (aa, bb, cc, dd) = (q0 * q0, q1 * q1, q2 * q2, q3 * q3);
-        let (ab, ac, ad) = (q0 * q1, q0 * q2, q0 * q3);
-        let (bc, bd, cd) = (q1 * q2, q1 * q3, q2 * q3);
-        let inv_norm2 = 1.0 / (aa + bb + cc + dd);
-        let r11 = aa + bb - cc - dd;
-        let r12 = 2.0 * (bc - ad);
-        let r13 = 2.0 * (bd + ac);
-        let r21 = 2.0 * (bc + ad);
-        let r22 = aa - bb + cc - dd;
-        let r23 = 2.0 * (cd - ab);
-        let r31 = 2.0 * (bd - ac);
-        let r32 = 2.0 * (cd + ab);
-        let r33 = aa - bb - cc + dd;
+        // η̇₁ = R v and q̇ = T_q(q) ω (the attitude part of η̇ = J(η)ν).
+        let position_rate = (r_scaled * v) * inv_norm2;
+        let quaternion_rate = quaternion_rate(&quaternion, &omega);
 
-        // η̇₁ = R v.
-        let x_rate = (r11 * u + r12 * v + r13 * w) * inv_norm2;
-        let y_rate = (r21 * u + r22 * v + r23 * w) * inv_norm2;
-        let z_rate = (r31 * u + r32 * v + r33 * w) * inv_norm2;
-        // q̇ = T_q(q) ω.
-        let q0_rate = 0.5 * (-q1 * p - q2 * q - q3 * r);
-        let q1_rate = 0.5 * (q0 * p - q3 * q + q2 * r);
-        let q2_rate = 0.5 * (q3 * p + q0 * q - q1 * r);
-        let q3_rate = 0.5 * (-q2 * p + q1 * q + q0 * r);
+        // g(η) from k = Rᵀe₃, the third row of R.
+        let down = Vector3::new(r_scaled[(2, 0)], r_scaled[(2, 1)], r_scaled[(2, 2)]) * inv_norm2;
+        let restoring_force = self.restoring.force_from_down(&down);
 
-        // k = Rᵀ e₃, and the restoring force g = −[(W − B) k; (W r_G − B r_B) × k].
-        let (kx, ky, kz) = (r31 * inv_norm2, r32 * inv_norm2, r33 * inv_norm2);
-        let arm = &self.restoring_moment_arm;
-        let net = self.net_weight_n;
-        let g = [
-            -net * kx,
-            -net * ky,
-            -net * kz,
-            -(arm.y * kz - arm.z * ky),
-            -(arm.z * kx - arm.x * kz),
-            -(arm.x * ky - arm.y * kx),
-        ];
+        // Current in BODY, v_c^b = Rᵀ v_c, and the relative velocity ν_r = ν − [v_c^b; 0].
+        let current_body = r_scaled.tr_mul(&self.current_ned_mps) * inv_norm2;
+        let nu_r = Vector6::new(
+            v.x - current_body.x,
+            v.y - current_body.y,
+            v.z - current_body.z,
+            omega.x,
+            omega.y,
+            omega.z,
+        );
 
-        // Current in BODY, v_c^b = Rᵀ v_c, and the relative velocity ν_r.
-        let c = &self.current_ned_mps;
-        let ucb = (r11 * c.x + r21 * c.y + r31 * c.z) * inv_norm2;
-        let vcb = (r12 * c.x + r22 * c.y + r32 * c.z) * inv_norm2;
-        let wcb = (r13 * c.x + r23 * c.y + r33 * c.z) * inv_norm2;
-        let nu = Vector6::new(u, v, w, p, q, r);
-        let nu_r = Vector6::new(u - ucb, v - vcb, w - wcb, p, q, r);
-
-        // C_RB(ν)ν = [ω × p₁; v × p₁ + ω × p₂] with [p₁; p₂] = M_RB ν.
-        let mom = self.rigid_body_mass * nu;
-        let coriolis = coriolis_from_momenta(&nu, &mom);
+        // M ν̇ = τ − C_RB(ν)ν − D(ν_r)ν_r − g(η) [− C_A(ν_r)ν_r + M_A ν̇_c].
+        let coriolis = coriolis_from_momenta(&nu, &(self.rigid_body_mass * nu));
         let damping = self.params.damping.force(&nu_r);
-        let mut rhs = Vector6::from_fn(|i, _| tau[i] - coriolis[i] - damping[i] - g[i]);
+        let mut rhs = tau - coriolis - damping - restoring_force;
         if self.has_added_mass {
-            // − C_A(ν_r)ν_r + M_A ν̇_c with ν̇_c = [−ω × v_c^b; 0].
+            // ν̇_c = [−ω × v_c^b; 0] for a current constant in NED.
             let m_a = &self.params.added_mass;
             let added_coriolis = coriolis_from_momenta(&nu_r, &(m_a * nu_r));
-            let current_accel = Vector6::new(
-                -(q * wcb - r * vcb),
-                -(r * ucb - p * wcb),
-                -(p * vcb - q * ucb),
+            let current_accel = -omega.cross(&current_body);
+            let nu_c_dot = Vector6::new(
+                current_accel.x,
+                current_accel.y,
+                current_accel.z,
                 0.0,
                 0.0,
                 0.0,
             );
-            rhs += m_a * current_accel - added_coriolis;
+            rhs += m_a * nu_c_dot - added_coriolis;
         }
         let nu_dot = self.mass_inverse * rhs;
         RovStateVector::from([
-            nu_dot[0], nu_dot[1], nu_dot[2], nu_dot[3], nu_dot[4], nu_dot[5], q0_rate, q1_rate,
-            q2_rate, q3_rate, x_rate, y_rate, z_rate,
+            nu_dot[0],
+            nu_dot[1],
+            nu_dot[2],
+            nu_dot[3],
+            nu_dot[4],
+            nu_dot[5],
+            quaternion_rate[0],
+            quaternion_rate[1],
+            quaternion_rate[2],
+            quaternion_rate[3],
+            position_rate.x,
+            position_rate.y,
+            position_rate.z,
         ])
-    }
-
-    fn update_restoring_terms(&mut self) {
-        let r = &self.restoring;
-        self.net_weight_n = r.weight_n - r.buoyancy_n;
-        self.restoring_moment_arm =
-            r.centre_of_gravity_m * r.weight_n - r.centre_of_buoyancy_m * r.buoyancy_n;
     }
 
     fn update_thrust_map(&mut self) {
