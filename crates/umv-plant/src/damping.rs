@@ -1,6 +1,6 @@
 //! Hydrodynamic damping D(ν_r) ν_r: linear plus diagonal quadratic.
 //!
-//! The damping force (Fossen 2011, Section 6.4), acting on the velocity relative to the
+//! The damping force (Fossen 2011, Chapter 6), acting on the velocity relative to the
 //! water ν_r = ν − ν_c (so an ocean current enters here), is
 //!
 //! ```text

@@ -103,7 +103,7 @@ pub enum PlantError {
         "DC gain is infinite: the system has a pole at the origin (denominator at s = 0 is {denominator_at_zero:e})"
     )]
     PoleAtOrigin {
-        /// The value of the denominator (or det(−A)) at s = 0.
+        /// The denominator at s = 0 (for a state-space model, det A).
         denominator_at_zero: f64,
     },
     /// Integration produced a non-finite state; the model's state was left as before the step.

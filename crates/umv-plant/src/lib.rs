@@ -54,7 +54,8 @@
 //! ```
 //!
 //! # References
-//! - T. I. Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Wiley.
+//! - T. I. Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Wiley;
+//!   2nd ed. (2021) for Theorem 3.2, and its Python Vehicle Simulator (`otter.py`).
 //! - R. Skjetne, Ø. N. Smogeli, T. I. Fossen (2004), "A nonlinear ship manoeuvering model:
 //!   identification and adaptive control with experiments for a model ship", *Modeling,
 //!   Identification and Control* 25(1), 3–27.
@@ -65,6 +66,8 @@
 //! - G. F. Franklin, J. D. Powell, M. L. Workman (1998), *Digital Control of Dynamic
 //!   Systems*, 3rd ed., Addison-Wesley.
 //! - IMO (2002), Resolution MSC.137(76), *Standards for Ship Manoeuvrability*.
+//! - W. Kutta (1901), "Beitrag zur näherungsweisen Integration totaler
+//!   Differentialgleichungen", *Zeitschrift für Mathematik und Physik* 46, 435–453.
 //! - E. Hairer, S. P. Nørsett, G. Wanner (1993), *Solving Ordinary Differential Equations I*,
 //!   2nd ed., Springer.
 

@@ -2,8 +2,7 @@
 //! zero-order-hold discretisation.
 //!
 //! A transfer function G(s) = (b_n sⁿ + … + b₀)/(sⁿ + a_{n−1} sⁿ⁻¹ + … + a₀) is realised in
-//! controllable canonical form (Ogata 2010, Section 9-2; Franklin, Powell and Workman 1998,
-//! Section 4.3)
+//! controllable canonical form (e.g. Franklin, Powell and Workman 1998, Chapter 4)
 //!
 //! ```text
 //! ẋ = A x + B u,  y = C x + D u,
@@ -11,8 +10,9 @@
 //! C = [b₀ − a₀b_n, …, b_{n−1} − a_{n−1}b_n],  D = b_n.
 //! ```
 //!
-//! Zero-order hold over h: with u held constant, x_{k+1} = Φ x_k + Γ u_k with Φ = e^{Ah} and Γ = ∫₀ʰ e^{As} ds B, both read off
-//! one matrix exponential of the augmented matrix (Van Loan 1978)
+//! Zero-order hold over h: with u held constant, x_{k+1} = Φ x_k + Γ u_k with Φ = e^{Ah}
+//! and Γ = ∫₀ʰ e^{As} ds B, both read off one matrix exponential of the augmented matrix
+//! (Van Loan 1978)
 //!
 //! ```text
 //! exp( [A B; 0 0] h ) = [Φ Γ; 0 1].

@@ -1,7 +1,7 @@
 //! Rigid-body and added-mass inertia, and the Coriolis–centripetal matrix C(ν).
 //!
 //! The rigid-body mass matrix about the body origin CO, with the centre of gravity at r_G
-//! and inertia I_g about CG, is (Fossen 2011, Section 3.3)
+//! and inertia I_g about CG, is (Fossen 2011, Chapter 3)
 //!
 //! ```text
 //! M_RB = [ m I₃        −m S(r_G)            ]
@@ -10,7 +10,7 @@
 //!
 //! (paper Eqs. 59–62 with r_G = 0 give the block-diagonal M_RB of Table 2). For any symmetric
 //! 6×6 inertia matrix M = [M₁₁ M₁₂; M₂₁ M₂₂] the Coriolis–centripetal matrix of Kirchhoff's
-//! equations is (Fossen 2011, Theorem 3.2)
+//! equations is (Fossen 2021, Theorem 3.2)
 //!
 //! ```text
 //! C(ν) = [ 0            −S(M₁₁ν₁ + M₁₂ν₂) ]
@@ -30,7 +30,7 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
 /// The rigid-body mass matrix M_RB about CO from mass `mass_kg`, the centre of gravity
 /// `centre_of_gravity_m` (r_G in BODY, m) and the inertia `inertia_cg_kgm2` about CG
-/// (Fossen 2011, Section 3.3).
+/// (Fossen 2011, Chapter 3).
 ///
 /// # Errors
 /// [`PlantError::NonFinite`] for non-finite inputs, [`PlantError::OutOfRange`] for a
@@ -126,7 +126,7 @@ pub fn check_symmetric_positive_definite<const N: usize>(
 }
 
 /// The Coriolis–centripetal matrix C(ν) of the symmetric inertia matrix `m`
-/// (Fossen 2011, Theorem 3.2; see the module docs), with [p₁; p₂] = M ν. Skew-symmetric for
+/// (Fossen 2021, Theorem 3.2; see the module docs), with [p₁; p₂] = M ν. Skew-symmetric for
 /// every ν.
 #[must_use]
 pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {

@@ -8,7 +8,7 @@
 //! x⁺ = x + Δ/6 (k1 + 2 k2 + 2 k3 + k4)
 //! ```
 //!
-//! (Fossen 2011, Appendix B.1; Hairer, Nørsett and Wanner 1993, Table 1.2). The local error
+//! (Kutta 1901; Hairer, Nørsett and Wanner 1993, Section II.1). The local error
 //! is O(Δ⁵), the global error O(Δ⁴). Everything lives on the stack: no heap allocation.
 
 use nalgebra::SVector;

@@ -1,7 +1,7 @@
 //! The 6-DOF ROV of the paper (Eq. 63, Table 2) and any vehicle of the same form.
 //!
 //! Equations of motion (paper Eq. 63 with an ocean current through the relative velocity,
-//! Fossen 2011, Sections 6.5 and 8.3):
+//! Fossen 2011, Chapters 6 and 8):
 //!
 //! ```text
 //! M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g(η) = τ + τ_d,   τ = T diag(g∘e) f

@@ -169,11 +169,15 @@ impl UsvPaper {
     /// sway speed, limits (must be > 0) or substeps (must be ≥ 1).
     pub fn new(params: UsvPaperParams) -> Result<Self, PlantError> {
         check_finite(params.sway_speed_mps, "sway speed (m/s)")?;
-        if let Some(limit) = params.rudder_limit_rad {
-            check_positive(limit, "rudder limit (rad)")?;
-        }
-        if let Some(limit) = params.thruster_command_limit {
-            check_positive(limit, "thruster command limit")?;
+        // A limit must be positive; +∞ is the same as none (a scenario file cannot write None
+        // over a default).
+        for (limit, what) in [
+            (params.rudder_limit_rad, "rudder limit (rad)"),
+            (params.thruster_command_limit, "thruster command limit"),
+        ] {
+            if let Some(limit) = limit.filter(|l| *l != f64::INFINITY) {
+                check_positive(limit, what)?;
+            }
         }
         if params.substeps == 0 {
             return Err(PlantError::OutOfRange {

@@ -7,6 +7,7 @@ mod lti;
 mod rigid_body;
 mod rk4;
 mod rov;
+mod settings;
 mod thrusters;
 mod usv3dof;
 mod usv_paper;

@@ -32,7 +32,7 @@ proptest! {
     }
 
     /// With the CG away from the origin, Kirchhoff's C_RB(ν)ν from M_RB(m, r_G, I_g) equals the
-    /// Newton–Euler terms of the paper's Eqs. 59–60 (Fossen 2011, Section 3.3):
+    /// Newton–Euler terms of the paper's Eqs. 59–60 (Fossen 2011, Chapter 3):
     /// f = m[ω × v + ω × (ω × r_G)], m_O = ω × (I_b ω) + m r_G × (ω × v), I_b = I_g − m S(r_G)².
     #[test]
     fn kirchhoff_matches_newton_euler(
