@@ -5,24 +5,27 @@
 //!
 //! ```text
 //! M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g(η) = τ + τ_d,   τ = T diag(g∘e) f
-//! ν_r = ν − ν_c,  ν_c = [Rᵀ v_c; 0],  ν̇_c = [−ω × Rᵀ v_c; 0]   (v_c constant in NED over a sample)
+//! ν_r = ν − ν_c,  ν_c = [Rᵀ v_c; 0],  ν̇_c = [−ω × Rᵀ v_c; 0]   (v_c constant in NED)
 //! η̇ = J(η) ν
 //! ```
 //!
-//! with C_RB, C_A from [`coriolis_force`](crate::coriolis_force), D from [`Damping`], g from [`Restoring`], thruster
-//! forces f (N), per-thruster gains g (parameter uncertainty) and efficiencies e (faults).
+//! with C_RB, C_A from [`coriolis_force`](crate::coriolis_force), D from [`Damping`], g from
+//! [`Restoring`], thruster forces f (N), per-thruster gains g (parameter uncertainty) and
+//! efficiencies e (faults).
 //!
 //! # Attitude as a quaternion
 //! The state integrates attitude as a unit quaternion q instead of Euler angles:
-//! [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z] (13 entries, [`ROV_STATE_DIM`]; velocities first
-//! as in Fossen's MSS models, and every group 16-byte aligned for the derivative). This is the
-//! same ODE as η̇ = J(η) ν in other coordinates: ṗ = R(q) v is η̇₁ = R_zyx(Θ) v because
-//! R(q) = R_zyx(Θ) for the Θ of q, and q̇ = T_q(q) ω maps to Θ̇ = T_Θ(Θ) ω (Fossen 2011,
-//! Section 2.2); the tests check both against the Euler form. It has two advantages: no
-//! singularity at θ = ±90° and no trigonometry in the derivative (R and the down vector of
-//! g(η) are quadratic in q), which makes the RK4 step several times cheaper. The quaternion
-//! is renormalised after every RK4 step; R(q) is computed in homogeneous form so the stages
-//! inside a step see an exact rotation. Euler angles are computed only in [`Plant::output`].
+//! [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z] (13 entries, [`ROV_STATE_DIM`]). Velocities come
+//! first, as in Fossen's MSS models; each group starts at an even index so that the pairwise
+//! loads of the derivative line up with the pairwise stores of the RK4 update (measurably
+//! faster than a position-first layout). This is the same ODE as η̇ = J(η) ν in other
+//! coordinates: ṗ = R(q) v is η̇₁ = R_zyx(Θ) v because R(q) = R_zyx(Θ) for the Θ of q, and
+//! q̇ = T_q(q) ω maps to Θ̇ = T_Θ(Θ) ω (Fossen 2011, Section 2.2); the tests check both against
+//! the Euler form, pointwise and along a whole trajectory. It has no singularity at θ = ±90°
+//! and needs no trigonometry in the derivative (R and the down vector of g(η) are quadratic
+//! in q). The quaternion is renormalised after every RK4 step; R(q) is computed in
+//! homogeneous form so the stages inside a step see an exact rotation. Euler angles are
+//! computed only in [`Plant::output`].
 //!
 //! # Outputs and inputs
 //! Input: the m thruster forces f (N). Output (12): [x, y, z, φ, θ, ψ, u, v, w, p, q, r]

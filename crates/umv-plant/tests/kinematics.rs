@@ -81,7 +81,8 @@ proptest! {
         // q̇ is orthogonal to q: the unit norm is preserved.
         prop_assert!(quat.dot(&quat_rate).abs() < 1e-15);
         let dt = 1e-6;
-        let euler_at = |t: f64| euler_from_rotation(&rotation_from_quaternion(&(quat + quat_rate * t)));
+        let euler_at =
+            |t: f64| euler_from_rotation(&rotation_from_quaternion(&(quat + quat_rate * t)));
         let mut numeric = (euler_at(dt) - euler_at(-dt)) / (2.0 * dt);
         // Unwrap ±π jumps of φ and ψ across the difference.
         for k in [0, 2] {

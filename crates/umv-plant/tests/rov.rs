@@ -273,12 +273,14 @@ proptest! {
         att in prop::collection::vec(-1.0..1.0f64, 3),
     ) {
         let a = Matrix6::from_column_slice(&mass_off);
-        let m_rb = Matrix6::from_diagonal(&Vector6::from_column_slice(&mass_diag)) + a * a.transpose() * 3.0;
+        let m_rb = Matrix6::from_diagonal(&Vector6::from_column_slice(&mass_diag))
+            + a * a.transpose() * 3.0;
         let b = Matrix6::from_column_slice(&added_off);
         let m_a = b * b.transpose() * 5.0;
         let l = Matrix6::from_column_slice(&lin_off);
         let damping = Damping {
-            linear: Matrix6::from_diagonal(&Vector6::from_column_slice(&lin)) + l * l.transpose() * 2.0,
+            linear: Matrix6::from_diagonal(&Vector6::from_column_slice(&lin))
+                + l * l.transpose() * 2.0,
             quadratic: Vector6::from_column_slice(&quad),
         };
         let params = RovParams::new(m_rb, umv_plant::paper_rov_configuration())
@@ -312,7 +314,8 @@ proptest! {
         }
 
         // Without damping the Coriolis forces do no work at all.
-        let conservative = RovParams::new(m_rb, umv_plant::paper_rov_configuration()).with_added_mass(m_a);
+        let conservative =
+            RovParams::new(m_rb, umv_plant::paper_rov_configuration()).with_added_mass(m_a);
         let rov = Rov::new(conservative).and_then(|r| r.with_initial_state(
             &Vector3::zeros(),
             &Vector3::from_column_slice(&att),
@@ -553,9 +556,10 @@ fn bad_rov_parameters_are_typed_errors() {
     let paper = RovParams::paper();
     let mut asym = paper.clone();
     asym.rigid_body_mass[(0, 1)] = 1.0;
-    assert!(
-        matches!(Rov::new(asym), Err(PlantError::NotSymmetric { max_asymmetry, .. }) if max_asymmetry == 1.0)
-    );
+    assert!(matches!(
+        Rov::new(asym),
+        Err(PlantError::NotSymmetric { max_asymmetry, .. }) if max_asymmetry == 1.0
+    ));
     let mut indefinite = paper.clone();
     indefinite.rigid_body_mass[(2, 2)] = -5.0;
     match Rov::new(indefinite) {

@@ -47,12 +47,11 @@ proptest! {
         let selection = DofSelection { dofs: [true, false, false, false, false, true] };
         let weights = Vector4::from_column_slice(&w);
         let inf = SVector::<f64, 4>::repeat(f64::INFINITY);
-        let allocator = Allocator::new(&paper_rov_configuration(), selection, &weights, &(-inf), &inf)
-            .expect("valid");
+        let t = paper_rov_configuration();
+        let allocator = Allocator::new(&t, selection, &weights, &(-inf), &inf).expect("valid");
         let demand = Vector6::new(x, 0.0, 0.0, 0.0, 0.0, n);
         let alloc = allocator.allocate(&demand).expect("finite");
         prop_assert!(alloc.unmet.amax() < 1e-10);
-        let t = paper_rov_configuration();
         let ts = DMatrix::from_fn(2, 4, |i, j| t[([0, 5][i], j)]);
         // The null space of the rank-2 T_s: eigenvectors of T_sᵀT_s with eigenvalue 0.
         let eig = (ts.transpose() * ts.clone()).symmetric_eigen();
@@ -189,8 +188,9 @@ fn bad_allocator_inputs_are_typed_errors() {
         }
         other => panic!("expected SingularAllocation, got {other:?}"),
     }
+    let zero_weight = Vector4::new(1.0, 0.0, 1.0, 1.0);
     assert!(matches!(
-        Allocator::new(&t, DofSelection::default(), &Vector4::new(1.0, 0.0, 1.0, 1.0), &(-lim), &lim),
+        Allocator::new(&t, DofSelection::default(), &zero_weight, &(-lim), &lim),
         Err(PlantError::OutOfRange { value, .. }) if value == 0.0
     ));
     assert!(matches!(
