@@ -679,3 +679,52 @@ fn other_vehicles_a_six_thruster_rov_taking_tau_directly() {
     rov.output(&mut y);
     assert!((y[8] - steady_speed(59.044, 351.98, 40.0)).abs() < 1e-9);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Torque-free motion (no damping, no restoring forces, no thrust) conserves the NED
+    /// linear momentum P = R p₁ and the angular momentum about the NED origin
+    /// L = R p₂ + p_n × R p₁, with [p₁; p₂] = (M_RB + M_A) ν (Kirchhoff's equations). This
+    /// checks the sign and form of C(ν)ν in the model against physics, not against itself.
+    #[test]
+    fn torque_free_motion_conserves_momentum(
+        mass_diag in prop::collection::vec(10.0..200.0f64, 6),
+        mass_off in prop::collection::vec(-1.0..1.0f64, 36),
+        nu0 in prop::collection::vec(-1.0..1.0f64, 6),
+        att in prop::collection::vec(-1.0..1.0f64, 3),
+        pos in prop::collection::vec(-5.0..5.0f64, 3),
+    ) {
+        let a = Matrix6::from_column_slice(&mass_off);
+        let m = Matrix6::from_diagonal(&Vector6::from_column_slice(&mass_diag))
+            + a * a.transpose() * 3.0;
+        // Four RK4 substeps (Δt = 2.5 ms): strongly unequal masses make the body tumble fast,
+        // and at Δt = 10 ms RK4's own drift reaches ~1e-7 relative in 10 s.
+        let params = RovParams::new(m, umv_plant::paper_rov_configuration()).with_substeps(4);
+        let mut rov = Rov::new(params)
+            .and_then(|r| {
+                r.with_initial_state(
+                    &Vector3::from_column_slice(&pos),
+                    &Vector3::from_column_slice(&att),
+                    &Vector6::from_column_slice(&nu0),
+                )
+            })
+            .expect("valid");
+        let momenta = |rov: &Rov| {
+            let p = m * rov.velocity_body();
+            let r = rov.rotation();
+            let linear = r * p.fixed_rows::<3>(0);
+            let mut y = [0.0; 12];
+            rov.output(&mut y);
+            let position = Vector3::new(y[0], y[1], y[2]);
+            let angular = r * p.fixed_rows::<3>(3) + position.cross(&linear);
+            (linear, angular)
+        };
+        let (p0, l0) = momenta(&rov);
+        run(&mut rov, 10.0, &[0.0; 4]);
+        let (p1, l1) = momenta(&rov);
+        let scale = p0.norm().max(l0.norm()).max(1e-9);
+        prop_assert!((p1 - p0).amax() < 1e-9 * scale, "linear {p0} -> {p1}");
+        prop_assert!((l1 - l0).amax() < 1e-9 * scale, "angular {l0} -> {l1}");
+    }
+}
