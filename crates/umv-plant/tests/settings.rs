@@ -53,3 +53,15 @@ fn disturbance_and_uncertainty_settings_parse_with_defaults() {
     let text = toml::to_string(&u).expect("serialisable");
     assert_eq!(toml::from_str::<RovUncertainty>(&text).expect("parses"), u);
 }
+
+#[test]
+fn vehicle_parameters_round_trip() {
+    let paper = umv_plant::RovParams::paper();
+    let text = toml::to_string(&paper).expect("serialisable");
+    let back: umv_plant::RovParams = toml::from_str(&text).expect("parses");
+    assert_eq!(back, paper);
+    let ship = umv_plant::Usv3DofParams::cybership2();
+    let back: umv_plant::Usv3DofParams =
+        toml::from_str(&toml::to_string(&ship).expect("serialisable")).expect("parses");
+    assert_eq!(back, ship);
+}
