@@ -56,15 +56,22 @@ pub(crate) fn solve_symmetric_positive(
 
 /// [`solve_square`] at the static size `D`.
 fn lu_solve<const D: usize>(a: &Matrix, b: &Vector, min_pivot_ratio: f64) -> Option<Vector> {
-    let mut m: SMatrix<f64, D, D> = a.fixed_view::<D, D>(0, 0).into_owned();
-    let mut x: SVector<f64, D> = b.fixed_rows::<D>(0).into_owned();
+    // Row-major copies, so that a row swap is one array swap.
+    let mut m = [[0.0; D]; D];
+    let mut x = [0.0; D];
+    for i in 0..D {
+        for j in 0..D {
+            m[i][j] = a[(i, j)];
+        }
+        x[i] = b[i];
+    }
     let mut largest_pivot = 0.0_f64;
     let mut smallest_pivot = f64::INFINITY;
     for k in 0..D {
         let mut pivot_row = k;
-        let mut pivot_abs = Float::abs(m[(k, k)]);
-        for i in k + 1..D {
-            let candidate = Float::abs(m[(i, k)]);
+        let mut pivot_abs = Float::abs(m[k][k]);
+        for (i, row) in m.iter().enumerate().skip(k + 1) {
+            let candidate = Float::abs(row[k]);
             if candidate > pivot_abs {
                 pivot_row = i;
                 pivot_abs = candidate;
@@ -73,17 +80,15 @@ fn lu_solve<const D: usize>(a: &Matrix, b: &Vector, min_pivot_ratio: f64) -> Opt
         if pivot_abs.is_nan() || pivot_abs == 0.0 {
             return None;
         }
-        if pivot_row != k {
-            m.swap_rows(k, pivot_row);
-            x.swap_rows(k, pivot_row);
-        }
+        m.swap(k, pivot_row);
+        x.swap(k, pivot_row);
         largest_pivot = largest_pivot.max(pivot_abs);
         smallest_pivot = smallest_pivot.min(pivot_abs);
-        let pivot = m[(k, k)];
+        let pivot_row = m[k];
         for i in k + 1..D {
-            let factor = m[(i, k)] / pivot;
+            let factor = m[i][k] / pivot_row[k];
             for j in k + 1..D {
-                m[(i, j)] -= factor * m[(k, j)];
+                m[i][j] -= factor * pivot_row[j];
             }
             x[i] -= factor * x[k];
         }
@@ -94,11 +99,15 @@ fn lu_solve<const D: usize>(a: &Matrix, b: &Vector, min_pivot_ratio: f64) -> Opt
     for k in (0..D).rev() {
         let mut sum = x[k];
         for j in k + 1..D {
-            sum -= m[(k, j)] * x[j];
+            sum -= m[k][j] * x[j];
         }
-        x[k] = sum / m[(k, k)];
+        x[k] = sum / m[k][k];
     }
-    Some(widen(&x))
+    let mut out = Vector::zeros();
+    for i in 0..D {
+        out[i] = x[i];
+    }
+    Some(out)
 }
 
 /// [`solve_symmetric_positive`] at the static size `D`.

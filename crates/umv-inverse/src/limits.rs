@@ -103,12 +103,9 @@ impl Limits {
     /// Projects `u` onto the box, entry by entry (`clamp`); entries beyond `n` are set to
     /// zero.
     pub fn project(&self, u: &mut Vector) {
-        for i in 0..MAX_DIM {
-            u[i] = if i < self.dim {
-                u[i].clamp(self.lower[i], self.upper[i])
-            } else {
-                0.0
-            };
+        let bounds = self.lower.as_slice().iter().zip(self.upper.as_slice());
+        for (i, (x, (&lo, &hi))) in u.as_mut_slice().iter_mut().zip(bounds).enumerate() {
+            *x = if i < self.dim { x.clamp(lo, hi) } else { 0.0 };
         }
     }
 }

@@ -34,16 +34,19 @@ pub trait InputModel {
 ///
 /// Output row `ρ` is `G_ρ(u) = c_ρ + Σ_i p_{ρi}(u_i)` with the scalar polynomials
 /// `p_{ρi}(s) = Σ_j B_j[(ρ, i)] sʲ`, which are evaluated by Horner's rule together with their
-/// derivatives. Refilling the parameters ([`Self::set_constant`], [`Self::set_coefficient`])
-/// copies fixed-size arrays: no allocation.
+/// derivatives, on a whole column `i` (all outputs) at a time, with the degree dispatched to
+/// a compile-time constant so the loops unroll and vectorise. Refilling the parameters
+/// ([`Self::set_constant`], [`Self::set_coefficient`]) copies fixed-size arrays: no
+/// allocation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PolynomialModel {
     output_dim: usize,
     input_dim: usize,
     degree: usize,
     constant: Vector,
-    /// `coefficients[j − 1]` is `B_j`.
-    coefficients: [Matrix; MAX_DEGREE],
+    /// `columns[j − 1][col]` is column `col` of `B_j` (zero outside the leading `r × n`
+    /// block).
+    columns: [[[f64; MAX_DIM]; MAX_DIM]; MAX_DEGREE],
 }
 
 impl PolynomialModel {
@@ -68,7 +71,7 @@ impl PolynomialModel {
             input_dim,
             degree,
             constant: Vector::zeros(),
-            coefficients: [Matrix::zeros(); MAX_DEGREE],
+            columns: [[[0.0; MAX_DIM]; MAX_DIM]; MAX_DEGREE],
         })
     }
 
@@ -87,10 +90,10 @@ impl PolynomialModel {
     /// The coefficient matrix `B_j`, `1 ≤ j ≤ N` (entries beyond `r × n` are zero), or `None`
     /// for any other `j`.
     #[must_use]
-    pub fn coefficient(&self, j: usize) -> Option<&Matrix> {
-        j.checked_sub(1)
-            .filter(|&index| index < self.degree)
-            .and_then(|index| self.coefficients.get(index))
+    pub fn coefficient(&self, j: usize) -> Option<Matrix> {
+        let index = j.checked_sub(1).filter(|&index| index < self.degree)?;
+        let columns = self.columns.get(index)?;
+        Some(Matrix::from_fn(|row, col| columns[col][row]))
     }
 
     /// Sets the constant term `c` from the leading `r` entries of `constant` (the rest are
@@ -143,35 +146,62 @@ impl PolynomialModel {
                 }
             }
         }
-        let degree = self.degree;
-        let target = j
+        let index = j
             .checked_sub(1)
-            .filter(|&index| index < degree)
-            .and_then(|index| self.coefficients.get_mut(index))
-            .ok_or(InverseError::CoefficientIndexOutOfRange { got: j, degree })?;
-        *target = Matrix::zeros();
-        target.view_mut((0, 0), (r, n)).copy_from(&block);
+            .filter(|&index| index < self.degree)
+            .ok_or(InverseError::CoefficientIndexOutOfRange {
+                got: j,
+                degree: self.degree,
+            })?;
+        if let Some(columns) = self.columns.get_mut(index) {
+            for (col, column) in columns.iter_mut().enumerate() {
+                for (row, entry) in column.iter_mut().enumerate() {
+                    *entry = if row < r && col < n {
+                        coefficient[(row, col)]
+                    } else {
+                        0.0
+                    };
+                }
+            }
+        }
         Ok(())
     }
 
-    /// Horner's rule for `q(s) = Σ_j B_j[(row, col)] s^{j−1}` (so `p_{ρi}(s) = s q(s)`).
-    fn horner(&self, row: usize, col: usize, s: f64) -> f64 {
-        self.coefficients
+    /// `G(u)` into `value` and `J(u)` into the first `n` columns of `jacobian`, with the
+    /// degree a compile-time constant `D`. For each input `i` with `s = u_i`, Horner's rule
+    /// on the columns gives `q = Σ_j B_j[:, i] s^{j−1}` and `q′`; then `G += s q` and
+    /// `J[:, i] = q + s q′`. The zero padding of `c` and `B_j` keeps entries beyond `r` zero.
+    fn evaluate<const D: usize>(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+        let mut g = [0.0; MAX_DIM];
+        g.copy_from_slice(self.constant.as_slice());
+        let jacobian_columns = jacobian.as_mut_slice().chunks_exact_mut(MAX_DIM);
+        for ((col, &s), jacobian_column) in u
+            .as_slice()
             .iter()
-            .take(self.degree)
-            .rev()
-            .fold(0.0, |q, b| q * s + b[(row, col)])
-    }
-
-    /// Horner's rule for `q(s)` and its derivative `q′(s)`.
-    fn horner_with_derivative(&self, row: usize, col: usize, s: f64) -> (f64, f64) {
-        self.coefficients
-            .iter()
-            .take(self.degree)
-            .rev()
-            .fold((0.0, 0.0), |(q, dq), b| (q * s + b[(row, col)], dq * s + q))
+            .enumerate()
+            .zip(jacobian_columns)
+            .take(self.input_dim)
+        {
+            let mut q = [0.0; MAX_DIM];
+            let mut dq = [0.0; MAX_DIM];
+            for j in (0..D).rev() {
+                let b = &self.columns[j][col];
+                for k in 0..MAX_DIM {
+                    dq[k] = dq[k] * s + q[k];
+                    q[k] = q[k] * s + b[k];
+                }
+            }
+            for k in 0..MAX_DIM {
+                g[k] += s * q[k];
+                jacobian_column[k] = q[k] + s * dq[k];
+            }
+        }
+        value.as_mut_slice().copy_from_slice(&g);
     }
 }
+
+// The degree dispatch in `value_and_jacobian` covers 1..=MAX_DEGREE.
+const _: () = assert!(MAX_DEGREE == 5);
 
 impl InputModel for PolynomialModel {
     fn output_dim(&self) -> usize {
@@ -183,26 +213,18 @@ impl InputModel for PolynomialModel {
     }
 
     fn value(&self, u: &Vector, value: &mut Vector) {
-        *value = self.constant;
-        for col in 0..self.input_dim {
-            let s = u[col];
-            for row in 0..self.output_dim {
-                value[row] += s * self.horner(row, col, s);
-            }
-        }
+        self.value_and_jacobian(u, value, &mut Matrix::zeros());
     }
 
+    /// Writes `G(u)` (zero beyond `r`) and the leading `r × n` block of `J(u)`; the rest of
+    /// `jacobian` is left as it was.
     fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
-        *value = self.constant;
-        *jacobian = Matrix::zeros();
-        for col in 0..self.input_dim {
-            let s = u[col];
-            for row in 0..self.output_dim {
-                // p = s q, p′ = q + s q′.
-                let (q, dq) = self.horner_with_derivative(row, col, s);
-                value[row] += s * q;
-                jacobian[(row, col)] = q + s * dq;
-            }
+        match self.degree {
+            1 => self.evaluate::<1>(u, value, jacobian),
+            2 => self.evaluate::<2>(u, value, jacobian),
+            3 => self.evaluate::<3>(u, value, jacobian),
+            4 => self.evaluate::<4>(u, value, jacobian),
+            _ => self.evaluate::<MAX_DEGREE>(u, value, jacobian),
         }
     }
 }

@@ -140,7 +140,12 @@ impl Solver {
         let settings = &self.settings;
         let mut u = *warm_start;
         limits.project(&mut u);
-        let mut current = evaluate(model, &u, target, r, n)?;
+        let mut scratch = Scratch::default();
+        let mut first = Evaluation::default();
+        let mut second = Evaluation::default();
+        // Swapped (as references) when a trial is accepted: no copies.
+        let (mut current, mut trial_evaluation) = (&mut first, &mut second);
+        current.evaluate(model, &mut scratch, &u, target, r, n)?;
         // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
         let mut damping = 0.0;
         let mut iterations = 0_u32;
@@ -148,9 +153,7 @@ impl Solver {
             if current.residual_norm <= settings.residual_tolerance {
                 break StopReason::ResidualTolerance;
             }
-            let descent = current.jacobian.tr_mul(&current.residual);
-            let free = free_inputs(&u, &descent, limits, n);
-            let norms = free_norms(&descent, &current.jacobian, &free, n);
+            let (free, norms) = active_set(current, &u, limits, r, n);
             if norms.gradient
                 <= settings.gradient_tolerance * norms.jacobian * current.residual_norm
             {
@@ -161,27 +164,21 @@ impl Solver {
             }
             iterations += 1;
 
-            let step = step(
-                &current,
-                r,
-                n,
-                &free,
-                damping,
-                settings.singular_pivot_ratio,
-            );
+            let step = step(current, r, n, &free, damping, settings.singular_pivot_ratio);
             if let Some(step) = step {
                 if step.norm() <= settings.step_tolerance * (1.0 + u.norm()) {
                     break StopReason::StepTolerance;
                 }
                 let mut trial = u + step;
                 limits.project(&mut trial);
-                let candidate = is_finite(&trial, n)
-                    .then(|| evaluate(model, &trial, target, r, n).ok())
-                    .flatten()
-                    .filter(|candidate| reduces_residual(&current.residual, &candidate.residual));
-                if let Some(candidate) = candidate {
+                let accepted = is_finite(&trial)
+                    && trial_evaluation
+                        .evaluate(model, &mut scratch, &trial, target, r, n)
+                        .is_ok()
+                    && reduces_residual(&current.residual, &trial_evaluation.residual);
+                if accepted {
                     u = trial;
-                    current = candidate;
+                    core::mem::swap(&mut current, &mut trial_evaluation);
                     damping *= settings.damping_decrease;
                     if damping < settings.damping_min * norms.max_column_sq {
                         damping = 0.0;
@@ -218,59 +215,104 @@ struct Evaluation {
     jacobian: Matrix,
 }
 
-/// Evaluates the model at `u` and checks that everything the solver uses is finite.
-fn evaluate<M: InputModel + ?Sized>(
-    model: &M,
-    u: &Vector,
-    target: &Vector,
-    r: usize,
-    n: usize,
-) -> Result<Evaluation, InverseError> {
-    let mut value = Vector::zeros();
-    let mut jacobian = Matrix::zeros();
-    model.value_and_jacobian(u, &mut value, &mut jacobian);
-    check_finite("model value G(u)", &value, r)?;
-    for col in 0..MAX_DIM {
-        for row in 0..MAX_DIM {
-            if row < r && col < n {
-                let entry = jacobian[(row, col)];
-                if !entry.is_finite() {
-                    return Err(InverseError::NonFiniteMatrix {
+impl Default for Evaluation {
+    fn default() -> Self {
+        Self {
+            residual: Vector::zeros(),
+            residual_norm: 0.0,
+            jacobian: Matrix::zeros(),
+        }
+    }
+}
+
+/// What the model writes, including whatever it leaves outside the leading block.
+struct Scratch {
+    /// `G(u)`.
+    value: Vector,
+    /// `J(u)`.
+    jacobian: Matrix,
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self {
+            value: Vector::zeros(),
+            jacobian: Matrix::zeros(),
+        }
+    }
+}
+
+impl Evaluation {
+    /// Evaluates the model at `u` (into `scratch`) and checks that everything the solver
+    /// uses is finite. Only the leading `r` / `r × n` entries the model wrote are copied into
+    /// `residual` / `jacobian`, whose other entries stay zero for the whole solve (`r` and
+    /// `n` do not change).
+    fn evaluate<M: InputModel + ?Sized>(
+        &mut self,
+        model: &M,
+        scratch: &mut Scratch,
+        u: &Vector,
+        target: &Vector,
+        r: usize,
+        n: usize,
+    ) -> Result<(), InverseError> {
+        model.value_and_jacobian(u, &mut scratch.value, &mut scratch.jacobian);
+        // `x · 0` is NaN exactly when `x` is not finite: one accumulation over everything
+        // copied, and the search for the culprit only on failure.
+        let mut poison = 0.0;
+        for col in 0..n {
+            for row in 0..r {
+                let entry = scratch.jacobian[(row, col)];
+                self.jacobian[(row, col)] = entry;
+                poison += entry * 0.0;
+            }
+        }
+        for i in 0..r {
+            let e = target[i] - scratch.value[i];
+            self.residual[i] = e;
+            poison += e * 0.0;
+        }
+        if poison != 0.0 || poison.is_nan() {
+            return Err(self.non_finite(scratch, r, n));
+        }
+        self.residual_norm = self.residual.norm();
+        if !self.residual_norm.is_finite() {
+            return Err(InverseError::NonFiniteVector {
+                what: "residual norm ‖x − G(u)‖ (overflow)",
+                index: 0,
+                value: self.residual_norm,
+            });
+        }
+        Ok(())
+    }
+
+    /// The error naming the first non-finite entry of the last evaluation.
+    fn non_finite(&self, scratch: &Scratch, r: usize, n: usize) -> InverseError {
+        if let Err(error) = check_finite("model value G(u)", &scratch.value, r) {
+            return error;
+        }
+        for col in 0..n {
+            for row in 0..r {
+                let value = scratch.jacobian[(row, col)];
+                if !value.is_finite() {
+                    return InverseError::NonFiniteMatrix {
                         what: "model Jacobian J(u)",
                         row,
                         col,
-                        value: entry,
-                    });
+                        value,
+                    };
                 }
-            } else {
-                jacobian[(row, col)] = 0.0;
             }
         }
+        match check_finite("residual x − G(u)", &self.residual, r) {
+            Err(error) => error,
+            Ok(()) => InverseError::NonFiniteVector {
+                what: "residual x − G(u)",
+                index: 0,
+                value: f64::NAN,
+            },
+        }
     }
-    let residual = Vector::from_fn(|i, _| if i < r { target[i] - value[i] } else { 0.0 });
-    check_finite("residual x − G(u)", &residual, r)?;
-    let residual_norm = residual.norm();
-    if !residual_norm.is_finite() {
-        return Err(InverseError::NonFiniteVector {
-            what: "residual norm ‖x − G(u)‖ (overflow)",
-            index: 0,
-            value: residual_norm,
-        });
-    }
-    Ok(Evaluation {
-        residual,
-        residual_norm,
-        jacobian,
-    })
-}
-
-/// Inputs free to move: not at a limit that the descent direction `Jᵀe` points out of.
-fn free_inputs(u: &Vector, descent: &Vector, limits: &Limits, n: usize) -> [bool; MAX_DIM] {
-    let (lower, upper) = (limits.lower(), limits.upper());
-    core::array::from_fn(|i| {
-        i < n
-            && !((u[i] <= lower[i] && descent[i] <= 0.0) || (u[i] >= upper[i] && descent[i] >= 0.0))
-    })
 }
 
 /// Whether `‖e′‖² < ‖e‖²`, computed as `Σ_i (e_i − e′_i)(e_i + e′_i) > 0`: unlike comparing
@@ -278,7 +320,61 @@ fn free_inputs(u: &Vector, descent: &Vector, limits: &Limits, n: usize) -> [bool
 /// large in some outputs while a step still improves others), so iterations are not cut off
 /// at `√ε` accuracy.
 fn reduces_residual(current: &Vector, trial: &Vector) -> bool {
-    (current - trial).dot(&(current + trial)) > 0.0
+    let reduction: f64 = current
+        .as_slice()
+        .iter()
+        .zip(trial.as_slice())
+        .map(|(e, t)| (e - t) * (e + t))
+        .sum();
+    reduction > 0.0
+}
+
+/// The free inputs — those not at a limit that the descent direction `g = Jᵀe` (of
+/// `½‖e‖²`) points out of — and norms over them, in one pass over the leading `r × n` block.
+fn active_set(
+    current: &Evaluation,
+    u: &Vector,
+    limits: &Limits,
+    r: usize,
+    n: usize,
+) -> ([bool; MAX_DIM], FreeNorms) {
+    let mut free = [false; MAX_DIM];
+    let mut norms = FreeNorms {
+        gradient: 0.0,
+        jacobian: 0.0,
+        max_column_sq: 0.0,
+    };
+    let e = current.residual.as_slice().get(..r).unwrap_or(&[]);
+    let inputs = current
+        .jacobian
+        .as_slice()
+        .chunks_exact(MAX_DIM)
+        .zip(u.as_slice())
+        .zip(
+            limits
+                .lower()
+                .as_slice()
+                .iter()
+                .zip(limits.upper().as_slice()),
+        )
+        .zip(free.iter_mut())
+        .take(n);
+    for (((column, &x), (&lower, &upper)), is_free) in inputs {
+        let (mut g, mut column_sq) = (0.0, 0.0);
+        for (&j, &e) in column.iter().zip(e) {
+            g += j * e;
+            column_sq += j * j;
+        }
+        *is_free = !((x <= lower && g <= 0.0) || (x >= upper && g >= 0.0));
+        if *is_free {
+            norms.gradient += g * g;
+            norms.jacobian += column_sq;
+            norms.max_column_sq = norms.max_column_sq.max(column_sq);
+        }
+    }
+    norms.gradient = Float::sqrt(norms.gradient);
+    norms.jacobian = Float::sqrt(norms.jacobian);
+    (free, norms)
 }
 
 /// Norms over the free inputs.
@@ -290,24 +386,6 @@ struct FreeNorms {
     /// `max_i ‖J_{:,i}‖²` over free columns, the largest diagonal entry of `J_FᵀJ_F`: the
     /// scale of the damping `μ`.
     max_column_sq: f64,
-}
-
-/// [`FreeNorms`] of the free inputs.
-fn free_norms(descent: &Vector, jacobian: &Matrix, free: &[bool; MAX_DIM], n: usize) -> FreeNorms {
-    let mut gradient_sq = 0.0;
-    let mut jacobian_sq = 0.0;
-    let mut max_column_sq = 0.0_f64;
-    for i in (0..n).filter(|&i| free[i]) {
-        gradient_sq += descent[i] * descent[i];
-        let column_sq = jacobian.column(i).norm_squared();
-        jacobian_sq += column_sq;
-        max_column_sq = max_column_sq.max(column_sq);
-    }
-    FreeNorms {
-        gradient: Float::sqrt(gradient_sq),
-        jacobian: Float::sqrt(jacobian_sq),
-        max_column_sq,
-    }
 }
 
 /// The step `Δ = J_F⁺ e` on the free inputs (zero on held ones), damped when `damping > 0`;
@@ -357,11 +435,16 @@ fn step(
         let multiplier = solve_symmetric_positive(r, &gram, e, ratio)?;
         free_jacobian.tr_mul(&multiplier)
     };
-    let mut full = Vector::zeros();
-    for (slot, &i) in columns.iter().take(m).enumerate() {
-        full[i] = packed_step[slot];
-    }
-    is_finite(&full, n).then_some(full)
+    let full = if m == n {
+        packed_step
+    } else {
+        let mut full = Vector::zeros();
+        for (slot, &i) in columns.iter().take(m).enumerate() {
+            full[i] = packed_step[slot];
+        }
+        full
+    };
+    is_finite(&full).then_some(full)
 }
 
 /// Adds `μ I` to the leading `dim × dim` block and returns the pivot ratio the
@@ -377,14 +460,15 @@ fn add_damping(matrix: &mut Matrix, dim: usize, damping: f64, singular_pivot_rat
     0.0
 }
 
-/// Whether the leading `len` entries are finite.
-fn is_finite(v: &Vector, len: usize) -> bool {
-    v.iter().take(len).all(|x| x.is_finite())
+/// Whether every entry is finite (`x · 0` is NaN exactly when `x` is not).
+fn is_finite(v: &Vector) -> bool {
+    v.as_slice().iter().fold(0.0, |sum, x| sum + x * 0.0) == 0.0
 }
 
 /// Checks that the leading `len` entries are finite.
 fn check_finite(what: &'static str, v: &Vector, len: usize) -> Result<(), InverseError> {
-    match v.iter().take(len).enumerate().find(|(_, x)| !x.is_finite()) {
+    let leading = v.as_slice().get(..len).unwrap_or(&[]);
+    match leading.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         Some((index, &value)) => Err(InverseError::NonFiniteVector { what, index, value }),
         None => Ok(()),
     }

@@ -86,7 +86,7 @@ fn ten_thousand_solves_allocate_nothing() {
     // Square, tall (Gauss–Newton), wide (minimum norm), and a rank-deficient model with
     // tight limits (damped steps, active limits): every branch of the solver.
     let mut rank_deficient = model(&mut rng, 3, 3, 3);
-    let mut b1 = *rank_deficient.coefficient(1).expect("N = 3");
+    let mut b1 = rank_deficient.coefficient(1).expect("N = 3");
     let first = b1.column(0).into_owned();
     b1.set_column(2, &first);
     rank_deficient.set_coefficient(1, &b1).expect("finite");

@@ -8,7 +8,7 @@ use crate::common::{naive_jacobian, naive_value, random_model, random_vector, rn
 
 proptest! {
     /// Horner's rule agrees with `c + Σ_j B_j u^{∘j}` and `Σ_j j B_j diag(u^{∘(j−1)})` summed
-    /// term by term, and leaves the unused capacity zero.
+    /// term by term, zero in the unused rows, and leaves the unused Jacobian columns alone.
     #[test]
     fn value_and_jacobian_match_term_by_term_sums(
         r in 1..=MAX_DIM, n in 1..=MAX_DIM, degree in 1..=MAX_DEGREE, seed in any::<u64>(),
@@ -24,9 +24,13 @@ proptest! {
         let expected_value = naive_value(&model, r, n, &u);
         let expected_jacobian = naive_jacobian(&model, r, n, &u);
         // Terms are at most 2 · 1.5⁵ · 6 · 5 ≈ 460 in size: round-off is far below 1e-11.
+        // `value` is zero beyond r; the first n columns of `jacobian` are written (zero
+        // beyond r), the others left as they were.
         prop_assert!((value - expected_value).amax() <= 1e-11);
         prop_assert!((value_only - expected_value).amax() <= 1e-11);
-        prop_assert!((jacobian - expected_jacobian).amax() <= 1e-11);
+        let written = jacobian.columns(0, n);
+        prop_assert!((written - expected_jacobian.columns(0, n)).amax() <= 1e-11);
+        prop_assert!(jacobian.columns(n, MAX_DIM - n).iter().all(|x| x.is_nan()));
     }
 
     /// The Jacobian is the derivative: central differences agree to O(h²).

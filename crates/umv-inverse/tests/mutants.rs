@@ -126,7 +126,7 @@ fn optimality_check_catches_ignoring_the_extra_outputs() {
         square.set_constant(model.constant()).expect("finite");
         for j in 1..=3 {
             square
-                .set_coefficient(j, model.coefficient(j).expect("j ≤ N"))
+                .set_coefficient(j, &model.coefficient(j).expect("j ≤ N"))
                 .expect("finite");
         }
         let (mutant, _) = solver

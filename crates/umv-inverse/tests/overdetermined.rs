@@ -66,7 +66,7 @@ proptest! {
         let (u, report) = Solver::default()
             .solve(&model, &target, &random_vector(&mut rng, n, 1.0), &limits)
             .expect("finite problem");
-        let b1 = block(model.coefficient(1).expect("N = 1"), r, n);
+        let b1 = block(&model.coefficient(1).expect("N = 1"), r, n);
         let rhs = DMatrix::from_fn(r, 1, |i, _| target[i] - model.constant()[i]);
         let expected = least_squares_solution(&b1, &rhs).map_err(TestCaseError::fail)?;
         for i in 0..n {

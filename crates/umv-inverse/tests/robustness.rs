@@ -51,7 +51,7 @@ fn degenerate_model(
     let zero_row = rng.random_range(0..r);
     let zero_col = rng.random_range(0..n);
     for j in 1..=degree {
-        let mut b = *model.coefficient(j).expect("j in 1..=N");
+        let mut b = model.coefficient(j).expect("j in 1..=N");
         match structure {
             Structure::Dense => {}
             Structure::Zero => b = Matrix::zeros(),
