@@ -40,6 +40,20 @@ enum Command {
         #[arg(long, default_value = "runs")]
         out: PathBuf,
     },
+    /// Tune a controller of a scenario by the documented pattern search (umv_sim::tuning)
+    /// and print the tuned `[[controllers]]` entry; says whether it matches the one stored.
+    ///
+    /// Example: `umv tune scenarios/rov_realistic.toml --controller flc`
+    Tune {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// The controller to start from.
+        #[arg(long)]
+        controller: String,
+        /// Objective evaluations allowed.
+        #[arg(long, default_value_t = umv_sim::tuning::DEFAULT_BUDGET)]
+        budget: usize,
+    },
     /// Run every controller of a scenario and print its tables.
     ///
     /// Example: `umv compare scenarios/rov_paper.toml`
@@ -47,6 +61,17 @@ enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+}
+
+/// The `[[controllers]]` TOML entry of a controller, for pasting into a scenario file.
+fn controller_toml(spec: &umv_sim::ControllerSpec) -> Result<String> {
+    #[derive(serde::Serialize)]
+    struct Entry<'a> {
+        controllers: [&'a umv_sim::ControllerSpec; 1],
+    }
+    Ok(toml::to_string(&Entry {
+        controllers: [spec],
+    })?)
 }
 
 fn main() -> ExitCode {
@@ -93,6 +118,41 @@ fn execute(command: Command) -> Result<()> {
                     path.display()
                 );
             }
+            Ok(())
+        }
+        Command::Tune {
+            scenario,
+            controller,
+            budget,
+        } => {
+            let scenario = Scenario::from_file(&scenario)?;
+            let bar = indicatif::ProgressBar::new(budget as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{msg} [{bar:30}] {pos}/{len} evaluations",
+                )?
+                .progress_chars("=> "),
+            );
+            let tuned =
+                umv_sim::tuning::tune(&scenario, &controller, budget, |evaluations, best| {
+                    bar.set_position(evaluations as u64);
+                    bar.set_message(format!("tuning {controller}: objective {best:.4e}"));
+                })?;
+            bar.finish_and_clear();
+            let name = tuned.spec.name().to_string();
+            let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
+            eprintln!(
+                "{controller}: objective {:.4e} -> {name}: {objective:.4e}",
+                tuned.start_objective
+            );
+            match scenario.controller(&name) {
+                Ok(stored) if *stored == tuned.spec => {
+                    eprintln!("the scenario's `{name}` is exactly this result (reproduced)");
+                }
+                Ok(_) => eprintln!("the scenario's `{name}` differs from this result"),
+                Err(_) => eprintln!("the scenario has no `{name}` yet"),
+            }
+            print!("{}", controller_toml(&tuned.spec)?);
             Ok(())
         }
         Command::Compare { scenario } => {

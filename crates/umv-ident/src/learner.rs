@@ -48,6 +48,11 @@ pub struct OnlineLearner {
     adapting: bool,
     /// The free response c_k (scaled), valid after `observe`.
     free: [f64; MAX_DIM],
+    /// Commits so far (the index of the next sample).
+    sample: u64,
+    /// The sample at which the current input hold began, and the scaled input then.
+    hold_start: u64,
+    hold_input: [f64; MAX_DIM],
 }
 
 impl OnlineLearner {
@@ -71,6 +76,9 @@ impl OnlineLearner {
             head: 0,
             adapting: true,
             free: [0.0; MAX_DIM],
+            sample: 0,
+            hold_start: 0,
+            hold_input: [0.0; MAX_DIM],
             nlms,
             model,
         })
@@ -122,6 +130,8 @@ impl OnlineLearner {
         self.head = 0;
         self.current_missing = true;
         self.nlms.reset();
+        self.sample = 0;
+        self.hold_start = 0;
     }
 
     /// Takes the measurement y_k (physical units): learns from (Φ_{k−H}, y_k) and prepares
@@ -149,7 +159,7 @@ impl OnlineLearner {
             let rows = self.model.outputs();
             self.model.predict(oldest, &mut prediction[..rows])?;
             observation.prediction = Some(prediction);
-            if self.adapting {
+            if self.adapting && self.hold_covers_horizon() {
                 match self.nlms.update(&mut self.model, oldest, y) {
                     Ok(report) => observation.update = Some(report),
                     Err(err) => result = Err(err),
@@ -160,6 +170,13 @@ impl OnlineLearner {
         self.current_missing = false;
         self.prepare_free_response()?;
         result.map(|()| observation)
+    }
+
+    /// Whether the inputs applied since Φ_{k−H} stayed within the hold tolerance of u_{k−H}
+    /// (always, without a tolerance).
+    fn hold_covers_horizon(&self) -> bool {
+        self.nlms.adaptation().robust.hold_tolerance.is_none()
+            || self.hold_start + self.model.horizon() as u64 <= self.sample
     }
 
     /// Lets a sample pass without a usable measurement (sensor dropout): no update, the
@@ -214,6 +231,21 @@ impl OnlineLearner {
     pub fn commit(&mut self, u: &[f64]) -> Result<(), IdentError> {
         check_finite("input", u)?;
         self.model.write_input_regressor(u, &mut self.current)?;
+        if let Some(tolerance) = self.nlms.adaptation().robust.hold_tolerance {
+            let scales = self.model.input_scale();
+            let moved = u
+                .iter()
+                .zip(scales)
+                .zip(&self.hold_input)
+                .any(|((&ui, &scale), &held)| (ui / scale - held).abs() > tolerance);
+            if self.sample == 0 || moved {
+                self.hold_start = self.sample;
+                for ((held, &ui), &scale) in self.hold_input.iter_mut().zip(u).zip(scales) {
+                    *held = ui / scale;
+                }
+            }
+        }
+        self.sample += 1;
         let len = self.current.len();
         let slot = self.head;
         self.ring[slot * len..(slot + 1) * len].copy_from_slice(&self.current);

@@ -120,7 +120,10 @@ impl LearningRate {
 /// - projection onto a ball around θ₀ never increases ‖θ̃‖ when θ* lies in the ball (the ball
 ///   is convex), so the step inequality of Eq. 40 still holds;
 /// - excitation gating skips the whole update when the regressor has changed too little
-///   since the previous sample, like the dead zone.
+///   since the previous sample, like the dead zone;
+/// - hold-consistent learning skips pairs whose inputs moved during the horizon: skipped
+///   steps change nothing, and the kept pairs satisfy the model's assumption, so the
+///   disturbance d of Section III no longer carries the effect of unmodelled input moves.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RobustAdaptation {
@@ -136,6 +139,12 @@ pub struct RobustAdaptation {
     /// No update while ‖Φ_ρ,k − Φ_ρ,k−1‖² of every row is below this.
     #[serde(default)]
     pub excitation_threshold: Option<f64>,
+    /// Hold-consistent learning (used by [`crate::OnlineLearner`]): with a horizon H > 1 the
+    /// model predicts y_{k+H} as if u_k were held for H samples, so a pair (Φ_k, y_{k+H})
+    /// whose applied inputs left u_k by more than this (in scaled input units, any channel)
+    /// during the horizon contradicts the model's own assumption and is not learned from.
+    #[serde(default)]
+    pub hold_tolerance: Option<f64>,
 }
 
 impl RobustAdaptation {
@@ -158,6 +167,7 @@ impl RobustAdaptation {
                 non_negative(self.excitation_threshold),
                 "robust.excitation_threshold",
             ),
+            (non_negative(self.hold_tolerance), "robust.hold_tolerance"),
         ];
         for (ok, field) in checks {
             if !ok {

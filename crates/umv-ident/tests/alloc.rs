@@ -75,6 +75,7 @@ fn online_learning_allocates_nothing() {
             leakage: Some(1e-3),
             projection_radius: Some(10.0),
             excitation_threshold: Some(1e-9),
+            hold_tolerance: Some(0.5),
         },
     };
     assert_eq!(run(rich, robust), 0);

@@ -213,3 +213,42 @@ fn a_dropout_is_never_paired_with_a_measurement() {
     let observation = learner.observe(&[0.4]).expect("finite");
     assert!(observation.update.is_none() && observation.prediction.is_none());
 }
+
+#[test]
+fn hold_consistent_learning_skips_pairs_whose_input_moved() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.horizon = 3;
+    let model = UModel::new(config).expect("valid");
+    let adaptation = Adaptation {
+        learning_rate: LearningRate::paper(),
+        robust: RobustAdaptation {
+            hold_tolerance: Some(0.01),
+            ..RobustAdaptation::default()
+        },
+    };
+    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    // Inputs 0, 1, 2, 3, ...: every horizon sees the input move, so nothing is learned.
+    for k in 0..10 {
+        let observation = learner.observe(&[0.1 * k as f64]).expect("finite");
+        assert!(
+            observation.update.is_none(),
+            "sample {k} learned across a moving input"
+        );
+        learner.commit(&[k as f64]).expect("finite");
+    }
+    // A held input: learning resumes once the hold covers a whole horizon (3 samples).
+    let mut updates = Vec::new();
+    for k in 10..20 {
+        updates.push(learner.observe(&[1.0]).expect("finite").update.is_some());
+        learner.commit(&[10.0]).expect("finite");
+        let _ = k;
+    }
+    // Commits at samples 10, 11, 12 start the hold; the pair (Φ_10, y_13) is the first
+    // consistent one.
+    assert_eq!(
+        updates,
+        [
+            false, false, false, true, true, true, true, true, true, true
+        ]
+    );
+}

@@ -11,12 +11,15 @@
 pub mod compare;
 pub mod controllers;
 mod error;
+pub mod floor;
 pub mod harness;
 pub mod metrics;
 pub mod output;
+pub mod plots;
 pub mod record;
 pub mod reference;
 pub mod scenario;
+pub mod tuning;
 pub mod vehicle;
 
 pub use compare::{Comparison, RunResult, compare};

@@ -297,9 +297,30 @@ pub struct TableSpec {
     pub channel_names: Vec<String>,
     /// Time windows [start, end) in s.
     pub windows_s: Vec<[f64; 2]>,
-    /// The paper's figures: our controller name → [window][channel] MSE as printed.
+    /// The paper's figures: controller role (`u-model`, `flc`, `smc`) → [window][channel]
+    /// MSE as printed.
     #[serde(default)]
     pub paper: BTreeMap<String, Vec<Vec<f64>>>,
+    /// The paper's ranking claims about this table, checked against our runs.
+    #[serde(default)]
+    pub claims: Vec<ClaimSpec>,
+}
+
+/// A ranking claim of the paper: in every selected cell of a table, the controller of `role`
+/// has the lowest MSE of the paper's three controllers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClaimSpec {
+    /// The claim as the paper words it.
+    pub text: String,
+    /// The role claimed best: `u-model`, `flc` or `smc`.
+    pub role: String,
+    /// Indices into the table's channels (empty: all).
+    #[serde(default)]
+    pub channels: Vec<usize>,
+    /// Indices into the table's windows (empty: all).
+    #[serde(default)]
+    pub windows: Vec<usize>,
 }
 
 /// A controller in the comparison.
@@ -567,6 +588,16 @@ impl Scenario {
                     return bad(
                         &format!("{field}.windows_s"),
                         "each window must be [start, end) with start < end ≤ duration_s",
+                    );
+                }
+            }
+            for (j, claim) in table.claims.iter().enumerate() {
+                if claim.channels.iter().any(|&c| c >= table.channels.len())
+                    || claim.windows.iter().any(|&w| w >= table.windows_s.len())
+                {
+                    return bad(
+                        &format!("{field}.claims[{j}]"),
+                        "channels and windows index the table's own lists",
                     );
                 }
             }

@@ -1,0 +1,181 @@
+//! The physical floor of a thrust-limited ROV: the windowed MSE of the time-optimal
+//! bang-bang response of each axis alone.
+//!
+//! For one axis, m v̇ = F − d_l v − d_q |v| v and ṗ = v (Table 2's surge, sway or heave
+//! coefficients; no restoring force in translation). From rest at the previous reference
+//! value, the time-optimal move to the next one under |F| ≤ F_max is full thrust towards it
+//! until a switching time, then full reverse thrust until the vehicle stops on the target
+//! (one switch: bang-bang), then rest. The switching time is found by bisection so that the
+//! vehicle stops exactly on the target. The floor is optimistic for the 3-D run: each axis
+//! is given its full demand limit on its own, while sway and heave share thrusters 3 and 4.
+
+use umv_plant::RovParams;
+
+use crate::metrics;
+use crate::record::Record;
+use crate::reference::Reference;
+use crate::scenario::{Scenario, TableSpec};
+
+/// One translational axis of the ROV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// Mass (rigid body plus added mass), kg.
+    pub mass_kg: f64,
+    /// Linear damping, N·s/m.
+    pub linear_damping: f64,
+    /// Quadratic damping, N·s²/m².
+    pub quadratic_damping: f64,
+    /// Largest force, N.
+    pub max_force_n: f64,
+}
+
+impl Axis {
+    /// Axis `index` (0 surge, 1 sway, 2 heave) of the paper's ROV with the given force limit.
+    pub fn paper_rov(index: usize, max_force_n: f64) -> Self {
+        let params = RovParams::paper();
+        Self {
+            mass_kg: params.rigid_body_mass[(index, index)] + params.added_mass[(index, index)],
+            linear_damping: params.damping.linear[(index, index)],
+            quadratic_damping: params.damping.quadratic[index],
+            max_force_n,
+        }
+    }
+
+    /// One RK4 step of (p, v) under force `force`.
+    fn step(&self, state: (f64, f64), force: f64, h: f64) -> (f64, f64) {
+        let f = |(_, v): (f64, f64)| {
+            (
+                v,
+                (force - self.linear_damping * v - self.quadratic_damping * v.abs() * v)
+                    / self.mass_kg,
+            )
+        };
+        let add = |(p, v): (f64, f64), (dp, dv): (f64, f64), s: f64| (p + s * dp, v + s * dv);
+        let k1 = f(state);
+        let k2 = f(add(state, k1, h / 2.0));
+        let k3 = f(add(state, k2, h / 2.0));
+        let k4 = f(add(state, k3, h));
+        (
+            state.0 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+            state.1 + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+        )
+    }
+
+    /// The bang-bang move of `distance` (sign = direction) switched after `switch` samples,
+    /// sampled every `h` for `samples` samples: positions, and where it came to rest.
+    fn bang_bang(&self, distance: f64, switch: usize, h: f64, samples: usize) -> (Vec<f64>, f64) {
+        let sign = distance.signum();
+        let mut state = (0.0, 0.0);
+        let mut positions = Vec::with_capacity(samples);
+        let mut braking = false;
+        let mut stopped = false;
+        for k in 0..samples {
+            positions.push(state.0);
+            if stopped {
+                continue;
+            }
+            braking |= k >= switch;
+            let force = if braking { -sign } else { sign } * self.max_force_n;
+            let next = self.step(state, force, h);
+            if braking && next.1 * sign <= 0.0 {
+                // Stops within this sample: interpolate the stopping point.
+                let fraction = state.1 / (state.1 - next.1);
+                state = (state.0 + fraction * (next.0 - state.0), 0.0);
+                stopped = true;
+            } else {
+                state = next;
+            }
+        }
+        let rest = if stopped { state.0 } else { f64::NAN };
+        (positions, rest)
+    }
+
+    /// The time-optimal response to a move of `distance`, `samples` long.
+    pub fn optimal_move(&self, distance: f64, h: f64, samples: usize) -> Vec<f64> {
+        if distance == 0.0 {
+            return vec![0.0; samples];
+        }
+        // The stopping point grows with the switching sample: bisect on it.
+        let reaches = |switch: usize| {
+            let (_, rest) = self.bang_bang(distance, switch, h, samples + 2 * switch + 10);
+            rest.abs() >= distance.abs()
+        };
+        let (mut low, mut high) = (0usize, 1usize);
+        while !reaches(high) && high < 1 << 24 {
+            low = high;
+            high *= 2;
+        }
+        while high - low > 1 {
+            let mid = (low + high) / 2;
+            if reaches(mid) { high = mid } else { low = mid }
+        }
+        // The first switch that reaches the target; the few millimetres it may go past are
+        // clipped (the vehicle is taken to stop on the target).
+        let (positions, _) = self.bang_bang(distance, high, h, samples);
+        let sign = distance.signum();
+        positions
+            .into_iter()
+            .map(|p| {
+                if (p - distance) * sign > 0.0 {
+                    distance
+                } else {
+                    p
+                }
+            })
+            .collect()
+    }
+}
+
+/// The floor of each cell of `table` ([window][channel] MSE) for the ROV scenario, the axes
+/// limited to `max_force_n` (per tracked channel).
+pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Vec<Vec<f64>> {
+    let h = scenario.sample_period_s;
+    let samples = scenario.samples();
+    let reference = Reference::new(&scenario.reference);
+    let tracked = scenario.tracked();
+    // Build a record of the optimal trajectories so the table uses the same MSE as runs.
+    let mut record = Record::with_capacity(samples, tracked, &["x", "y", "z"], &["X", "Y", "Z"]);
+    let mut r = vec![0.0; tracked];
+    for k in 0..samples {
+        reference.at(k as f64 * h, &mut r);
+        record.time_s.push(k as f64 * h);
+        record.reference.extend_from_slice(&r);
+    }
+    let mut outputs = vec![vec![0.0; samples]; tracked];
+    for (i, output) in outputs.iter_mut().enumerate() {
+        let axis = Axis::paper_rov(i, max_force_n[i]);
+        let mut previous = 0.0;
+        let mut starts: Vec<f64> = vec![0.0];
+        starts.extend_from_slice(reference.step_times(i));
+        for (j, &start) in starts.iter().enumerate() {
+            let first = (start / h).round() as usize;
+            let last = starts
+                .get(j + 1)
+                .map_or(samples, |t| (t / h).round() as usize);
+            let target = Record::channel(&record.reference, tracked, i)
+                .nth(first)
+                .unwrap_or(previous);
+            let path = axis.optimal_move(target - previous, h, last - first);
+            for (slot, p) in output[first..last].iter_mut().zip(path) {
+                *slot = previous + p;
+            }
+            previous = target;
+        }
+    }
+    for k in 0..samples {
+        for output in &outputs {
+            record.output.push(output[k]);
+        }
+    }
+    table
+        .windows_s
+        .iter()
+        .map(|window| {
+            table
+                .channels
+                .iter()
+                .map(|&channel| metrics::window_mse(&record, channel, window[0], window[1]))
+                .collect()
+        })
+        .collect()
+}

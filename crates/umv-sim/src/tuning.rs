@@ -1,0 +1,197 @@
+//! The documented tuning procedure that gives every controller the same chance.
+//!
+//! **Objective**: the sum of every cell of the scenario's tables (the windowed MSE the paper
+//! reports), on the nominal scenario; a run that fails or leaves a window empty scores +∞.
+//!
+//! **Search**: a deterministic coordinate pattern search in log space. Starting from the
+//! controller's settings in the scenario, each free constant in turn is multiplied and then
+//! divided by a factor (2 at first); the first trial that lowers the objective is kept. When
+//! a full sweep over the constants improves nothing, the factor is square-rooted; the search
+//! stops when the factor falls below 1.02 or the evaluation budget is spent. Constants that
+//! are zero in the start (e.g. a PID's unused integral gain) stay zero.
+//!
+//! **Free constants**: FLC — error, rate and output gains per channel; SMC — bandwidth γ,
+//! switching gain K and boundary layer Φ per channel; PID — k_p, k_i, k_d per channel;
+//! U-model — the IMC filter's time constant per channel, the horizon H (rounded to an
+//! integer) and the RBF width when the model has an RBF term. Every controller gets the
+//! same budget ([`DEFAULT_BUDGET`] evaluations).
+
+use rayon::prelude::*;
+
+use crate::SimError;
+use crate::compare::evaluate;
+use crate::harness::{RunOptions, simulate};
+use crate::scenario::{ControllerSpec, Scenario, TuningRecord};
+use umv_control::ImcFilter;
+
+/// The evaluation budget every controller gets.
+pub const DEFAULT_BUDGET: usize = 160;
+
+/// The factor the search starts with.
+const INITIAL_FACTOR: f64 = 2.0;
+
+/// The factor below which the search stops.
+const FINAL_FACTOR: f64 = 1.02;
+
+/// The time constant a U-model's IMC filter starts from when the scenario gives none, s.
+const DEFAULT_FILTER_TIME_CONSTANT_S: f64 = 0.5;
+
+/// What [`tune`] found.
+#[derive(Debug, Clone)]
+pub struct Tuned {
+    /// The tuned controller, named `<start>-tuned`, with its [`TuningRecord`].
+    pub spec: ControllerSpec,
+    /// The objective of the starting settings.
+    pub start_objective: f64,
+}
+
+/// The free constants of a controller, in search order.
+fn constants(spec: &ControllerSpec, scenario: &Scenario) -> Vec<f64> {
+    match spec {
+        ControllerSpec::Fuzzy(spec) => spec
+            .channels
+            .iter()
+            .flat_map(|c| [c.error_gain, c.rate_gain, c.output_gain])
+            .collect(),
+        ControllerSpec::SlidingMode(spec) => spec
+            .channels
+            .iter()
+            .flat_map(|c| [c.bandwidth, c.switching_gain, c.boundary_layer])
+            .collect(),
+        ControllerSpec::Pid(spec) => spec
+            .channels
+            .iter()
+            .flat_map(|c| [c.kp, c.ki, c.kd])
+            .collect(),
+        ControllerSpec::Umodel(spec) => {
+            let mut values = match &spec.filter {
+                ImcFilter::FirstOrder { time_constants_s } => time_constants_s.clone(),
+                ImcFilter::Identity => vec![DEFAULT_FILTER_TIME_CONSTANT_S; scenario.tracked()],
+            };
+            values.push(spec.model.horizon as f64);
+            if let Some(rbf) = &spec.model.free_response.rbf {
+                values.push(rbf.width_or_spacing());
+            }
+            values
+        }
+    }
+}
+
+/// `spec` with its free constants replaced by `values` (same order as [`constants`]).
+fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
+    let mut spec = spec.clone();
+    match &mut spec {
+        ControllerSpec::Fuzzy(spec) => {
+            for (c, v) in spec.channels.iter_mut().zip(values.chunks_exact(3)) {
+                (c.error_gain, c.rate_gain, c.output_gain) = (v[0], v[1], v[2]);
+            }
+        }
+        ControllerSpec::SlidingMode(spec) => {
+            for (c, v) in spec.channels.iter_mut().zip(values.chunks_exact(3)) {
+                (c.bandwidth, c.switching_gain, c.boundary_layer) = (v[0], v[1], v[2]);
+            }
+        }
+        ControllerSpec::Pid(spec) => {
+            for (c, v) in spec.channels.iter_mut().zip(values.chunks_exact(3)) {
+                (c.kp, c.ki, c.kd) = (v[0], v[1], v[2]);
+            }
+        }
+        ControllerSpec::Umodel(spec) => {
+            let channels = spec.model.outputs;
+            spec.filter = ImcFilter::FirstOrder {
+                time_constants_s: values[..channels].to_vec(),
+            };
+            spec.model.horizon = (values[channels].round() as usize).max(1);
+            if let (Some(rbf), Some(&width)) = (
+                spec.model.free_response.rbf.as_mut(),
+                values.get(channels + 1),
+            ) {
+                rbf.width = Some(width);
+            }
+        }
+    }
+    spec
+}
+
+/// The objective of one controller on the nominal scenario.
+///
+/// # Errors
+///
+/// When the controller cannot be built (a run that fails scores +∞ instead).
+pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimError> {
+    let record = simulate(scenario, spec, &RunOptions::default())?;
+    Ok(evaluate(scenario, spec.name(), record).objective())
+}
+
+/// Tunes controller `start` of the scenario with `budget` evaluations; `progress` is told
+/// the evaluations used and the best objective after every step of the search.
+///
+/// # Errors
+///
+/// [`SimError::UnknownController`], or a controller that cannot be built at its start.
+pub fn tune(
+    scenario: &Scenario,
+    start: &str,
+    budget: usize,
+    progress: impl Fn(usize, f64),
+) -> Result<Tuned, SimError> {
+    let start_spec = scenario.controller(start)?.clone();
+    let mut values = constants(&start_spec, scenario);
+    let free: Vec<usize> = (0..values.len()).filter(|&i| values[i] > 0.0).collect();
+    let score = |values: &[f64]| -> f64 {
+        objective(scenario, &with_constants(&start_spec, values)).unwrap_or(f64::INFINITY)
+    };
+    let start_objective = score(&values);
+    let mut best = start_objective;
+    let mut evaluations = 1;
+    let mut factor = INITIAL_FACTOR;
+    progress(evaluations, best);
+    'search: while factor >= FINAL_FACTOR {
+        let mut improved = false;
+        for &i in &free {
+            if evaluations + 2 > budget {
+                break 'search;
+            }
+            let trials: Vec<Vec<f64>> = [factor, 1.0 / factor]
+                .iter()
+                .map(|f| {
+                    let mut trial = values.clone();
+                    trial[i] *= f;
+                    trial
+                })
+                .collect();
+            let scores: Vec<f64> = trials.par_iter().map(|trial| score(trial)).collect();
+            evaluations += 2;
+            if let Some((trial, &value)) = trials
+                .into_iter()
+                .zip(&scores)
+                .find(|(_, value)| **value < best)
+            {
+                values = trial;
+                best = value;
+                improved = true;
+            }
+            progress(evaluations, best);
+        }
+        if !improved {
+            factor = factor.sqrt();
+        }
+    }
+    let mut spec = with_constants(&start_spec, &values);
+    let name = format!("{start}-tuned");
+    let record = TuningRecord {
+        start: start.to_string(),
+        evaluations,
+        objective: best,
+    };
+    match &mut spec {
+        ControllerSpec::Umodel(s) => (s.name, s.tuning) = (name, Some(record)),
+        ControllerSpec::Fuzzy(s) => (s.name, s.tuning) = (name, Some(record)),
+        ControllerSpec::SlidingMode(s) => (s.name, s.tuning) = (name, Some(record)),
+        ControllerSpec::Pid(s) => (s.name, s.tuning) = (name, Some(record)),
+    }
+    Ok(Tuned {
+        spec,
+        start_objective,
+    })
+}
