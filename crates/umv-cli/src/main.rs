@@ -152,7 +152,7 @@ fn execute(command: Command) -> Result<()> {
                 Ok(_) => eprintln!("the scenario's `{name}` differs from this result"),
                 Err(_) => eprintln!("the scenario has no `{name}` yet"),
             }
-            print!("{}", controller_toml(&tuned.spec)?);
+            println!("{}", controller_toml(&tuned.spec)?);
             Ok(())
         }
         Command::Compare { scenario } => {

@@ -3,7 +3,7 @@
 //! At sample k, with measurement y_k and reference r_k:
 //!
 //! ```text
-//! E_k   = y_k − ŷ_{k|k−H}                       model mismatch (Eq. 19)
+//! E_k   = y_k − ŷ_{k|k−H}                       model mismatch (Eq. 19), per row ρ with H_ρ
 //! θ     ← nLMS update from (Φ_{k−H}, y_k)        Eqs. 15–16
 //! x_k   = F(r_k − E_k)                          IMC filter, the target for ŷ_{k+H}
 //! u_k   = G⁻¹(x_k)                              Newton–Raphson on the frozen model (Eq. 17)
@@ -313,10 +313,10 @@ impl Controller for UModelController {
         let observation = self.learner.observe(measurement).ok();
         let mut mismatch = [0.0; MAX_CHANNELS];
         if let Some(observation) = observation {
-            if let Some(prediction) = observation.prediction {
-                for i in 0..r {
-                    mismatch[i] = measurement[i] - prediction[i];
-                    self.diagnostics.model_output[i] = prediction[i];
+            for (i, prediction) in observation.prediction[..r].iter().enumerate() {
+                if let Some(prediction) = prediction {
+                    mismatch[i] = measurement[i] - prediction;
+                    self.diagnostics.model_output[i] = *prediction;
                 }
             }
             if let Some(update) = observation.update {

@@ -28,7 +28,7 @@ fn structure(horizon: usize) -> UModelConfig {
             }),
             bias: true,
         },
-        horizon,
+        horizon: umv_ident::Horizon::Uniform(horizon),
         input_scale: Vec::new(),
         output_scale: Vec::new(),
         initial_parameter: 0.1,
@@ -51,7 +51,7 @@ impl TruePlant {
     fn new(config: UModelConfig, theta: &[f64], y0: &[f64]) -> Self {
         let mut model = UModel::new(config).expect("valid");
         model.set_parameters(theta).expect("finite");
-        let horizon = model.horizon();
+        let horizon = model.max_horizon();
         let r = model.outputs();
         let mut history = model.new_history();
         history.push(y0);

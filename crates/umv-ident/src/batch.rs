@@ -1,6 +1,6 @@
 //! Batch identification: a least-squares fit of θ from a logged run (faer QR).
 //!
-//! For each output row ρ the fit solves `min_θρ Σ_k (y_{k+H,ρ}/s_ρ − θ_ρ Φ_{k,ρ})²` over the
+//! For each output row ρ the fit solves `min_θρ Σ_k (y_{k+H_ρ,ρ}/s_ρ − θ_ρ Φ_{k,ρ})²` over the
 //! logged samples, with the columns of the regressor matrix scaled to unit norm before the QR
 //! factorisation (so that u³ columns do not swamp the RBF ones) and the scaling undone after.
 
@@ -34,8 +34,8 @@ pub struct BatchFit {
 ///
 /// `inputs` holds u_k row after row (T × n) and `outputs` holds y_k (T × r), where y_k was
 /// measured at sample k, before u_k took effect. The free response of sample k is built from
-/// y_k and its history exactly as online ([`UModel::write_free_regressor`]), and paired with
-/// y_{k+H}. The model itself is not changed: pass `fit.parameters` to
+/// y_k and its history exactly as online ([`UModel::write_free_regressor`]), and row ρ is
+/// paired with y_{k+H_ρ}. The model itself is not changed: pass `fit.parameters` to
 /// [`UModel::set_parameters`] or [`crate::OnlineLearner::set_parameters`].
 ///
 /// # Errors
@@ -57,8 +57,7 @@ pub fn fit_batch(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Result<Batc
     check_len("output log (T rows of r)", outputs, length * r)?;
     check_finite("input log", inputs)?;
     check_finite("output log", outputs)?;
-    let horizon = model.horizon();
-    let samples = length.saturating_sub(horizon);
+    let samples = length.saturating_sub(model.max_horizon());
     let refuse = |reason| IdentError::Batch {
         reason,
         samples,
@@ -81,7 +80,8 @@ pub fn fit_batch(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Result<Batc
             for (col, &value) in phi[row * p..(row + 1) * p].iter().enumerate() {
                 matrix[(k, col)] = value;
             }
-            targets[(k, row)] = outputs[(k + horizon) * r + row] / model.output_scale()[row];
+            let later = k + model.horizon(row);
+            targets[(k, row)] = outputs[later * r + row] / model.output_scale()[row];
         }
     }
 

@@ -41,10 +41,11 @@ pub struct UModelConfig {
     /// The free response B_0 (the part that does not depend on u_k).
     #[serde(default)]
     pub free_response: FreeResponse,
-    /// Prediction horizon H ≥ 1: the model predicts y_{k+H} from u_k (DESIGN.md,
-    /// "Sensitivity of a one-step model"); H = 1 is the paper's structure.
-    #[serde(default = "default_horizon")]
-    pub horizon: usize,
+    /// Prediction horizon H ≥ 1, one for every row or one per row: row ρ predicts
+    /// y_{k+H_ρ} from u_k (DESIGN.md, "Sensitivity of a one-step model"); H = 1 is the
+    /// paper's structure.
+    #[serde(default)]
+    pub horizon: Horizon,
     /// Per-input scale: the model sees `u_i / input_scale[i]` (empty = all 1).
     #[serde(default)]
     pub input_scale: Vec<f64>,
@@ -60,12 +61,45 @@ fn default_degree() -> usize {
     3
 }
 
-fn default_horizon() -> usize {
-    1
-}
-
 fn default_initial_parameter() -> f64 {
     0.1
+}
+
+/// The prediction horizon: one for every output row (`horizon = 10` in a file), or one per
+/// row (`horizon = [20, 150]`), e.g. a short one for a heading and a long one for a
+/// non-minimum-phase surge channel.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Horizon {
+    /// The same H for every row.
+    Uniform(usize),
+    /// H_ρ per row.
+    PerRow(Vec<usize>),
+}
+
+impl Default for Horizon {
+    /// H = 1, the paper's.
+    fn default() -> Self {
+        Self::Uniform(1)
+    }
+}
+
+impl Horizon {
+    /// The horizon of row `row`.
+    pub fn of(&self, row: usize) -> usize {
+        match self {
+            Self::Uniform(h) => *h,
+            Self::PerRow(rows) => rows.get(row).copied().unwrap_or(1),
+        }
+    }
+
+    /// The longest horizon (the depth of the learner's ring).
+    pub fn max(&self) -> usize {
+        match self {
+            Self::Uniform(h) => *h,
+            Self::PerRow(rows) => rows.iter().copied().max().unwrap_or(1),
+        }
+    }
 }
 
 /// The free response B_0 = W φ(z) + A z + b: each part switchable.
@@ -161,7 +195,7 @@ impl UModelConfig {
                 linear: None,
                 bias: false,
             },
-            horizon: 1,
+            horizon: Horizon::Uniform(1),
             input_scale: Vec::new(),
             output_scale: Vec::new(),
             initial_parameter: 0.1,
@@ -184,8 +218,15 @@ impl UModelConfig {
         if !(1..=MAX_DEGREE).contains(&self.degree) {
             return bad("degree", "must be between 1 and 5");
         }
-        if self.horizon == 0 {
-            return bad("horizon", "must be at least 1");
+        match &self.horizon {
+            Horizon::Uniform(h) if *h == 0 => return bad("horizon", "must be at least 1"),
+            Horizon::PerRow(rows) if rows.len() != self.outputs => {
+                return bad("horizon", "a per-row horizon needs one entry per output");
+            }
+            Horizon::PerRow(rows) if rows.contains(&0) => {
+                return bad("horizon", "every horizon must be at least 1");
+            }
+            _ => {}
         }
         if !self.initial_parameter.is_finite() {
             return bad("initial_parameter", "must be finite");

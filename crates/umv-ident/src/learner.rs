@@ -14,18 +14,19 @@ use crate::{IdentError, UModel};
 /// What [`OnlineLearner::observe`] found for the new measurement y_k.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
-    /// The model's prediction ŷ_{k|k−H} = θ_k Φ_{k−H} of this measurement, physical units,
-    /// with the parameters before this sample's update (`None` during the first H samples,
-    /// or when Φ_{k−H} was made from a missing measurement).
-    pub prediction: Option<[f64; MAX_DIM]>,
+    /// Per row ρ, the model's prediction ŷ_{k|k−H_ρ} = θ_k Φ_{k−H_ρ} of this measurement,
+    /// physical units, with the parameters before this sample's update (`None` during the
+    /// first H_ρ samples, or when Φ_{k−H_ρ} was made from a missing measurement).
+    pub prediction: [Option<f64>; MAX_DIM],
     /// The update made from (Φ_{k−H}, y_k), if one was made.
     pub update: Option<UpdateReport>,
 }
 
 /// A U-model identified online (Fig. 3): at each sample the learner
 ///
-/// 1. [`observe`](Self::observe)s y_k: updates θ by nLMS from the pair (Φ_{k−H}, y_k) taken
-///    from a preallocated ring, and forms the free part of Φ_k from y_k and its history;
+/// 1. [`observe`](Self::observe)s y_k: updates every row ρ by nLMS from the pair
+///    (Φ_{k−H_ρ}, y_k) taken from a preallocated ring, and forms the free part of Φ_k from
+///    y_k and its history;
 /// 2. offers the free response c_k and the input coefficients B_j for the inverse (through
 ///    [`model`](Self::model) and [`free_response_scaled`](Self::free_response_scaled));
 /// 3. [`commit`](Self::commit)s the chosen u_k: completes Φ_k and pushes it into the ring.
@@ -38,6 +39,8 @@ pub struct OnlineLearner {
     history: OutputHistory,
     /// Φ_k under construction.
     current: Vec<f64>,
+    /// Row ρ of Φ_{k−H_ρ} for every row: the regressor each row learns from now.
+    composite: Vec<f64>,
     /// Whether Φ_k was made from a missing measurement.
     current_missing: bool,
     /// The last H committed regressors, oldest first from `head`.
@@ -64,11 +67,12 @@ impl OnlineLearner {
     /// [`IdentError::InvalidConfig`] for invalid adaptation constants.
     pub fn new(model: UModel, adaptation: Adaptation) -> Result<Self, IdentError> {
         let nlms = Nlms::new(adaptation, &model)?;
-        let horizon = model.horizon();
+        let horizon = model.max_horizon();
         let len = model.layout().len();
         Ok(Self {
             history: model.new_history(),
             current: vec![0.0; len],
+            composite: vec![0.0; len],
             current_missing: true,
             ring: vec![0.0; len * horizon],
             ring_missing: vec![true; horizon],
@@ -148,22 +152,39 @@ impl OnlineLearner {
         check_len("measurement", y, self.model.outputs())?;
         check_finite("measurement", y)?;
         let mut observation = Observation {
-            prediction: None,
+            prediction: [None; MAX_DIM],
             update: None,
         };
+        let (rows, p, depth) = (
+            self.model.outputs(),
+            self.model.row_len(),
+            self.model.max_horizon(),
+        );
+        let mut active = [false; MAX_DIM];
+        for row in 0..rows {
+            let horizon = self.model.horizon(row);
+            // Φ_{k−H_ρ} was committed H_ρ samples ago.
+            let slot = (self.head + depth - horizon) % depth;
+            if self.ring_filled < horizon || self.ring_missing[slot] {
+                continue;
+            }
+            let block = row * p..(row + 1) * p;
+            let start = slot * self.current.len();
+            self.composite[block.clone()]
+                .copy_from_slice(&self.ring[start + block.start..start + block.end]);
+            let scale = self.model.output_scale()[row];
+            observation.prediction[row] =
+                Some(self.model.predict_row_scaled(row, &self.composite) * scale);
+            active[row] = self.adapting && self.hold_covers(horizon);
+        }
         let mut result = Ok(());
-        if self.ring_filled == self.model.horizon() && !self.ring_missing[self.head] {
-            let len = self.current.len();
-            let oldest = &self.ring[self.head * len..(self.head + 1) * len];
-            let mut prediction = [0.0; MAX_DIM];
-            let rows = self.model.outputs();
-            self.model.predict(oldest, &mut prediction[..rows])?;
-            observation.prediction = Some(prediction);
-            if self.adapting && self.hold_covers_horizon() {
-                match self.nlms.update(&mut self.model, oldest, y) {
-                    Ok(report) => observation.update = Some(report),
-                    Err(err) => result = Err(err),
-                }
+        if active.iter().any(|&a| a) {
+            match self
+                .nlms
+                .update_rows(&mut self.model, &self.composite, y, &active)
+            {
+                Ok(report) => observation.update = Some(report),
+                Err(err) => result = Err(err),
             }
         }
         self.history.push(y);
@@ -172,11 +193,11 @@ impl OnlineLearner {
         result.map(|()| observation)
     }
 
-    /// Whether the inputs applied since Φ_{k−H} stayed within the hold tolerance of u_{k−H}
-    /// (always, without a tolerance).
-    fn hold_covers_horizon(&self) -> bool {
+    /// Whether the inputs applied over the last `horizon` samples stayed within the hold
+    /// tolerance (always, without a tolerance).
+    fn hold_covers(&self, horizon: usize) -> bool {
         self.nlms.adaptation().robust.hold_tolerance.is_none()
-            || self.hold_start + self.model.horizon() as u64 <= self.sample
+            || self.hold_start + horizon as u64 <= self.sample
     }
 
     /// Lets a sample pass without a usable measurement (sensor dropout): no update, the
@@ -250,8 +271,9 @@ impl OnlineLearner {
         let slot = self.head;
         self.ring[slot * len..(slot + 1) * len].copy_from_slice(&self.current);
         self.ring_missing[slot] = self.current_missing;
-        self.head = (self.head + 1) % self.model.horizon();
-        self.ring_filled = (self.ring_filled + 1).min(self.model.horizon());
+        let depth = self.model.max_horizon();
+        self.head = (self.head + 1) % depth;
+        self.ring_filled = (self.ring_filled + 1).min(depth);
         Ok(())
     }
 }

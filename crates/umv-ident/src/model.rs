@@ -76,9 +76,14 @@ impl UModel {
         self.layout.inputs
     }
 
-    /// The prediction horizon H.
-    pub fn horizon(&self) -> usize {
-        self.config.horizon
+    /// The prediction horizon H_ρ of row `row`.
+    pub fn horizon(&self, row: usize) -> usize {
+        self.config.horizon.of(row)
+    }
+
+    /// The longest prediction horizon over the rows.
+    pub fn max_horizon(&self) -> usize {
+        self.config.horizon.max()
     }
 
     /// Entries per row P.

@@ -23,6 +23,9 @@ pub struct UpdateReport {
     pub step: [f64; MAX_DIM],
     /// ‖Φ_ρ‖².
     pub regressor_norm_sq: [f64; MAX_DIM],
+    /// Whether the row took part in the update (a learner skips rows whose horizon has no
+    /// usable pair yet); the other fields of a row that did not are zero.
+    pub active: [bool; MAX_DIM],
     /// Whether the row's parameters were changed (a dead zone or the excitation gate may
     /// skip a row).
     pub updated: [bool; MAX_DIM],
@@ -36,6 +39,7 @@ impl UpdateReport {
             error: [0.0; MAX_DIM],
             step: [0.0; MAX_DIM],
             regressor_norm_sq: [0.0; MAX_DIM],
+            active: [false; MAX_DIM],
             updated: [false; MAX_DIM],
         }
     }
@@ -51,9 +55,9 @@ impl UpdateReport {
         product > 0.0 && product < 2.0
     }
 
-    /// Whether every row satisfied the Eq. 58 bound.
+    /// Whether every active row satisfied the Eq. 58 bound.
     pub fn all_within_bound(&self) -> bool {
-        (0..self.rows).all(|row| self.within_bound(row))
+        (0..self.rows).all(|row| !self.active[row] || self.within_bound(row))
     }
 }
 
@@ -138,6 +142,23 @@ impl Nlms {
         phi: &[f64],
         y: &[f64],
     ) -> Result<UpdateReport, IdentError> {
+        self.update_rows(model, phi, y, &[true; MAX_DIM])
+    }
+
+    /// [`Nlms::update`] restricted to the rows with `active[ρ]` (the others are neither
+    /// changed nor reported: their report entries stay zero), for learners whose rows have
+    /// different horizons.
+    ///
+    /// # Errors
+    ///
+    /// As [`Nlms::update`].
+    pub fn update_rows(
+        &mut self,
+        model: &mut UModel,
+        phi: &[f64],
+        y: &[f64],
+        active: &[bool; MAX_DIM],
+    ) -> Result<UpdateReport, IdentError> {
         let rows = model.outputs();
         let p = model.row_len();
         check_len("regressor", phi, rows * p)?;
@@ -147,7 +168,7 @@ impl Nlms {
         check_finite("measurement", y)?;
 
         let mut report = UpdateReport::empty(rows);
-        for row in 0..rows {
+        for row in (0..rows).filter(|&row| active[row]) {
             let phi_row = &phi[row * p..(row + 1) * p];
             let scale = model.output_scale()[row];
             let prediction = model.predict_row_scaled(row, phi);
@@ -156,6 +177,7 @@ impl Nlms {
             report.error[row] = y[row] / scale - prediction;
             report.regressor_norm_sq[row] = norm_sq;
             report.step[row] = self.adaptation.learning_rate.step(norm_sq, row)?;
+            report.active[row] = true;
         }
 
         let robust = self.adaptation.robust;
@@ -170,7 +192,8 @@ impl Nlms {
         self.candidate.copy_from_slice(model.parameters());
         for row in 0..rows {
             let error = report.error[row];
-            let skip = gated
+            let skip = !active[row]
+                || gated
                 || robust
                     .dead_zone
                     .is_some_and(|zone| Float::abs(error) <= zone);

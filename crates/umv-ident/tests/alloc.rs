@@ -54,7 +54,7 @@ fn online_learning_allocates_nothing() {
     assert_eq!(run(paper, Adaptation::paper()), 0);
 
     let rich = UModelConfig {
-        horizon: 20,
+        horizon: umv_ident::Horizon::PerRow(vec![20, 150]),
         free_response: FreeResponse {
             rbf: Some(RbfConfig::paper_usv()),
             linear: Some(LinearTerms {

@@ -2,7 +2,7 @@
 //! with the parameters left untouched.
 
 use umv_ident::{
-    Adaptation, FreeResponse, IdentError, LearningRate, LinearTerms, Nlms, OnlineLearner,
+    Adaptation, FreeResponse, Horizon, IdentError, LearningRate, LinearTerms, Nlms, OnlineLearner,
     RbfConfig, RobustAdaptation, SavedModel, UModel, UModelConfig,
 };
 
@@ -50,7 +50,21 @@ fn invalid_configurations_name_the_field() {
         ),
         (
             UModelConfig {
-                horizon: 0,
+                horizon: Horizon::Uniform(0),
+                ..paper()
+            },
+            "horizon",
+        ),
+        (
+            UModelConfig {
+                horizon: Horizon::PerRow(vec![3]),
+                ..paper()
+            },
+            "horizon",
+        ),
+        (
+            UModelConfig {
+                horizon: Horizon::PerRow(vec![3, 0]),
                 ..paper()
             },
             "horizon",

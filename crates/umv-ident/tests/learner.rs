@@ -32,8 +32,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
     /// Noise-free data from a random true U-model under random inputs drive the relative
-    /// parameter error below 1e-6 with μ̄ = 1, for every horizon H = 1..3 (the ring pairs Φ_k
-    /// with y_{k+H}, or this would not converge), whenever the data are persistently exciting:
+    /// parameter error below 1e-6 with μ̄ = 1, for every horizon H = 1..3, uniform or per row
+    /// (the ring pairs row ρ of Φ_k with y_{k+H_ρ}, or this would not converge), whenever the data are persistently exciting:
     /// the normalised regressor covariance has λ_min ≥ 1e-3 (measured; about one draw in
     /// twenty is not, e.g. when the outputs rarely visit an RBF centre, and is skipped).
     #[test]
@@ -53,14 +53,14 @@ proptest! {
 #[test]
 fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
-    config.horizon = 2;
+    config.horizon = umv_ident::Horizon::Uniform(2);
     let model = UModel::new(config).expect("valid");
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     let mut phis = Vec::new();
     for (k, y) in [0.1, 0.2, 0.3, 0.4].into_iter().enumerate() {
         let observation = learner.observe(&[y]).expect("finite");
         if k < 2 {
-            assert!(observation.prediction.is_none() && observation.update.is_none());
+            assert!(observation.prediction[0].is_none() && observation.update.is_none());
         } else {
             // The error is y_k minus the prediction from Φ_{k−2} with the current θ.
             let phi: &Vec<f64> = &phis[k - 2];
@@ -199,7 +199,7 @@ fn excitation_gate_skips_a_repeated_regressor() {
 #[test]
 fn a_dropout_is_never_paired_with_a_measurement() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
-    config.horizon = 2;
+    config.horizon = umv_ident::Horizon::Uniform(2);
     let model = UModel::new(config).expect("valid");
     let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
     learner.observe(&[0.1]).expect("finite");
@@ -211,13 +211,13 @@ fn a_dropout_is_never_paired_with_a_measurement() {
     learner.commit(&[0.2]).expect("finite");
     // y_3 would pair with Φ_1, made from the missing sample: no update, no prediction.
     let observation = learner.observe(&[0.4]).expect("finite");
-    assert!(observation.update.is_none() && observation.prediction.is_none());
+    assert!(observation.update.is_none() && observation.prediction[0].is_none());
 }
 
 #[test]
 fn hold_consistent_learning_skips_pairs_whose_input_moved() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
-    config.horizon = 3;
+    config.horizon = umv_ident::Horizon::Uniform(3);
     let model = UModel::new(config).expect("valid");
     let adaptation = Adaptation {
         learning_rate: LearningRate::paper(),

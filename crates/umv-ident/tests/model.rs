@@ -25,7 +25,7 @@ fn full_model() -> UModel {
             }),
             bias: true,
         },
-        horizon: 1,
+        horizon: umv_ident::Horizon::Uniform(1),
         input_scale: vec![2.0, 4.0],
         output_scale: vec![10.0, 1.0],
         initial_parameter: 0.1,
@@ -80,7 +80,7 @@ fn lags_enter_newest_first() {
             }),
             bias: false,
         },
-        horizon: 1,
+        horizon: umv_ident::Horizon::Uniform(1),
         input_scale: Vec::new(),
         output_scale: vec![2.0],
         initial_parameter: 0.1,
@@ -195,7 +195,7 @@ fn paper_preset_is_the_papers_structure() {
         (layout.degree, layout.neurons, layout.features, layout.bias),
         (3, 5, 0, false)
     );
-    assert_eq!(model.horizon(), 1);
+    assert_eq!(model.max_horizon(), 1);
     assert!(model.parameters().iter().all(|&t| t == 0.1));
     assert_eq!(
         model

@@ -3,11 +3,11 @@
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use umv_ident::{FreeResponse, LinearTerms, RbfConfig, UModel, UModelConfig};
+use umv_ident::{FreeResponse, Horizon, LinearTerms, RbfConfig, UModel, UModelConfig};
 
 /// A random but valid model structure: r, n ≤ 3, N ≤ 3, RBF with 0–5 neurons (centres 0.5
-/// apart around 0, where the simulated outputs live; width the spacing), optional linear term (with lags and velocity) and bias,
-/// horizon 1–3.
+/// apart around 0, where the simulated outputs live; width the spacing), optional linear
+/// term (with lags or velocity) and bias, horizon 1–3 for every row or per row.
 pub fn config() -> impl Strategy<Value = UModelConfig> {
     config_with_rbf_width(None)
 }
@@ -25,10 +25,22 @@ pub fn config_with_rbf_width(width: Option<f64>) -> impl Strategy<Value = UModel
         0usize..=2,
         any::<bool>(),
         any::<bool>(),
-        1usize..=3,
+        prop::collection::vec(1usize..=3, 3),
+        any::<bool>(),
     )
         .prop_map(
-            move |(outputs, inputs, degree, neurons, linear, lags, velocity, bias, horizon)| {
+            move |(
+                outputs,
+                inputs,
+                degree,
+                neurons,
+                linear,
+                lags,
+                velocity,
+                bias,
+                horizons,
+                per_row,
+            )| {
                 let rbf = (neurons > 0).then(|| RbfConfig {
                     centres: (0..neurons)
                         .map(|m| (m as f64 - (neurons - 1) as f64 / 2.0) * 0.5)
@@ -50,7 +62,11 @@ pub fn config_with_rbf_width(width: Option<f64>) -> impl Strategy<Value = UModel
                     inputs,
                     degree,
                     free_response: FreeResponse { rbf, linear, bias },
-                    horizon,
+                    horizon: if per_row {
+                        Horizon::PerRow(horizons[..outputs].to_vec())
+                    } else {
+                        Horizon::Uniform(horizons[0])
+                    },
                     input_scale: Vec::new(),
                     output_scale: Vec::new(),
                     initial_parameter: 0.1,
@@ -93,15 +109,15 @@ pub fn stable_truth(model: &UModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
     theta
 }
 
-/// Simulates the true model y_{k+H} = θ* Φ_k (noise-free) under random inputs in [−1, 1]:
-/// returns (inputs T×n, outputs T×r) as `fit_batch` takes them.
+/// Simulates the true model y_{k+H_ρ,ρ} = θ*_ρ Φ_k (noise-free) under random inputs in
+/// [−1, 1]: returns (inputs T×n, outputs T×r) as `fit_batch` takes them.
 pub fn simulate_truth(
     model: &UModel,
     truth: &[f64],
     length: usize,
     rng: &mut ChaCha8Rng,
 ) -> (Vec<f64>, Vec<f64>) {
-    let (r, n, h) = (model.outputs(), model.inputs(), model.horizon());
+    let (r, n) = (model.outputs(), model.inputs());
     let mut true_model = model.clone();
     true_model.set_parameters(truth).expect("valid truth");
     let inputs = uniform(rng, length * n, 1.0);
@@ -109,7 +125,7 @@ pub fn simulate_truth(
     let mut history = model.new_history();
     let mut phi = model.new_regressor();
     let mut y = vec![0.0; r];
-    for k in 0..length.saturating_sub(h) {
+    for k in 0..length {
         history.push(&outputs[k * r..(k + 1) * r]);
         true_model
             .write_free_regressor(&history, &mut phi)
@@ -118,7 +134,12 @@ pub fn simulate_truth(
             .write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)
             .expect("sizes");
         true_model.predict(&phi, &mut y).expect("sizes");
-        outputs[(k + h) * r..(k + h + 1) * r].copy_from_slice(&y);
+        for (row, &value) in y.iter().enumerate() {
+            let later = k + model.horizon(row);
+            if later < length {
+                outputs[later * r + row] = value;
+            }
+        }
     }
     (inputs, outputs)
 }
@@ -139,7 +160,7 @@ pub fn normalised_excitation(model: &UModel, inputs: &[f64], outputs: &[f64]) ->
         model.outputs(),
         model.inputs(),
         model.row_len(),
-        model.horizon(),
+        model.max_horizon(),
     );
     let samples = inputs.len() / n - h;
     let mut history = model.new_history();

@@ -12,8 +12,8 @@
 //!
 //! **Free constants**: FLC — error, rate and output gains per channel; SMC — bandwidth γ,
 //! switching gain K and boundary layer Φ per channel; PID — k_p, k_i, k_d per channel;
-//! U-model — the IMC filter's time constant per channel, the horizon H (rounded to an
-//! integer) and the RBF width when the model has an RBF term. Every controller gets the
+//! U-model — the IMC filter's time constant per channel, the horizon H_ρ per output row
+//! (rounded to an integer) and the RBF width when the model has an RBF term. Every controller gets the
 //! same budget ([`DEFAULT_BUDGET`] evaluations).
 
 use rayon::prelude::*;
@@ -23,9 +23,10 @@ use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
 use crate::scenario::{ControllerSpec, Scenario, TuningRecord};
 use umv_control::ImcFilter;
+use umv_ident::Horizon;
 
 /// The evaluation budget every controller gets.
-pub const DEFAULT_BUDGET: usize = 160;
+pub const DEFAULT_BUDGET: usize = 400;
 
 /// The factor the search starts with.
 const INITIAL_FACTOR: f64 = 2.0;
@@ -68,7 +69,7 @@ fn constants(spec: &ControllerSpec, scenario: &Scenario) -> Vec<f64> {
                 ImcFilter::FirstOrder { time_constants_s } => time_constants_s.clone(),
                 ImcFilter::Identity => vec![DEFAULT_FILTER_TIME_CONSTANT_S; scenario.tracked()],
             };
-            values.push(spec.model.horizon as f64);
+            values.extend((0..spec.model.outputs).map(|row| spec.model.horizon.of(row) as f64));
             if let Some(rbf) = &spec.model.free_response.rbf {
                 values.push(rbf.width_or_spacing());
             }
@@ -101,10 +102,15 @@ fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
             spec.filter = ImcFilter::FirstOrder {
                 time_constants_s: values[..channels].to_vec(),
             };
-            spec.model.horizon = (values[channels].round() as usize).max(1);
+            spec.model.horizon = Horizon::PerRow(
+                values[channels..2 * channels]
+                    .iter()
+                    .map(|h| (h.round() as usize).max(1))
+                    .collect(),
+            );
             if let (Some(rbf), Some(&width)) = (
                 spec.model.free_response.rbf.as_mut(),
-                values.get(channels + 1),
+                values.get(2 * channels),
             ) {
                 rbf.width = Some(width);
             }
