@@ -1,0 +1,1201 @@
+//! The figures of the paper's experiments (Figs. 6–11) and of Monte Carlo sweeps, as SVG.
+//!
+//! Every function renders one figure into a string with plotters' SVG backend (its own text
+//! elements: no system font is read) and writes it with [`write_atomic`]. Every figure has a
+//! title, a legend strip under it naming each controller, and axis labels with units.
+//!
+//! - Colours: the i-th controller of the scenario has the i-th colour of a ten-colour
+//!   palette (Tableau 10) in every figure, whichever runs a figure shows; the reference is
+//!   black and dashed.
+//! - Focus: the linear axes of the tracking panels, the x–y track and the 3-D trajectory
+//!   span the data, but no more than two reference spans beyond the reference and the runs'
+//!   start points, so that one diverging run does not flatten the others; what leaves that
+//!   view is cut at its edge, and the caption or title says so.
+//! - Robustness: non-finite samples (and magnitudes beyond 10¹⁰⁰, which would overflow the
+//!   axis arithmetic) are skipped, as are samples ≤ 10⁻¹⁰⁰ on log axes; empty runs and runs
+//!   that ended early draw what they have; an axis whose data are empty or constant is padded
+//!   to a non-empty range.
+//! - Speed: series longer than [`MAX_POINTS`] are decimated: time series keep the minimum
+//!   and the maximum of each bucket of samples (in time order), so spikes and chattering
+//!   survive; tracks keep the first and last sample of each bucket.
+
+use std::error::Error;
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::SimError;
+use crate::compare::RunResult;
+use crate::metrics;
+use crate::output::write_atomic;
+use crate::record::Record;
+use crate::reference::Reference;
+use crate::scenario::{PlantSpec, Scenario};
+use crate::vehicle::Vehicle;
+
+/// Largest number of points drawn per series (longer series are decimated).
+pub const MAX_POINTS: usize = 2000;
+
+/// Samples of the reference drawn over a run's duration (before decimation).
+const REFERENCE_GRID: usize = 4 * MAX_POINTS;
+
+/// Magnitudes beyond this are not drawn (they would overflow the range arithmetic).
+const PLOT_LIMIT: f64 = 1e100;
+
+/// How far the focused view reaches beyond the reference and the start points, in spans of
+/// those.
+const FOCUS_SPANS: f64 = 2.0;
+
+/// Tableau 10: distinguishable, and readable by most colour-blind readers.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(0x4e, 0x79, 0xa7),
+    RGBColor(0xf2, 0x8e, 0x2b),
+    RGBColor(0xe1, 0x57, 0x59),
+    RGBColor(0x76, 0xb7, 0xb2),
+    RGBColor(0x59, 0xa1, 0x4f),
+    RGBColor(0xed, 0xc9, 0x48),
+    RGBColor(0xb0, 0x7a, 0xa1),
+    RGBColor(0xff, 0x9d, 0xa7),
+    RGBColor(0x9c, 0x75, 0x5f),
+    RGBColor(0xba, 0xb0, 0xac),
+];
+
+/// Panel size of the multi-panel figures, px.
+const PANEL: (u32, u32) = (460, 330);
+/// Size of the single-panel figures, px.
+const SINGLE: (u32, u32) = (820, 680);
+/// Margin around a panel's chart, px.
+const MARGIN: u32 = 10;
+/// Height of the x-axis label area, px.
+const X_LABEL_AREA: u32 = 45;
+/// Width of the y-axis label area, px.
+const Y_LABEL_AREA: u32 = 80;
+/// Height of the title, px.
+const TITLE_HEIGHT: u32 = 40;
+/// Height of one legend row, px.
+const LEGEND_ROW: u32 = 24;
+
+const FONT: &str = "sans-serif";
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type Drawn<T = ()> = Result<T, Box<dyn Error>>;
+
+/// Who a series belongs to, which sets how it is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Ink {
+    /// The reference: black, dashed.
+    Reference,
+    /// A controller, by its palette index.
+    Controller(usize),
+}
+
+impl Ink {
+    fn style(self) -> ShapeStyle {
+        match self {
+            Self::Reference => BLACK.stroke_width(2),
+            Self::Controller(i) => PALETTE[i % PALETTE.len()].stroke_width(2),
+        }
+    }
+}
+
+/// A polyline to draw, in chart coordinates.
+struct Series<const N: usize> {
+    ink: Ink,
+    points: Vec<[f64; N]>,
+}
+
+impl<const N: usize> Series<N> {
+    /// The series, decimated with `key` (see [`decimate`]).
+    fn new(ink: Ink, points: Vec<[f64; N]>, key: fn(usize, &[f64; N]) -> f64) -> Self {
+        Self {
+            ink,
+            points: decimate(points, key),
+        }
+    }
+}
+
+/// Decimation key of time series: the value (keeps each bucket's extremes).
+fn by_value(_: usize, p: &[f64; 2]) -> f64 {
+    p[1]
+}
+
+/// Decimation key of tracks: the sample index (keeps each bucket's first and last sample).
+fn by_index<const N: usize>(k: usize, _: &[f64; N]) -> f64 {
+    k as f64
+}
+
+/// One 2-D chart.
+struct Panel<'a> {
+    /// Empty for none.
+    caption: String,
+    x_label: String,
+    y_label: String,
+    x_range: Range<f64>,
+    y_range: Range<f64>,
+    y_log: bool,
+    series: &'a [Series<2>],
+}
+
+/// Fig. 6 (ROV) / Fig. 8 (USV): the top row has one panel per tracked channel with the
+/// reference r(t) of the scenario and every run's output y(t); the bottom row has one panel
+/// per tracked channel with every run's running MSE ([`metrics::running_mse`]) on a log axis.
+/// Panels are lettered row by row as in the paper ((a)–(c) tracking and (d)–(f) MSE for the
+/// ROV; (a)–(b) and (c)–(d) for the USV).
+///
+/// # Errors
+///
+/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the figure
+/// cannot be drawn, [`SimError::Io`] if it cannot be written.
+pub fn tracking_and_mse(
+    scenario: &Scenario,
+    runs: &[RunResult],
+    path: &Path,
+) -> Result<(), SimError> {
+    scenario.validate(&scenario.name)?;
+    let tracked = scenario.tracked();
+    let names = signal_names(scenario, runs);
+    let grid = reference_grid(scenario);
+    let inks = controller_inks(scenario, runs);
+    let mut tracking = Vec::with_capacity(tracked);
+    let mut mse = Vec::with_capacity(tracked);
+    for channel in 0..tracked {
+        let reference = Record::channel(&grid.values, tracked, channel);
+        let mut outputs = vec![time_series(
+            Ink::Reference,
+            &grid.times_s,
+            reference,
+            plottable,
+        )];
+        let mut errors = Vec::with_capacity(runs.len());
+        for (run, &ink) in runs.iter().zip(&inks) {
+            let record = &run.record;
+            if channel < record.tracked {
+                let output = Record::channel(&record.output, record.measured, channel);
+                outputs.push(time_series(ink, &record.time_s, output, plottable));
+                let running = metrics::running_mse(record, channel).into_iter();
+                errors.push(time_series(ink, &record.time_s, running, log_plottable));
+            }
+        }
+        tracking.push(outputs);
+        mse.push(errors);
+    }
+    let mut panels = Vec::with_capacity(2 * tracked);
+    for (row, data) in [&tracking, &mse].into_iter().enumerate() {
+        for (channel, series) in data.iter().enumerate() {
+            let name = names.get(channel).copied().unwrap_or_default();
+            let (symbol, unit) = symbol_and_unit(name, channel);
+            let letter = panel_letter(row * tracked + channel);
+            let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+            let panel = if row == 0 {
+                // The reference and the first sample of every run.
+                let core = series.iter().flat_map(|s| {
+                    let all = s.ink == Ink::Reference;
+                    let take = if all { s.points.len() } else { 1 };
+                    s.points.iter().take(take).map(|p| p[1])
+                });
+                let (y_range, clipped) = focused_range(values, core);
+                Panel {
+                    caption: format!(
+                        "({letter}) {symbol}: reference and output{}",
+                        clip_note(clipped)
+                    ),
+                    y_label: with_unit(&symbol, unit.as_deref()),
+                    y_range,
+                    y_log: false,
+                    ..time_panel(scenario, series)
+                }
+            } else {
+                Panel {
+                    caption: format!("({letter}) {symbol}: running MSE"),
+                    y_label: with_unit(&format!("MSE of {symbol}"), squared(unit).as_deref()),
+                    y_range: log_range(values),
+                    y_log: true,
+                    ..time_panel(scenario, series)
+                }
+            };
+            panels.push(panel);
+        }
+    }
+    let title = format!(
+        "{}: tracking and running MSE{}",
+        scenario.name,
+        paper_figure(scenario, "Fig. 6", "Fig. 8")
+    );
+    let legend = legend(Some("reference"), runs.iter().zip(inks));
+    let size = grid_size(2, tracked, &legend);
+    render(path, size, &title, &legend, |area| {
+        draw_panels(area, 2, tracked, &panels)
+    })
+}
+
+/// Fig. 7: the ROV's 3-D trajectory (x north, y east, z down: NED) of every run, with the
+/// reference path from the first run's start through the waypoints (the reference at each
+/// time of the schedules, marked ●). The vertical axis shows z increasing downwards, so the
+/// vehicle dives down the page.
+///
+/// # Errors
+///
+/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the plant has
+/// no x, y and z signals or the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// written.
+pub fn trajectory_3d(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), SimError> {
+    scenario.validate(&scenario.name)?;
+    let names = signal_names(scenario, runs);
+    let index = |name: &str| names.iter().position(|n| *n == name);
+    let (Some(x), Some(y), Some(z)) = (index("x_m"), index("y_m"), index("z_m")) else {
+        return Err(output_error(path, "the plant has no x, y and z signals"));
+    };
+    // Chart coordinates (x, −z, y): the chart's vertical axis points up, so z points down.
+    let to_chart = |p: [f64; 3]| [p[0], -p[2], p[1]];
+    let inks = controller_inks(scenario, runs);
+    let tracks: Vec<Series<3>> = runs
+        .iter()
+        .zip(&inks)
+        .map(|(run, &ink)| {
+            let points = measured_points(&run.record, [x, y, z])
+                .map(to_chart)
+                .collect();
+            Series::new(ink, points, by_index)
+        })
+        .collect();
+    let start = tracks.iter().find_map(|s| s.points.first().copied());
+    let tracked = scenario.tracked();
+    let mut waypoints: Vec<[f64; 3]> = start.into_iter().collect();
+    if x.max(y).max(z) < tracked {
+        let reference = Reference::new(&scenario.reference);
+        let mut times: Vec<f64> = [x, y, z]
+            .iter()
+            .filter_map(|&i| scenario.reference.channels.get(i))
+            .flat_map(|schedule| schedule.times_s.iter().copied())
+            .collect();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let mut r = vec![0.0; tracked];
+        for t in times {
+            reference.at(t, &mut r);
+            let point = to_chart([r[x], r[y], r[z]]);
+            if point.iter().all(|v| plottable(*v)) && waypoints.last() != Some(&point) {
+                waypoints.push(point);
+            }
+        }
+    }
+    let mut series = vec![Series::new(Ink::Reference, waypoints.clone(), by_index)];
+    series.extend(tracks);
+    let mut clipped = false;
+    let ranges = [0, 1, 2].map(|axis| {
+        let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[axis]));
+        let (range, cut) = focused_range(values, waypoints.iter().map(|p| p[axis]));
+        clipped |= cut;
+        range
+    });
+    let title = format!(
+        "{}: 3-D trajectory{}{}",
+        scenario.name,
+        paper_figure(scenario, "Fig. 7", ""),
+        clip_note(clipped)
+    );
+    let legend = legend(Some("reference (waypoints ●)"), runs.iter().zip(inks));
+    render(path, SINGLE, &title, &legend, |area| {
+        draw_trajectory(area, ranges, &series, &waypoints)
+    })
+}
+
+/// Fig. 9: the x–y track of every run (x north, y east, equal scales on both axes), with
+/// the reference track: the reference (x, y) for a plant that tracks them (the ROV), or the
+/// dead reckoning of the reference heading and surge speed (ẋ = u_r cos ψ_r,
+/// ẏ = u_r sin ψ_r, no sway) from the first run's start for the USVs.
+///
+/// # Errors
+///
+/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the plant has
+/// no x and y signals or the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// written.
+pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), SimError> {
+    scenario.validate(&scenario.name)?;
+    let names = signal_names(scenario, runs);
+    let index = |name: &str| names.iter().position(|n| *n == name);
+    let (Some(x), Some(y)) = (index("x_m"), index("y_m")) else {
+        return Err(output_error(path, "the plant has no x and y signals"));
+    };
+    let inks = controller_inks(scenario, runs);
+    let tracks: Vec<Series<2>> = runs
+        .iter()
+        .zip(&inks)
+        .map(|(run, &ink)| {
+            let points = measured_points(&run.record, [x, y]).collect();
+            Series::new(ink, points, by_index)
+        })
+        .collect();
+    let starts: Vec<[f64; 2]> = tracks
+        .iter()
+        .filter_map(|s| s.points.first().copied())
+        .collect();
+    let tracked = scenario.tracked();
+    let grid = reference_grid(scenario);
+    let rows = grid.values.chunks_exact(tracked);
+    let heading_and_speed = index("psi_rad")
+        .zip(index("u_mps"))
+        .filter(|(psi, u)| (*psi).max(*u) < tracked);
+    let reference: Vec<[f64; 2]> = if x.max(y) < tracked {
+        rows.map(|r| [r[x], r[y]]).collect()
+    } else if let Some((psi, u)) = heading_and_speed {
+        let mut position = starts.first().copied().unwrap_or([0.0; 2]);
+        let mut previous_t = 0.0;
+        grid.times_s
+            .iter()
+            .zip(rows)
+            .map(|(&t, r)| {
+                let dt = t - previous_t;
+                previous_t = t;
+                position[0] += dt * r[u] * r[psi].cos();
+                position[1] += dt * r[u] * r[psi].sin();
+                position
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let reference = reference
+        .into_iter()
+        .filter(|p| p.iter().all(|v| plottable(*v)))
+        .collect();
+    let mut series = vec![Series::new(Ink::Reference, reference, by_index)];
+    series.extend(tracks);
+    let legend = legend(Some("reference track"), runs.iter().zip(inks));
+    let header = TITLE_HEIGHT + legend_height(legend_rows(&legend, SINGLE.0).len());
+    let plot_px = (
+        f64::from(SINGLE.0.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(1)),
+        f64::from(
+            SINGLE
+                .1
+                .saturating_sub(header + 2 * MARGIN + X_LABEL_AREA)
+                .max(1),
+        ),
+    );
+    let [(x_range, x_clipped), (y_range, y_clipped)] = [0, 1].map(|axis| {
+        let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[axis]));
+        let core = series[0].points.iter().chain(&starts).map(|p| p[axis]);
+        focused_range(values, core)
+    });
+    let (x_range, y_range) = equal_aspect(x_range, y_range, plot_px);
+    let title = format!(
+        "{}: x–y track{}{}",
+        scenario.name,
+        paper_figure(scenario, "", "Fig. 9"),
+        clip_note(x_clipped || y_clipped)
+    );
+    let panel = Panel {
+        caption: String::new(),
+        x_label: "x, north (m)".into(),
+        y_label: "y, east (m)".into(),
+        x_range,
+        y_range,
+        y_log: false,
+        series: &series,
+    };
+    render(path, SINGLE, &title, &legend, |area| {
+        draw_panel(area, &panel)
+    })
+}
+
+/// Figs. 10–11: the nLMS step μ of each output row of the U-model over time (one panel per
+/// tracked channel, log axis), for the runs that adapt (runs whose learning rate is not all
+/// zero); the title says so when no run adapts.
+///
+/// # Errors
+///
+/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the figure
+/// cannot be drawn, [`SimError::Io`] if it cannot be written.
+pub fn learning_rates(
+    scenario: &Scenario,
+    runs: &[RunResult],
+    path: &Path,
+) -> Result<(), SimError> {
+    scenario.validate(&scenario.name)?;
+    let tracked = scenario.tracked();
+    let names = signal_names(scenario, runs);
+    let inks = controller_inks(scenario, runs);
+    let adaptive: Vec<(&RunResult, Ink)> = runs
+        .iter()
+        .zip(inks)
+        .filter(|(run, _)| {
+            let mu = &run.record.learning_rate;
+            mu.iter().any(|mu| mu.is_finite() && *mu != 0.0)
+        })
+        .collect();
+    let series: Vec<Vec<Series<2>>> = (0..tracked)
+        .map(|row| {
+            adaptive
+                .iter()
+                .filter(|(run, _)| row < run.record.tracked)
+                .map(|(run, ink)| {
+                    let record = &run.record;
+                    let mu = Record::channel(&record.learning_rate, record.tracked, row);
+                    time_series(*ink, &record.time_s, mu, log_plottable)
+                })
+                .collect()
+        })
+        .collect();
+    let panels: Vec<Panel> = series
+        .iter()
+        .enumerate()
+        .map(|(row, series)| {
+            let name = names.get(row).copied().unwrap_or_default();
+            let (symbol, _) = symbol_and_unit(name, row);
+            let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+            Panel {
+                caption: format!("({}) row {} ({symbol})", panel_letter(row), row + 1),
+                y_label: "μ (–)".into(),
+                y_range: log_range(values),
+                y_log: true,
+                ..time_panel(scenario, series)
+            }
+        })
+        .collect();
+    let title = format!(
+        "{}: nLMS learning rate μ per output row{}{}",
+        scenario.name,
+        paper_figure(scenario, "Fig. 10", "Fig. 11"),
+        if adaptive.is_empty() {
+            " — no run adapts"
+        } else {
+            ""
+        }
+    );
+    let legend = legend(None, adaptive.iter().copied());
+    let size = grid_size(1, tracked, &legend);
+    render(path, size, &title, &legend, |area| {
+        draw_panels(area, 1, tracked, &panels)
+    })
+}
+
+/// For Monte Carlo sweeps: a box plot of a metric per controller (box: quartiles; line:
+/// median; whiskers: the most extreme samples within 1.5 interquartile ranges of the box;
+/// circles: the samples beyond). The i-th entry of `samples` gets the i-th colour, as the
+/// i-th controller of a scenario does in the other figures: pass them in the scenario's
+/// order. Non-finite samples (failed runs) are not drawn and are counted under each box.
+/// `metric_name` labels the y axis and should carry the unit, e.g. "MSE of x (m²)".
+///
+/// # Errors
+///
+/// [`SimError::Output`] if the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// written.
+pub fn distribution(
+    title: &str,
+    metric_name: &str,
+    samples: &[(String, Vec<f64>)],
+    path: &Path,
+) -> Result<(), SimError> {
+    let legend: Vec<(String, Ink)> = samples
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| (name.clone(), Ink::Controller(i)))
+        .collect();
+    let boxes: Vec<BoxSummary> = samples.iter().map(|(_, v)| BoxSummary::new(v)).collect();
+    let y_range = linear_range(boxes.iter().flat_map(|b| b.sorted.iter().copied()), 0.05);
+    render(path, SINGLE, title, &legend, |area| {
+        draw_boxes(area, metric_name, samples, &boxes, y_range)
+    })
+}
+
+/// Renders a figure: white page, title, legend strip, then `draw` on the rest; writes the
+/// SVG atomically.
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    legend: &[(String, Ink)],
+    draw: impl FnOnce(&Area<'_>) -> Drawn,
+) -> Result<(), SimError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let drawn: Drawn = (|| {
+            root.fill(&WHITE)?;
+            let (heading, body) = root.split_vertically(TITLE_HEIGHT);
+            let centred = TextStyle::from((FONT, 24)).pos(Pos::new(HPos::Center, VPos::Center));
+            let middle = ((size.0 / 2) as i32, (TITLE_HEIGHT / 2) as i32);
+            heading.draw(&Text::new(title, middle, centred))?;
+            let rows = legend_rows(legend, size.0);
+            let (strip, body) = body.split_vertically(legend_height(rows.len()));
+            draw_legend(&strip, &rows)?;
+            draw(&body)?;
+            root.present()?;
+            Ok(())
+        })();
+        drawn.map_err(|err| output_error(path, &err.to_string()))?;
+    }
+    write_atomic(path, svg.as_bytes())
+}
+
+fn output_error(path: &Path, reason: &str) -> SimError {
+    SimError::Output {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    }
+}
+
+/// Width of a legend entry, px: the line sample, its label and a gap.
+fn legend_entry_width(label: &str) -> u32 {
+    // The SVG backend's own estimate: 0.7 em per character, em ≈ 10 px at size 16.
+    let label_px = (label.chars().count() as u32).saturating_mul(7);
+    36 + label_px + 24
+}
+
+/// The legend entries in rows that fit `width` (an entry wider than the figure gets a row).
+fn legend_rows(legend: &[(String, Ink)], width: u32) -> Vec<&[(String, Ink)]> {
+    let mut rows = Vec::new();
+    let (mut start, mut used) = (0, 0u32);
+    for (i, (label, _)) in legend.iter().enumerate() {
+        let entry = legend_entry_width(label);
+        if i > start && used.saturating_add(entry) > width.saturating_sub(20) {
+            rows.push(&legend[start..i]);
+            (start, used) = (i, 0);
+        }
+        used = used.saturating_add(entry);
+    }
+    if start < legend.len() {
+        rows.push(&legend[start..]);
+    }
+    rows
+}
+
+/// Height of a legend strip of `rows` rows (one row's height when empty, so that every
+/// figure has the same header).
+fn legend_height(rows: usize) -> u32 {
+    rows.max(1) as u32 * LEGEND_ROW + 6
+}
+
+/// The legend strip: a line sample and a label per entry, each row centred.
+fn draw_legend(strip: &Area<'_>, rows: &[&[(String, Ink)]]) -> Drawn {
+    let width = strip.dim_in_pixel().0;
+    let label_style = TextStyle::from((FONT, 16)).pos(Pos::new(HPos::Left, VPos::Center));
+    for (row, entries) in rows.iter().enumerate() {
+        let y = (row as u32 * LEGEND_ROW + LEGEND_ROW / 2) as i32;
+        let total: u32 = entries.iter().map(|(l, _)| legend_entry_width(l)).sum();
+        let mut x = (width.saturating_sub(total) / 2) as i32;
+        for (label, ink) in entries.iter() {
+            let sample = vec![(x, y), (x + 28, y)];
+            match ink {
+                Ink::Reference => strip.draw(&DashedPathElement::new(sample, 6, 4, ink.style()))?,
+                Ink::Controller(_) => strip.draw(&PathElement::new(sample, ink.style()))?,
+            }
+            strip.draw(&Text::new(label.as_str(), (x + 36, y), label_style.clone()))?;
+            x = x.saturating_add(legend_entry_width(label) as i32);
+        }
+    }
+    Ok(())
+}
+
+/// The legend entries: the reference (if drawn), then every run.
+fn legend<'a>(
+    reference: Option<&str>,
+    runs: impl IntoIterator<Item = (&'a RunResult, Ink)>,
+) -> Vec<(String, Ink)> {
+    reference
+        .map(|label| (label.to_string(), Ink::Reference))
+        .into_iter()
+        .chain(
+            runs.into_iter()
+                .map(|(run, ink)| (run.controller.clone(), ink)),
+        )
+        .collect()
+}
+
+/// Figure size for a grid of panels under the title and the legend.
+fn grid_size(rows: usize, cols: usize, legend: &[(String, Ink)]) -> (u32, u32) {
+    let width = PANEL.0 * cols.max(1) as u32;
+    let header = TITLE_HEIGHT + legend_height(legend_rows(legend, width).len());
+    (width, PANEL.1 * rows.max(1) as u32 + header)
+}
+
+/// A panel over the scenario's duration (every field but the y axis and caption set).
+fn time_panel<'a>(scenario: &Scenario, series: &'a [Series<2>]) -> Panel<'a> {
+    Panel {
+        caption: String::new(),
+        x_label: "t (s)".into(),
+        y_label: String::new(),
+        x_range: linear_range([0.0, scenario.duration_s], 0.0),
+        y_range: 0.0..1.0,
+        y_log: false,
+        series,
+    }
+}
+
+fn draw_panels(area: &Area<'_>, rows: usize, cols: usize, panels: &[Panel<'_>]) -> Drawn {
+    for (cell, panel) in area.split_evenly((rows, cols.max(1))).iter().zip(panels) {
+        draw_panel(cell, panel)?;
+    }
+    Ok(())
+}
+
+fn draw_panel(area: &Area<'_>, panel: &Panel<'_>) -> Drawn {
+    let y_range = panel.y_range.clone();
+    if panel.y_log {
+        draw_panel_on(area, panel, y_range.log_scale(), Some(&decade_label))
+    } else {
+        draw_panel_on(area, panel, y_range, None)
+    }
+}
+
+fn draw_panel_on<Y>(
+    area: &Area<'_>,
+    panel: &Panel<'_>,
+    y_axis: Y,
+    y_format: Option<&dyn Fn(&f64) -> String>,
+) -> Drawn
+where
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA);
+    if !panel.caption.is_empty() {
+        builder.caption(&panel.caption, (FONT, 18));
+    }
+    let mut chart = builder.build_cartesian_2d(panel.x_range.clone(), y_axis)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(WHITE)
+        .x_labels(6)
+        .y_labels(6);
+    if let Some(format) = y_format {
+        mesh.y_label_formatter(format);
+    }
+    mesh.draw()?;
+    let bounds = [panel.x_range.clone(), panel.y_range.clone()];
+    for series in panel.series {
+        for piece in clip(&series.points, &bounds) {
+            let points = piece.into_iter().map(|[x, y]| (x, y));
+            let style = series.ink.style();
+            match series.ink {
+                Ink::Reference => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
+                Ink::Controller(_) => chart.draw_series(LineSeries::new(points, style))?,
+            };
+        }
+    }
+    Ok(())
+}
+
+/// The 3-D chart: `series` and `waypoints` in chart coordinates (x, −z, y), within `ranges`.
+fn draw_trajectory(
+    area: &Area<'_>,
+    ranges: [Range<f64>; 3],
+    series: &[Series<3>],
+    waypoints: &[[f64; 3]],
+) -> Drawn {
+    let [x, minus_z, y] = ranges.clone();
+    let mut chart = ChartBuilder::on(area).margin(30).build_cartesian_3d(
+        x.clone(),
+        minus_z.clone(),
+        y.clone(),
+    )?;
+    chart.with_projection(|mut projection| {
+        projection.yaw = 0.6;
+        projection.pitch = 0.35;
+        projection.scale = 0.8;
+        projection.into_matrix()
+    });
+    let format = |range: &Range<f64>, sign: f64| {
+        let decimals = (1.0 - (range.end - range.start).log10().floor()).clamp(0.0, 6.0) as usize;
+        move |v: &f64| format!("{:.*}", decimals, sign * v + 0.0)
+    };
+    let (x_format, depth_format, y_format) =
+        (format(&x, 1.0), format(&minus_z, -1.0), format(&y, 1.0));
+    chart
+        .configure_axes()
+        .label_style((FONT, 14))
+        .x_formatter(&x_format)
+        .y_formatter(&depth_format)
+        .z_formatter(&y_format)
+        .max_light_lines(0)
+        .x_labels(6)
+        .y_labels(5)
+        .z_labels(6)
+        .draw()?;
+    // Axis titles beside the edges plotters puts the tick labels on for this projection.
+    let desc = TextStyle::from((FONT, 17)).pos(Pos::new(HPos::Center, VPos::Center));
+    let at = |r: &Range<f64>, f: f64| r.start + f * (r.end - r.start);
+    let labels = [
+        (
+            "x, north (m)",
+            [at(&x, 0.5), at(&minus_z, 0.0), at(&y, 1.45)],
+        ),
+        (
+            "y, east (m)",
+            [at(&x, 1.45), at(&minus_z, 0.0), at(&y, 0.5)],
+        ),
+        (
+            "z, down (m)",
+            [at(&x, 1.0), at(&minus_z, 1.15), at(&y, 0.0)],
+        ),
+    ];
+    for (text, [a, b, c]) in labels {
+        chart.draw_series(std::iter::once(Text::new(text, (a, b, c), desc.clone())))?;
+    }
+    for s in series {
+        for piece in clip(&s.points, &ranges) {
+            let points = piece.into_iter().map(|[a, b, c]| (a, b, c));
+            let style = s.ink.style();
+            match s.ink {
+                Ink::Reference => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
+                Ink::Controller(_) => chart.draw_series(LineSeries::new(points, style))?,
+            };
+        }
+    }
+    let inside = |p: &&[f64; 3]| p.iter().zip(&ranges).all(|(v, r)| r.contains(v));
+    chart.draw_series(
+        waypoints
+            .iter()
+            .filter(inside)
+            .map(|&[a, b, c]| Circle::new((a, b, c), 5, BLACK.filled())),
+    )?;
+    Ok(())
+}
+
+/// Order statistics of one controller's samples for a box plot.
+struct BoxSummary {
+    /// The drawable samples, ascending.
+    sorted: Vec<f64>,
+    /// How many samples were not drawable (non-finite).
+    non_finite: usize,
+}
+
+impl BoxSummary {
+    fn new(samples: &[f64]) -> Self {
+        let mut sorted: Vec<f64> = samples.iter().copied().filter(|v| plottable(*v)).collect();
+        sorted.sort_by(f64::total_cmp);
+        Self {
+            non_finite: samples.len() - sorted.len(),
+            sorted,
+        }
+    }
+
+    /// The `p`-quantile (0 ≤ p ≤ 1), linear between order statistics; `None` when empty.
+    fn quantile(&self, p: f64) -> Option<f64> {
+        let last = self.sorted.len().checked_sub(1)?;
+        let rank = p * last as f64;
+        let below = (rank.floor() as usize).min(last);
+        let above = (below + 1).min(last);
+        let (a, b) = (self.sorted[below], self.sorted[above]);
+        Some(a + (b - a) * (rank - below as f64))
+    }
+}
+
+/// The box plot: one box per controller at x = 0, 1, …, named underneath.
+fn draw_boxes(
+    area: &Area<'_>,
+    metric_name: &str,
+    samples: &[(String, Vec<f64>)],
+    boxes: &[BoxSummary],
+    y_range: Range<f64>,
+) -> Drawn {
+    let count = boxes.len().max(1);
+    let mut chart = ChartBuilder::on(area)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(-0.5..count as f64 - 0.5, y_range.clone())?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(metric_name)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(WHITE)
+        .draw()?;
+    let name_style = TextStyle::from((FONT, 15)).pos(Pos::new(HPos::Center, VPos::Top));
+    chart.draw_series(
+        samples
+            .iter()
+            .zip(boxes)
+            .enumerate()
+            .map(|(i, ((name, _), b))| {
+                let label = if b.non_finite > 0 {
+                    format!(
+                        "{name} (n = {}, {} non-finite)",
+                        b.sorted.len(),
+                        b.non_finite
+                    )
+                } else {
+                    format!("{name} (n = {})", b.sorted.len())
+                };
+                EmptyElement::at((i as f64, y_range.start))
+                    + Text::new(label, (0, 8), name_style.clone())
+            }),
+    )?;
+    let half = 0.25;
+    for (i, summary) in boxes.iter().enumerate() {
+        let quartiles = [0.25, 0.5, 0.75].map(|p| summary.quantile(p));
+        let [Some(q1), Some(median), Some(q3)] = quartiles else {
+            continue;
+        };
+        let colour = PALETTE[i % PALETTE.len()];
+        let (x, iqr) = (i as f64, q3 - q1);
+        let within = |v: &&f64| **v >= q1 - 1.5 * iqr && **v <= q3 + 1.5 * iqr;
+        let low = summary.sorted.iter().find(within).copied().unwrap_or(q1);
+        let high = summary
+            .sorted
+            .iter()
+            .rev()
+            .find(within)
+            .copied()
+            .unwrap_or(q3);
+        let line = colour.stroke_width(2);
+        chart.draw_series([
+            Rectangle::new([(x - half, q1), (x + half, q3)], colour.mix(0.25).filled()),
+            Rectangle::new([(x - half, q1), (x + half, q3)], line),
+        ])?;
+        chart.draw_series([
+            PathElement::new(
+                vec![(x - half, median), (x + half, median)],
+                BLACK.stroke_width(3),
+            ),
+            PathElement::new(vec![(x, q3), (x, high)], line),
+            PathElement::new(vec![(x, q1), (x, low)], line),
+            PathElement::new(vec![(x - half / 2.0, high), (x + half / 2.0, high)], line),
+            PathElement::new(vec![(x - half / 2.0, low), (x + half / 2.0, low)], line),
+        ])?;
+        chart.draw_series(
+            summary
+                .sorted
+                .iter()
+                .filter(|v| !within(v))
+                .map(|&v| Circle::new((x, v), 4, colour.stroke_width(2))),
+        )?;
+    }
+    Ok(())
+}
+
+/// Whether a value can be drawn on a linear axis.
+fn plottable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= PLOT_LIMIT
+}
+
+/// Whether a value can be drawn on a log axis.
+fn log_plottable(v: f64) -> bool {
+    plottable(v) && v >= 1.0 / PLOT_LIMIT
+}
+
+/// The drawable samples `(t, v)` of a time series, decimated.
+fn time_series(
+    ink: Ink,
+    times_s: &[f64],
+    values: impl Iterator<Item = f64>,
+    keep: fn(f64) -> bool,
+) -> Series<2> {
+    let points = times_s
+        .iter()
+        .zip(values)
+        .filter(|&(t, v)| plottable(*t) && keep(v))
+        .map(|(t, v)| [*t, v])
+        .collect();
+    Series::new(ink, points, by_value)
+}
+
+/// The drawable samples of measured signals `signals` of a record, per sample.
+fn measured_points<const N: usize>(
+    record: &Record,
+    signals: [usize; N],
+) -> impl Iterator<Item = [f64; N]> + '_ {
+    record
+        .output
+        .chunks_exact(record.measured.max(1))
+        .filter_map(move |m| {
+            let point = signals.map(|i| m.get(i).copied().unwrap_or(f64::NAN));
+            point.iter().all(|v| plottable(*v)).then_some(point)
+        })
+}
+
+/// At most about [`MAX_POINTS`] of `points`, in order: per bucket of consecutive points, the
+/// ones with the smallest and the largest `key(index, point)`; the first and last always.
+fn decimate<P: Copy>(points: Vec<P>, key: fn(usize, &P) -> f64) -> Vec<P> {
+    if points.len() <= MAX_POINTS {
+        return points;
+    }
+    let bucket = points.len().div_ceil(MAX_POINTS / 2 - 1);
+    let mut kept = Vec::with_capacity(MAX_POINTS + 2);
+    for (b, chunk) in points.chunks(bucket).enumerate() {
+        let keyed = |(i, p): (usize, &P)| (i, key(b * bucket + i, p));
+        let by_key = |a: &(usize, f64), b: &(usize, f64)| a.1.total_cmp(&b.1);
+        let min = chunk.iter().enumerate().map(keyed).min_by(by_key);
+        let max = chunk.iter().enumerate().map(keyed).max_by(by_key);
+        let mut picks = [min.map_or(0, |m| m.0), max.map_or(0, |m| m.0)];
+        picks.sort_unstable();
+        if b == 0 && picks[0] != 0 {
+            kept.push(chunk[0]);
+        }
+        kept.push(chunk[picks[0]]);
+        if picks[1] != picks[0] {
+            kept.push(chunk[picks[1]]);
+        }
+    }
+    if let Some(&last) = points.last() {
+        kept.push(last);
+    }
+    kept
+}
+
+/// The pieces of a polyline inside the box `bounds` (Liang–Barsky clipping of each segment;
+/// a piece ends where the line leaves the box).
+fn clip<const N: usize>(points: &[[f64; N]], bounds: &[Range<f64>; N]) -> Vec<Vec<[f64; N]>> {
+    let mut pieces = Vec::new();
+    let mut piece: Vec<[f64; N]> = Vec::new();
+    for pair in points.windows(2) {
+        match clip_segment(pair[0], pair[1], bounds) {
+            Some((a, b)) => {
+                if piece.last() != Some(&a) {
+                    if piece.len() > 1 {
+                        pieces.push(std::mem::take(&mut piece));
+                    }
+                    piece = vec![a];
+                }
+                piece.push(b);
+            }
+            None if piece.len() > 1 => pieces.push(std::mem::take(&mut piece)),
+            None => piece.clear(),
+        }
+    }
+    if piece.len() > 1 {
+        pieces.push(piece);
+    }
+    pieces
+}
+
+/// The part of segment p→q inside `bounds`, if any.
+fn clip_segment<const N: usize>(
+    p: [f64; N],
+    q: [f64; N],
+    bounds: &[Range<f64>; N],
+) -> Option<([f64; N], [f64; N])> {
+    let (mut enter, mut exit) = (0.0f64, 1.0f64);
+    for ((&a, &b), range) in p.iter().zip(&q).zip(bounds) {
+        let delta = b - a;
+        if delta == 0.0 {
+            if a < range.start || a > range.end {
+                return None;
+            }
+            continue;
+        }
+        let (t0, t1) = ((range.start - a) / delta, (range.end - a) / delta);
+        enter = enter.max(t0.min(t1));
+        exit = exit.min(t0.max(t1));
+        if enter > exit {
+            return None;
+        }
+    }
+    let at = |t: f64| std::array::from_fn(|d| p[d] + t * (q[d] - p[d]));
+    let start = if enter == 0.0 { p } else { at(enter) };
+    let end = if exit == 1.0 { q } else { at(exit) };
+    Some((start, end))
+}
+
+/// The smallest and largest drawable value.
+fn extent(values: impl IntoIterator<Item = f64>, keep: fn(f64) -> bool) -> Option<(f64, f64)> {
+    values
+        .into_iter()
+        .filter(|v| keep(*v))
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((v.min(lo), v.max(hi))),
+        })
+}
+
+/// The range of the drawable `values`, widened by `margin` of its span on each side; a
+/// constant or empty set gets a padded non-empty range.
+fn linear_range(values: impl IntoIterator<Item = f64>, margin: f64) -> Range<f64> {
+    let Some((lo, hi)) = extent(values, plottable) else {
+        return 0.0..1.0;
+    };
+    let span = hi - lo;
+    if span <= 1e-9 * lo.abs().max(hi.abs()) {
+        let pad = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return lo - pad..hi + pad;
+    }
+    lo - margin * span..hi + margin * span
+}
+
+/// The linear range of `values`, but at most [`FOCUS_SPANS`] spans of the `core` values
+/// beyond them; and whether that cut some values off.
+fn focused_range(
+    values: impl IntoIterator<Item = f64>,
+    core: impl IntoIterator<Item = f64>,
+) -> (Range<f64>, bool) {
+    let data = linear_range(values, 0.05);
+    let Some((lo, hi)) = extent(core, plottable) else {
+        return (data, false);
+    };
+    let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
+    let band = lo - FOCUS_SPANS * span..hi + FOCUS_SPANS * span;
+    let focused = data.start.max(band.start)..data.end.min(band.end);
+    if focused.end > focused.start && focused != data {
+        (focused, true)
+    } else {
+        (data, false)
+    }
+}
+
+/// The decade-aligned range of the positive drawable `values` (at least one decade, so the
+/// axis has labelled ticks); 10⁻³..1 when there is none.
+fn log_range(values: impl IntoIterator<Item = f64>) -> Range<f64> {
+    let Some((lo, hi)) = extent(values, log_plottable) else {
+        return 1e-3..1.0;
+    };
+    let low = lo.log10().floor();
+    let high = hi.log10().ceil().max(low + 1.0);
+    10f64.powf(low)..10f64.powf(high)
+}
+
+/// A log-axis tick: 0.01 … 1000 as decimals, other decades as 10ⁿ.
+fn decade_label(v: &f64) -> String {
+    let exponent = v.log10().round();
+    let decade = (v / 10f64.powf(exponent) - 1.0).abs() < 1e-6;
+    if !decade {
+        format!("{v:.1e}")
+    } else if (-2.0..=3.0).contains(&exponent) {
+        format!("{}", 10f64.powf(exponent))
+    } else {
+        const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+        let digits = format!("{}", exponent.abs() as u32);
+        let sign = if exponent < 0.0 { "⁻" } else { "" };
+        let power: String = digits
+            .chars()
+            .filter_map(|d| d.to_digit(10).map(|d| SUPERSCRIPTS[d as usize]))
+            .collect();
+        format!("10{sign}{power}")
+    }
+}
+
+/// " (clipped)" when a view cut some data off.
+fn clip_note(clipped: bool) -> &'static str {
+    if clipped { " (clipped)" } else { "" }
+}
+
+/// Widens the shorter of two ranges so that one unit spans as many pixels on both axes.
+fn equal_aspect(
+    x: Range<f64>,
+    y: Range<f64>,
+    (width_px, height_px): (f64, f64),
+) -> (Range<f64>, Range<f64>) {
+    let scale = ((x.end - x.start) / width_px).max((y.end - y.start) / height_px);
+    let around = |r: &Range<f64>, pixels: f64| {
+        let (centre, half) = (0.5 * (r.start + r.end), 0.5 * scale * pixels);
+        centre - half..centre + half
+    };
+    (around(&x, width_px), around(&y, height_px))
+}
+
+/// The reference r(t) of the scenario on a uniform grid over its duration (row-major).
+struct ReferenceGrid {
+    times_s: Vec<f64>,
+    values: Vec<f64>,
+}
+
+fn reference_grid(scenario: &Scenario) -> ReferenceGrid {
+    let reference = Reference::new(&scenario.reference);
+    let channels = reference.channels().max(1);
+    let times_s: Vec<f64> = (0..=REFERENCE_GRID)
+        .map(|k| scenario.duration_s * k as f64 / REFERENCE_GRID as f64)
+        .collect();
+    let mut values = vec![0.0; times_s.len() * channels];
+    for (&t, row) in times_s.iter().zip(values.chunks_exact_mut(channels)) {
+        reference.at(t, row);
+    }
+    ReferenceGrid { times_s, values }
+}
+
+/// The palette index of every run: its controller's position in the scenario (runs of
+/// controllers the scenario does not list come after).
+fn controller_inks(scenario: &Scenario, runs: &[RunResult]) -> Vec<Ink> {
+    let listed = scenario.controllers.len();
+    runs.iter()
+        .enumerate()
+        .map(|(k, run)| {
+            let position = scenario
+                .controllers
+                .iter()
+                .position(|spec| spec.name() == run.controller);
+            Ink::Controller(position.unwrap_or(listed + k))
+        })
+        .collect()
+}
+
+/// The names of the measured signals: the runs' records', or the scenario's vehicle's when
+/// there is no run.
+fn signal_names(scenario: &Scenario, runs: &[RunResult]) -> &'static [&'static str] {
+    runs.first()
+        .map(|run| run.record.signal_names)
+        .or_else(|| {
+            Vehicle::new(&scenario.plant, None)
+                .ok()
+                .map(|vehicle| vehicle.signal_names())
+        })
+        .unwrap_or(&[])
+}
+
+/// The symbol and unit of a signal name like `psi_rad` (ψ, rad) or `u_mps` (u, m/s); a
+/// name without a unit suffix is dimensionless; a missing name is "output i".
+fn symbol_and_unit(name: &str, index: usize) -> (String, Option<String>) {
+    if name.is_empty() {
+        return (format!("output {}", index + 1), None);
+    }
+    let (base, unit) = match name.split_once('_') {
+        Some((base, unit)) => (base, Some(unit)),
+        None => (name, None),
+    };
+    let symbol = if base == "psi" { "ψ" } else { base };
+    let unit = unit.map(|unit| match unit {
+        "mps" => "m/s".to_string(),
+        other => other.to_string(),
+    });
+    (symbol.to_string(), unit)
+}
+
+fn with_unit(text: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(unit) => format!("{text} ({unit})"),
+        None => text.to_string(),
+    }
+}
+
+/// The unit of a squared quantity: m², (m/s)².
+fn squared(unit: Option<String>) -> Option<String> {
+    unit.map(|unit| {
+        if unit.contains('/') {
+            format!("({unit})²")
+        } else {
+            format!("{unit}²")
+        }
+    })
+}
+
+/// "a", "b", … for panel `index`.
+fn panel_letter(index: usize) -> char {
+    char::from(b'a' + (index % 26) as u8)
+}
+
+/// " (cf. the paper's Fig. N)" for the ROV or the USVs, when the paper has such a figure.
+fn paper_figure(scenario: &Scenario, rov: &str, usv: &str) -> String {
+    let figure = match scenario.plant {
+        PlantSpec::Rov(_) => rov,
+        PlantSpec::UsvPaper(_) | PlantSpec::Usv3Dof(_) => usv,
+        PlantSpec::Bilinear(_) => "",
+    };
+    if figure.is_empty() {
+        String::new()
+    } else {
+        format!(" (cf. the paper's {figure})")
+    }
+}
