@@ -49,6 +49,7 @@
 
 mod dense;
 mod error;
+mod iteration;
 mod limits;
 mod model;
 mod settings;

@@ -34,8 +34,9 @@ pub trait InputModel {
 ///
 /// Output row `ρ` is `G_ρ(u) = c_ρ + Σ_i p_{ρi}(u_i)` with the scalar polynomials
 /// `p_{ρi}(s) = Σ_j B_j[(ρ, i)] sʲ`, which are evaluated by Horner's rule together with their
-/// derivatives, on a whole column `i` (all outputs) at a time, with the degree dispatched to
-/// a compile-time constant so the loops unroll and vectorise. Refilling the parameters
+/// derivatives, on a whole column `i` (all outputs) at a time, with the degree and the
+/// number of outputs dispatched to compile-time constants so the loops unroll and
+/// vectorise. Refilling the parameters
 /// ([`Self::set_constant`], [`Self::set_coefficient`]) copies fixed-size arrays: no
 /// allocation.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,12 +169,16 @@ impl PolynomialModel {
     }
 
     /// `G(u)` into `value` and `J(u)` into the first `n` columns of `jacobian`, with the
-    /// degree a compile-time constant `D`. For each input `i` with `s = u_i`, Horner's rule
-    /// on the columns gives `q = Σ_j B_j[:, i] s^{j−1}` and `q′`; then `G += s q` and
-    /// `J[:, i] = q + s q′`. The zero padding of `c` and `B_j` keeps entries beyond `r` zero.
-    fn evaluate<const D: usize>(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
-        let mut g = [0.0; MAX_DIM];
-        g.copy_from_slice(self.constant.as_slice());
+    /// degree `D` and the number of outputs `R` compile-time constants (so the loops unroll
+    /// and vectorise). For each input `i` with `s = u_i`, Horner's rule on the columns gives
+    /// `q = Σ_j B_j[:, i] s^{j−1}` and `q′`; then `G += s q` and `J[:, i] = q + s q′`.
+    fn evaluate<const D: usize, const R: usize>(
+        &self,
+        u: &Vector,
+        value: &mut Vector,
+        jacobian: &mut Matrix,
+    ) {
+        *value = self.constant;
         let jacobian_columns = jacobian.as_mut_slice().chunks_exact_mut(MAX_DIM);
         for ((col, &s), jacobian_column) in u
             .as_slice()
@@ -182,26 +187,41 @@ impl PolynomialModel {
             .zip(jacobian_columns)
             .take(self.input_dim)
         {
-            let mut q = [0.0; MAX_DIM];
-            let mut dq = [0.0; MAX_DIM];
+            let mut q = [0.0; R];
+            let mut dq = [0.0; R];
             for j in (0..D).rev() {
                 let b = &self.columns[j][col];
-                for k in 0..MAX_DIM {
+                for k in 0..R {
                     dq[k] = dq[k] * s + q[k];
                     q[k] = q[k] * s + b[k];
                 }
             }
-            for k in 0..MAX_DIM {
-                g[k] += s * q[k];
+            for k in 0..R {
+                value[k] += s * q[k];
                 jacobian_column[k] = q[k] + s * dq[k];
             }
+            for entry in jacobian_column.iter_mut().skip(R) {
+                *entry = 0.0;
+            }
         }
-        value.as_mut_slice().copy_from_slice(&g);
+    }
+
+    /// [`Self::evaluate`] at the model's number of outputs.
+    fn evaluate_rows<const D: usize>(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+        match self.output_dim {
+            1 => self.evaluate::<D, 1>(u, value, jacobian),
+            2 => self.evaluate::<D, 2>(u, value, jacobian),
+            3 => self.evaluate::<D, 3>(u, value, jacobian),
+            4 => self.evaluate::<D, 4>(u, value, jacobian),
+            5 => self.evaluate::<D, 5>(u, value, jacobian),
+            _ => self.evaluate::<D, MAX_DIM>(u, value, jacobian),
+        }
     }
 }
 
-// The degree dispatch in `value_and_jacobian` covers 1..=MAX_DEGREE.
-const _: () = assert!(MAX_DEGREE == 5);
+// The dispatches in `value_and_jacobian` and `evaluate_rows` cover 1..=MAX_DEGREE and
+// 1..=MAX_DIM.
+const _: () = assert!(MAX_DEGREE == 5 && MAX_DIM == 6);
 
 impl InputModel for PolynomialModel {
     fn output_dim(&self) -> usize {
@@ -220,11 +240,11 @@ impl InputModel for PolynomialModel {
     /// `jacobian` is left as it was.
     fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
         match self.degree {
-            1 => self.evaluate::<1>(u, value, jacobian),
-            2 => self.evaluate::<2>(u, value, jacobian),
-            3 => self.evaluate::<3>(u, value, jacobian),
-            4 => self.evaluate::<4>(u, value, jacobian),
-            _ => self.evaluate::<MAX_DEGREE>(u, value, jacobian),
+            1 => self.evaluate_rows::<1>(u, value, jacobian),
+            2 => self.evaluate_rows::<2>(u, value, jacobian),
+            3 => self.evaluate_rows::<3>(u, value, jacobian),
+            4 => self.evaluate_rows::<4>(u, value, jacobian),
+            _ => self.evaluate_rows::<MAX_DEGREE>(u, value, jacobian),
         }
     }
 }

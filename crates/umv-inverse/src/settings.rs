@@ -19,7 +19,7 @@ pub struct SolverSettings {
     /// Stop when the residual `‖G(u) − x‖₂` is at most this (output units), ≥ 0.
     /// Default 1e-10.
     pub residual_tolerance: f64,
-    /// Stop (converged) when a step is at most `step_tolerance · (1 + ‖u‖₂)`: the iterate
+    /// Stop (converged) when a step is at most `step_tolerance · √(1 + ‖u‖₂²)`: the iterate
     /// has settled to working precision. ≥ 0, default 1e-12.
     pub step_tolerance: f64,
     /// Stop (converged, stationary) when the projected gradient of `½‖G(u) − x‖²` is at most
@@ -28,7 +28,9 @@ pub struct SolverSettings {
     /// ≥ 0, default 1e-12.
     pub gradient_tolerance: f64,
     /// An undamped factorisation whose smallest pivot is below this fraction of its largest
-    /// counts as singular and the step is damped instead. In `[0, 1)`, default 1e-12.
+    /// counts as singular and the step is damped instead: the pivots of `J` for the Newton
+    /// step (LU), of `J_FᵀJ_F` or `J_F J_Fᵀ` (their squares) for the Gauss–Newton and
+    /// minimum-norm steps (Cholesky). In `[0, 1)`, default 1e-12.
     pub singular_pivot_ratio: f64,
     /// `μ = damping_initial · s` when damping switches on (a step failed to reduce the
     /// residual, or `J` was singular). Positive, default 1e-3.

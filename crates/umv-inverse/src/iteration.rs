@@ -1,0 +1,343 @@
+//! The iteration of [`crate::Solver`] at the problem's exact size.
+//!
+//! [`crate::Solver::solve`] dispatches once on the run-time dimensions `(r, n)` to
+//! [`solve`]`::<R, N>`, where every vector and matrix is an exact-size nalgebra type and
+//! every loop has a compile-time bound (unrolled, no padding, no bounds checks). The model
+//! is called through `&dyn InputModel`, so the 36 instantiations are compiled once, here,
+//! not once per model type.
+
+use nalgebra::{SMatrix, SVector};
+use num_traits::Float;
+
+use crate::dense::{cholesky_solve, lu_solve};
+use crate::{
+    InputModel, InverseError, Limits, Matrix, SolveReport, SolverSettings, StopReason, Vector,
+};
+
+/// What a solve works on.
+pub(crate) struct Problem<'a> {
+    /// The model `G`.
+    pub model: &'a dyn InputModel,
+    /// The target `x` (leading `r` entries).
+    pub target: &'a Vector,
+    /// The warm start (leading `n` entries), finite.
+    pub warm_start: &'a Vector,
+    /// The box, of dimension `n`.
+    pub limits: &'a Limits,
+    /// Validated settings.
+    pub settings: &'a SolverSettings,
+}
+
+/// The model at one admissible point.
+struct Evaluation<const R: usize, const N: usize> {
+    /// `e = x − G(u)`.
+    residual: SVector<f64, R>,
+    /// `‖e‖₂²`.
+    residual_norm_sq: f64,
+    /// `J(u)`.
+    jacobian: SMatrix<f64, R, N>,
+}
+
+/// The model's fixed-capacity output buffers (it may write anything outside the leading
+/// block; only that block is read).
+struct Scratch {
+    value: Vector,
+    jacobian: Matrix,
+}
+
+impl<const R: usize, const N: usize> Evaluation<R, N> {
+    /// Evaluates the model at `u` and checks that the residual and Jacobian are finite.
+    fn new(
+        problem: &Problem<'_>,
+        scratch: &mut Scratch,
+        u: &SVector<f64, N>,
+    ) -> Result<Self, InverseError> {
+        let mut padded = Vector::zeros();
+        padded.fixed_rows_mut::<N>(0).copy_from(u);
+        problem
+            .model
+            .value_and_jacobian(&padded, &mut scratch.value, &mut scratch.jacobian);
+        let jacobian = SMatrix::<f64, R, N>::from_fn(|i, j| scratch.jacobian[(i, j)]);
+        let residual = SVector::<f64, R>::from_fn(|i, _| problem.target[i] - scratch.value[i]);
+        // `x · 0` is NaN exactly when `x` is not finite: one accumulation, and the search for
+        // the culprit only on failure.
+        let poison = jacobian
+            .as_slice()
+            .iter()
+            .chain(residual.as_slice())
+            .fold(0.0, |sum, x| sum + x * 0.0);
+        if poison != 0.0 || poison.is_nan() {
+            return Err(non_finite::<R, N>(scratch, &residual));
+        }
+        let residual_norm_sq = residual.norm_squared();
+        if !residual_norm_sq.is_finite() {
+            return Err(InverseError::NonFiniteVector {
+                what: "residual norm ‖x − G(u)‖ (overflow)",
+                index: 0,
+                value: residual_norm_sq,
+            });
+        }
+        Ok(Self {
+            residual,
+            residual_norm_sq,
+            jacobian,
+        })
+    }
+}
+
+/// The error naming the first non-finite value, Jacobian entry or residual entry.
+fn non_finite<const R: usize, const N: usize>(
+    scratch: &Scratch,
+    residual: &SVector<f64, R>,
+) -> InverseError {
+    if let Some(index) = (0..R).find(|&i| !scratch.value[i].is_finite()) {
+        return InverseError::NonFiniteVector {
+            what: "model value G(u)",
+            index,
+            value: scratch.value[index],
+        };
+    }
+    for col in 0..N {
+        for row in 0..R {
+            let value = scratch.jacobian[(row, col)];
+            if !value.is_finite() {
+                return InverseError::NonFiniteMatrix {
+                    what: "model Jacobian J(u)",
+                    row,
+                    col,
+                    value,
+                };
+            }
+        }
+    }
+    let index = (0..R).find(|&i| !residual[i].is_finite()).unwrap_or(0);
+    InverseError::NonFiniteVector {
+        what: "residual x − G(u)",
+        index,
+        value: residual[index],
+    }
+}
+
+/// The free inputs and norms over them.
+struct ActiveSet<const N: usize> {
+    /// Inputs free to move: not at a limit that the descent direction `g = Jᵀe` (of
+    /// `½‖e‖²`) points out of.
+    free: [bool; N],
+    /// Number of free inputs `m`.
+    count: usize,
+    /// `‖g_F‖²`.
+    gradient_sq: f64,
+    /// `‖J_F‖_F²`.
+    jacobian_sq: f64,
+    /// `s = max_i ‖J_{:,i}‖²` over the free columns (the largest diagonal entry of
+    /// `J_FᵀJ_F`): the scale of the damping.
+    max_column_sq: f64,
+}
+
+impl<const N: usize> ActiveSet<N> {
+    fn new<const R: usize>(
+        current: &Evaluation<R, N>,
+        u: &SVector<f64, N>,
+        lower: &SVector<f64, N>,
+        upper: &SVector<f64, N>,
+    ) -> Self {
+        let mut set = Self {
+            free: [false; N],
+            count: 0,
+            gradient_sq: 0.0,
+            jacobian_sq: 0.0,
+            max_column_sq: 0.0,
+        };
+        for i in 0..N {
+            let (mut g, mut column_sq) = (0.0, 0.0);
+            for k in 0..R {
+                let j = current.jacobian[(k, i)];
+                g += j * current.residual[k];
+                column_sq += j * j;
+            }
+            let held = (u[i] <= lower[i] && g <= 0.0) || (u[i] >= upper[i] && g >= 0.0);
+            set.free[i] = !held;
+            if !held {
+                set.count += 1;
+                set.gradient_sq += g * g;
+                set.jacobian_sq += column_sq;
+                set.max_column_sq = set.max_column_sq.max(column_sq);
+            }
+        }
+        set
+    }
+}
+
+/// The step `Δ = J_F⁺ e` on the free inputs (zero on held ones), damped by `μ = damping`;
+/// `None` if the factorisation is (numerically) singular or the step is not finite.
+fn step<const R: usize, const N: usize>(
+    current: &Evaluation<R, N>,
+    set: &ActiveSet<N>,
+    damping: f64,
+    singular_pivot_ratio: f64,
+) -> Option<SVector<f64, N>> {
+    let (j, e, free) = (&current.jacobian, &current.residual, &set.free);
+    let ratio = if damping == 0.0 {
+        singular_pivot_ratio
+    } else {
+        0.0
+    };
+    let step = if damping == 0.0 && R == N && set.count == N {
+        // Newton (Eq. 17): J Δ = e.
+        let square = SMatrix::<f64, N, N>::from_fn(|i, k| if i < R { j[(i, k)] } else { 0.0 });
+        let rhs = SVector::<f64, N>::from_fn(|i, _| if i < R { e[i] } else { 0.0 });
+        lu_solve(&square, &rhs, ratio)?
+    } else if R >= set.count {
+        // Gauss–Newton / Levenberg–Marquardt: (J_FᵀJ_F + μI) Δ = J_Fᵀe, with the held inputs'
+        // rows and columns replaced by s (so their Δ is 0 and the pivot scale is kept).
+        let held_diagonal = if set.max_column_sq > 0.0 {
+            set.max_column_sq
+        } else {
+            1.0
+        };
+        let mut normal = SMatrix::<f64, N, N>::zeros();
+        let mut rhs = SVector::<f64, N>::zeros();
+        for a in 0..N {
+            if !free[a] {
+                normal[(a, a)] = held_diagonal + damping;
+                continue;
+            }
+            for b in 0..N {
+                if free[b] {
+                    normal[(a, b)] = (0..R).map(|k| j[(k, a)] * j[(k, b)]).sum::<f64>();
+                }
+            }
+            normal[(a, a)] += damping;
+            rhs[a] = (0..R).map(|k| j[(k, a)] * e[k]).sum::<f64>();
+        }
+        cholesky_solve(&normal, &rhs, ratio)?
+    } else {
+        // Minimum norm: Δ = J_Fᵀ (J_F J_Fᵀ + μI)⁻¹ e, J_F with the held columns zeroed.
+        let mut gram = SMatrix::<f64, R, R>::zeros();
+        for a in 0..R {
+            for b in 0..R {
+                gram[(a, b)] = (0..N)
+                    .filter(|&c| free[c])
+                    .map(|c| j[(a, c)] * j[(b, c)])
+                    .sum::<f64>();
+            }
+            gram[(a, a)] += damping;
+        }
+        let multiplier = cholesky_solve(&gram, e, ratio)?;
+        SVector::<f64, N>::from_fn(|c, _| {
+            if free[c] {
+                (0..R).map(|k| j[(k, c)] * multiplier[k]).sum::<f64>()
+            } else {
+                0.0
+            }
+        })
+    };
+    is_finite(step.as_slice()).then_some(step)
+}
+
+/// Whether `‖e′‖² < ‖e‖²`, computed as `Σ_i (e_i − e′_i)(e_i + e′_i) > 0`: unlike comparing
+/// the norms, this resolves a reduction far below `ε ‖e‖²` (a least-squares residual that is
+/// large in some outputs while a step still improves others), so iterations are not cut off
+/// at `√ε` accuracy.
+fn reduces_residual<const R: usize>(current: &SVector<f64, R>, trial: &SVector<f64, R>) -> bool {
+    let mut reduction = 0.0;
+    for i in 0..R {
+        reduction += (current[i] - trial[i]) * (current[i] + trial[i]);
+    }
+    reduction > 0.0
+}
+
+/// Whether every entry is finite (`x · 0` is NaN exactly when `x` is not).
+fn is_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |sum, x| sum + x * 0.0) == 0.0
+}
+
+/// Clamps `u` into `[lower, upper]`.
+fn project<const N: usize>(
+    u: &mut SVector<f64, N>,
+    lower: &SVector<f64, N>,
+    upper: &SVector<f64, N>,
+) {
+    for i in 0..N {
+        u[i] = u[i].clamp(lower[i], upper[i]);
+    }
+}
+
+/// The iteration of [`crate::Solver::solve`] for `r = R` outputs and `n = N` inputs (see
+/// there for the method). Dimensions are checked by the caller.
+pub(crate) fn solve<const R: usize, const N: usize>(
+    problem: &Problem<'_>,
+) -> Result<(Vector, SolveReport), InverseError> {
+    let settings = problem.settings;
+    // Squared tolerances: the tests compare squared norms (no square roots).
+    let residual_tolerance_sq = settings.residual_tolerance * settings.residual_tolerance;
+    let gradient_tolerance_sq = settings.gradient_tolerance * settings.gradient_tolerance;
+    let step_tolerance_sq = settings.step_tolerance * settings.step_tolerance;
+    let lower = SVector::<f64, N>::from_fn(|i, _| problem.limits.lower()[i]);
+    let upper = SVector::<f64, N>::from_fn(|i, _| problem.limits.upper()[i]);
+    let mut u = SVector::<f64, N>::from_fn(|i, _| problem.warm_start[i]);
+    project(&mut u, &lower, &upper);
+
+    let mut scratch = Scratch {
+        value: Vector::zeros(),
+        jacobian: Matrix::zeros(),
+    };
+    let mut current = Evaluation::<R, N>::new(problem, &mut scratch, &u)?;
+    // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
+    let mut damping = 0.0;
+    let mut iterations = 0_u32;
+    let stop = loop {
+        if current.residual_norm_sq <= residual_tolerance_sq {
+            break StopReason::ResidualTolerance;
+        }
+        let set = ActiveSet::new(&current, &u, &lower, &upper);
+        if set.gradient_sq <= gradient_tolerance_sq * set.jacobian_sq * current.residual_norm_sq {
+            break StopReason::Stationary;
+        }
+        if iterations >= settings.max_iterations {
+            break StopReason::MaxIterations;
+        }
+        iterations += 1;
+
+        if let Some(step) = step(&current, &set, damping, settings.singular_pivot_ratio) {
+            if step.norm_squared() <= step_tolerance_sq * (1.0 + u.norm_squared()) {
+                break StopReason::StepTolerance;
+            }
+            let mut trial = u + step;
+            project(&mut trial, &lower, &upper);
+            let candidate = if is_finite(trial.as_slice()) {
+                Evaluation::new(problem, &mut scratch, &trial)
+                    .ok()
+                    .filter(|candidate| reduces_residual(&current.residual, &candidate.residual))
+            } else {
+                None
+            };
+            if let Some(candidate) = candidate {
+                u = trial;
+                current = candidate;
+                damping *= settings.damping_decrease;
+                if damping < settings.damping_min * set.max_column_sq {
+                    damping = 0.0;
+                }
+                continue;
+            }
+        }
+        // A singular undamped factorisation, or a step that did not reduce the residual.
+        damping = if damping == 0.0 {
+            settings.damping_initial * set.max_column_sq
+        } else {
+            damping * settings.damping_increase
+        };
+    };
+    let mut solution = Vector::zeros();
+    solution.fixed_rows_mut::<N>(0).copy_from(&u);
+    Ok((
+        solution,
+        SolveReport {
+            iterations,
+            residual_norm: Float::sqrt(current.residual_norm_sq),
+            converged: stop.is_converged(),
+            stop,
+        },
+    ))
+}
