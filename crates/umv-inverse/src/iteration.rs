@@ -235,16 +235,38 @@ fn step<const R: usize, const N: usize>(
     is_finite(step.as_slice()).then_some(step)
 }
 
-/// Whether `‖e′‖² < ‖e‖²`, computed as `Σ_i (e_i − e′_i)(e_i + e′_i) > 0`: unlike comparing
-/// the norms, this resolves a reduction far below `ε ‖e‖²` (a least-squares residual that is
-/// large in some outputs while a step still improves others), so iterations are not cut off
-/// at `√ε` accuracy.
-fn reduces_residual<const R: usize>(current: &SVector<f64, R>, trial: &SVector<f64, R>) -> bool {
+/// Whether to accept the trial: it reduces `‖e‖²`, computed as
+/// `Σ_i (e_i − e′_i)(e_i + e′_i) > 0` (unlike comparing the norms, this resolves reductions
+/// far below `ε ‖e‖²`). Near a least-squares minimum with a non-zero residual, `‖e‖²` is flat
+/// to round-off within `√ε` of the minimiser, so a step whose change of `‖e‖²` is at
+/// round-off level is also accepted if it reduces the free gradient `‖(Jᵀe)_F‖`, a
+/// first-order quantity still well resolved there; otherwise the iteration would stall at
+/// `√ε` accuracy.
+fn accepts<const R: usize, const N: usize>(
+    current: &Evaluation<R, N>,
+    trial: &Evaluation<R, N>,
+    set: &ActiveSet<N>,
+) -> bool {
     let mut reduction = 0.0;
     for i in 0..R {
-        reduction += (current[i] - trial[i]) * (current[i] + trial[i]);
+        let (e, t) = (current.residual[i], trial.residual[i]);
+        reduction += (e - t) * (e + t);
     }
-    reduction > 0.0
+    if reduction > 0.0 {
+        return true;
+    }
+    let round_off = 8.0 * f64::EPSILON * (current.residual_norm_sq + trial.residual_norm_sq);
+    if reduction < -round_off {
+        return false;
+    }
+    let mut trial_gradient_sq = 0.0;
+    for i in (0..N).filter(|&i| set.free[i]) {
+        let g: f64 = (0..R)
+            .map(|k| trial.jacobian[(k, i)] * trial.residual[k])
+            .sum();
+        trial_gradient_sq += g * g;
+    }
+    trial_gradient_sq < set.gradient_sq
 }
 
 /// Whether every entry is finite (`x · 0` is NaN exactly when `x` is not).
@@ -308,7 +330,7 @@ pub(crate) fn solve<const R: usize, const N: usize>(
             let candidate = if is_finite(trial.as_slice()) {
                 Evaluation::new(problem, &mut scratch, &trial)
                     .ok()
-                    .filter(|candidate| reduces_residual(&current.residual, &candidate.residual))
+                    .filter(|candidate| accepts(&current, candidate, &set))
             } else {
                 None
             };

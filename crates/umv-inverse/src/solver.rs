@@ -65,7 +65,8 @@ pub struct SolveReport {
 ///    - `μ > 0`: Levenberg–Marquardt, `Δ = (J_FᵀJ_F + μI)⁻¹ J_Fᵀe = J_Fᵀ (J_F J_Fᵀ + μI)⁻¹ e`
 ///      (Cholesky on the smaller of the two).
 /// 3. **Projection and acceptance.** `u' = clamp(u + Δ, u_min, u_max)` is accepted only if
-///    it reduces the residual, `‖x − G(u')‖ < ‖e‖` (evaluated as a difference of squares).
+///    it reduces the residual, `‖x − G(u')‖ < ‖e‖` (evaluated as a difference of squares),
+///    or, when the change is at round-off level, if it reduces the free gradient.
 /// 4. **Damping.** A rejected step, or a numerically singular undamped factorisation,
 ///    switches damping on at `μ = damping_initial · s` (`s = max_i ‖J_{:,i}‖²`, the largest
 ///    diagonal entry of `J_FᵀJ_F`; Madsen, Nielsen and Tingleff 2004) or multiplies it by

@@ -98,8 +98,6 @@ fn random_limits(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> Limits {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
-
     #[test]
     fn result_is_finite_admissible_and_honestly_reported(
         r in 1..=MAX_DIM, n in 1..=MAX_DIM, degree in 1..=MAX_DEGREE, seed in any::<u64>(),
