@@ -74,9 +74,9 @@ pub struct SolveReport {
 ///    `damping_min · s` it returns to 0.
 ///
 /// Well-conditioned problems therefore take undamped steps and converge quadratically; the
-/// returned `u` is always the best admissible iterate seen. The iteration runs at the
-/// problem's exact size: one dispatch on `(r, n)` picks code where every vector and matrix
-/// is a fixed-size nalgebra type of that size.
+/// returned `u` is always the best admissible iterate seen (to round-off). The iteration runs
+/// at the problem's exact size: one dispatch on `(r, n)` picks code where every vector and
+/// matrix is a fixed-size nalgebra type of that size.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Solver {
     settings: SolverSettings,
