@@ -46,42 +46,55 @@ struct Scratch {
 }
 
 impl<const R: usize, const N: usize> Evaluation<R, N> {
-    /// Evaluates the model at `u` and checks that the residual and Jacobian are finite.
-    fn new(
+    /// All zero, to be filled by [`Self::evaluate`].
+    fn zeros() -> Self {
+        Self {
+            residual: SVector::zeros(),
+            residual_norm_sq: 0.0,
+            jacobian: SMatrix::zeros(),
+        }
+    }
+
+    /// Evaluates the model at `u` into `self` and checks that the residual and Jacobian are
+    /// finite (on error, `self` holds the non-finite values).
+    fn evaluate(
+        &mut self,
         problem: &Problem<'_>,
         scratch: &mut Scratch,
         u: &SVector<f64, N>,
-    ) -> Result<Self, InverseError> {
+    ) -> Result<(), InverseError> {
         let mut padded = Vector::zeros();
         padded.fixed_rows_mut::<N>(0).copy_from(u);
         problem
             .model
             .value_and_jacobian(&padded, &mut scratch.value, &mut scratch.jacobian);
-        let jacobian = SMatrix::<f64, R, N>::from_fn(|i, j| scratch.jacobian[(i, j)]);
-        let residual = SVector::<f64, R>::from_fn(|i, _| problem.target[i] - scratch.value[i]);
         // `x · 0` is NaN exactly when `x` is not finite: one accumulation, and the search for
         // the culprit only on failure.
-        let poison = jacobian
-            .as_slice()
-            .iter()
-            .chain(residual.as_slice())
-            .fold(0.0, |sum, x| sum + x * 0.0);
-        if poison != 0.0 || poison.is_nan() {
-            return Err(non_finite::<R, N>(scratch, &residual));
+        let mut poison = 0.0;
+        for col in 0..N {
+            for row in 0..R {
+                let entry = scratch.jacobian[(row, col)];
+                self.jacobian[(row, col)] = entry;
+                poison += entry * 0.0;
+            }
         }
-        let residual_norm_sq = residual.norm_squared();
-        if !residual_norm_sq.is_finite() {
+        for i in 0..R {
+            let e = problem.target[i] - scratch.value[i];
+            self.residual[i] = e;
+            poison += e * 0.0;
+        }
+        if poison != 0.0 || poison.is_nan() {
+            return Err(non_finite::<R, N>(scratch, &self.residual));
+        }
+        self.residual_norm_sq = self.residual.norm_squared();
+        if !self.residual_norm_sq.is_finite() {
             return Err(InverseError::NonFiniteVector {
                 what: "residual norm ‖x − G(u)‖ (overflow)",
                 index: 0,
-                value: residual_norm_sq,
+                value: self.residual_norm_sq,
             });
         }
-        Ok(Self {
-            residual,
-            residual_norm_sq,
-            jacobian,
-        })
+        Ok(())
     }
 }
 
@@ -304,7 +317,10 @@ pub(crate) fn solve<const R: usize, const N: usize>(
         value: Vector::zeros(),
         jacobian: Matrix::zeros(),
     };
-    let mut current = Evaluation::<R, N>::new(problem, &mut scratch, &u)?;
+    let (mut first, mut second) = (Evaluation::<R, N>::zeros(), Evaluation::<R, N>::zeros());
+    // Swapped (as references) when a trial is accepted: no copies.
+    let (mut current, mut candidate) = (&mut first, &mut second);
+    current.evaluate(problem, &mut scratch, &u)?;
     // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
     let mut damping = 0.0;
     let mut iterations = 0_u32;
@@ -312,7 +328,7 @@ pub(crate) fn solve<const R: usize, const N: usize>(
         if current.residual_norm_sq <= residual_tolerance_sq {
             break StopReason::ResidualTolerance;
         }
-        let set = ActiveSet::new(&current, &u, &lower, &upper);
+        let set = ActiveSet::new(current, &u, &lower, &upper);
         if set.gradient_sq <= gradient_tolerance_sq * set.jacobian_sq * current.residual_norm_sq {
             break StopReason::Stationary;
         }
@@ -321,22 +337,18 @@ pub(crate) fn solve<const R: usize, const N: usize>(
         }
         iterations += 1;
 
-        if let Some(step) = step(&current, &set, damping, settings.singular_pivot_ratio) {
+        if let Some(step) = step(current, &set, damping, settings.singular_pivot_ratio) {
             if step.norm_squared() <= step_tolerance_sq * (1.0 + u.norm_squared()) {
                 break StopReason::StepTolerance;
             }
             let mut trial = u + step;
             project(&mut trial, &lower, &upper);
-            let candidate = if is_finite(trial.as_slice()) {
-                Evaluation::new(problem, &mut scratch, &trial)
-                    .ok()
-                    .filter(|candidate| accepts(&current, candidate, &set))
-            } else {
-                None
-            };
-            if let Some(candidate) = candidate {
+            let accepted = is_finite(trial.as_slice())
+                && candidate.evaluate(problem, &mut scratch, &trial).is_ok()
+                && accepts(current, candidate, &set);
+            if accepted {
                 u = trial;
-                current = candidate;
+                core::mem::swap(&mut current, &mut candidate);
                 damping *= settings.damping_decrease;
                 if damping < settings.damping_min * set.max_column_sq {
                     damping = 0.0;
