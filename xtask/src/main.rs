@@ -4,7 +4,8 @@
 //!   warnings denied, the `no_std` build of the controller core, and the robustness-bound
 //!   property tests again at a high case count. Stops at the first failing step and ends
 //!   with one summary line counting test passes and failures.
-//! - `docs`: builds the rustdoc and regenerates the documents that come from runs.
+//! - `docs`: builds the rustdoc and regenerates the documents that come from runs
+//!   (docs/REPRODUCTION.md, the report of `umv reproduce`).
 //! - `bench`: runs every criterion benchmark and prints a table of medians.
 
 use std::io::{BufRead, BufReader};
@@ -91,7 +92,14 @@ fn verify_steps(root: &Path, tally: &mut Tally) -> Result<()> {
     step(
         root,
         "clippy",
-        &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"],
+        &[
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ],
         &[],
     )?;
     test_step(root, "tests", &["test", "--workspace"], &[], tally)?;
@@ -125,6 +133,23 @@ fn docs() -> Result<()> {
         "rustdoc",
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
+    )?;
+    step(
+        &root,
+        "reproduction report (docs/REPRODUCTION.md)",
+        &[
+            "run",
+            "--release",
+            "-p",
+            "umv-cli",
+            "--",
+            "reproduce",
+            "--out",
+            "results",
+            "--docs",
+            "docs/REPRODUCTION.md",
+        ],
+        &[],
     )
 }
 
@@ -158,7 +183,10 @@ fn test_step(
         .stdout(Stdio::piped())
         .spawn()
         .with_context(|| format!("could not start cargo for step `{name}`"))?;
-    let stdout = child.stdout.take().context("cargo test stdout was not captured")?;
+    let stdout = child
+        .stdout
+        .take()
+        .context("cargo test stdout was not captured")?;
     for line in BufReader::new(stdout).lines() {
         let line = line.context("reading cargo test output")?;
         println!("{line}");

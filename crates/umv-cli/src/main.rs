@@ -26,6 +26,13 @@ enum Command {
         /// Folder the results are written to.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Skip the SVG figures.
+        #[arg(long)]
+        no_plots: bool,
+        /// Also write the report to this file with its figure links pointing into the
+        /// results folder (`cargo xtask docs` writes docs/REPRODUCTION.md this way).
+        #[arg(long)]
+        docs: Option<PathBuf>,
     },
     /// Run one controller of a scenario (or all) and write its time series as CSV.
     ///
@@ -74,6 +81,15 @@ fn controller_toml(spec: &umv_sim::ControllerSpec) -> Result<String> {
     })?)
 }
 
+/// The link prefix from the folder of `file` to `folder` (both relative to the current
+/// folder, as the user gave them): `docs/REPRODUCTION.md` and `results` give `../results/`.
+fn relative_prefix(file: &std::path::Path, folder: &std::path::Path) -> String {
+    let depth = file
+        .parent()
+        .map_or(0, |parent| parent.components().count());
+    format!("{}{}/", "../".repeat(depth), folder.display())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match execute(cli.command) {
@@ -87,11 +103,39 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> Result<()> {
     match command {
-        Command::Reproduce { out } => {
-            anyhow::bail!(
-                "`reproduce` is not built yet (the report of issue 7 has not landed); nothing was written to {}",
-                out.display()
-            )
+        Command::Reproduce {
+            out,
+            no_plots,
+            docs,
+        } => {
+            let spinner = indicatif::ProgressBar::new_spinner();
+            spinner.set_message("running the paper's experiments with every controller");
+            spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+            let started = std::time::Instant::now();
+            let reproduction = umv_sim::reproduce::run()?;
+            let ran = started.elapsed();
+            spinner.set_message(format!("writing results to {}", out.display()));
+            let written = umv_sim::reproduce::write(&reproduction, &out, !no_plots)?;
+            if let Some(docs) = docs {
+                let prefix = relative_prefix(&docs, &out);
+                let report = umv_sim::report::report_markdown(&reproduction, &prefix);
+                umv_sim::output::write_atomic(&docs, report.as_bytes())?;
+            }
+            spinner.finish_and_clear();
+            let runs: usize = reproduction
+                .experiments
+                .iter()
+                .map(|e| e.comparison.runs.len())
+                .sum();
+            println!(
+                "{} runs in {:.2} s; {} files written to {} (report: {})",
+                runs,
+                ran.as_secs_f64(),
+                written.len(),
+                out.display(),
+                out.join("REPORT.md").display()
+            );
+            Ok(())
         }
         Command::Run {
             scenario,

@@ -18,6 +18,8 @@ pub mod output;
 pub mod plots;
 pub mod record;
 pub mod reference;
+pub mod report;
+pub mod reproduce;
 pub mod scenario;
 pub mod tuning;
 pub mod vehicle;

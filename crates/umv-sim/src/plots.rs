@@ -8,8 +8,8 @@
 //!   palette (Tableau 10) in every figure, whichever runs a figure shows; the reference is
 //!   black and dashed.
 //! - Focus: the linear axes of the tracking panels, the x–y track and the 3-D trajectory
-//!   span the data, but no more than two reference spans beyond the reference and the runs'
-//!   start points, so that one diverging run does not flatten the others; what leaves that
+//!   span the data, but no more than two spans of the reference and the runs' start points
+//!   beyond them, so that one diverging run does not flatten the others; what leaves that
 //!   view is cut at its edge, and the caption or title says so.
 //! - Robustness: non-finite samples (and magnitudes beyond 10¹⁰⁰, which would overflow the
 //!   axis arithmetic) are skipped, as are samples ≤ 10⁻¹⁰⁰ on log axes; empty runs and runs
@@ -23,8 +23,8 @@ use std::error::Error;
 use std::ops::Range;
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -48,7 +48,7 @@ const REFERENCE_GRID: usize = 4 * MAX_POINTS;
 const PLOT_LIMIT: f64 = 1e100;
 
 /// How far the focused view reaches beyond the reference and the start points, in spans of
-/// those.
+/// those: a run has to leave that neighbourhood by twice the reference's span to be cut.
 const FOCUS_SPANS: f64 = 2.0;
 
 /// Tableau 10: distinguishable, and readable by most colour-blind readers.
@@ -369,7 +369,7 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
     let legend = legend(Some("reference track"), runs.iter().zip(inks));
     let header = TITLE_HEIGHT + legend_height(legend_rows(&legend, SINGLE.0).len());
     let plot_px = (
-        f64::from(SINGLE.0.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(1)),
+        f64::from(SINGLE.0.saturating_sub(4 * MARGIN + Y_LABEL_AREA).max(1)),
         f64::from(
             SINGLE
                 .1
@@ -542,8 +542,8 @@ fn output_error(path: &Path, reason: &str) -> SimError {
 
 /// Width of a legend entry, px: the line sample, its label and a gap.
 fn legend_entry_width(label: &str) -> u32 {
-    // The SVG backend's own estimate: 0.7 em per character, em ≈ 10 px at size 16.
-    let label_px = (label.chars().count() as u32).saturating_mul(7);
+    // About 0.6 em per character of a sans-serif font at 13 px (size 16 in plotters' units).
+    let label_px = (label.chars().count() as u32).saturating_mul(8);
     36 + label_px + 24
 }
 
@@ -656,6 +656,7 @@ where
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(MARGIN)
+        .margin_right(3 * MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA);
     if !panel.caption.is_empty() {
@@ -675,11 +676,29 @@ where
     }
     mesh.draw()?;
     let bounds = [panel.x_range.clone(), panel.y_range.clone()];
-    for series in panel.series {
-        for piece in clip(&series.points, &bounds) {
-            let points = piece.into_iter().map(|[x, y]| (x, y));
-            let style = series.ink.style();
-            match series.ink {
+    draw_lines(&mut chart, panel.series, &bounds, |[x, y]| (x, y))
+}
+
+/// Draws every series clipped to `bounds` and thinned to whole pixels ([`thin`]): the runs
+/// first, the reference on top. `coord` maps a point to the chart's coordinates.
+fn draw_lines<CT, const N: usize>(
+    chart: &mut ChartContext<'_, SVGBackend<'_>, CT>,
+    series: &[Series<N>],
+    bounds: &[Range<f64>; N],
+    coord: fn([f64; N]) -> CT::From,
+) -> Drawn
+where
+    CT: CoordTranslate,
+    CT::From: Clone + 'static,
+{
+    let runs = series.iter().filter(|s| s.ink != Ink::Reference);
+    let reference = series.iter().filter(|s| s.ink == Ink::Reference);
+    for s in runs.chain(reference) {
+        for piece in clip(&s.points, bounds) {
+            let piece = thin(piece, |p| chart.as_coord_spec().translate(&coord(*p)));
+            let points = piece.into_iter().map(coord);
+            let style = s.ink.style();
+            match s.ink {
                 Ink::Reference => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
                 Ink::Controller(_) => chart.draw_series(LineSeries::new(points, style))?,
             };
@@ -702,7 +721,7 @@ fn draw_trajectory(
         y.clone(),
     )?;
     chart.with_projection(|mut projection| {
-        projection.yaw = 0.6;
+        projection.yaw = 1.1;
         projection.pitch = 0.35;
         projection.scale = 0.8;
         projection.into_matrix()
@@ -724,7 +743,9 @@ fn draw_trajectory(
         .y_labels(5)
         .z_labels(6)
         .draw()?;
-    // Axis titles beside the edges plotters puts the tick labels on for this projection.
+    // Axis titles beside the edges plotters puts the tick labels on for this projection
+    // (seen from the north-east, the start (x, y) = (0, 0) at the back; the edges follow
+    // from the yaw).
     let desc = TextStyle::from((FONT, 17)).pos(Pos::new(HPos::Center, VPos::Center));
     let at = |r: &Range<f64>, f: f64| r.start + f * (r.end - r.start);
     let labels = [
@@ -738,22 +759,13 @@ fn draw_trajectory(
         ),
         (
             "z, down (m)",
-            [at(&x, 1.0), at(&minus_z, 1.15), at(&y, 0.0)],
+            [at(&x, 1.0), at(&minus_z, 1.12), at(&y, 0.0)],
         ),
     ];
     for (text, [a, b, c]) in labels {
         chart.draw_series(std::iter::once(Text::new(text, (a, b, c), desc.clone())))?;
     }
-    for s in series {
-        for piece in clip(&s.points, &ranges) {
-            let points = piece.into_iter().map(|[a, b, c]| (a, b, c));
-            let style = s.ink.style();
-            match s.ink {
-                Ink::Reference => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
-                Ink::Controller(_) => chart.draw_series(LineSeries::new(points, style))?,
-            };
-        }
-    }
+    draw_lines(&mut chart, series, &ranges, |[a, b, c]| (a, b, c))?;
     let inside = |p: &&[f64; 3]| p.iter().zip(&ranges).all(|(v, r)| r.contains(v));
     chart.draw_series(
         waypoints
@@ -804,6 +816,7 @@ fn draw_boxes(
     let count = boxes.len().max(1);
     let mut chart = ChartBuilder::on(area)
         .margin(MARGIN)
+        .margin_right(3 * MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(-0.5..count as f64 - 0.5, y_range.clone())?;
@@ -948,6 +961,25 @@ fn decimate<P: Copy>(points: Vec<P>, key: fn(usize, &P) -> f64) -> Vec<P> {
     kept
 }
 
+/// The points at least 2 px (in either direction) from the last one kept, and the last:
+/// rounding sub-pixel steps to whole pixels would turn a smooth line into a staircase.
+fn thin<const N: usize>(
+    points: Vec<[f64; N]>,
+    to_pixel: impl Fn(&[f64; N]) -> (i32, i32),
+) -> Vec<[f64; N]> {
+    let mut kept = Vec::with_capacity(points.len());
+    let mut last: Option<(i32, i32)> = None;
+    for (k, point) in points.iter().enumerate() {
+        let pixel = to_pixel(point);
+        let far = last.is_none_or(|(x, y)| pixel.0.abs_diff(x).max(pixel.1.abs_diff(y)) >= 2);
+        if far || k + 1 == points.len() {
+            kept.push(*point);
+            last = Some(pixel);
+        }
+    }
+    kept
+}
+
 /// The pieces of a polyline inside the box `bounds` (Liang–Barsky clipping of each segment;
 /// a piece ends where the line leaves the box).
 fn clip<const N: usize>(points: &[[f64; N]], bounds: &[Range<f64>; N]) -> Vec<Vec<[f64; N]>> {
@@ -1078,9 +1110,9 @@ fn decade_label(v: &f64) -> String {
     }
 }
 
-/// " (clipped)" when a view cut some data off.
+/// ", clipped" when a view cut some data off.
 fn clip_note(clipped: bool) -> &'static str {
-    if clipped { " (clipped)" } else { "" }
+    if clipped { ", clipped" } else { "" }
 }
 
 /// Widens the shorter of two ranges so that one unit spans as many pixels on both axes.

@@ -452,11 +452,13 @@ impl Scenario {
     /// [`SimError::Scenario`] naming the file, the field and the reason.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, SimError> {
         let scenario: Self = toml::from_str(text).map_err(|err| {
-            let field = err
-                .span()
-                .map(|span| field_at(text, span.start))
-                .unwrap_or_default();
-            SimError::scenario(file, field, err.message().to_string())
+            let message = err.message().to_string();
+            let start = err.span().map_or(0, |span| span.start);
+            // An unknown field is reported where the key is, not where its table starts.
+            let offset = unknown_field(&message)
+                .and_then(|key| key_offset(text, start, key))
+                .unwrap_or(start);
+            SimError::scenario(file, field_at(text, offset), message)
         })?;
         scenario.validate(file)?;
         Ok(scenario)
@@ -810,6 +812,29 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// The name in a serde "unknown field `name`" message.
+fn unknown_field(message: &str) -> Option<&str> {
+    let rest = message.strip_prefix("unknown field `")?;
+    rest.split('`').next()
+}
+
+/// The byte offset of the first line at or after `start` that assigns `key`.
+fn key_offset(text: &str, start: usize, key: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let assigns = line
+            .trim_start()
+            .trim_start_matches(['{', ' '])
+            .strip_prefix(key)
+            .is_some_and(|rest| rest.trim_start().starts_with('='));
+        if offset + line.len() > start && assigns {
+            return Some(offset);
+        }
+        offset += line.len();
+    }
+    None
 }
 
 /// The dotted key path of the TOML key or table enclosing byte `offset`, best effort: the

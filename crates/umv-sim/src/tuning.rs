@@ -1,7 +1,10 @@
 //! The documented tuning procedure that gives every controller the same chance.
 //!
 //! **Objective**: the sum of every cell of the scenario's tables (the windowed MSE the paper
-//! reports), on the nominal scenario; a run that fails or leaves a window empty scores +∞.
+//! reports), on the nominal scenario and on the same scenario with every reference step's
+//! direction alternated (5 → 10 m becomes 5 → 0 m), so that no gain can profit from the
+//! scenario's fixed schedule, e.g. by drifting towards the next waypoint before it is
+//! commanded; a run that fails or leaves a window empty scores +∞.
 //!
 //! **Search**: a deterministic coordinate pattern search in log space. Starting from the
 //! controller's settings in the scenario, each free constant in turn is multiplied and then
@@ -119,14 +122,34 @@ fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
     spec
 }
 
-/// The objective of one controller on the nominal scenario.
+/// The objective of one controller: the summed table MSE on the scenario and on its
+/// [`alternated`] twin.
 ///
 /// # Errors
 ///
 /// When the controller cannot be built (a run that fails scores +∞ instead).
 pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimError> {
-    let record = simulate(scenario, spec, &RunOptions::default())?;
-    Ok(evaluate(scenario, spec.name(), record).objective())
+    let mut total = 0.0;
+    for scenario in [scenario.clone(), alternated(scenario)] {
+        let record = simulate(&scenario, spec, &RunOptions::default())?;
+        total += evaluate(&scenario, spec.name(), record).objective();
+    }
+    Ok(total)
+}
+
+/// The scenario with the direction of every reference step after the first alternated:
+/// values v₀, v₁, v₂, … become v₀, v₀ − (v₁ − v₀), v₀ − (v₁ − v₀) + (v₂ − v₁), ….
+pub fn alternated(scenario: &Scenario) -> Scenario {
+    let mut twin = scenario.clone();
+    for channel in &mut twin.reference.channels {
+        let original = channel.values.clone();
+        for i in 1..original.len() {
+            let step = original[i] - original[i - 1];
+            let sign = if i % 2 == 1 { -1.0 } else { 1.0 };
+            channel.values[i] = channel.values[i - 1] + sign * step;
+        }
+    }
+    twin
 }
 
 /// Tunes controller `start` of the scenario with `budget` evaluations; `progress` is told

@@ -1,0 +1,270 @@
+//! `umv reproduce`: the paper's two experiments, each in the paper's mode (no thrust or
+//! rudder limit) and a realistic one, with every controller; CSV time series, a JSON summary,
+//! SVG figures and `REPORT.md`.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::compare::{Comparison, RunResult, compare};
+use crate::floor::rov_floor;
+use crate::harness::RunOptions;
+use crate::metrics::RunSummary;
+use crate::output::{json, record_csv, write_atomic};
+use crate::report::report_markdown;
+use crate::scenario::{PlantSpec, Scenario, TuningRecord};
+use crate::{SimError, plots};
+
+/// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
+/// (file name, contents).
+pub const PAPER_SCENARIOS: [(&str, &str); 4] = [
+    (
+        "scenarios/rov_paper.toml",
+        include_str!("../../../scenarios/rov_paper.toml"),
+    ),
+    (
+        "scenarios/rov_realistic.toml",
+        include_str!("../../../scenarios/rov_realistic.toml"),
+    ),
+    (
+        "scenarios/usv_paper.toml",
+        include_str!("../../../scenarios/usv_paper.toml"),
+    ),
+    (
+        "scenarios/usv_realistic.toml",
+        include_str!("../../../scenarios/usv_realistic.toml"),
+    ),
+];
+
+/// One scenario of the reproduction with its runs.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The file it came from.
+    pub file: String,
+    /// Every controller's run.
+    pub comparison: Comparison,
+    /// Per table, the physical floor [window][channel] (thrust-limited ROV only).
+    pub floors: Vec<Option<Vec<Vec<f64>>>>,
+}
+
+/// The whole reproduction.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The experiments, in [`PAPER_SCENARIOS`] order.
+    pub experiments: Vec<Experiment>,
+}
+
+/// Runs every experiment (no file is written).
+///
+/// # Errors
+///
+/// [`SimError`] when a scenario is invalid or a controller cannot be built.
+pub fn run() -> Result<Reproduction, SimError> {
+    let experiments = PAPER_SCENARIOS
+        .par_iter()
+        .map(|(file, text)| {
+            let scenario = Scenario::from_toml(text, file)?;
+            run_experiment(scenario, file)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Reproduction { experiments })
+}
+
+/// Runs one scenario's comparison and its floors.
+///
+/// # Errors
+///
+/// As [`compare`].
+pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimError> {
+    let comparison = compare(&scenario, &RunOptions::default())?;
+    let floors = scenario
+        .tables
+        .iter()
+        .map(|table| match &scenario.plant {
+            PlantSpec::Rov(rov) => rov.thrust_limit_n.map(|limit| {
+                // The demand limits of surge, sway and heave alone (issue 7: the physical floor).
+                let axis = [
+                    2.0 * limit,
+                    std::f64::consts::SQRT_2 * limit,
+                    std::f64::consts::SQRT_2 * limit,
+                ];
+                rov_floor(&scenario, table, &axis)
+            }),
+            _ => None,
+        })
+        .collect();
+    Ok(Experiment {
+        scenario,
+        file: file.to_string(),
+        comparison,
+        floors,
+    })
+}
+
+/// The JSON summary of a run.
+#[derive(Debug, Serialize)]
+struct RunJson<'a> {
+    controller: &'a str,
+    completed: bool,
+    failure: Option<&'a str>,
+    objective: f64,
+    tables: &'a [Vec<Vec<f64>>],
+    summary: &'a RunSummary,
+    tuning: Option<&'a TuningRecord>,
+}
+
+/// The JSON summary of an experiment.
+#[derive(Debug, Serialize)]
+struct ExperimentJson<'a> {
+    scenario: &'a str,
+    file: &'a str,
+    description: &'a str,
+    tables: Vec<TableJson<'a>>,
+    runs: Vec<RunJson<'a>>,
+}
+
+#[derive(Debug, Serialize)]
+struct TableJson<'a> {
+    name: &'a str,
+    channels: &'a [usize],
+    windows_s: &'a [[f64; 2]],
+    paper: &'a std::collections::BTreeMap<String, Vec<Vec<f64>>>,
+    floor: Option<&'a Vec<Vec<f64>>>,
+}
+
+/// Writes everything into `out`: per experiment a folder with one CSV per run and the
+/// figures (when `plots`), plus `summary.json` and `REPORT.md` at the top. Returns the
+/// files written.
+///
+/// # Errors
+///
+/// [`SimError::Io`] or [`SimError::Output`] naming the file.
+pub fn write(
+    reproduction: &Reproduction,
+    out: &Path,
+    with_plots: bool,
+) -> Result<Vec<PathBuf>, SimError> {
+    let mut written = Vec::new();
+    let mut summaries = Vec::new();
+    for experiment in &reproduction.experiments {
+        let scenario = &experiment.scenario;
+        let folder = out.join(&scenario.name);
+        let csvs: Vec<PathBuf> = experiment
+            .comparison
+            .runs
+            .par_iter()
+            .map(|run| {
+                let path = folder.join(format!("{}.csv", run.controller));
+                write_atomic(&path, &record_csv(&run.record)?)?;
+                Ok(path)
+            })
+            .collect::<Result<_, SimError>>()?;
+        written.extend(csvs);
+        if with_plots {
+            written.extend(figures(experiment, &folder)?);
+        }
+        summaries.push(ExperimentJson {
+            scenario: &scenario.name,
+            file: &experiment.file,
+            description: &scenario.description,
+            tables: scenario
+                .tables
+                .iter()
+                .zip(&experiment.floors)
+                .map(|(table, floor)| TableJson {
+                    name: &table.name,
+                    channels: &table.channels,
+                    windows_s: &table.windows_s,
+                    paper: &table.paper,
+                    floor: floor.as_ref(),
+                })
+                .collect(),
+            runs: experiment
+                .comparison
+                .runs
+                .iter()
+                .map(|run| RunJson {
+                    controller: &run.controller,
+                    completed: run.summary.completed,
+                    failure: run.record.failure.as_deref(),
+                    objective: run.objective(),
+                    tables: &run.tables,
+                    summary: &run.summary,
+                    tuning: scenario
+                        .controller(&run.controller)
+                        .ok()
+                        .and_then(|spec| spec.tuning()),
+                })
+                .collect(),
+        });
+    }
+    let summary = out.join("summary.json");
+    write_atomic(&summary, &json(&summaries)?)?;
+    written.push(summary);
+    let report = out.join("REPORT.md");
+    write_atomic(&report, report_markdown(reproduction, "").as_bytes())?;
+    written.push(report);
+    Ok(written)
+}
+
+/// The figures of one experiment (Figs. 6–11 of the paper): the tracking and track figures
+/// twice, once with the paper's controllers and ours, once with the tuned ones, so neither is
+/// crowded; the learning rates of the runs that adapt.
+fn figures(experiment: &Experiment, folder: &Path) -> Result<Vec<PathBuf>, SimError> {
+    let scenario = &experiment.scenario;
+    let runs = &experiment.comparison.runs;
+    let (presets, tuned): (Vec<RunResult>, Vec<RunResult>) = runs
+        .iter()
+        .cloned()
+        .partition(|run| !run.controller.ends_with("-tuned"));
+    let names = FigureNames::of(&scenario.plant);
+    let mut written = Vec::new();
+    for (runs, suffix) in [(&presets, ""), (&tuned, "_tuned")] {
+        let tracking = folder.join(format!("{}{suffix}.svg", names.tracking));
+        plots::tracking_and_mse(scenario, runs, &tracking)?;
+        let track = folder.join(format!("{}{suffix}.svg", names.track));
+        if matches!(scenario.plant, PlantSpec::Rov(_)) {
+            plots::trajectory_3d(scenario, runs, &track)?;
+        } else {
+            plots::track_xy(scenario, runs, &track)?;
+        }
+        written.extend([tracking, track]);
+    }
+    let rates = folder.join(format!("{}.svg", names.learning_rate));
+    plots::learning_rates(scenario, runs, &rates)?;
+    written.push(rates);
+    Ok(written)
+}
+
+/// The file names (without `.svg`) of an experiment's figures, after the paper's figures.
+#[derive(Debug, Clone, Copy)]
+pub struct FigureNames {
+    /// Tracking and running MSE (Fig. 6 or 8).
+    pub tracking: &'static str,
+    /// 3-D trajectory or x–y track (Fig. 7 or 9).
+    pub track: &'static str,
+    /// Learning rates (Fig. 10 or 11).
+    pub learning_rate: &'static str,
+}
+
+impl FigureNames {
+    /// The names for a plant: ROV figures 6, 7, 10; USV figures 8, 9, 11.
+    pub fn of(plant: &PlantSpec) -> Self {
+        if matches!(plant, PlantSpec::Rov(_)) {
+            Self {
+                tracking: "fig6_tracking_mse",
+                track: "fig7_trajectory_3d",
+                learning_rate: "fig10_learning_rate",
+            }
+        } else {
+            Self {
+                tracking: "fig8_tracking_mse",
+                track: "fig9_track_xy",
+                learning_rate: "fig11_learning_rate",
+            }
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! Integration tests of umv-sim, one module per concept.
+
+mod floor;
+mod metrics;
+mod plots;
+mod reproduce;
+mod scenario;

@@ -1,0 +1,122 @@
+//! End to end: `reproduce` writes every promised file and each parses; the runs are finite;
+//! the U-model converges on the USV; the committed docs/REPRODUCTION.md is the report of the
+//! default run (regenerate it with `cargo xtask docs`).
+
+use std::sync::OnceLock;
+
+use umv_sim::reproduce::{self, Reproduction};
+
+/// One reproduction shared by the tests of this module.
+fn reproduction() -> &'static Reproduction {
+    static RUN: OnceLock<Reproduction> = OnceLock::new();
+    RUN.get_or_init(|| reproduce::run().expect("the paper's scenarios run"))
+}
+
+#[test]
+fn every_promised_file_exists_and_parses() {
+    let out = tempfile::tempdir().expect("temporary folder");
+    let written = reproduce::write(reproduction(), out.path(), true).expect("writes");
+    for experiment in &reproduction().experiments {
+        let folder = out.path().join(&experiment.scenario.name);
+        for run in &experiment.comparison.runs {
+            let path = folder.join(format!("{}.csv", run.controller));
+            let mut reader = csv::Reader::from_path(&path).expect("csv exists");
+            let rows = reader.records().filter(Result::is_ok).count();
+            assert_eq!(rows, run.record.samples(), "{}", path.display());
+            if run.record.failure.is_none() {
+                assert_eq!(rows, experiment.scenario.samples(), "{}", path.display());
+            }
+        }
+        let figures = std::fs::read_dir(&folder)
+            .expect("folder")
+            .filter_map(Result::ok)
+            .filter(|entry| entry.path().extension().is_some_and(|e| e == "svg"))
+            .count();
+        assert_eq!(
+            figures,
+            5,
+            "{}: five figures per experiment",
+            folder.display()
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("summary.json")).expect("json"))
+            .expect("summary.json parses");
+    assert_eq!(
+        summary.as_array().map(Vec::len),
+        Some(reproduction().experiments.len())
+    );
+    let report = std::fs::read_to_string(out.path().join("REPORT.md")).expect("report");
+    for table in ["Table 6", "Table 7", "Table 8"] {
+        assert!(report.contains(table), "REPORT.md lacks {table}");
+    }
+    for path in &written {
+        assert!(path.exists(), "{} listed but missing", path.display());
+        if path.extension().is_some_and(|e| e == "svg") {
+            let svg = std::fs::read_to_string(path).expect("svg");
+            assert!(svg.trim_start().starts_with("<svg"), "{}", path.display());
+        }
+    }
+}
+
+#[test]
+fn runs_that_complete_record_finite_signals() {
+    for experiment in &reproduction().experiments {
+        for run in &experiment.comparison.runs {
+            if run.record.failure.is_none() {
+                assert!(
+                    run.record.all_finite(),
+                    "{} / {}: a completed run recorded a non-finite signal",
+                    experiment.scenario.name,
+                    run.controller
+                );
+            }
+            // Whatever the plant did, every command the controller sent was finite.
+            assert!(run.record.command.iter().all(|u| u.is_finite()));
+        }
+    }
+}
+
+#[test]
+fn our_u_model_converges_on_the_usv() {
+    for experiment in reproduction()
+        .experiments
+        .iter()
+        .filter(|e| e.scenario.name.starts_with("usv"))
+    {
+        let heading = experiment
+            .scenario
+            .tables
+            .iter()
+            .position(|t| t.name == "Table 7")
+            .expect("Table 7");
+        for name in ["u-model", "u-model-adaptive", "u-model-tuned"] {
+            let run = experiment
+                .comparison
+                .runs
+                .iter()
+                .find(|run| run.controller == name)
+                .expect("controller present");
+            let windows = &run.tables[heading];
+            let (first, last) = (windows[0][0], windows[windows.len() - 1][0]);
+            assert!(
+                last.is_finite() && last < 10.0 * first.max(1e-6) && last < 1e-3,
+                "{} / {name}: heading MSE {first:e} in the first window, {last:e} in the last",
+                experiment.scenario.name
+            );
+        }
+    }
+}
+
+#[test]
+fn the_committed_reproduction_report_is_current() {
+    let committed = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/REPRODUCTION.md"),
+    )
+    .expect("docs/REPRODUCTION.md exists (cargo xtask docs writes it)");
+    let current = umv_sim::report::report_markdown(reproduction(), "../results/");
+    assert!(
+        committed == current,
+        "docs/REPRODUCTION.md is stale: run `cargo xtask docs` and commit it"
+    );
+}
