@@ -39,6 +39,8 @@
 //!   (Eqs. 5–6, 12, 17).
 //! - Nocedal and Wright, *Numerical Optimization*, 2nd ed., Springer 2006: Gauss–Newton and
 //!   Levenberg–Marquardt (Ch. 10), projected gradients for bound constraints (Ch. 16.7).
+//! - Madsen, Nielsen and Tingleff, *Methods for Non-Linear Least Squares Problems*, 2nd ed.,
+//!   IMM, Technical University of Denmark 2004: the Levenberg–Marquardt damping scale.
 //! - Bertsekas, *Projected Newton methods for optimization problems with simple
 //!   constraints*, SIAM J. Control Optim. 20(2), 1982: holding the bound inputs whose
 //!   descent direction leaves the box.
