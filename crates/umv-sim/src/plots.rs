@@ -12,9 +12,9 @@
 //!   beyond them, so that one diverging run does not flatten the others; what leaves that
 //!   view is cut at its edge, and the caption or title says so.
 //! - Robustness: non-finite samples (and magnitudes beyond 10¹⁰⁰, which would overflow the
-//!   axis arithmetic) are skipped, as are samples ≤ 10⁻¹⁰⁰ on log axes; empty runs and runs
-//!   that ended early draw what they have; an axis whose data are empty or constant is padded
-//!   to a non-empty range.
+//!   axis arithmetic) are skipped, as are samples below 10⁻¹⁰⁰ (zero included) on log axes;
+//!   empty runs and runs that ended early draw what they have; an axis whose data are empty
+//!   or constant is padded to a non-empty range.
 //! - Speed: series longer than [`MAX_POINTS`] are decimated: time series keep the minimum
 //!   and the maximum of each bucket of samples (in time order), so spikes and chattering
 //!   survive; tracks keep the first and last sample of each bucket.
@@ -23,7 +23,6 @@ use std::error::Error;
 use std::ops::Range;
 use std::path::Path;
 
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -136,6 +135,7 @@ struct Panel<'a> {
     x_label: String,
     y_label: String,
     x_range: Range<f64>,
+    /// Values, or decade exponents on a log axis.
     y_range: Range<f64>,
     y_log: bool,
     series: &'a [Series<2>],
@@ -634,25 +634,25 @@ fn draw_panels(area: &Area<'_>, rows: usize, cols: usize, panels: &[Panel<'_>]) 
     Ok(())
 }
 
+/// Draws a 2-D panel. A log axis is drawn as a linear axis of log₁₀ values labelled 10ⁿ
+/// (plotters' own log axis drops its ticks below 10⁻¹⁶, where learning rates go).
 fn draw_panel(area: &Area<'_>, panel: &Panel<'_>) -> Drawn {
-    let y_range = panel.y_range.clone();
-    if panel.y_log {
-        draw_panel_on(area, panel, y_range.log_scale(), Some(&decade_label))
+    let logarithms: Vec<Series<2>>;
+    let (series, y_labels) = if panel.y_log {
+        logarithms = panel
+            .series
+            .iter()
+            .map(|s| Series {
+                ink: s.ink,
+                points: s.points.iter().map(|&[t, v]| [t, v.log10()]).collect(),
+            })
+            .collect();
+        // One label per decade, at most 7: the ticks stay on whole exponents.
+        let decades = (panel.y_range.end - panel.y_range.start).round() as usize;
+        (&logarithms[..], decades.clamp(1, 6) + 1)
     } else {
-        draw_panel_on(area, panel, y_range, None)
-    }
-}
-
-fn draw_panel_on<Y>(
-    area: &Area<'_>,
-    panel: &Panel<'_>,
-    y_axis: Y,
-    y_format: Option<&dyn Fn(&f64) -> String>,
-) -> Drawn
-where
-    Y: AsRangedCoord<Value = f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
-{
+        (panel.series, 6)
+    };
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(MARGIN)
@@ -662,7 +662,7 @@ where
     if !panel.caption.is_empty() {
         builder.caption(&panel.caption, (FONT, 18));
     }
-    let mut chart = builder.build_cartesian_2d(panel.x_range.clone(), y_axis)?;
+    let mut chart = builder.build_cartesian_2d(panel.x_range.clone(), panel.y_range.clone())?;
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
@@ -670,13 +670,13 @@ where
         .axis_desc_style((FONT, 16))
         .light_line_style(WHITE)
         .x_labels(6)
-        .y_labels(6);
-    if let Some(format) = y_format {
-        mesh.y_label_formatter(format);
+        .y_labels(y_labels);
+    if panel.y_log {
+        mesh.y_label_formatter(&power_of_ten);
     }
     mesh.draw()?;
     let bounds = [panel.x_range.clone(), panel.y_range.clone()];
-    draw_lines(&mut chart, panel.series, &bounds, |[x, y]| (x, y))
+    draw_lines(&mut chart, series, &bounds, |[x, y]| (x, y))
 }
 
 /// Draws every series clipped to `bounds` and thinned to whole pixels ([`thin`]): the runs
@@ -1079,35 +1079,31 @@ fn focused_range(
     }
 }
 
-/// The decade-aligned range of the positive drawable `values` (at least one decade, so the
-/// axis has labelled ticks); 10⁻³..1 when there is none.
+/// The decade exponents spanning the positive drawable `values` (whole numbers, at least
+/// one decade apart, so the axis has labelled ticks); 10⁻³..1 when there is none.
 fn log_range(values: impl IntoIterator<Item = f64>) -> Range<f64> {
     let Some((lo, hi)) = extent(values, log_plottable) else {
-        return 1e-3..1.0;
+        return -3.0..0.0;
     };
     let low = lo.log10().floor();
-    let high = hi.log10().ceil().max(low + 1.0);
-    10f64.powf(low)..10f64.powf(high)
+    low..hi.log10().ceil().max(low + 1.0)
 }
 
-/// A log-axis tick: 0.01 … 1000 as decimals, other decades as 10ⁿ.
-fn decade_label(v: &f64) -> String {
-    let exponent = v.log10().round();
-    let decade = (v / 10f64.powf(exponent) - 1.0).abs() < 1e-6;
-    if !decade {
-        format!("{v:.1e}")
-    } else if (-2.0..=3.0).contains(&exponent) {
-        format!("{}", 10f64.powf(exponent))
-    } else {
-        const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-        let digits = format!("{}", exponent.abs() as u32);
-        let sign = if exponent < 0.0 { "⁻" } else { "" };
-        let power: String = digits
-            .chars()
-            .filter_map(|d| d.to_digit(10).map(|d| SUPERSCRIPTS[d as usize]))
-            .collect();
-        format!("10{sign}{power}")
+/// The label of decade exponent `n` on a log axis: 0.01 … 1000 as decimals, other decades
+/// as 10ⁿ.
+fn power_of_ten(n: &f64) -> String {
+    let n = n.round();
+    if (-2.0..=3.0).contains(&n) {
+        return format!("{}", 10f64.powf(n));
     }
+    const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits = format!("{}", n.abs());
+    let power: String = digits
+        .chars()
+        .filter_map(|d| d.to_digit(10).map(|d| SUPERSCRIPTS[d as usize]))
+        .collect();
+    let sign = if n < 0.0 { "⁻" } else { "" };
+    format!("10{sign}{power}")
 }
 
 /// ", clipped" when a view cut some data off.
