@@ -407,6 +407,39 @@ fn learning_rates_show_only_the_runs_that_adapt() {
 }
 
 #[test]
+fn log_axes_keep_labelled_decades_far_below_machine_epsilon() {
+    // Learning rates of a diverging model fall to 10⁻⁵⁰ and below (plotters' own log axis
+    // drops every tick under 10⁻¹⁶).
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("mu.svg");
+    let scenario = rov();
+    let samples = scenario.samples();
+    let falling = |_: usize, t: f64| 10f64.powf(-20.0 * t);
+    let runs = [synthetic(
+        &scenario,
+        "beta",
+        samples,
+        first_order(1.0),
+        falling,
+    )];
+    plots::learning_rates(&scenario, &runs, &path).expect("the figure renders");
+    let svg = Svg::read(&path);
+    let decades: Vec<String> = svg
+        .texts()
+        .into_iter()
+        .filter(|t| t.starts_with("10⁻"))
+        .collect();
+    // 1 down to 10⁻⁸⁰ in three panels, labelled every 10 or 20 decades.
+    assert!(decades.len() >= 3 * 4, "{decades:?}");
+    assert!(
+        decades.iter().any(|d| d == "10⁻⁴⁰" || d == "10⁻⁶⁰"),
+        "{decades:?}"
+    );
+    let line = &svg.lines_in(&svg.legend_colour("beta"))[1];
+    assert!(line.height_px() > 150.0, "{}", line.height_px());
+}
+
+#[test]
 fn trajectory_3d_draws_every_run_and_marks_the_waypoints() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let path = dir.path().join("trajectory.svg");
