@@ -82,7 +82,7 @@ const LEGEND_ROW: u32 = 24;
 const FONT: &str = "sans-serif";
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
-type Drawn<T = ()> = Result<T, Box<dyn Error>>;
+type Drawn = Result<(), Box<dyn Error>>;
 
 /// Who a series belongs to, which sets how it is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -367,6 +367,8 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
     let mut series = vec![Series::new(Ink::Reference, reference, by_index)];
     series.extend(tracks);
     let legend = legend(Some("reference track"), runs.iter().zip(inks));
+    // The plotting area as `render` and `draw_panel` lay it out: below the title and the
+    // legend, inside the margins and the label areas.
     let header = TITLE_HEIGHT + legend_height(legend_rows(&legend, SINGLE.0).len());
     let plot_px = (
         f64::from(SINGLE.0.saturating_sub(4 * MARGIN + Y_LABEL_AREA).max(1)),
