@@ -161,7 +161,7 @@ impl OnlineLearner {
             self.model.max_horizon(),
         );
         let mut active = [false; MAX_DIM];
-        for row in 0..rows {
+        for (row, active) in active.iter_mut().enumerate().take(rows) {
             let horizon = self.model.horizon(row);
             // Φ_{k−H_ρ} was committed H_ρ samples ago.
             let slot = (self.head + depth - horizon) % depth;
@@ -175,7 +175,7 @@ impl OnlineLearner {
             let scale = self.model.output_scale()[row];
             observation.prediction[row] =
                 Some(self.model.predict_row_scaled(row, &self.composite) * scale);
-            active[row] = self.adapting && self.hold_covers(horizon);
+            *active = self.adapting && self.hold_covers(horizon);
         }
         let mut result = Ok(());
         if active.iter().any(|&a| a) {

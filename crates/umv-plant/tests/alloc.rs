@@ -1,15 +1,11 @@
 //! The per-step hot paths allocate nothing: ROV steps, allocator calls, USV steps, the
 //! discrete LTI block and the disturbance samplers, counted by a global allocator.
 //!
-//! A global allocator is per binary, hence this separate test binary. The count is per
-//! thread, so allocations of the test harness on other threads do not interfere.
+//! A global allocator is per binary, hence this separate test binary; stats_alloc counts
+//! without unsafe code of ours.
 
-// `unsafe impl GlobalAlloc` cannot be written without unsafe code; the library itself
-// forbids it (`#![forbid(unsafe_code)]` in src/lib.rs).
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+use std::alloc::System;
 
 use nalgebra::{Vector3, Vector4, Vector6};
 use umv_plant::{
@@ -17,56 +13,26 @@ use umv_plant::{
     SensorNoiseSettings, TransferFunction, Usv3Dof, Usv3DofParams, UsvPaper, UsvPaperParams,
 };
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-/// `System`, counting alloc / alloc_zeroed / realloc calls of the current thread.
-struct CountingSystem;
-
-fn record() {
-    // The thread-local may already be destroyed while a thread exits.
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: each method forwards its arguments unchanged to `System`, which upholds the
-// `GlobalAlloc` contract; counting touches only a thread-local `Cell`.
-unsafe impl GlobalAlloc for CountingSystem {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        record();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        record();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        record();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: CountingSystem = CountingSystem;
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
-/// Number of heap allocations `f` makes on this thread.
+/// Number of heap allocations (and reallocations) made while `f` runs. The counter is
+/// global, so the checks below run one after another in a single test.
 fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
+    let region = Region::new(GLOBAL);
     f();
-    ALLOCATIONS.with(Cell::get) - before
+    let change = region.change();
+    change.allocations + change.reallocations
 }
 
+/// One test, so that no other test thread allocates while a loop is counted.
 #[test]
+fn the_hot_paths_allocate_nothing() {
+    the_counter_sees_allocations();
+    ten_thousand_rov_steps_and_allocations_allocate_nothing();
+    usv_and_lti_steps_allocate_nothing();
+}
+
 fn the_counter_sees_allocations() {
     // The instrument works: a Vec allocates.
     let n = allocations(|| {
@@ -76,7 +42,6 @@ fn the_counter_sees_allocations() {
     assert!(n >= 1);
 }
 
-#[test]
 fn ten_thousand_rov_steps_and_allocations_allocate_nothing() {
     let mut rov = Rov::paper()
         .and_then(|r| {
@@ -143,7 +108,6 @@ fn ten_thousand_rov_steps_and_allocations_allocate_nothing() {
     assert!(max_unmet < 1e-9, "the demands were admissible");
 }
 
-#[test]
 fn usv_and_lti_steps_allocate_nothing() {
     let mut usv = UsvPaper::new(UsvPaperParams::default()).expect("valid");
     let mut ship = Usv3Dof::new(Usv3DofParams::cybership2()).expect("valid");

@@ -64,19 +64,7 @@ pub fn evaluate(scenario: &Scenario, name: &str, record: Record) -> RunResult {
     let tables = scenario
         .tables
         .iter()
-        .map(|table| {
-            table
-                .windows_s
-                .iter()
-                .map(|window| {
-                    table
-                        .channels
-                        .iter()
-                        .map(|&channel| metrics::window_mse(&record, channel, window[0], window[1]))
-                        .collect()
-                })
-                .collect()
-        })
+        .map(|table| metrics::table_mse(&record, table))
         .collect();
     RunResult {
         controller: name.to_string(),

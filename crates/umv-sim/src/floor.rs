@@ -167,6 +167,41 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
             record.output.push(output[k]);
         }
     }
+    metrics::table_mse(&record, table)
+}
+
+/// The floor that a right-half-plane zero sets on step tracking, for any controller.
+///
+/// For a stable linear plant with a real zero at s = z > 0, starting at steady state, every
+/// output satisfies ∫₀^∞ Δy(t) e^{−zt} dt = 0 whatever the input (the transform of the
+/// output vanishes at the zero). For a reference step of size Δ this gives
+/// ∫₀^∞ e(t) e^{−zt} dt = Δ/z, and by the Cauchy–Schwarz inequality
+/// ∫₀^∞ e² dt ≥ 2Δ²/z (Qiu and Davison 1993; Morari and Zafiriou 1989, Sec. 4.1). The window
+/// floor is the sum of 2Δ²/z over the steps in the window divided by its length (the tail
+/// beyond the window, of weight e^{−zT}, is negligible for windows much longer than 1/z).
+pub fn right_half_plane_zero_floor(zero: f64, step_sizes_at: &[(f64, f64)], window: [f64; 2]) -> f64 {
+    let energy: f64 = step_sizes_at
+        .iter()
+        .filter(|(t, _)| *t >= window[0] - 1e-9 && *t < window[1] - 1e-9)
+        .map(|(_, size)| 2.0 * size * size / zero)
+        .sum();
+    energy / (window[1] - window[0])
+}
+
+/// The right-half-plane-zero floor of each cell of `table` whose channel is `channel`
+/// (NaN for other channels), for the reference schedule of the scenario.
+pub fn zero_floor_table(scenario: &Scenario, table: &TableSpec, channel: usize, zero: f64) -> Vec<Vec<f64>> {
+    let reference = Reference::new(&scenario.reference);
+    let mut r = vec![0.0; scenario.tracked()];
+    let mut steps = Vec::new();
+    let mut previous = 0.0;
+    let mut times = vec![0.0];
+    times.extend_from_slice(reference.step_times(channel));
+    for t in times {
+        reference.at(t, &mut r);
+        steps.push((t, r[channel] - previous));
+        previous = r[channel];
+    }
     table
         .windows_s
         .iter()
@@ -174,7 +209,13 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
             table
                 .channels
                 .iter()
-                .map(|&channel| metrics::window_mse(&record, channel, window[0], window[1]))
+                .map(|&c| {
+                    if c == channel {
+                        right_half_plane_zero_floor(zero, &steps, *window)
+                    } else {
+                        f64::NAN
+                    }
+                })
                 .collect()
         })
         .collect()

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::record::Record;
+use crate::scenario::TableSpec;
 use crate::reference::Reference;
 
 /// Band of the 2 % settling time, as a fraction of the step size.
@@ -25,6 +26,21 @@ pub fn window_mse(record: &Record, channel: usize, start_s: f64, end_s: f64) -> 
     } else {
         sum / count as f64
     }
+}
+
+/// The cells of a table for a run: [window][channel] windowed MSE.
+pub fn table_mse(record: &Record, table: &TableSpec) -> Vec<Vec<f64>> {
+    table
+        .windows_s
+        .iter()
+        .map(|window| {
+            table
+                .channels
+                .iter()
+                .map(|&channel| window_mse(record, channel, window[0], window[1]))
+                .collect()
+        })
+        .collect()
 }
 
 /// The running MSE of tracked channel `channel`: at sample k, the mean of (r − y)² over

@@ -20,8 +20,13 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SimError> {
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(folder).map_err(|err| SimError::io(folder, err))?;
-    let mut file =
-        tempfile::NamedTempFile::new_in(folder).map_err(|err| SimError::io(folder, err))?;
+    let mut builder = tempfile::Builder::new();
+    // Results are for everyone to read, as a plainly created file would be.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let mut file = builder
+        .tempfile_in(folder)
+        .map_err(|err| SimError::io(folder, err))?;
     file.write_all(contents)
         .map_err(|err| SimError::io(path, err))?;
     file.persist(path)

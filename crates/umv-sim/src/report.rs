@@ -68,10 +68,12 @@ free response (K = 5, the paper's centres), N = 3, every parameter 0.1, nLMS wit
 no IMC filter.
 - `u-model-paper-adaptive`: the same with the paper's adaptive learning rate, κ = 0.9 of the \
 Eq. 58 bound (Section V-C, Figs. 10–11).
-- `u-model`: ours. A longer horizon, a free response linear in the output and its velocity \
-plus a bias, scaled signals, a first-order IMC filter, initialised by a batch least-squares \
-fit of a 60 s random-step excitation run of the same plant, then frozen.
-- `u-model-adaptive`: ours, adapting online by nLMS (μ̄ = 0.3) with a dead zone and projection.
+- `u-model`: ours. N = 1, a prediction horizon per output row, a free response linear in \
+the output and its velocity plus a bias, scaled signals, a first-order IMC filter; \
+initialised by a batch least-squares fit of a 60 s random-step excitation run of the same \
+plant, then frozen.
+- `u-model-adaptive`: ours, adapting online by nLMS (μ̄ = 0.05) on hold-consistent pairs \
+only (pairs over whose horizon the command moved are skipped: the model assumes it held).
 - `flc`, `smc`: the paper's baselines (Table 5's 49-rule Sugeno FLC; Tables 3–4's SMC \
 expressed in our units); `pid`: a PID, the baseline every user expects. Gains the paper does \
 not give are ours, stated in the scenario files.
@@ -100,6 +102,10 @@ achieve.
 (the time-optimal bang-bang response, reported beside the realistic ROV table): its \
 simulation evidently had no thrust limit. The paper's mode reproduces that set-up; the \
 realistic mode shows how close each controller comes to the best possible.
+- **The paper's surge figures for 180–240 s (Table 8) lie below the floor** that Eq. 81's \
+right-half-plane zero sets for any causal controller (the `floor` column of Table 8: a step \
+of size Δ costs at least 2Δ²/z of integrated squared error): its simulation cannot have used \
+Eq. 81 as printed for that window. Our controllers come within a few per cent of that floor.
 - **Gains the paper does not print** (FLC scaling gains, the SMC sliding-surface bandwidth, \
 the Nomoto K and T, thrust limits, the RBF width) are ours and stated in the scenario files; \
 the tuned comparison removes the arbitrariness of our choices for every controller alike.
@@ -174,7 +180,8 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
                     .map(|role| format_mse(table.paper[*role][w][c])),
             );
             if let Some(floor) = floor {
-                row.push(format_mse(floor[w][c]));
+                let value = floor[w][c];
+                row.push(if value.is_nan() { "—".to_string() } else { format_mse(value) });
             }
             row.extend(runs.iter().map(|run| format_mse(run.tables[t][w][c])));
             let _ = writeln!(out, "| {} |", row.join(" | "));
@@ -182,11 +189,17 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
     }
     let _ = writeln!(out);
     if floor.is_some() {
-        let _ = writeln!(
-            out,
-            "`floor`: the time-optimal bang-bang response of each axis alone with its full demand \
-             limit, from rest (optimistic: sway and heave share thrusters 3 and 4).\n"
-        );
+        let note = if matches!(experiment.scenario.plant, PlantSpec::Rov(_)) {
+            "`floor`: the time-optimal bang-bang response of each axis alone with its full \
+             demand limit, from rest to rest. It is a reference, not a strict bound: sway and \
+             heave share thrusters 3 and 4 (so the joint floor is higher), but a controller may \
+             end a window still moving and start the next one ahead of it."
+        } else {
+            "`floor`: the limit that Eq. 81's right-half-plane zero at s = z = +0.566 sets on any \
+             controller, limited or not: a step of size Δ costs at least ∫e² dt ≥ 2Δ²/z \
+             (umv_sim::floor::right_half_plane_zero_floor)."
+        };
+        let _ = writeln!(out, "{note}\n");
     }
     if !table.claims.is_empty() {
         let _ = writeln!(out, "Claims of the paper about {}:\n", table.name);

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::compare::{Comparison, RunResult, compare};
-use crate::floor::rov_floor;
+use crate::floor::{rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
 use crate::metrics::RunSummary;
 use crate::output::{json, record_csv, write_atomic};
@@ -37,6 +37,18 @@ pub const PAPER_SCENARIOS: [(&str, &str); 4] = [
     ),
 ];
 
+/// The paper USV's tracked channel that goes through Eq. 81 (surge speed).
+const USV_SURGE: usize = 1;
+
+/// The right-half-plane zero of Eq. 81, s = 16.28/28.77 ≈ 0.566 rad/s.
+fn eq81_zero() -> f64 {
+    umv_plant::TransferFunction::usv_thruster_eq81()
+        .zeros()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NAN, f64::max)
+}
+
 /// One scenario of the reproduction with its runs.
 #[derive(Debug, Clone)]
 pub struct Experiment {
@@ -46,7 +58,8 @@ pub struct Experiment {
     pub file: String,
     /// Every controller's run.
     pub comparison: Comparison,
-    /// Per table, the physical floor [window][channel] (thrust-limited ROV only).
+    /// Per table, a floor [window][channel] where one is known: the bang-bang response of
+    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
     pub floors: Vec<Option<Vec<Vec<f64>>>>,
 }
 
@@ -86,13 +99,13 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         .map(|table| match &scenario.plant {
             PlantSpec::Rov(rov) => rov.thrust_limit_n.map(|limit| {
                 // The demand limits of surge, sway and heave alone (issue 7: the physical floor).
-                let axis = [
-                    2.0 * limit,
-                    std::f64::consts::SQRT_2 * limit,
-                    std::f64::consts::SQRT_2 * limit,
-                ];
+                let axis = [2.0 * limit, std::f64::consts::SQRT_2 * limit, std::f64::consts::SQRT_2 * limit];
                 rov_floor(&scenario, table, &axis)
             }),
+            // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
+            PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => {
+                Some(zero_floor_table(&scenario, table, USV_SURGE, eq81_zero()))
+            }
             _ => None,
         })
         .collect();
