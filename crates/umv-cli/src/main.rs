@@ -68,6 +68,77 @@ enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Monte Carlo robustness sweep over the parameter uncertainty and faults of a
+    /// scenario's `[sweep]` table, on every core; writes per-run CSV, the aggregate per
+    /// controller (printed too), the breakdown per fault and box plots.
+    ///
+    /// Example: `umv sweep scenarios/rov_sweep.toml --runs 1000 --out sweeps/rov`
+    Sweep(SweepArgs),
+}
+
+/// How to spread a sweep over machines, for `umv sweep --help`.
+const SHARD_HELP: &str = "\
+Sharding (one job per shard on a batch scheduler):
+  Run i of a sweep draws its parameters and fault from (seed, i) only, so a sweep can be
+  split into M shards that run anywhere, in any order: shard I computes the runs with
+  i ≡ I (mod M) and writes runs-shard-I-of-M.csv. Then merge the shards' CSVs; the merged
+  runs.csv is byte-identical to that of the unsharded sweep, and the aggregate is recomputed.
+
+  # e.g. a Slurm job array of 10 tasks, each running one shard:
+  #   sbatch --array=0-9 --wrap \\
+  #     'umv sweep scenarios/rov_sweep.toml --runs 1000 --seed 1 \\
+  #      --shard ${SLURM_ARRAY_TASK_ID}/10 --out sweeps/rov'
+  umv sweep merge sweeps/rov sweeps/rov/runs-shard-*-of-10.csv";
+
+/// `umv sweep SCENARIO ...` or `umv sweep merge OUT SHARD_CSV...`.
+#[derive(Debug, clap::Args)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_long_help = SHARD_HELP
+)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// The scenario file (with a `[sweep]` table).
+    #[arg(required = true)]
+    scenario: Option<PathBuf>,
+    /// Runs per controller in the whole sweep (N).
+    #[arg(long, required = true)]
+    runs: Option<usize>,
+    /// The sweep seed: run i draws from (seed, i) only.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Compute only the runs i ≡ I (mod M).
+    #[arg(long, value_name = "I/M", default_value = "0/1")]
+    shard: umv_sim::sweep::Shard,
+    /// Folder the results are written to.
+    #[arg(long, default_value = "sweeps")]
+    out: PathBuf,
+    /// The controllers to sweep, comma-separated (default: the `[sweep]` table's list, or
+    /// every controller of the scenario).
+    #[arg(long, value_delimiter = ',')]
+    controllers: Vec<String>,
+    /// Also write every run's time series into OUT/records/ (for a few runs: run i alone is
+    /// `--runs i+1 --shard i/i+1`).
+    #[arg(long)]
+    records: bool,
+}
+
+/// The subcommand of `umv sweep`.
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Join the CSVs of a sharded sweep into OUT/runs.csv and recompute the aggregate and
+    /// the plots.
+    ///
+    /// Example: `umv sweep merge sweeps/rov sweeps/rov/runs-shard-*-of-10.csv`
+    Merge {
+        /// Folder the merged results are written to.
+        out: PathBuf,
+        /// The shards' `runs-shard-I-of-M.csv` files.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
 }
 
 /// The `[[controllers]]` TOML entry of a controller, for pasting into a scenario file.
@@ -199,6 +270,7 @@ fn execute(command: Command) -> Result<()> {
             println!("{}", controller_toml(&tuned.spec)?);
             Ok(())
         }
+        Command::Sweep(args) => sweep(args),
         Command::Compare { scenario } => {
             let scenario = Scenario::from_file(&scenario)?;
             let comparison = umv_sim::compare(&scenario, &RunOptions::default())
@@ -227,4 +299,81 @@ fn execute(command: Command) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `umv sweep`: run a shard (or all) of a sweep, or merge shards.
+fn sweep(args: SweepArgs) -> Result<()> {
+    use umv_sim::sweep::{self, SweepOptions, SweepTable};
+    if let Some(SweepCommand::Merge { out, shards }) = args.merge {
+        let tables = shards
+            .iter()
+            .map(|path| {
+                let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+                Ok((path.clone(), SweepTable::from_csv(&bytes, path)?))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let merged = SweepTable::merge(tables)?;
+        let name = merged
+            .rows
+            .first()
+            .map_or_else(String::new, |row| row.scenario.clone());
+        let written = sweep::write(&merged, &name, &out, "")?;
+        print!("{}", sweep::markdown(&merged));
+        println!(
+            "{} shards merged; {} files written to {}",
+            shards.len(),
+            written.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let (Some(file), Some(runs)) = (args.scenario, args.runs) else {
+        anyhow::bail!("umv sweep needs a scenario and --runs (or `merge`)");
+    };
+    let scenario = Scenario::from_file(&file)?;
+    let spec = sweep::spec_of(&scenario)?;
+    let options = SweepOptions {
+        runs,
+        seed: args.seed,
+        shard: args.shard,
+        controllers: args.controllers,
+        records: args.records.then(|| args.out.join("records")),
+    };
+    let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
+    let total = options.shard.runs(runs).count() * controllers;
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} runs, {elapsed} (ETA {eta})",
+        )?
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!("sweeping {}", scenario.name));
+    let started = std::time::Instant::now();
+    let table = sweep::run(&scenario, &options, &|| bar.inc(1))?;
+    let elapsed = started.elapsed();
+    bar.finish_and_clear();
+    let written = sweep::write(&table, &scenario.name, &args.out, &options.shard.suffix())?;
+    let success = &spec.success;
+    println!(
+        "Success: the run completes, every recorded signal is finite, and |r - y| <= {:?} \
+         (per channel: {}) outside the first {} s after t = 0 and after every reference step.\n",
+        success.error_bound,
+        table.channel_names.join(", "),
+        success.settling_allowance_s
+    );
+    print!("{}", sweep::markdown(&table));
+    println!(
+        "{total} runs ({controllers} controllers) in {:.1} s on {} threads; {} files written to {}",
+        elapsed.as_secs_f64(),
+        rayon_threads(),
+        written.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The number of worker threads the sweep ran on.
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
 }

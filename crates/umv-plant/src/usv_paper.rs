@@ -126,6 +126,10 @@ pub struct UsvPaperParams {
     /// Thruster command limit |c| ≤ this; `None` (default) for no limit (the paper gives
     /// none; the controllers limit their own commands).
     pub thruster_command_limit: Option<f64>,
+    /// Gain g of the thruster, ≥ 0 (default 1): the surge speed is u = g·G(s)·c with G the
+    /// transfer function of Eq. 81 and c the limited command (for parameter-uncertainty
+    /// studies; the paper's model is g = 1).
+    pub thruster_gain: f64,
     /// RK4 substeps per sample (≥ 1).
     pub substeps: usize,
 }
@@ -137,6 +141,7 @@ impl Default for UsvPaperParams {
             sway_speed_mps: 0.01,
             rudder_limit_rad: Some(35f64.to_radians()),
             thruster_command_limit: None,
+            thruster_gain: 1.0,
             substeps: 1,
         }
     }
@@ -166,9 +171,19 @@ impl UsvPaper {
     ///
     /// # Errors
     /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] for invalid Nomoto constants,
-    /// sway speed, limits (must be > 0) or substeps (must be ≥ 1).
+    /// sway speed, limits (must be > 0), thruster gain (must be ≥ 0) or substeps (must be
+    /// ≥ 1).
     pub fn new(params: UsvPaperParams) -> Result<Self, PlantError> {
         check_finite(params.sway_speed_mps, "sway speed (m/s)")?;
+        check_finite(params.thruster_gain, "thruster gain")?;
+        if params.thruster_gain < 0.0 {
+            return Err(PlantError::OutOfRange {
+                what: "thruster gain",
+                value: params.thruster_gain,
+                min: 0.0,
+                max: f64::INFINITY,
+            });
+        }
         // A limit must be positive; +∞ is the same as none (a scenario file cannot write None
         // over a default).
         for (limit, what) in [
@@ -308,7 +323,8 @@ impl Plant for UsvPaper {
         check_len(input.len(), 2, "USV input [rudder, thruster command]")?;
         check_all_finite(input.iter(), "USV input [rudder, thruster command]")?;
         let rudder = clip(input[0], self.params.rudder_limit_rad);
-        let command = clip(input[1], self.params.thruster_command_limit);
+        let command =
+            self.params.thruster_gain * clip(input[1], self.params.thruster_command_limit);
         let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
             self.derivative(s, rudder, command)
         });

@@ -43,6 +43,15 @@ pub enum SimError {
         /// Why.
         reason: String,
     },
+    /// A results file read back (e.g. a sweep shard's CSV) is malformed or does not fit
+    /// with the others.
+    #[error("{path}: {reason}")]
+    Results {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A named controller is not in the scenario.
     #[error("scenario `{scenario}` has no controller `{name}` (it has: {available})")]
     UnknownController {

@@ -80,6 +80,9 @@ pub fn run_loop(
         })?)
     };
 
+    // Noise started by `SensorNoise` events, each with its own seeded generator.
+    let mut event_noise: Vec<SensorNoise> = Vec::new();
+
     let mut truth = [0.0; MAX_MEASURED];
     let mut measurement = [0.0; MAX_MEASURED];
     let mut last_good = [0.0; MAX_MEASURED];
@@ -89,12 +92,18 @@ pub fn run_loop(
     for k in 0..samples {
         let t = k as f64 * h;
         while next_event < events.len() && events[next_event].time_s() <= t + 1e-12 {
+            if let EventSpec::SensorNoise { std_dev, .. } = events[next_event] {
+                event_noise.push(SensorNoise::new(&SensorNoiseSettings {
+                    std_dev: std_dev.clone(),
+                    seed: seed.wrapping_add(0x5eed + 1 + next_event as u64),
+                })?);
+            }
             vehicle.apply(events[next_event])?;
             next_event += 1;
         }
         vehicle.measure(&mut truth[..measured]);
         measurement[..measured].copy_from_slice(&truth[..measured]);
-        if let Some(noise) = noise.as_mut() {
+        for noise in noise.iter_mut().chain(&mut event_noise) {
             noise.apply(&mut measurement[..tracked])?;
         }
         apply_sensor_faults(

@@ -21,6 +21,7 @@ pub mod reference;
 pub mod report;
 pub mod reproduce;
 pub mod scenario;
+pub mod sweep;
 pub mod tuning;
 pub mod vehicle;
 

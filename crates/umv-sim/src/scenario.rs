@@ -14,6 +14,7 @@ use umv_inverse::SolverSettings;
 use umv_plant::{PayloadChange, Usv3DofParams, UsvPaperParams};
 
 use crate::SimError;
+use crate::sweep::SweepSpec;
 
 /// One study: a plant, a reference, what happens when, and the controllers compared on it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,6 +51,9 @@ pub struct Scenario {
     pub tables: Vec<TableSpec>,
     /// The controllers compared.
     pub controllers: Vec<ControllerSpec>,
+    /// The Monte Carlo sweep of `umv sweep`: uncertainty, faults and the success criterion.
+    #[serde(default)]
+    pub sweep: Option<SweepSpec>,
 }
 
 fn default_seed() -> u64 {
@@ -218,7 +222,8 @@ pub enum EventSpec {
     /// A payload change (mass and buoyancy step), ROV only: the paper's "payload variation".
     Payload(PayloadChange),
     /// Thruster `thruster` (0-based) runs at `efficiency` of its thrust from `time_s` on
-    /// (0 = dead), ROV only.
+    /// (0 = dead): the ROV's thrusters 0..=3, or the paper USV's thruster 0 (its Eq. 81
+    /// command is scaled).
     ThrusterEfficiency {
         /// Start, s.
         time_s: f64,
@@ -227,7 +232,8 @@ pub enum EventSpec {
         /// Fraction of the commanded thrust delivered, 0..=1.
         efficiency: f64,
     },
-    /// Thruster `thruster` is stuck at `force_n` from `time_s` on, ROV only.
+    /// Thruster `thruster` is stuck at `force_n` from `time_s` on: the ROV's thrusters
+    /// 0..=3 (N), or the paper USV's thruster 0 (`force_n` is then its Eq. 81 command).
     ThrusterStuck {
         /// Start, s.
         time_s: f64,
@@ -256,6 +262,15 @@ pub enum EventSpec {
         /// Bias in the channel's unit.
         bias: f64,
     },
+    /// Zero-mean Gaussian noise with standard deviation `std_dev` (one entry per tracked
+    /// channel, in its unit) is added to the tracked measurements from `time_s` on, on top
+    /// of the scenario's `noise_std`.
+    SensorNoise {
+        /// Start, s.
+        time_s: f64,
+        /// Standard deviation per tracked channel.
+        std_dev: Vec<f64>,
+    },
     /// The USV's sway-speed disturbance changes to `sway_speed_mps` at `time_s`.
     SwaySpeed {
         /// Start, s.
@@ -275,6 +290,7 @@ impl EventSpec {
             | Self::ThrusterStuck { time_s, .. }
             | Self::SensorDropout { time_s, .. }
             | Self::SensorBias { time_s, .. }
+            | Self::SensorNoise { time_s, .. }
             | Self::SwaySpeed { time_s, .. } => *time_s,
             Self::Payload(change) => change.time_s,
         }
@@ -571,7 +587,7 @@ impl Scenario {
             return bad("noise_std", "must be finite and ≥ 0");
         }
         for (i, event) in self.events.iter().enumerate() {
-            self.validate_event(file, i, event)?;
+            self.validate_event(file, &format!("events[{i}]"), event)?;
         }
         for (i, table) in self.tables.iter().enumerate() {
             let field = format!("tables[{i}]");
@@ -623,6 +639,9 @@ impl Scenario {
             }
             self.validate_controller(file, i, a)?;
         }
+        if let Some(sweep) = &self.sweep {
+            sweep.validate(self, file)?;
+        }
         Ok(())
     }
 
@@ -672,13 +691,24 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_event(&self, file: &str, i: usize, event: &EventSpec) -> Result<(), SimError> {
-        let field = format!("events[{i}]");
-        let bad = |reason: &str| Err(SimError::scenario(file, &field, reason));
+    /// Checks one event; errors name `field`.
+    pub(crate) fn validate_event(
+        &self,
+        file: &str,
+        field: &str,
+        event: &EventSpec,
+    ) -> Result<(), SimError> {
+        let bad = |reason: &str| Err(SimError::scenario(file, field, reason));
         if !(event.time_s().is_finite() && event.time_s() >= 0.0) {
             return bad("time_s must be finite and ≥ 0");
         }
         let rov = matches!(self.plant, PlantSpec::Rov(_));
+        // Thrusters: the ROV's four, or the paper USV's one.
+        let thrusters = match self.plant {
+            PlantSpec::Rov(_) => 4,
+            PlantSpec::UsvPaper(_) => 1,
+            _ => 0,
+        };
         match event {
             EventSpec::Current {
                 speed_mps,
@@ -715,8 +745,10 @@ impl Scenario {
                 efficiency,
                 ..
             } => {
-                if !rov || *thruster >= 4 {
-                    return bad("thruster faults need the ROV and a thruster index 0..=3");
+                if *thruster >= thrusters {
+                    return bad(
+                        "thruster faults need the ROV (thrusters 0..=3) or the paper USV (0)",
+                    );
                 }
                 if !(0.0..=1.0).contains(efficiency) {
                     return bad("efficiency must be in [0, 1]");
@@ -725,9 +757,9 @@ impl Scenario {
             EventSpec::ThrusterStuck {
                 thruster, force_n, ..
             } => {
-                if !rov || *thruster >= 4 || !force_n.is_finite() {
+                if *thruster >= thrusters || !force_n.is_finite() {
                     return bad(
-                        "a stuck thruster needs the ROV, an index 0..=3 and a finite force",
+                        "a stuck thruster needs the ROV (0..=3) or the paper USV (0), and a finite force",
                     );
                 }
             }
@@ -739,6 +771,13 @@ impl Scenario {
             EventSpec::SensorBias { channel, bias, .. } => {
                 if *channel >= self.tracked() || !bias.is_finite() {
                     return bad("bias needs a tracked channel and a finite value");
+                }
+            }
+            EventSpec::SensorNoise { std_dev, .. } => {
+                if std_dev.len() != self.tracked()
+                    || std_dev.iter().any(|s| !(s.is_finite() && *s >= 0.0))
+                {
+                    return bad("std_dev needs one finite entry ≥ 0 per tracked output");
                 }
             }
             EventSpec::SwaySpeed { sway_speed_mps, .. } => {

@@ -16,8 +16,8 @@ pub const MAX_MEASURED: usize = 4;
 pub enum Vehicle {
     /// The ROV with allocator and heading hold.
     Rov(RovVehicle),
-    /// The paper's USV model.
-    UsvPaper(UsvPaper),
+    /// The paper's USV model with its thruster faults.
+    UsvPaper(UsvPaperVehicle),
     /// The 3-DOF surface vessel.
     Usv3Dof(Usv3Dof),
     /// The bilinear check plant.
@@ -46,7 +46,11 @@ impl Vehicle {
     pub fn new(spec: &PlantSpec, uncertainty: Option<&RovUncertainty>) -> Result<Self, SimError> {
         Ok(match spec {
             PlantSpec::Rov(rov) => Self::Rov(RovVehicle::new(rov, uncertainty)?),
-            PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaper::new(usv.params)?),
+            PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaperVehicle {
+                usv: UsvPaper::new(usv.params)?,
+                thruster_efficiency: 1.0,
+                thruster_stuck: None,
+            }),
             PlantSpec::Usv3Dof(usv) => Self::Usv3Dof(Usv3Dof::new(usv.params.clone())?),
             PlantSpec::Bilinear(_) => Self::Bilinear(Bilinear::default()),
         })
@@ -99,7 +103,7 @@ impl Vehicle {
             }
             Self::UsvPaper(usv) => {
                 let mut y = [0.0; 5];
-                usv.output(&mut y);
+                usv.usv.output(&mut y);
                 out[..4].copy_from_slice(&y[..4]);
             }
             Self::Usv3Dof(usv) => {
@@ -132,8 +136,8 @@ impl Vehicle {
                 ])?
             }
             (Self::UsvPaper(usv), _) => symmetric(&[
-                bound(usv.params().rudder_limit_rad),
-                bound(usv.params().thruster_command_limit),
+                bound(usv.usv.params().rudder_limit_rad),
+                bound(usv.usv.params().thruster_command_limit),
             ])?,
             (Self::Usv3Dof(_), PlantSpec::Usv3Dof(spec)) => {
                 let limits = spec.force_limits.unwrap_or([f64::INFINITY; 2]);
@@ -155,14 +159,7 @@ impl Vehicle {
     pub fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
         match self {
             Self::Rov(rov) => rov.step(sample_period_s, command),
-            Self::UsvPaper(usv) => {
-                let params = usv.params();
-                let rudder = params.rudder_limit_rad.unwrap_or(f64::INFINITY);
-                let thrust = params.thruster_command_limit.unwrap_or(f64::INFINITY);
-                let saturated = command[0].abs() > rudder || command[1].abs() > thrust;
-                usv.step(sample_period_s, command)?;
-                Ok(saturated)
-            }
+            Self::UsvPaper(usv) => usv.step(sample_period_s, command),
             Self::Usv3Dof(usv) => {
                 usv.step(sample_period_s, command)?;
                 Ok(false)
@@ -224,11 +221,47 @@ impl Vehicle {
                 },
             ) => rov.stuck[*thruster] = Some(*force_n),
             (Self::UsvPaper(usv), EventSpec::SwaySpeed { sway_speed_mps, .. }) => {
-                usv.set_sway_speed(*sway_speed_mps)?;
+                usv.usv.set_sway_speed(*sway_speed_mps)?;
+            }
+            (Self::UsvPaper(usv), EventSpec::ThrusterEfficiency { efficiency, .. }) => {
+                usv.thruster_efficiency = *efficiency;
+            }
+            (Self::UsvPaper(usv), EventSpec::ThrusterStuck { force_n, .. }) => {
+                usv.thruster_stuck = Some(*force_n);
             }
             _ => {}
         }
         Ok(())
+    }
+}
+
+/// The paper's USV and the faults of its thruster.
+#[derive(Debug, Clone)]
+pub struct UsvPaperVehicle {
+    usv: UsvPaper,
+    /// Fraction of the (limited) thruster command the thruster delivers (fault), 0..=1.
+    thruster_efficiency: f64,
+    /// The thruster command the stuck thruster delivers whatever it is commanded (fault).
+    thruster_stuck: Option<f64>,
+}
+
+impl UsvPaperVehicle {
+    /// The vehicle model.
+    pub fn usv(&self) -> &UsvPaper {
+        &self.usv
+    }
+
+    /// The plant receives [δ, c'] with c' = efficiency · clip(c), or the stuck command.
+    fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
+        let params = self.usv.params();
+        let rudder = params.rudder_limit_rad.unwrap_or(f64::INFINITY);
+        let thrust = params.thruster_command_limit.unwrap_or(f64::INFINITY);
+        let saturated = command[0].abs() > rudder || command[1].abs() > thrust;
+        let delivered = self
+            .thruster_stuck
+            .unwrap_or(self.thruster_efficiency * command[1].clamp(-thrust, thrust));
+        self.usv.step(sample_period_s, &[command[0], delivered])?;
+        Ok(saturated)
     }
 }
 
