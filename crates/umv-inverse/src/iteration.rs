@@ -68,22 +68,22 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
         problem
             .model
             .value_and_jacobian(&padded, &mut scratch.value, &mut scratch.jacobian);
-        // `x · 0` is NaN exactly when `x` is not finite: one accumulation, and the search for
-        // the culprit only on failure.
-        let mut poison = 0.0;
+        // Branch-free finiteness test (`&`, not `&&`), and the search for the culprit only
+        // on failure.
+        let mut finite = true;
         for col in 0..N {
             for row in 0..R {
                 let entry = scratch.jacobian[(row, col)];
                 self.jacobian[(row, col)] = entry;
-                poison += entry * 0.0;
+                finite &= entry.is_finite();
             }
         }
         for i in 0..R {
             let e = problem.target[i] - scratch.value[i];
             self.residual[i] = e;
-            poison += e * 0.0;
+            finite &= e.is_finite();
         }
-        if poison != 0.0 || poison.is_nan() {
+        if !finite {
             return Err(non_finite::<R, N>(scratch, &self.residual));
         }
         self.residual_norm_sq = self.residual.norm_squared();
@@ -282,9 +282,9 @@ fn accepts<const R: usize, const N: usize>(
     trial_gradient_sq < set.gradient_sq
 }
 
-/// Whether every entry is finite (`x · 0` is NaN exactly when `x` is not).
+/// Whether every entry is finite (branch-free).
 fn is_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |sum, x| sum + x * 0.0) == 0.0
+    values.iter().fold(true, |finite, x| finite & x.is_finite())
 }
 
 /// Clamps `u` into `[lower, upper]`.
