@@ -119,4 +119,7 @@ pub struct StepFlags {
     pub learning_rate_bound_violated: bool,
     /// The model parameters were updated at this step.
     pub adapted: bool,
+    /// The measurement repeated the previous one exactly (a frozen sensor): the command was
+    /// computed from it, but the model did not learn from it.
+    pub stale_input: bool,
 }

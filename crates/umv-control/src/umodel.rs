@@ -100,6 +100,9 @@ pub struct UModelController {
     filter_pole: [f64; MAX_CHANNELS],
     filter_state: [f64; MAX_CHANNELS],
     filter_started: bool,
+    /// y_{k−1}, to recognise a frozen sensor (valid when `measurement_seen`).
+    previous_measurement: [f64; MAX_CHANNELS],
+    measurement_seen: bool,
     last_command: Vec<f64>,
     candidate: Vec<f64>,
     diagnostics: Diagnostics,
@@ -154,6 +157,8 @@ impl UModelController {
             filter_pole,
             filter_state: [0.0; MAX_CHANNELS],
             filter_started: false,
+            previous_measurement: [0.0; MAX_CHANNELS],
+            measurement_seen: false,
             diagnostics: Diagnostics::default(),
         })
     }
@@ -309,8 +314,20 @@ impl Controller for UModelController {
             return Ok(());
         }
         // Learn from y_k and form the free response of Φ_k. An update that would make the
-        // parameters non-finite is refused inside the learner (they stay as they were).
-        let observation = self.learner.observe(measurement).ok();
+        // parameters non-finite is refused inside the learner (they stay as they were). A
+        // measurement that repeats the previous one exactly is taken as a frozen sensor: it
+        // drives the loop, but the model learns neither from it nor from regressors built on
+        // it.
+        let stale = self.measurement_seen && *measurement == self.previous_measurement[..r];
+        self.previous_measurement[..r].copy_from_slice(measurement);
+        self.measurement_seen = true;
+        self.diagnostics.flags.stale_input = stale;
+        let observation = if stale {
+            self.learner.observe_stale(measurement)
+        } else {
+            self.learner.observe(measurement)
+        }
+        .ok();
         let mut mismatch = [0.0; MAX_CHANNELS];
         if let Some(observation) = observation {
             for (i, prediction) in observation.prediction[..r].iter().enumerate() {
@@ -389,6 +406,7 @@ impl Controller for UModelController {
         self.limits.zero_command(&mut self.last_command);
         self.filter_started = false;
         self.filter_state = [0.0; MAX_CHANNELS];
+        self.measurement_seen = false;
         self.diagnostics = Diagnostics::default();
     }
 

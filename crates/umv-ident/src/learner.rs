@@ -43,9 +43,16 @@ pub struct OnlineLearner {
     composite: Vec<f64>,
     /// Whether Φ_k was made from a missing measurement.
     current_missing: bool,
+    /// Whether Φ_k was made from a stale measurement (or from a history that still holds a
+    /// missing or stale one): it predicts, but is never learned from.
+    current_stale: bool,
+    /// How many of the next regressors still see a missing or stale output in their
+    /// history window.
+    unusable_history: usize,
     /// The last H committed regressors, oldest first from `head`.
     ring: Vec<f64>,
     ring_missing: Vec<bool>,
+    ring_stale: Vec<bool>,
     ring_filled: usize,
     head: usize,
     adapting: bool,
@@ -74,8 +81,11 @@ impl OnlineLearner {
             current: vec![0.0; len],
             composite: vec![0.0; len],
             current_missing: true,
+            current_stale: false,
+            unusable_history: 0,
             ring: vec![0.0; len * horizon],
             ring_missing: vec![true; horizon],
+            ring_stale: vec![false; horizon],
             ring_filled: 0,
             head: 0,
             adapting: true,
@@ -133,6 +143,8 @@ impl OnlineLearner {
         self.ring_filled = 0;
         self.head = 0;
         self.current_missing = true;
+        self.current_stale = false;
+        self.unusable_history = 0;
         self.nlms.reset();
         self.sample = 0;
         self.hold_start = 0;
@@ -175,7 +187,7 @@ impl OnlineLearner {
             let scale = self.model.output_scale()[row];
             observation.prediction[row] =
                 Some(self.model.predict_row_scaled(row, &self.composite) * scale);
-            *active = self.adapting && self.hold_covers(horizon);
+            *active = self.adapting && self.hold_covers(horizon) && !self.ring_stale[slot];
         }
         let mut result = Ok(());
         if active.iter().any(|&a| a) {
@@ -189,8 +201,26 @@ impl OnlineLearner {
         }
         self.history.push(y);
         self.current_missing = false;
+        self.current_stale = self.unusable_history > 0;
+        self.unusable_history = self.unusable_history.saturating_sub(1);
         self.prepare_free_response()?;
         result.map(|()| observation)
+    }
+
+    /// Takes a measurement that is finite but known to be stale (a frozen sensor repeating
+    /// its last sample): predictions as [`observe`](Self::observe), but no update, and every
+    /// regressor whose history holds it still predicts but is never learned from.
+    ///
+    /// # Errors
+    ///
+    /// As [`observe`](Self::observe).
+    pub fn observe_stale(&mut self, y: &[f64]) -> Result<Observation, IdentError> {
+        let adapting = core::mem::replace(&mut self.adapting, false);
+        let observation = self.observe(y);
+        self.adapting = adapting;
+        self.current_stale = true;
+        self.unusable_history = self.history.depth().saturating_sub(1);
+        observation
     }
 
     /// Whether the inputs applied over the last `horizon` samples stayed within the hold
@@ -201,8 +231,9 @@ impl OnlineLearner {
     }
 
     /// Lets a sample pass without a usable measurement (sensor dropout): no update, the
-    /// history repeats its newest entry, and the regressor committed next is marked missing
-    /// so it is never paired with a measurement.
+    /// history repeats its newest entry, the regressor committed next is marked missing so
+    /// it is never paired with a measurement, and those of the next samples whose history
+    /// still holds the repeated entry are never learned from.
     pub fn observe_missing(&mut self) {
         if !self.history.is_empty() {
             let newest: [f64; MAX_DIM] = core::array::from_fn(|i| {
@@ -215,6 +246,7 @@ impl OnlineLearner {
             self.history.push(&newest[..self.model.outputs()]);
         }
         self.current_missing = true;
+        self.unusable_history = self.history.depth().saturating_sub(1);
         // The free response stays computable from the held history; errors cannot occur
         // here because the buffers were sized by the model.
         if !self.history.is_empty() {
@@ -271,6 +303,7 @@ impl OnlineLearner {
         let slot = self.head;
         self.ring[slot * len..(slot + 1) * len].copy_from_slice(&self.current);
         self.ring_missing[slot] = self.current_missing;
+        self.ring_stale[slot] = self.current_stale;
         let depth = self.model.max_horizon();
         self.head = (self.head + 1) % depth;
         self.ring_filled = (self.ring_filled + 1).min(depth);
