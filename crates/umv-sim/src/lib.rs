@@ -30,3 +30,8 @@ pub use error::SimError;
 pub use harness::{RunOptions, simulate};
 pub use record::Record;
 pub use scenario::{ControllerSpec, Scenario};
+
+/// The README's example, compiled and run as a doctest so it cannot rot.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

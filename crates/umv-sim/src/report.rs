@@ -126,27 +126,26 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
     write_failures(out, &experiment.comparison.runs);
     let names = FigureNames::of(&scenario.plant);
     let link = |file: &str, what: &str| format!("[{what}]({prefix}{}/{file}.svg)", scenario.name);
-    let (tracking, track) = if matches!(scenario.plant, PlantSpec::Rov(_)) {
-        (
-            "tracking and running MSE per axis (Fig. 6)",
-            "3-D trajectory (Fig. 7)",
-        )
-    } else {
-        (
-            "heading and surge tracking and running MSE (Fig. 8)",
-            "x–y track (Fig. 9)",
-        )
-    };
-    let _ = writeln!(
-        out,
-        "Figures: {}, {}, and the same for the tuned controllers: {}, {}; learning rates of the \
-         runs that adapt: {}.\n",
-        link(names.tracking, tracking),
-        link(names.track, track),
-        link(&format!("{}_tuned", names.tracking), "tracking"),
-        link(&format!("{}_tuned", names.track), "track"),
-        link(names.learning_rate, "Figs. 10–11"),
-    );
+    let mut figures = vec![link(names.tracking, "tracking and running MSE")];
+    if let Some(track) = names.track {
+        figures.push(link(track, "track"));
+    }
+    if experiment
+        .comparison
+        .runs
+        .iter()
+        .any(|run| run.controller.ends_with("-tuned"))
+    {
+        figures.push(link(
+            &format!("{}_tuned", names.tracking),
+            "tuned controllers' tracking",
+        ));
+        if let Some(track) = names.track {
+            figures.push(link(&format!("{track}_tuned"), "tuned controllers' track"));
+        }
+    }
+    figures.push(link(names.learning_rate, "learning rates"));
+    let _ = writeln!(out, "Figures: {}.\n", figures.join(", "));
 }
 
 fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &TableSpec) {
@@ -181,7 +180,11 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
             );
             if let Some(floor) = floor {
                 let value = floor[w][c];
-                row.push(if value.is_nan() { "—".to_string() } else { format_mse(value) });
+                row.push(if value.is_nan() {
+                    "—".to_string()
+                } else {
+                    format_mse(value)
+                });
             }
             row.extend(runs.iter().map(|run| format_mse(run.tables[t][w][c])));
             let _ = writeln!(out, "| {} |", row.join(" | "));

@@ -17,8 +17,10 @@ use crate::scenario::{PlantSpec, Scenario, TuningRecord};
 use crate::{SimError, plots};
 
 /// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
-/// (file name, contents).
-pub const PAPER_SCENARIOS: [(&str, &str); 4] = [
+/// (file name, contents). The paper's two experiments in its mode and the realistic one,
+/// then the bilinear check plant of DESIGN.md, on which the U-model learns online from
+/// θ = 0.1.
+pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
     (
         "scenarios/rov_paper.toml",
         include_str!("../../../scenarios/rov_paper.toml"),
@@ -34,6 +36,10 @@ pub const PAPER_SCENARIOS: [(&str, &str); 4] = [
     (
         "scenarios/usv_realistic.toml",
         include_str!("../../../scenarios/usv_realistic.toml"),
+    ),
+    (
+        "scenarios/bilinear.toml",
+        include_str!("../../../scenarios/bilinear.toml"),
     ),
 ];
 
@@ -66,7 +72,7 @@ pub struct Experiment {
 /// The whole reproduction.
 #[derive(Debug, Clone)]
 pub struct Reproduction {
-    /// The experiments, in [`PAPER_SCENARIOS`] order.
+    /// The experiments, in [`REPRODUCTION_SCENARIOS`] order.
     pub experiments: Vec<Experiment>,
 }
 
@@ -76,7 +82,7 @@ pub struct Reproduction {
 ///
 /// [`SimError`] when a scenario is invalid or a controller cannot be built.
 pub fn run() -> Result<Reproduction, SimError> {
-    let experiments = PAPER_SCENARIOS
+    let experiments = REPRODUCTION_SCENARIOS
         .par_iter()
         .map(|(file, text)| {
             let scenario = Scenario::from_toml(text, file)?;
@@ -99,7 +105,11 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         .map(|table| match &scenario.plant {
             PlantSpec::Rov(rov) => rov.thrust_limit_n.map(|limit| {
                 // The demand limits of surge, sway and heave alone (issue 7: the physical floor).
-                let axis = [2.0 * limit, std::f64::consts::SQRT_2 * limit, std::f64::consts::SQRT_2 * limit];
+                let axis = [
+                    2.0 * limit,
+                    std::f64::consts::SQRT_2 * limit,
+                    std::f64::consts::SQRT_2 * limit,
+                ];
                 rov_floor(&scenario, table, &axis)
             }),
             // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
@@ -236,15 +246,26 @@ fn figures(experiment: &Experiment, folder: &Path) -> Result<Vec<PathBuf>, SimEr
     let names = FigureNames::of(&scenario.plant);
     let mut written = Vec::new();
     for (runs, suffix) in [(&presets, ""), (&tuned, "_tuned")] {
+        if runs.is_empty() {
+            continue;
+        }
         let tracking = folder.join(format!("{}{suffix}.svg", names.tracking));
         plots::tracking_and_mse(scenario, runs, &tracking)?;
-        let track = folder.join(format!("{}{suffix}.svg", names.track));
-        if matches!(scenario.plant, PlantSpec::Rov(_)) {
-            plots::trajectory_3d(scenario, runs, &track)?;
-        } else {
-            plots::track_xy(scenario, runs, &track)?;
+        written.push(tracking);
+        let track = names
+            .track
+            .map(|track| folder.join(format!("{track}{suffix}.svg")));
+        match (&scenario.plant, track) {
+            (PlantSpec::Rov(_), Some(track)) => {
+                plots::trajectory_3d(scenario, runs, &track)?;
+                written.push(track);
+            }
+            (PlantSpec::UsvPaper(_) | PlantSpec::Usv3Dof(_), Some(track)) => {
+                plots::track_xy(scenario, runs, &track)?;
+                written.push(track);
+            }
+            _ => {}
         }
-        written.extend([tracking, track]);
     }
     let rates = folder.join(format!("{}.svg", names.learning_rate));
     plots::learning_rates(scenario, runs, &rates)?;
@@ -257,27 +278,32 @@ fn figures(experiment: &Experiment, folder: &Path) -> Result<Vec<PathBuf>, SimEr
 pub struct FigureNames {
     /// Tracking and running MSE (Fig. 6 or 8).
     pub tracking: &'static str,
-    /// 3-D trajectory or x–y track (Fig. 7 or 9).
-    pub track: &'static str,
+    /// 3-D trajectory or x–y track (Fig. 7 or 9), for the vehicles that move in space.
+    pub track: Option<&'static str>,
     /// Learning rates (Fig. 10 or 11).
     pub learning_rate: &'static str,
 }
 
 impl FigureNames {
-    /// The names for a plant: ROV figures 6, 7, 10; USV figures 8, 9, 11.
+    /// The names for a plant: ROV figures 6, 7, 10; USV figures 8, 9, 11; the bilinear check
+    /// plant has no track.
     pub fn of(plant: &PlantSpec) -> Self {
-        if matches!(plant, PlantSpec::Rov(_)) {
-            Self {
+        match plant {
+            PlantSpec::Rov(_) => Self {
                 tracking: "fig6_tracking_mse",
-                track: "fig7_trajectory_3d",
+                track: Some("fig7_trajectory_3d"),
                 learning_rate: "fig10_learning_rate",
-            }
-        } else {
-            Self {
+            },
+            PlantSpec::UsvPaper(_) | PlantSpec::Usv3Dof(_) => Self {
                 tracking: "fig8_tracking_mse",
-                track: "fig9_track_xy",
+                track: Some("fig9_track_xy"),
                 learning_rate: "fig11_learning_rate",
-            }
+            },
+            PlantSpec::Bilinear(_) => Self {
+                tracking: "tracking_mse",
+                track: None,
+                learning_rate: "learning_rate",
+            },
         }
     }
 }

@@ -71,8 +71,8 @@ pub enum PlantSpec {
     /// The paper's USV experiment model: commands (rudder δ in rad, thruster command),
     /// tracked outputs (ψ in rad, surge speed u in m/s).
     UsvPaper(UsvPaperSpec),
-    /// The 3-DOF surface vessel of Eqs. 74–76: commands (τ_u in N, τ_r in N·m), tracked
-    /// outputs (ψ, u).
+    /// The 3-DOF surface vessel of Eqs. 74–76: commands (τ_r in N·m, τ_u in N), in the order
+    /// of the tracked outputs they mainly drive (ψ, u).
     Usv3Dof(Usv3DofSpec),
     /// The MIMO bilinear check plant of Ali, Al-Sunni and Shafiq (2006) (DESIGN.md):
     /// discrete-time, two inputs, two outputs.
@@ -138,7 +138,7 @@ pub struct Usv3DofSpec {
     /// The model's parameters (default CyberShip II).
     #[serde(default = "Usv3DofParams::cybership2")]
     pub params: Usv3DofParams,
-    /// Limits on (τ_u, τ_r), N and N·m (`None`: unlimited).
+    /// Limits on the commands (τ_r, τ_u), N·m and N (`None`: unlimited).
     #[serde(default)]
     pub force_limits: Option<[f64; 2]>,
 }
@@ -344,7 +344,7 @@ pub struct ClaimSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
     /// The U-model IMC controller.
-    Umodel(UModelSpec),
+    Umodel(Box<UModelSpec>),
     /// The fuzzy logic controller, one channel per tracked output.
     Fuzzy(BaselineSpec<FuzzySettings>),
     /// The sliding mode controller, one channel per tracked output.
@@ -565,7 +565,11 @@ impl Scenario {
             if channel.times_s[0] != 0.0 {
                 return bad(&format!("{field}.times_s"), "must start at 0");
             }
-            if channel.times_s.windows(2).any(|w| !(w[1] > w[0])) {
+            if channel
+                .times_s
+                .windows(2)
+                .any(|w| w[1].is_nan() || w[1] <= w[0])
+            {
                 return bad(&format!("{field}.times_s"), "must be strictly increasing");
             }
             if channel
@@ -647,17 +651,17 @@ impl Scenario {
 
     fn validate_plant(&self, file: &str) -> Result<(), SimError> {
         let bad = |field: &str, reason: &str| Err(SimError::scenario(file, field, reason));
+        let not_positive = |v: f64| v.is_nan() || v <= 0.0;
         match &self.plant {
             PlantSpec::Rov(rov) => {
-                if rov.thrust_limit_n.is_some_and(|l| !(l > 0.0)) {
+                if rov.thrust_limit_n.is_some_and(not_positive) {
                     return bad(
                         "plant.thrust_limit_n",
                         "must be positive (omit it for no limit)",
                     );
                 }
-                if !(rov.heading.kp.is_finite() && rov.heading.kp >= 0.0)
-                    || !(rov.heading.kd.is_finite() && rov.heading.kd >= 0.0)
-                {
+                let gain = |g: f64| g.is_finite() && g >= 0.0;
+                if !(gain(rov.heading.kp) && gain(rov.heading.kd)) {
                     return bad("plant.heading", "gains must be finite and ≥ 0");
                 }
                 if rov.substeps == 0 || rov.substeps > 1000 {
@@ -673,7 +677,7 @@ impl Scenario {
             PlantSpec::Usv3Dof(usv) => {
                 if usv
                     .force_limits
-                    .is_some_and(|limits| limits.iter().any(|l| !(*l > 0.0)))
+                    .is_some_and(|limits| limits.iter().copied().any(not_positive))
                 {
                     return bad(
                         "plant.force_limits",
@@ -682,7 +686,7 @@ impl Scenario {
                 }
             }
             PlantSpec::Bilinear(bilinear) => {
-                if bilinear.input_limit.is_some_and(|l| !(l > 0.0)) {
+                if bilinear.input_limit.is_some_and(not_positive) {
                     return bad("plant.input_limit", "must be positive (omit it for none)");
                 }
             }

@@ -15,7 +15,7 @@ pub const MAX_MEASURED: usize = 4;
 #[derive(Debug, Clone)]
 pub enum Vehicle {
     /// The ROV with allocator and heading hold.
-    Rov(RovVehicle),
+    Rov(Box<RovVehicle>),
     /// The paper's USV model with its thruster faults.
     UsvPaper(UsvPaperVehicle),
     /// The 3-DOF surface vessel.
@@ -45,13 +45,13 @@ impl Vehicle {
     /// [`SimError::Plant`] when the parameters are invalid.
     pub fn new(spec: &PlantSpec, uncertainty: Option<&RovUncertainty>) -> Result<Self, SimError> {
         Ok(match spec {
-            PlantSpec::Rov(rov) => Self::Rov(RovVehicle::new(rov, uncertainty)?),
+            PlantSpec::Rov(rov) => Self::Rov(Box::new(RovVehicle::new(rov, uncertainty)?)),
             PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaperVehicle {
                 usv: UsvPaper::new(usv.params)?,
                 thruster_efficiency: 1.0,
                 thruster_stuck: None,
             }),
-            PlantSpec::Usv3Dof(usv) => Self::Usv3Dof(Usv3Dof::new(usv.params.clone())?),
+            PlantSpec::Usv3Dof(usv) => Self::Usv3Dof(Usv3Dof::new(usv.params)?),
             PlantSpec::Bilinear(_) => Self::Bilinear(Bilinear::default()),
         })
     }
@@ -88,7 +88,7 @@ impl Vehicle {
         match self {
             Self::Rov(_) => &["X_n", "Y_n", "Z_n"],
             Self::UsvPaper(_) => &["rudder_rad", "thruster_cmd"],
-            Self::Usv3Dof(_) => &["tau_u_n", "tau_r_nm"],
+            Self::Usv3Dof(_) => &["tau_r_nm", "tau_u_n"],
             Self::Bilinear(_) => &["u1", "u2"],
         }
     }
@@ -161,7 +161,8 @@ impl Vehicle {
             Self::Rov(rov) => rov.step(sample_period_s, command),
             Self::UsvPaper(usv) => usv.step(sample_period_s, command),
             Self::Usv3Dof(usv) => {
-                usv.step(sample_period_s, command)?;
+                // The plant takes (τ_u, τ_r); commands come in the tracked outputs' order.
+                usv.step(sample_period_s, &[command[1], command[0]])?;
                 Ok(false)
             }
             Self::Bilinear(plant) => {
@@ -274,7 +275,7 @@ impl RovVehicle {
             ));
         }
         if let Some(yaw) = spec.quadratic_yaw_damping {
-            let mut damping = params.damping.clone();
+            let mut damping = params.damping;
             damping.quadratic[5] = yaw;
             params = params.with_damping(damping);
         }
