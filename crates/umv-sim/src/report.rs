@@ -49,6 +49,7 @@ pub fn report_markdown(reproduction: &Reproduction, figures: &str) -> String {
         env!("CARGO_PKG_VERSION")
     );
     let _ = writeln!(out, "{}", PREAMBLE);
+    write_summary(&mut out, reproduction);
     for experiment in &reproduction.experiments {
         write_experiment(&mut out, experiment, figures);
     }
@@ -115,6 +116,56 @@ switching gains relative to the channel's command limit (umv_control::sliding_mo
 the USV's surge SMC uses an integral sliding surface, since the paper's rate surface \
 limit-cycles on the non-minimum-phase Eq. 81.
 ";
+
+/// Controllers of the summary table: the paper's U-model, ours, and the fair comparison.
+const SUMMARY_CONTROLLERS: [&str; 6] = [
+    "u-model-paper",
+    "u-model",
+    "u-model-tuned",
+    "flc-tuned",
+    "smc-tuned",
+    "pid-tuned",
+];
+
+/// One line per experiment: the summed table MSE (the tuning objective on the nominal
+/// scenario) of the key controllers, and the lowest of the fair comparison.
+fn write_summary(out: &mut String, reproduction: &Reproduction) {
+    let _ = writeln!(out, "## Summary\n");
+    let _ = writeln!(
+        out,
+        "Summed MSE over every cell of each experiment's tables (lower is better; `diverged` \
+         for a run that did not complete); the lowest of the tuned controllers is in bold.\n"
+    );
+    let header: Vec<String> = SUMMARY_CONTROLLERS.iter().map(|c| format!("`{c}`")).collect();
+    let _ = writeln!(out, "| experiment | {} |", header.join(" | "));
+    let _ = writeln!(out, "|---|{}", "---|".repeat(SUMMARY_CONTROLLERS.len()));
+    for experiment in &reproduction.experiments {
+        let objective = |name: &str| {
+            experiment
+                .comparison
+                .runs
+                .iter()
+                .find(|run| run.controller == name)
+                .map(|run| run.objective())
+        };
+        let best = SUMMARY_CONTROLLERS
+            .iter()
+            .filter(|name| name.ends_with("-tuned"))
+            .filter_map(|name| objective(name).map(|v| (*name, v)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(name, _)| name);
+        let cells: Vec<String> = SUMMARY_CONTROLLERS
+            .iter()
+            .map(|name| match objective(name) {
+                None => "—".to_string(),
+                Some(v) if Some(*name) == best => format!("**{}**", format_mse(v)),
+                Some(v) => format_mse(v),
+            })
+            .collect();
+        let _ = writeln!(out, "| `{}` | {} |", experiment.scenario.name, cells.join(" | "));
+    }
+    let _ = writeln!(out);
+}
 
 fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
     let scenario = &experiment.scenario;
