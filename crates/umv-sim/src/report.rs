@@ -136,7 +136,10 @@ fn write_summary(out: &mut String, reproduction: &Reproduction) {
         "Summed MSE over every cell of each experiment's tables (lower is better; `diverged` \
          for a run that did not complete); the lowest of the tuned controllers is in bold.\n"
     );
-    let header: Vec<String> = SUMMARY_CONTROLLERS.iter().map(|c| format!("`{c}`")).collect();
+    let header: Vec<String> = SUMMARY_CONTROLLERS
+        .iter()
+        .map(|c| format!("`{c}`"))
+        .collect();
     let _ = writeln!(out, "| experiment | {} |", header.join(" | "));
     let _ = writeln!(out, "|---|{}", "---|".repeat(SUMMARY_CONTROLLERS.len()));
     for experiment in &reproduction.experiments {
@@ -162,7 +165,12 @@ fn write_summary(out: &mut String, reproduction: &Reproduction) {
                 Some(v) => format_mse(v),
             })
             .collect();
-        let _ = writeln!(out, "| `{}` | {} |", experiment.scenario.name, cells.join(" | "));
+        let _ = writeln!(
+            out,
+            "| `{}` | {} |",
+            experiment.scenario.name,
+            cells.join(" | ")
+        );
     }
     let _ = writeln!(out);
 }
