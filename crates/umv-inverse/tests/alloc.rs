@@ -1,66 +1,25 @@
 //! The MIMO solve allocates nothing: 10,000 solves under a counting global allocator.
 //!
-//! Its own test binary, because it replaces the global allocator. The counter is per
-//! thread, so the test harness's own allocations on other threads do not count.
+//! Its own test binary, because it replaces the global allocator; stats_alloc counts without
+//! unsafe code of ours.
 
-// The allocator wrapper needs `unsafe impl GlobalAlloc`; the library itself forbids unsafe
-// code (`#![forbid(unsafe_code)]` in src/lib.rs).
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+use std::alloc::System;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use umv_inverse::{Limits, Matrix, PolynomialModel, Solver, SolverSettings, Vector};
 
-thread_local! {
-    /// Allocations (alloc, alloc_zeroed, realloc) made by this thread.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-/// The system allocator, counting calls per thread.
-struct Counting;
-
-fn count() {
-    // `try_with`: the thread-local may be gone during thread teardown.
-    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-}
-
-// SAFETY: every method forwards to `System` with the caller's arguments unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: forwarded contract.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: forwarded contract.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: forwarded contract.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded contract.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
-/// Allocations made by `f` on this thread.
+/// Number of heap allocations (and reallocations) made while `f` runs. The counter is
+/// global, so the checks below run one after another in a single test.
 fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
+    let region = Region::new(GLOBAL);
     f();
-    ALLOCATIONS.with(Cell::get) - before
+    let change = region.change();
+    change.allocations + change.reallocations
 }
 
 /// A model with a dominant diagonal linear term and small higher powers.
@@ -80,8 +39,17 @@ fn model(rng: &mut ChaCha8Rng, r: usize, n: usize, degree: usize) -> PolynomialM
     model
 }
 
+/// One test only: the counter is global, and a second test running on another thread would
+/// be counted too.
 #[test]
 fn ten_thousand_solves_allocate_nothing() {
+    // The counter works: an allocation inside the measured closure is seen.
+    let seen = allocations_in(|| {
+        let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(64));
+        std::hint::black_box(&v);
+    });
+    assert_eq!(seen, 1);
+
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     // Square, tall (Gauss–Newton), wide (minimum norm), and a rank-deficient model with
     // tight limits (damped steps, active limits): every branch of the solver.
@@ -137,14 +105,4 @@ fn ten_thousand_solves_allocate_nothing() {
         allocations, 0,
         "{allocations} allocations in {solves} solves"
     );
-}
-
-/// The counter works: an allocation inside the measured closure is seen.
-#[test]
-fn the_counter_sees_an_allocation() {
-    let allocations = allocations_in(|| {
-        let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(64));
-        std::hint::black_box(&v);
-    });
-    assert_eq!(allocations, 1);
 }
