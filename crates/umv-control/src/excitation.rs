@@ -104,8 +104,15 @@ impl Excitation {
                 got: amplitude.len(),
             });
         }
-        if amplitude.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
-            return Err(invalid("excitation amplitude", "must be finite and ≥ 0"));
+        // 2a finite: the level is drawn from [−a, a], whose width must be finite.
+        if amplitude
+            .iter()
+            .any(|a| !(a.is_finite() && *a >= 0.0 && (2.0 * a).is_finite()))
+        {
+            return Err(invalid(
+                "excitation amplitude",
+                "must be finite and ≥ 0 (at most f64::MAX / 2)",
+            ));
         }
         let channels = limits.len();
         Ok(Self {

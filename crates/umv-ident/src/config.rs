@@ -18,6 +18,9 @@ pub const MAX_DEGREE: usize = 5;
 pub const MAX_NEURONS: usize = 16;
 /// Largest number of past outputs (lags) in the free response.
 pub const MAX_LAGS: usize = 8;
+/// Largest prediction horizon H, samples (100 s at the paper's 100 Hz): the learner keeps
+/// the last H regressors, so H bounds its memory.
+pub const MAX_HORIZON: usize = 10_000;
 
 /// Structure of a MIMO U-model with r outputs and n inputs (Eq. 12):
 ///
@@ -217,6 +220,9 @@ impl UModelConfig {
         }
         if !(1..=MAX_DEGREE).contains(&self.degree) {
             return bad("degree", "must be between 1 and 5");
+        }
+        if self.horizon.max() > MAX_HORIZON {
+            return bad("horizon", "must be at most 10000 samples");
         }
         match &self.horizon {
             Horizon::Uniform(h) if *h == 0 => return bad("horizon", "must be at least 1"),

@@ -76,8 +76,8 @@ mod rbf;
 #[cfg(feature = "std")]
 pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch};
 pub use config::{
-    FreeResponse, Horizon, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, MAX_LAGS, MAX_NEURONS,
-    RbfConfig, UModelConfig,
+    FreeResponse, Horizon, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, MAX_HORIZON, MAX_LAGS,
+    MAX_NEURONS, RbfConfig, UModelConfig,
 };
 pub use error::IdentError;
 pub use history::OutputHistory;

@@ -79,16 +79,8 @@ pub fn build_umodel(
     limits: CommandLimits,
     seed: u64,
 ) -> Result<UModelController, SimError> {
-    let settings = UModelSettings {
-        model: spec.model.clone(),
-        adaptation: spec.adaptation,
-        adaptive: spec.adaptive,
-        filter: spec.filter.clone(),
-        solver: spec.solver,
-        sample_period_s: scenario.sample_period_s,
-    };
-    let mut controller =
-        UModelController::new(settings, limits.clone())?.with_name(spec.name.clone());
+    let mut controller = UModelController::new(umodel_settings(scenario, spec), limits.clone())?
+        .with_name(spec.name.clone());
     if let Initialisation::Batch {
         excitation,
         duration_s,
@@ -106,6 +98,46 @@ pub fn build_umodel(
         controller.set_initial_parameters(&fit.parameters)?;
     }
     Ok(controller)
+}
+
+/// The U-model controller's settings of a spec (the sample period is the scenario's).
+fn umodel_settings(scenario: &Scenario, spec: &UModelSpec) -> UModelSettings {
+    UModelSettings {
+        model: spec.model.clone(),
+        adaptation: spec.adaptation,
+        adaptive: spec.adaptive,
+        filter: spec.filter.clone(),
+        solver: spec.solver,
+        sample_period_s: scenario.sample_period_s,
+    }
+}
+
+/// Runs the checks of building controller `spec` for `vehicle` (the controller's own
+/// validation, and the excitation generator of a batch initialisation) without running the
+/// excitation or fitting: for validating scenario files.
+///
+/// # Errors
+///
+/// As [`build`], except that no excitation run or fit is attempted.
+pub fn check(
+    scenario: &Scenario,
+    spec: &ControllerSpec,
+    vehicle: &Vehicle,
+) -> Result<(), SimError> {
+    let ControllerSpec::Umodel(spec) = spec else {
+        return build(scenario, spec, vehicle, scenario.seed).map(drop);
+    };
+    let limits = vehicle.command_limits(&scenario.plant)?;
+    UModelController::new(umodel_settings(scenario, spec), limits.clone())?;
+    if let Initialisation::Batch { excitation, .. } = &spec.initialisation {
+        Excitation::new(
+            excitation.clone(),
+            limits,
+            scenario.sample_period_s,
+            scenario.seed,
+        )?;
+    }
+    Ok(())
 }
 
 /// Runs a copy of `vehicle` open loop under `excitation` for `duration_s`, logging the

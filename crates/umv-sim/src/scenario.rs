@@ -602,6 +602,9 @@ impl Scenario {
             {
                 return bad(&format!("{field}.channel_names"), "one name per channel");
             }
+            if table.windows_s.is_empty() {
+                return bad(&format!("{field}.windows_s"), "at least one window");
+            }
             for window in &table.windows_s {
                 if !(window[0].is_finite()
                     && window[1] > window[0]
@@ -632,16 +635,28 @@ impl Scenario {
                         "must be [window][channel] like windows_s and channels",
                     );
                 }
+                if rows
+                    .iter()
+                    .flatten()
+                    .any(|mse| !(mse.is_finite() && *mse >= 0.0))
+                {
+                    return bad(
+                        &format!("{field}.paper.{controller}"),
+                        "the paper's figures are MSEs: finite and ≥ 0",
+                    );
+                }
             }
         }
         if self.controllers.is_empty() {
             return bad("controllers", "at least one controller");
         }
+        // Valid: validate_plant built it.
+        let vehicle = crate::vehicle::Vehicle::new(&self.plant, None)?;
         for (i, a) in self.controllers.iter().enumerate() {
             if self.controllers[..i].iter().any(|b| b.name() == a.name()) {
                 return bad(&format!("controllers[{i}].name"), "names must be unique");
             }
-            self.validate_controller(file, i, a)?;
+            self.validate_controller(file, i, a, &vehicle)?;
         }
         if let Some(sweep) = &self.sweep {
             sweep.validate(self, file)?;
@@ -691,6 +706,22 @@ impl Scenario {
                 }
             }
             PlantSpec::UsvPaper(_) => {}
+        }
+        let substeps = match &self.plant {
+            PlantSpec::UsvPaper(usv) => usv.params.substeps,
+            PlantSpec::Usv3Dof(usv) => usv.params.substeps,
+            _ => 1,
+        };
+        if substeps > 1000 {
+            return bad("plant.params.substeps", "must be between 1 and 1000");
+        }
+        // The plant's own checks (masses, added mass, damping, Nomoto constants, limits).
+        if let Err(err) = crate::vehicle::Vehicle::new(&self.plant, None) {
+            let field = match self.plant {
+                PlantSpec::Rov(_) => "plant",
+                _ => "plant.params",
+            };
+            return bad(field, &err.to_string());
         }
         Ok(())
     }
@@ -798,6 +829,7 @@ impl Scenario {
         file: &str,
         i: usize,
         spec: &ControllerSpec,
+        vehicle: &crate::vehicle::Vehicle,
     ) -> Result<(), SimError> {
         let field = format!("controllers[{i}] ({})", spec.name());
         let tracked = self.tracked();
@@ -818,9 +850,17 @@ impl Scenario {
                 if let Err(err) = spec.solver.validate() {
                     return bad(err.to_string());
                 }
+                if spec.solver.max_iterations > 10_000 {
+                    return bad("solver.max_iterations must be at most 10000 per sample".into());
+                }
                 if let Initialisation::Batch { duration_s, .. } = spec.initialisation {
                     if !(duration_s.is_finite() && duration_s > 0.0) {
                         return bad("initialisation.duration_s must be finite and positive".into());
+                    }
+                    if duration_s / self.sample_period_s > 10_000_000.0 {
+                        return bad(
+                            "initialisation.duration_s: more than 10 million samples".into()
+                        );
                     }
                 }
                 tracked
@@ -853,6 +893,10 @@ impl Scenario {
         if channels != tracked {
             return bad(format!("needs {tracked} channels, has {channels}"));
         }
+        // The controller's own checks, by building it (no batch fit).
+        if let Err(err) = crate::controllers::check(self, spec, vehicle) {
+            return bad(err.to_string());
+        }
         Ok(())
     }
 }
@@ -880,33 +924,71 @@ fn key_offset(text: &str, start: usize, key: &str) -> Option<usize> {
     None
 }
 
-/// The dotted key path of the TOML key or table enclosing byte `offset`, best effort: the
-/// last `[table]` header before it and the key on its line.
+/// The dotted key path of the TOML key or table at byte `offset`, best effort: the last
+/// `[table]` header at or before it (arrays of tables with their index, `controllers[2]`)
+/// and the key on its line.
 fn field_at(text: &str, offset: usize) -> String {
-    let before = &text[..offset.min(text.len())];
-    let table = before
-        .lines()
-        .rev()
-        .find_map(|line| {
-            let line = line.trim();
-            line.starts_with('[').then(|| {
-                line.trim_matches(|c| c == '[' || c == ']')
-                    .trim()
-                    .to_string()
-            })
-        })
-        .unwrap_or_default();
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let mut start = offset.min(text.len());
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next().unwrap_or_default();
+    // Every header up to this line; each array of tables counts its entries, and an entry
+    // restarts the counts of the arrays nested in it.
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    let mut table = String::new();
+    for candidate in text[..line_start + line.len()].lines() {
+        let Some((path, array)) = table_header(candidate) else {
+            continue;
+        };
+        if array {
+            counts.retain(|(nested, _)| !nested.starts_with(&format!("{path}.")));
+            match counts.iter_mut().find(|(p, _)| *p == path) {
+                Some((_, count)) => *count += 1,
+                None => counts.push((path.clone(), 0)),
+            }
+        }
+        let mut raw = String::new();
+        table.clear();
+        for segment in path.split('.') {
+            if !raw.is_empty() {
+                raw.push('.');
+                table.push('.');
+            }
+            raw.push_str(segment);
+            table.push_str(segment);
+            if let Some((_, count)) = counts.iter().find(|(p, _)| *p == raw) {
+                table.push_str(&format!("[{count}]"));
+            }
+        }
+    }
     let key = line
         .split('=')
         .next()
         .map(str::trim)
-        .filter(|key| !key.is_empty() && !key.starts_with('['))
+        .filter(|key| !key.is_empty() && table_header(key).is_none() && !key.starts_with('['))
         .unwrap_or_default();
     match (table.is_empty(), key.is_empty()) {
         (true, _) => key.to_string(),
         (false, true) => table,
         (false, false) => format!("{table}.{key}"),
     }
+}
+
+/// The path of a table header line (`[a.b]` gives `a.b`, `[[a]]` gives `a` and `true` for
+/// an array of tables), or `None` for any other line (e.g. `[0.0, 20.0],` in an array).
+fn table_header(line: &str) -> Option<(String, bool)> {
+    let line = line.trim();
+    let (inner, array) = match line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
+        Some(inner) => (inner, true),
+        None => (line.strip_prefix('[')?.strip_suffix(']')?, false),
+    };
+    let inner = inner.trim();
+    let first = inner.chars().next()?;
+    let key_like = (first.is_ascii_alphabetic() || first == '_')
+        && inner
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-. ".contains(c));
+    key_like.then(|| (inner.replace(' ', ""), array))
 }

@@ -5,3 +5,5 @@ mod metrics;
 mod plots;
 mod reproduce;
 mod scenario;
+mod sweep;
+mod fuzz;

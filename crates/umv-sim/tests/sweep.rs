@@ -583,12 +583,12 @@ fn a_sensor_noise_event_adds_noise_from_its_start_only() {
     let record = umv_sim::simulate(&rov, &spec, &RunOptions::default()).expect("runs");
     let (mut before, mut after) = (0.0f64, [Vec::new(), Vec::new(), Vec::new()]);
     for k in 0..record.samples() {
-        for c in 0..3 {
+        for (c, after) in after.iter_mut().enumerate() {
             let noise = record.measurement[3 * k + c] - record.output[4 * k + c];
             if record.time_s[k] < 10.0 - 1e-9 {
                 before = before.max(noise.abs());
             } else {
-                after[c].push(noise);
+                after.push(noise);
             }
         }
     }
