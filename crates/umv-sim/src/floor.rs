@@ -179,7 +179,11 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
 /// ∫₀^∞ e² dt ≥ 2Δ²/z (Qiu and Davison 1993; Morari and Zafiriou 1989, Sec. 4.1). The window
 /// floor is the sum of 2Δ²/z over the steps in the window divided by its length (the tail
 /// beyond the window, of weight e^{−zT}, is negligible for windows much longer than 1/z).
-pub fn right_half_plane_zero_floor(zero: f64, step_sizes_at: &[(f64, f64)], window: [f64; 2]) -> f64 {
+pub fn right_half_plane_zero_floor(
+    zero: f64,
+    step_sizes_at: &[(f64, f64)],
+    window: [f64; 2],
+) -> f64 {
     let energy: f64 = step_sizes_at
         .iter()
         .filter(|(t, _)| *t >= window[0] - 1e-9 && *t < window[1] - 1e-9)
@@ -190,7 +194,12 @@ pub fn right_half_plane_zero_floor(zero: f64, step_sizes_at: &[(f64, f64)], wind
 
 /// The right-half-plane-zero floor of each cell of `table` whose channel is `channel`
 /// (NaN for other channels), for the reference schedule of the scenario.
-pub fn zero_floor_table(scenario: &Scenario, table: &TableSpec, channel: usize, zero: f64) -> Vec<Vec<f64>> {
+pub fn zero_floor_table(
+    scenario: &Scenario,
+    table: &TableSpec,
+    channel: usize,
+    zero: f64,
+) -> Vec<Vec<f64>> {
     let reference = Reference::new(&scenario.reference);
     let mut r = vec![0.0; scenario.tracked()];
     let mut steps = Vec::new();

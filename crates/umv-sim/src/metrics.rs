@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::record::Record;
-use crate::scenario::TableSpec;
 use crate::reference::Reference;
+use crate::scenario::TableSpec;
 
 /// Band of the 2 % settling time, as a fraction of the step size.
 pub const SETTLING_BAND: f64 = 0.02;
