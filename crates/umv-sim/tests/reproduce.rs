@@ -91,8 +91,8 @@ fn the_u_model_learning_from_scratch_converges_on_the_bilinear_plant() {
     let run = &experiment.comparison.runs[0];
     assert_eq!(run.controller, "u-model");
     let windows = &run.tables[0];
-    for channel in 0..2 {
-        let (first, last) = (windows[0][channel], windows[windows.len() - 1][channel]);
+    let (first_window, last_window) = (&windows[0], &windows[windows.len() - 1]);
+    for (channel, (&first, &last)) in first_window.iter().zip(last_window).enumerate() {
         assert!(
             last < first / 10.0,
             "y{}: {first:e} then {last:e}",
