@@ -18,7 +18,7 @@ pub struct RunResult {
     pub record: Record,
     /// Whole-run metrics.
     pub summary: RunSummary,
-    /// The scenario's tables for this run: [table][window][channel] MSE.
+    /// The scenario's tables for this run: `[table][window][channel]` MSE.
     pub tables: Vec<Vec<Vec<f64>>>,
 }
 

@@ -126,7 +126,7 @@ impl Axis {
     }
 }
 
-/// The floor of each cell of `table` ([window][channel] MSE) for the ROV scenario, the axes
+/// The floor of each cell of `table` (`[window][channel]` MSE) for the ROV scenario, the axes
 /// limited to `max_force_n` (per tracked channel).
 pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Vec<Vec<f64>> {
     let h = scenario.sample_period_s;

@@ -28,7 +28,7 @@ pub fn window_mse(record: &Record, channel: usize, start_s: f64, end_s: f64) -> 
     }
 }
 
-/// The cells of a table for a run: [window][channel] windowed MSE.
+/// The cells of a table for a run: `[window][channel]` windowed MSE.
 pub fn table_mse(record: &Record, table: &TableSpec) -> Vec<Vec<f64>> {
     table
         .windows_s

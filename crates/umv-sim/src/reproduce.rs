@@ -64,7 +64,7 @@ pub struct Experiment {
     pub file: String,
     /// Every controller's run.
     pub comparison: Comparison,
-    /// Per table, a floor [window][channel] where one is known: the bang-bang response of
+    /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
     /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
     pub floors: Vec<Option<Vec<Vec<f64>>>>,
 }

@@ -313,7 +313,7 @@ pub struct TableSpec {
     pub channel_names: Vec<String>,
     /// Time windows [start, end) in s.
     pub windows_s: Vec<[f64; 2]>,
-    /// The paper's figures: controller role (`u-model`, `flc`, `smc`) → [window][channel]
+    /// The paper's figures: controller role (`u-model`, `flc`, `smc`) → `[window][channel]`
     /// MSE as printed.
     #[serde(default)]
     pub paper: BTreeMap<String, Vec<Vec<f64>>>,

@@ -1315,7 +1315,7 @@ impl SweepTable {
     }
 
     /// Successes per controller and fault label (`none` first, then the labels in sorted
-    /// order): [controller][label] (runs, successes).
+    /// order): `[controller][label]` (runs, successes).
     pub fn fault_breakdown(&self) -> (Vec<String>, Vec<Vec<(usize, usize)>>) {
         let mut labels: Vec<String> = self
             .rows
