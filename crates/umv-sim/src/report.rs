@@ -10,13 +10,24 @@ use crate::scenario::{ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
 /// The paper's three controllers, as roles.
 pub const ROLES: [&str; 3] = ["u-model", "flc", "smc"];
 
-/// Which of our controllers plays each role in the two comparisons: the paper's presets
-/// taken literally, and the fair one (every controller tuned with the same budget).
-pub fn role_controller(role: &str, fair: bool) -> String {
-    match (role, fair) {
-        ("u-model", false) => "u-model-paper".to_string(),
-        (role, false) => role.to_string(),
-        (role, true) => format!("{role}-tuned"),
+/// The three comparisons a claim is checked in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Comparison {
+    /// The paper's three controllers taken literally: `u-model-paper`, `flc`, `smc`.
+    Presets,
+    /// Our U-model design against the paper's baselines: `u-model`, `flc`, `smc`.
+    Ours,
+    /// Every controller tuned with the same budget: `u-model-tuned`, `flc-tuned`,
+    /// `smc-tuned`.
+    Fair,
+}
+
+/// Which of our controllers plays `role` in a comparison.
+pub fn role_controller(role: &str, comparison: Comparison) -> String {
+    match (role, comparison) {
+        ("u-model", Comparison::Presets) => "u-model-paper".to_string(),
+        (role, Comparison::Presets | Comparison::Ours) => role.to_string(),
+        (role, Comparison::Fair) => format!("{role}-tuned"),
     }
 }
 
@@ -82,9 +93,11 @@ not give are ours, stated in the scenario files.
 (`umv_sim::tuning`: a coordinate pattern search in log space minimising the summed MSE of \
 the tables on the nominal scenario). The **fair comparison** is between these.
 
-Ranking claims are checked twice: among the paper's presets (`u-model-paper`, `flc`, `smc`) \
-and in the fair comparison (`u-model-tuned`, `flc-tuned`, `smc-tuned`). A claim holds when \
-the named controller has the lowest MSE of the three in every cell the claim covers.
+Ranking claims are checked three times: among the paper's controllers as we run them \
+(`u-model-paper`, `flc`, `smc`), with our U-model in place of the paper's (`u-model`, `flc`, \
+`smc`), and in the fair comparison (`u-model-tuned`, `flc-tuned`, `smc-tuned`). A claim \
+holds when the named controller has the lowest MSE of the three in every cell the claim \
+covers.
 ";
 
 const DIFFERENCES: &str = "\
@@ -267,11 +280,14 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
         let _ = writeln!(out, "Claims of the paper about {}:\n", table.name);
         for claim in &table.claims {
             let paper = check_paper_claim(table, claim);
-            let presets = check_claim(runs, t, table, claim, false);
-            let fair = check_claim(runs, t, table, claim, true);
+            let presets = check_claim(runs, t, table, claim, Comparison::Presets);
+            let ours = check_claim(runs, t, table, claim, Comparison::Ours);
+            let fair = check_claim(runs, t, table, claim, Comparison::Fair);
             let _ = writeln!(
                 out,
-                "- *{}* — in the paper's own table: {paper}; our presets: {presets}; fair comparison: {fair}.",
+                "- *{}* — in the paper's own table: {paper}; the paper's controllers in our runs: \
+                 {presets}; our U-model against the paper's baselines: {ours}; fair comparison: \
+                 {fair}.",
                 claim.text
             );
         }
@@ -347,10 +363,10 @@ fn check_claim(
     t: usize,
     table: &TableSpec,
     claim: &ClaimSpec,
-    fair: bool,
+    comparison: Comparison,
 ) -> String {
     verdict(table, claim, |role, w, c| {
-        let name = role_controller(role, fair);
+        let name = role_controller(role, comparison);
         runs.iter()
             .find(|run| run.controller == name)
             .map(|run| run.tables[t][w][c])
