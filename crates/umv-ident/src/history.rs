@@ -50,7 +50,12 @@ impl OutputHistory {
             self.newest = 0;
             self.empty = false;
         } else {
-            self.newest = (self.newest + 1) % self.depth;
+            // The next slot, wrapping (no division on the per-sample path).
+            self.newest = if self.newest + 1 == self.depth {
+                0
+            } else {
+                self.newest + 1
+            };
             let start = self.newest * self.outputs;
             self.data[start..start + self.outputs].copy_from_slice(y);
         }
@@ -58,7 +63,17 @@ impl OutputHistory {
 
     /// Output `output` measured `lag` samples before the newest (`lag < depth`).
     pub fn get(&self, lag: usize, output: usize) -> f64 {
-        let slot = (self.newest + self.depth - lag % self.depth) % self.depth;
+        // (newest − lag) mod depth, without a division for the usual lag < depth.
+        let lag = if lag < self.depth {
+            lag
+        } else {
+            lag % self.depth
+        };
+        let slot = if lag <= self.newest {
+            self.newest - lag
+        } else {
+            self.newest + self.depth - lag
+        };
         self.data[slot * self.outputs + output]
     }
 

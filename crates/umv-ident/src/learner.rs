@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use crate::config::MAX_DIM;
 use crate::history::OutputHistory;
 use crate::learning_rate::Adaptation;
-use crate::model::{check_finite, check_len};
+use crate::model::{check_finite, check_len, dot};
 use crate::nlms::{Nlms, UpdateReport};
 use crate::{IdentError, UModel};
 
@@ -39,8 +39,11 @@ pub struct OnlineLearner {
     history: OutputHistory,
     /// Φ_k under construction.
     current: Vec<f64>,
-    /// Row ρ of Φ_{k−H_ρ} for every row: the regressor each row learns from now.
+    /// Row ρ of Φ_{k−H_ρ} for every row: the regressor each row learns from now (unused
+    /// when every row has the same horizon: that regressor is then a slot of the ring).
     composite: Vec<f64>,
+    /// Whether every row has the same horizon.
+    shared_horizon: bool,
     /// Whether Φ_k was made from a missing measurement.
     current_missing: bool,
     /// Whether Φ_k was made from a stale measurement (or from a history that still holds a
@@ -76,7 +79,9 @@ impl OnlineLearner {
         let nlms = Nlms::new(adaptation, &model)?;
         let horizon = model.max_horizon();
         let len = model.layout().len();
+        let shared_horizon = (0..model.outputs()).all(|row| model.horizon(row) == horizon);
         Ok(Self {
+            shared_horizon,
             history: model.new_history(),
             current: vec![0.0; len],
             composite: vec![0.0; len],
@@ -172,28 +177,45 @@ impl OnlineLearner {
             self.model.row_len(),
             self.model.max_horizon(),
         );
+        let len = self.current.len();
+        // With one horizon for every row, all rows learn from the same past regressor: its
+        // ring slot is the regressor. Otherwise each row's block is gathered into
+        // `composite`.
+        let shared = self.shared_horizon;
         let mut active = [false; MAX_DIM];
+        let mut predictions = [0.0; MAX_DIM];
+        let mut slot = 0;
         for (row, active) in active.iter_mut().enumerate().take(rows) {
             let horizon = self.model.horizon(row);
-            // Φ_{k−H_ρ} was committed H_ρ samples ago.
-            let slot = (self.head + depth - horizon) % depth;
+            // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod depth.
+            slot = if horizon <= self.head {
+                self.head - horizon
+            } else {
+                self.head + depth - horizon
+            };
             if self.ring_filled < horizon || self.ring_missing[slot] {
                 continue;
             }
             let block = row * p..(row + 1) * p;
-            let start = slot * self.current.len();
-            self.composite[block.clone()]
-                .copy_from_slice(&self.ring[start + block.start..start + block.end]);
+            let past = &self.ring[slot * len..(slot + 1) * len][block.clone()];
+            if !shared {
+                self.composite[block].copy_from_slice(past);
+            }
+            predictions[row] = dot(self.model.row_parameters(row), past);
             let scale = self.model.output_scale()[row];
-            observation.prediction[row] =
-                Some(self.model.predict_row_scaled(row, &self.composite) * scale);
+            observation.prediction[row] = Some(predictions[row] * scale);
             *active = self.adapting && self.hold_covers(horizon) && !self.ring_stale[slot];
         }
         let mut result = Ok(());
         if active.iter().any(|&a| a) {
+            let phi = if shared {
+                &self.ring[slot * len..(slot + 1) * len]
+            } else {
+                &self.composite[..]
+            };
             match self
                 .nlms
-                .update_rows(&mut self.model, &self.composite, y, &active)
+                .update_predicted(&mut self.model, phi, y, &active, &predictions)
             {
                 Ok(report) => observation.update = Some(report),
                 Err(err) => result = Err(err),
@@ -305,7 +327,11 @@ impl OnlineLearner {
         self.ring_missing[slot] = self.current_missing;
         self.ring_stale[slot] = self.current_stale;
         let depth = self.model.max_horizon();
-        self.head = (self.head + 1) % depth;
+        self.head = if self.head + 1 == depth {
+            0
+        } else {
+            self.head + 1
+        };
         self.ring_filled = (self.ring_filled + 1).min(depth);
         Ok(())
     }

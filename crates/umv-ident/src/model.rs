@@ -4,7 +4,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::IdentError;
-use crate::config::{Layout, UModelConfig};
+use crate::config::{Layout, MAX_DEGREE, MAX_DIM, UModelConfig};
 use crate::history::OutputHistory;
 use crate::rbf::Rbf;
 
@@ -25,6 +25,8 @@ pub struct UModel {
     rbf: Option<Rbf>,
     input_scale: Vec<f64>,
     output_scale: Vec<f64>,
+    /// [`UModel::history_depth`], fixed by the configuration.
+    history_depth: usize,
 }
 
 impl UModel {
@@ -49,6 +51,7 @@ impl UModel {
         Ok(Self {
             theta: vec![config.initial_parameter; layout.len()],
             rbf: config.free_response.rbf.as_ref().map(Rbf::new),
+            history_depth: history_depth(&config),
             layout,
             config,
             input_scale,
@@ -137,14 +140,7 @@ impl UModel {
 
     /// How many past measurements the free response needs, including the newest.
     pub fn history_depth(&self) -> usize {
-        let free = &self.config.free_response;
-        let linear = free.linear.as_ref().map_or(0, |linear| {
-            linear
-                .lags
-                .max(usize::from(!linear.difference_scale.is_empty()))
-        });
-        let rbf = free.rbf.as_ref().map_or(0, |rbf| rbf.lag);
-        linear.max(rbf) + 1
+        self.history_depth
     }
 
     /// An output history of the depth this model needs.
@@ -226,16 +222,19 @@ impl UModel {
         check_len("regressor", phi, self.layout.len())?;
         let free = self.layout.free_len();
         let n = self.inputs();
-        for phi_row in phi.chunks_exact_mut(self.row_len()) {
-            let powers = &mut phi_row[free..];
-            for (i, (&ui, &scale)) in u.iter().zip(&self.input_scale).enumerate() {
-                let us = ui / scale;
-                let mut power = us;
-                for j in 0..self.layout.degree {
-                    powers[j * n + i] = power;
-                    power *= us;
-                }
+        // Every row carries the same powers: compute them once, copy them into each row.
+        let mut powers = [0.0; MAX_DEGREE * MAX_DIM];
+        let powers = &mut powers[..self.layout.degree * n];
+        for (i, (&ui, &scale)) in u.iter().zip(&self.input_scale).enumerate() {
+            let us = ui / scale;
+            let mut power = us;
+            for power_j in powers.iter_mut().skip(i).step_by(n) {
+                *power_j = power;
+                power *= us;
             }
+        }
+        for phi_row in phi.chunks_exact_mut(self.row_len()) {
+            phi_row[free..].copy_from_slice(powers);
         }
         Ok(())
     }
@@ -312,6 +311,18 @@ impl UModel {
         }
         Ok(())
     }
+}
+
+/// How many past measurements the free response of `config` needs, including the newest.
+fn history_depth(config: &UModelConfig) -> usize {
+    let free = &config.free_response;
+    let linear = free.linear.as_ref().map_or(0, |linear| {
+        linear
+            .lags
+            .max(usize::from(!linear.difference_scale.is_empty()))
+    });
+    let rbf = free.rbf.as_ref().map_or(0, |rbf| rbf.lag);
+    linear.max(rbf) + 1
 }
 
 /// `Σ a_i b_i`.

@@ -70,10 +70,10 @@ pub struct Nlms {
     adaptation: Adaptation,
     /// θ₀, the parameters leakage pulls towards and projection is centred on.
     anchor: Vec<f64>,
-    /// The regressor of the previous call, for the excitation gate.
+    /// The regressor of the previous call, for the excitation gate (kept only with one).
     previous: Vec<f64>,
     has_previous: bool,
-    /// The candidate parameters, checked for finiteness before they replace θ.
+    /// The updated rows of θ, checked for finiteness before they replace θ's rows.
     candidate: Vec<f64>,
 }
 
@@ -159,19 +159,58 @@ impl Nlms {
         y: &[f64],
         active: &[bool; MAX_DIM],
     ) -> Result<UpdateReport, IdentError> {
-        let rows = model.outputs();
+        self.check(model, phi, y)?;
         let p = model.row_len();
-        check_len("regressor", phi, rows * p)?;
+        let predictions = core::array::from_fn(|row| {
+            if row < model.outputs() && active[row] {
+                dot(model.row_parameters(row), &phi[row * p..(row + 1) * p])
+            } else {
+                0.0
+            }
+        });
+        self.update_checked(model, phi, y, active, &predictions)
+    }
+
+    /// [`Nlms::update_rows`] with the scaled a-priori predictions θ_ρ Φ_ρ of the active rows
+    /// already computed (by [`crate::OnlineLearner::observe`], which reports them too).
+    pub(crate) fn update_predicted(
+        &mut self,
+        model: &mut UModel,
+        phi: &[f64],
+        y: &[f64],
+        active: &[bool; MAX_DIM],
+        predictions: &[f64; MAX_DIM],
+    ) -> Result<UpdateReport, IdentError> {
+        self.check(model, phi, y)?;
+        self.update_checked(model, phi, y, active, predictions)
+    }
+
+    /// The length and finiteness checks of [`Nlms::update`].
+    fn check(&self, model: &UModel, phi: &[f64], y: &[f64]) -> Result<(), IdentError> {
+        let rows = model.outputs();
+        check_len("regressor", phi, rows * model.row_len())?;
         check_len("measurement", y, rows)?;
         check_len("parameters", model.parameters(), self.candidate.len())?;
         check_finite("regressor", phi)?;
-        check_finite("measurement", y)?;
+        check_finite("measurement", y)
+    }
 
+    /// The update of checked inputs, with `predictions[ρ] = θ_ρ Φ_ρ` for the active rows.
+    fn update_checked(
+        &mut self,
+        model: &mut UModel,
+        phi: &[f64],
+        y: &[f64],
+        active: &[bool; MAX_DIM],
+        predictions: &[f64; MAX_DIM],
+    ) -> Result<UpdateReport, IdentError> {
+        let rows = model.outputs();
+        let p = model.row_len();
         let mut report = UpdateReport::empty(rows);
         for row in (0..rows).filter(|&row| active[row]) {
             let phi_row = &phi[row * p..(row + 1) * p];
             let scale = model.output_scale()[row];
-            let prediction = model.predict_row_scaled(row, phi);
+            let prediction = predictions[row];
             let norm_sq = dot(phi_row, phi_row);
             report.prediction[row] = prediction * scale;
             report.error[row] = y[row] / scale - prediction;
@@ -189,10 +228,12 @@ impl Nlms {
                     .all(|(now, before)| squared_distance(now, before) < threshold)
         });
 
-        self.candidate.copy_from_slice(model.parameters());
-        for row in 0..rows {
+        // The updated rows go into `candidate` first, and replace θ only if all are finite.
+        let leakage = robust.leakage.unwrap_or(0.0);
+        let mut finite = true;
+        for (row, &is_active) in active.iter().enumerate().take(rows) {
             let error = report.error[row];
-            let skip = !active[row]
+            let skip = !is_active
                 || gated
                 || robust
                     .dead_zone
@@ -201,21 +242,33 @@ impl Nlms {
                 continue;
             }
             let step = report.step[row];
-            let theta = &mut self.candidate[row * p..(row + 1) * p];
-            let anchor = &self.anchor[row * p..(row + 1) * p];
-            let phi_row = &phi[row * p..(row + 1) * p];
-            let leakage = robust.leakage.unwrap_or(0.0);
-            for ((t, &a), &f) in theta.iter_mut().zip(anchor).zip(phi_row) {
-                *t += step * (error * f - leakage * (*t - a));
+            let block = row * p..(row + 1) * p;
+            let candidate = &mut self.candidate[block.clone()];
+            let theta = &model.parameters()[block.clone()];
+            let anchor = &self.anchor[block.clone()];
+            let phi_row = &phi[block];
+            for (((c, &t), &a), &f) in candidate.iter_mut().zip(theta).zip(anchor).zip(phi_row) {
+                *c = t + step * (error * f - leakage * (t - a));
             }
             if let Some(radius) = robust.projection_radius {
-                project_onto_ball(theta, anchor, radius);
+                project_onto_ball(candidate, anchor, radius);
             }
+            finite &= candidate.iter().all(|v| v.is_finite());
             report.updated[row] = true;
         }
-        check_finite("updated parameters", &self.candidate)?;
-        model.parameters_mut().copy_from_slice(&self.candidate);
-        self.previous.copy_from_slice(phi);
+        if !finite {
+            return Err(IdentError::NonFinite {
+                what: "updated parameters",
+            });
+        }
+        let theta = model.parameters_mut();
+        for row in (0..rows).filter(|&row| report.updated[row]) {
+            let block = row * p..(row + 1) * p;
+            theta[block.clone()].copy_from_slice(&self.candidate[block]);
+        }
+        if robust.excitation_threshold.is_some() {
+            self.previous.copy_from_slice(phi);
+        }
         self.has_previous = true;
         Ok(report)
     }

@@ -45,6 +45,10 @@ fn run(config: UModelConfig, adaptation: Adaptation) -> usize {
 /// be counted too.
 #[test]
 fn online_learning_allocates_nothing() {
+    // The counter is global: let the test harness's main thread reach its blocking wait for
+    // this test first (its first wait allocates, and would be counted if it fell inside a
+    // measured stretch, as it can on a loaded machine).
+    std::thread::sleep(std::time::Duration::from_millis(200));
     // The counter sees an allocation when there is one.
     let region = Region::new(GLOBAL);
     std::hint::black_box(Vec::<f64>::with_capacity(4));

@@ -43,6 +43,10 @@ fn model(rng: &mut ChaCha8Rng, r: usize, n: usize, degree: usize) -> PolynomialM
 /// be counted too.
 #[test]
 fn ten_thousand_solves_allocate_nothing() {
+    // The counter is global: let the test harness's main thread reach its blocking wait for
+    // this test first (its first wait allocates, and would be counted if it fell inside a
+    // measured stretch, as it can on a loaded machine).
+    std::thread::sleep(std::time::Duration::from_millis(200));
     // The counter works: an allocation inside the measured closure is seen.
     let seen = allocations_in(|| {
         let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(64));
