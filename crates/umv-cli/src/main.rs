@@ -72,7 +72,7 @@ enum Command {
     /// scenario's `[sweep]` table, on every core; writes per-run CSV, the aggregate per
     /// controller (printed too), the breakdown per fault and box plots.
     ///
-    /// Example: `umv sweep scenarios/rov_sweep.toml --runs 1000 --out sweeps/rov`
+    /// Example: `umv sweep scenarios/rov_sweep.toml --runs 1000` (docs/ROBUSTNESS.md)
     Sweep(SweepArgs),
 }
 
@@ -88,7 +88,11 @@ Sharding (one job per shard on a batch scheduler):
   #   sbatch --array=0-9 --wrap \\
   #     'umv sweep scenarios/rov_sweep.toml --runs 1000 --seed 1 \\
   #      --shard ${SLURM_ARRAY_TASK_ID}/10 --out sweeps/rov'
-  umv sweep merge sweeps/rov sweeps/rov/runs-shard-*-of-10.csv";
+  # then, when every task has finished:
+  umv sweep merge sweeps/rov sweeps/rov/runs-shard-*-of-10.csv
+
+  Every file is written to a temporary file and renamed into place, so a job that is
+  killed never leaves a half-written CSV for the merge to read.";
 
 /// `umv sweep SCENARIO ...` or `umv sweep merge OUT SHARD_CSV...`.
 #[derive(Debug, clap::Args)]
@@ -112,9 +116,9 @@ struct SweepArgs {
     /// Compute only the runs i ≡ I (mod M).
     #[arg(long, value_name = "I/M", default_value = "0/1")]
     shard: umv_sim::sweep::Shard,
-    /// Folder the results are written to.
-    #[arg(long, default_value = "sweeps")]
-    out: PathBuf,
+    /// Folder the results are written to (default: results/sweeps/<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// The controllers to sweep, comma-separated (default: the `[sweep]` table's list, or
     /// every controller of the scenario).
     #[arg(long, value_delimiter = ',')]
@@ -332,12 +336,15 @@ fn sweep(args: SweepArgs) -> Result<()> {
     };
     let scenario = Scenario::from_file(&file)?;
     let spec = sweep::spec_of(&scenario)?;
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("results/sweeps").join(&scenario.name));
     let options = SweepOptions {
         runs,
         seed: args.seed,
         shard: args.shard,
         controllers: args.controllers,
-        records: args.records.then(|| args.out.join("records")),
+        records: args.records.then(|| out.join("records")),
     };
     let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
     let total = options.shard.runs(runs).count() * controllers;
@@ -353,7 +360,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let table = sweep::run(&scenario, &options, &|| bar.inc(1))?;
     let elapsed = started.elapsed();
     bar.finish_and_clear();
-    let written = sweep::write(&table, &scenario.name, &args.out, &options.shard.suffix())?;
+    let written = sweep::write(&table, &scenario.name, &out, &options.shard.suffix())?;
     let success = &spec.success;
     println!(
         "Success: the run completes, every recorded signal is finite, and |r - y| <= {:?} \
@@ -368,7 +375,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         elapsed.as_secs_f64(),
         rayon_threads(),
         written.len(),
-        args.out.display()
+        out.display()
     );
     Ok(())
 }

@@ -1504,8 +1504,9 @@ pub fn markdown(table: &SweepTable) -> String {
 /// [`Shard::suffix`]): `runs{suffix}.csv` (one row per run and controller),
 /// `aggregate{suffix}.json`, `aggregate{suffix}.md` (the tables of [`markdown`]), and two
 /// box plots, `mse{suffix}.svg` (log₁₀ of the summed table MSE) and `bound{suffix}.svg`
-/// (`bound_ratio`: success needs ≤ 1). Every file is written atomically. Returns the
-/// paths.
+/// (log₁₀ of `bound_ratio`, ratios below 10⁻⁶ drawn at −6: success needs ≤ 0). Failed runs
+/// are not drawn (the plots count them under each box). Every file is written atomically.
+/// Returns the paths.
 ///
 /// # Errors
 ///
@@ -1553,8 +1554,8 @@ pub fn write(
     let bound = path("bound", "svg");
     crate::plots::distribution(
         &format!("{scenario_name}: worst checked error / bound per run"),
-        "max over channels of |e| / bound (success: ≤ 1)",
-        &per_controller(&|row| row.bound_ratio),
+        "log₁₀ of the largest |e| / bound over the channels (success: ≤ 0)",
+        &per_controller(&|row| row.bound_ratio.max(1e-6).log10()),
         &bound,
     )?;
     written.push(bound);
