@@ -207,24 +207,15 @@ impl UModelController {
         x
     }
 
-    /// Loads the frozen model's polynomial in u_k into the inverse's model.
+    /// Loads the frozen model's polynomial in u_k into the inverse's model, row by row: row
+    /// ρ's constant is the free response c_ρ and its coefficients are the input part
+    /// [B_{1,ρ} | … | B_{N,ρ}] of θ_ρ (Eq. 12).
     fn load_polynomial(&mut self) -> Result<(), InverseError> {
         let model = self.learner.model();
-        let (r, n) = (model.outputs(), model.inputs());
-        let mut constant = umv_inverse::Vector::zeros();
-        for (out, &c) in constant.iter_mut().zip(self.learner.free_response_scaled()) {
-            *out = c;
-        }
-        self.polynomial.set_constant(&constant)?;
-        for j in 1..=model.layout().degree {
-            let coefficient = umv_inverse::Matrix::from_fn(|row, input| {
-                if row < r && input < n {
-                    model.input_coefficient(j, row, input)
-                } else {
-                    0.0
-                }
-            });
-            self.polynomial.set_coefficient(j, &coefficient)?;
+        let free = model.layout().free_len();
+        for (row, &c) in self.learner.free_response_scaled().iter().enumerate() {
+            let coefficients = model.row_parameters(row).get(free..).unwrap_or(&[]);
+            self.polynomial.set_row(row, c, coefficients)?;
         }
         Ok(())
     }

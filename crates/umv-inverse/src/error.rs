@@ -44,6 +44,14 @@ pub enum InverseError {
         /// The model's degree `N`.
         degree: usize,
     },
+    /// An output row index is outside `0..r`.
+    #[error("output row {got} is outside 0..{rows}")]
+    RowIndexOutOfRange {
+        /// The index given.
+        got: usize,
+        /// The model's number of outputs `r`.
+        rows: usize,
+    },
     /// An entry of a vector (target, warm start, model constant or model value) is NaN or
     /// infinite.
     #[error("{what}[{index}] = {value} is not finite")]

@@ -11,13 +11,17 @@ use num_traits::Float;
 
 use crate::dense::{cholesky_solve, lu_solve};
 use crate::{
-    InputModel, InverseError, Limits, Matrix, SolveReport, SolverSettings, StopReason, Vector,
+    InputModel, InverseError, Limits, Matrix, PolynomialModel, SolveReport, SolverSettings,
+    StopReason, Vector,
 };
 
 /// What a solve works on.
 pub(crate) struct Problem<'a> {
     /// The model `G`.
     pub model: &'a dyn InputModel,
+    /// `G` as a polynomial, when it is one ([`InputModel::as_polynomial`]): evaluated at the
+    /// exact size.
+    pub polynomial: Option<&'a PolynomialModel>,
     /// The target `x` (leading `r` entries).
     pub target: &'a Vector,
     /// The warm start (leading `n` entries), finite.
@@ -63,6 +67,19 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
         scratch: &mut Scratch,
         u: &SVector<f64, N>,
     ) -> Result<(), InverseError> {
+        if let Some(polynomial) = problem.polynomial {
+            polynomial.residual_and_jacobian(
+                u,
+                problem.target,
+                &mut self.residual,
+                &mut self.jacobian,
+            );
+            let finite = is_finite(self.jacobian.as_slice()) & is_finite(self.residual.as_slice());
+            if finite {
+                return self.finish();
+            }
+            // The padded evaluation below names the culprit (the same values, bit for bit).
+        }
         let mut padded = Vector::zeros();
         padded.fixed_rows_mut::<N>(0).copy_from(u);
         problem
@@ -86,6 +103,11 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
         if !finite {
             return Err(non_finite::<R, N>(scratch, &self.residual));
         }
+        self.finish()
+    }
+
+    /// `‖e‖²` of the finite residual, checked for overflow.
+    fn finish(&mut self) -> Result<(), InverseError> {
         self.residual_norm_sq = self.residual.norm_squared();
         if !self.residual_norm_sq.is_finite() {
             return Err(InverseError::NonFiniteVector {

@@ -1,5 +1,7 @@
 //! The model trait the solver inverts, and the U-model's polynomial in the input.
 
+use nalgebra::{SMatrix, SVector};
+
 use crate::{InverseError, MAX_DEGREE, MAX_DIM, Matrix, Vector};
 
 /// A model `y = G(u)`, `u ∈ ℝⁿ`, `y ∈ ℝʳ`, that [`crate::Solver`] inverts.
@@ -19,6 +21,14 @@ pub trait InputModel {
 
     /// Writes `G(u)` into `value` and the Jacobian `J(u) = ∂G/∂u` (`r × n`) into `jacobian`.
     fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix);
+
+    /// The model as a [`PolynomialModel`], if it is one: the solver then evaluates it at the
+    /// problem's exact size (no padding to [`MAX_DIM`], no dynamic call), with the same
+    /// arithmetic. An implementation must return `None` (the default) unless the polynomial
+    /// gives exactly its values and Jacobians.
+    fn as_polynomial(&self) -> Option<&PolynomialModel> {
+        None
+    }
 }
 
 /// The U-model with its parameters frozen, as a polynomial of degree `N` in the input
@@ -168,6 +178,99 @@ impl PolynomialModel {
         Ok(())
     }
 
+    /// Sets output row `row` (`0 ≤ row < r`): its constant `c_row` and its coefficients
+    /// `B_j[(row, i)]`, given power after power in `coefficients` =
+    /// `[B_1[(row, 0..n)] | B_2[(row, 0..n)] | … | B_N[(row, 0..n)]]` (`N·n` entries: the
+    /// layout of the input part of a U-model parameter row, Eq. 12). One row at a time is how
+    /// a controller reloads the model from its identifier every sample without building
+    /// matrices.
+    ///
+    /// # Errors
+    ///
+    /// [`InverseError::RowIndexOutOfRange`] unless `row < r`;
+    /// [`InverseError::DimensionMismatch`] unless `coefficients.len() = N·n`;
+    /// [`InverseError::NonFiniteVector`] for a non-finite constant and
+    /// [`InverseError::NonFiniteMatrix`] for a non-finite coefficient (naming the entry of
+    /// `B_j` as `(row, col)`). The model is unchanged on error.
+    pub fn set_row(
+        &mut self,
+        row: usize,
+        constant: f64,
+        coefficients: &[f64],
+    ) -> Result<(), InverseError> {
+        let (r, n) = (self.output_dim, self.input_dim);
+        if row >= r {
+            return Err(InverseError::RowIndexOutOfRange { got: row, rows: r });
+        }
+        if coefficients.len() != self.degree * n {
+            return Err(InverseError::DimensionMismatch {
+                what: "row coefficients (N·n)",
+                expected: self.degree * n,
+                got: coefficients.len(),
+            });
+        }
+        if !constant.is_finite() {
+            return Err(InverseError::NonFiniteVector {
+                what: "model constant c",
+                index: row,
+                value: constant,
+            });
+        }
+        if let Some((index, &value)) = coefficients
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(InverseError::NonFiniteMatrix {
+                what: "model coefficient B_j",
+                row,
+                col: index % n,
+                value,
+            });
+        }
+        self.constant[row] = constant;
+        for (columns, power) in self.columns.iter_mut().zip(coefficients.chunks_exact(n)) {
+            for (column, &b) in columns.iter_mut().zip(power) {
+                column[row] = b;
+            }
+        }
+        Ok(())
+    }
+
+    /// The residual `x − G(u)` into `residual` and `J(u)` into `jacobian` at the problem's
+    /// exact size `R = r`, `N = n` (for the solver), by the arithmetic of [`Self::evaluate`]
+    /// operation for operation, so the results are bit for bit those of
+    /// [`InputModel::value_and_jacobian`].
+    pub(crate) fn residual_and_jacobian<const R: usize, const N: usize>(
+        &self,
+        u: &SVector<f64, N>,
+        target: &Vector,
+        residual: &mut SVector<f64, R>,
+        jacobian: &mut SMatrix<f64, R, N>,
+    ) {
+        let mut value = [0.0; R];
+        value.copy_from_slice(&self.constant.as_slice()[..R]);
+        for col in 0..N {
+            let s = u[col];
+            let mut q = [0.0; R];
+            let mut dq = [0.0; R];
+            for columns in self.columns[..self.degree].iter().rev() {
+                let b = &columns[col];
+                for k in 0..R {
+                    dq[k] = dq[k] * s + q[k];
+                    q[k] = q[k] * s + b[k];
+                }
+            }
+            for k in 0..R {
+                value[k] += s * q[k];
+                jacobian[(k, col)] = q[k] + s * dq[k];
+            }
+        }
+        for k in 0..R {
+            residual[k] = target[k] - value[k];
+        }
+    }
+
     /// `G(u)` into `value` and `J(u)` into the first `n` columns of `jacobian`, with the
     /// degree `D` and the number of outputs `R` compile-time constants (so the loops unroll
     /// and vectorise). For each input `i` with `s = u_i`, Horner's rule on the columns gives
@@ -246,6 +349,10 @@ impl InputModel for PolynomialModel {
             4 => self.evaluate_rows::<4>(u, value, jacobian),
             _ => self.evaluate_rows::<MAX_DEGREE>(u, value, jacobian),
         }
+    }
+
+    fn as_polynomial(&self) -> Option<&PolynomialModel> {
+        Some(self)
     }
 }
 

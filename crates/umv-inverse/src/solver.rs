@@ -139,6 +139,7 @@ impl Solver {
         check_finite("warm start u", warm_start, n)?;
         let problem = Problem {
             model: &Dyn(model),
+            polynomial: model.as_polynomial(),
             target,
             warm_start,
             limits,
@@ -191,6 +192,10 @@ impl<M: InputModel + ?Sized> InputModel for Dyn<'_, M> {
 
     fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
         self.0.value_and_jacobian(u, value, jacobian);
+    }
+
+    fn as_polynomial(&self) -> Option<&crate::PolynomialModel> {
+        self.0.as_polynomial()
     }
 }
 

@@ -2,11 +2,59 @@
 //! and finite differences, padding, and validation of its constructor and setters.
 
 use proptest::prelude::*;
-use umv_inverse::{InputModel, InverseError, MAX_DEGREE, MAX_DIM, Matrix, PolynomialModel, Vector};
+use umv_inverse::{
+    InputModel, InverseError, Limits, MAX_DEGREE, MAX_DIM, Matrix, PolynomialModel, Solver, Vector,
+};
 
 use crate::common::{naive_jacobian, naive_value, random_model, random_vector, rng};
 
+/// A polynomial that hides what it is ([`InputModel::as_polynomial`] is `None`), so the
+/// solver evaluates it through the padded, dynamic path.
+struct Opaque<'a>(&'a PolynomialModel);
+
+impl InputModel for Opaque<'_> {
+    fn output_dim(&self) -> usize {
+        self.0.output_dim()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.0.input_dim()
+    }
+
+    fn value(&self, u: &Vector, value: &mut Vector) {
+        self.0.value(u, value);
+    }
+
+    fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+        self.0.value_and_jacobian(u, value, jacobian);
+    }
+}
+
 proptest! {
+    /// The solver's exact-size evaluation of a polynomial gives the same solves as the padded
+    /// one, bit for bit, whatever the shape, degree and limits (undamped, damped, limited).
+    #[test]
+    fn exact_size_evaluation_solves_bit_for_bit_as_the_padded_one(
+        r in 1..=MAX_DIM, n in 1..=MAX_DIM, degree in 1..=MAX_DEGREE, bound in 0.1..2.0_f64,
+        seed in any::<u64>(),
+    ) {
+        let mut rng = rng(seed);
+        let model = random_model(&mut rng, r, n, degree, 1.0);
+        let target = random_vector(&mut rng, r, 2.0);
+        let warm_start = random_vector(&mut rng, n, 1.0);
+        let limits = Limits::symmetric(n, bound).expect("valid");
+        let solver = Solver::default();
+        let (u, report) = solver.solve(&model, &target, &warm_start, &limits).expect("finite");
+        let (u_padded, report_padded) = solver
+            .solve(&Opaque(&model), &target, &warm_start, &limits)
+            .expect("finite");
+        let bits = |v: &Vector| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        prop_assert_eq!(bits(&u), bits(&u_padded));
+        prop_assert_eq!(report.iterations, report_padded.iterations);
+        prop_assert_eq!(report.stop, report_padded.stop);
+        prop_assert_eq!(report.residual_norm.to_bits(), report_padded.residual_norm.to_bits());
+    }
+
     /// Horner's rule agrees with `c + Σ_j B_j u^{∘j}` and `Σ_j j B_j diag(u^{∘(j−1)})` summed
     /// term by term, zero in the unused rows, and leaves the unused Jacobian columns alone.
     #[test]
@@ -160,4 +208,60 @@ fn setters_reject_bad_indices_and_non_finite_entries_and_leave_the_model_unchang
     assert_eq!(stored.view((0, 0), (2, 3)).sum(), 12.0);
     assert_eq!(stored.sum(), 12.0);
     assert!(model.coefficient(0).is_none() && model.coefficient(3).is_none());
+}
+
+/// Loading row by row gives the same model as loading matrix by matrix.
+#[test]
+fn set_row_matches_the_matrix_setters() {
+    let (r, n, degree) = (3, 2, 3);
+    let b = |j: usize, row: usize, col: usize| (j * 100 + row * 10 + col) as f64 - 7.5;
+    let c = [0.5, -1.0, 2.0];
+    let mut by_matrix = PolynomialModel::new(r, n, degree).expect("valid dimensions");
+    by_matrix
+        .set_constant(&Vector::from_fn(|i, _| c.get(i).copied().unwrap_or(0.0)))
+        .expect("finite");
+    for j in 1..=degree {
+        by_matrix
+            .set_coefficient(j, &Matrix::from_fn(|row, col| b(j, row, col)))
+            .expect("finite");
+    }
+    let mut by_row = PolynomialModel::new(r, n, degree).expect("valid dimensions");
+    for (row, &c_row) in c.iter().enumerate() {
+        let coefficients: Vec<f64> = (1..=degree)
+            .flat_map(|j| (0..n).map(move |col| b(j, row, col)))
+            .collect();
+        by_row.set_row(row, c_row, &coefficients).expect("finite");
+    }
+    assert_eq!(by_row, by_matrix);
+}
+
+#[test]
+fn set_row_rejects_bad_rows_lengths_and_non_finite_entries_and_leaves_the_model_unchanged() {
+    let mut model = PolynomialModel::new(2, 3, 2).expect("valid dimensions");
+    model.set_row(0, 1.0, &[1.0; 6]).expect("finite");
+    let before = model.clone();
+    assert_eq!(
+        model.set_row(2, 0.0, &[0.0; 6]),
+        Err(InverseError::RowIndexOutOfRange { got: 2, rows: 2 })
+    );
+    assert_eq!(
+        model.set_row(1, 0.0, &[0.0; 5]),
+        Err(InverseError::DimensionMismatch {
+            what: "row coefficients (N·n)",
+            expected: 6,
+            got: 5
+        })
+    );
+    assert!(matches!(
+        model.set_row(1, f64::NAN, &[0.0; 6]),
+        Err(InverseError::NonFiniteVector { index: 1, .. })
+    ));
+    // Entry 4 is B_2[(1, 1)].
+    let mut bad = [0.0; 6];
+    bad[4] = f64::INFINITY;
+    assert!(matches!(
+        model.set_row(1, 0.0, &bad),
+        Err(InverseError::NonFiniteMatrix { row: 1, col: 1, .. })
+    ));
+    assert_eq!(model, before);
 }
