@@ -11,6 +11,7 @@
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
+use std::time::SystemTime;
 
 use anyhow::{Context, Result, bail};
 
@@ -153,9 +154,96 @@ fn docs() -> Result<()> {
     )
 }
 
+/// Runs every criterion benchmark (arguments after `bench` go to the benchmark binaries, e.g.
+/// a name filter), then prints one table of the median of each benchmark that ran, read from
+/// criterion's `<target>/criterion/**/new/{benchmark,estimates}.json`.
 fn bench() -> Result<()> {
     let root = workspace_root()?;
-    step(&root, "benchmarks", &["bench", "--workspace"], &[])
+    let started = SystemTime::now();
+    let filters: Vec<String> = std::env::args().skip(2).collect();
+    let mut args = vec!["bench", "--workspace"];
+    if !filters.is_empty() {
+        args.push("--");
+        args.extend(filters.iter().map(String::as_str));
+    }
+    step(&root, "benchmarks", &args, &[])?;
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
+    let mut rows = Vec::new();
+    collect_medians(&target.join("criterion"), started, &mut rows)?;
+    if rows.is_empty() {
+        bail!("no criterion estimates were written by this run");
+    }
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
+    let width = rows
+        .iter()
+        .map(|(name, _)| name.chars().count())
+        .max()
+        .unwrap_or(0);
+    println!("\n| {:<width$} | median |", "benchmark");
+    println!("|{}|-------:|", "-".repeat(width + 2));
+    for (name, median_ns) in &rows {
+        println!("| {name:<width$} | {} |", format_duration(*median_ns));
+    }
+    Ok(())
+}
+
+/// Finds every `new/estimates.json` under `dir` written since `since`, with its benchmark's
+/// full id, as (id, median in ns).
+fn collect_medians(dir: &Path, since: SystemTime, rows: &mut Vec<(String, f64)>) -> Result<()> {
+    let entries = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
+    for entry in entries {
+        let path = entry?.path();
+        if !path.is_dir() {
+            continue;
+        }
+        let estimates = path.join("estimates.json");
+        if path.file_name().is_some_and(|name| name == "new") && estimates.is_file() {
+            let written = std::fs::metadata(&estimates)?.modified()?;
+            if written < since {
+                continue;
+            }
+            let read = |file: &Path| {
+                std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))
+            };
+            let id = json_string(&read(&path.join("benchmark.json"))?, "full_id")
+                .with_context(|| format!("no full_id in {}", path.display()))?;
+            let median = median_point_estimate(&read(&estimates)?)
+                .with_context(|| format!("no median in {}", estimates.display()))?;
+            rows.push((id, median));
+        } else {
+            collect_medians(&path, since, rows)?;
+        }
+    }
+    Ok(())
+}
+
+/// The string value of `"key":"…"` in a small flat JSON object (criterion's benchmark.json;
+/// its ids carry no escaped quotes).
+fn json_string(json: &str, key: &str) -> Option<String> {
+    let rest = json.split_once(&format!("\"{key}\":\""))?.1;
+    Some(rest.split_once('"')?.0.replace("\\\\", "\\"))
+}
+
+/// `median.point_estimate` of criterion's estimates.json, in ns.
+fn median_point_estimate(json: &str) -> Option<f64> {
+    let median = json.split_once("\"median\":")?.1;
+    let value = median.split_once("\"point_estimate\":")?.1;
+    let end = value.find([',', '}']).unwrap_or(value.len());
+    value[..end].trim().parse().ok()
+}
+
+/// A duration in ns with a readable unit.
+fn format_duration(ns: f64) -> String {
+    if ns < 1e3 {
+        format!("{ns:.1} ns")
+    } else if ns < 1e6 {
+        format!("{:.2} µs", ns / 1e3)
+    } else if ns < 1e9 {
+        format!("{:.2} ms", ns / 1e6)
+    } else {
+        format!("{:.3} s", ns / 1e9)
+    }
 }
 
 /// Runs one cargo step, streaming its output; fails if it fails.
@@ -219,7 +307,26 @@ fn workspace_root() -> Result<PathBuf> {
 
 #[cfg(test)]
 mod tests {
-    use super::Tally;
+    use super::{Tally, format_duration, json_string, median_point_estimate};
+
+    #[test]
+    fn criterion_files_are_read() {
+        let estimates = r#"{"mean":{"confidence_interval":{"confidence_level":0.95,"lower_bound":57.6,"upper_bound":65.3},"point_estimate":61.5,"standard_error":1.9},"median":{"confidence_interval":{"confidence_level":0.95,"lower_bound":53.5,"upper_bound":70.6},"point_estimate":57.5297961150102,"standard_error":4.09},"median_abs_dev":{"point_estimate":27.4}}"#;
+        assert_eq!(median_point_estimate(estimates), Some(57.5297961150102));
+        assert_eq!(
+            median_point_estimate(r#"{"mean":{"point_estimate":1.0}}"#),
+            None
+        );
+        let benchmark = r#"{"group_id":"sim/reproduce","function_id":"run (no files, no plots)","value_str":null,"throughput":null,"full_id":"sim/reproduce/run (no files, no plots)","directory_name":"sim_reproduce/run (no files, no plots)","title":"sim/reproduce/run (no files, no plots)"}"#;
+        assert_eq!(
+            json_string(benchmark, "full_id").as_deref(),
+            Some("sim/reproduce/run (no files, no plots)")
+        );
+        assert_eq!(format_duration(245.04), "245.0 ns");
+        assert_eq!(format_duration(6_750.0), "6.75 µs");
+        assert_eq!(format_duration(12_300_000.0), "12.30 ms");
+        assert_eq!(format_duration(1_500_000_000.0), "1.500 s");
+    }
 
     #[test]
     fn tally_reads_cargo_test_summary_lines() {
