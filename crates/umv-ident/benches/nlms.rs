@@ -1,5 +1,5 @@
 //! One sample of online identification for r = n = 3, N = 3, K = 5 (the ROV's size):
-//! predict + nLMS update + free response + commit. Target ≤ 150 ns (issue 4).
+//! predict + nLMS update + free response + commit. Target ≤ 150 ns (issues 4 and 8).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -8,20 +8,14 @@ use umv_ident::{Adaptation, Nlms, OnlineLearner, RbfConfig, UModel, UModelConfig
 fn online_sample(c: &mut Criterion) {
     let model = UModel::new(UModelConfig::paper(3, 3, RbfConfig::paper_rov())).expect("valid");
     let mut learner = OnlineLearner::new(model.clone(), Adaptation::paper()).expect("valid");
+    // The measurements are computed beforehand (libm's sin and cos are not timed).
+    let signals: Vec<[f64; 3]> = (1..=4096).map(measurement).collect();
     let mut k = 0usize;
-    let next = |k: usize, phase: f64| {
-        let t = k as f64 * 0.01;
-        [
-            5.0 + (t + phase).sin(),
-            5.0 + (1.3 * t + phase).cos(),
-            1.0 + (0.7 * t).sin(),
-        ]
-    };
     c.bench_function("ident/observe+commit 3x3 N=3 K=5", |b| {
         b.iter(|| {
-            k = k.wrapping_add(1);
-            let y = next(k, 0.0);
-            let observation = learner.observe(black_box(&y)).expect("finite");
+            let y = &signals[k];
+            k = if k + 1 == signals.len() { 0 } else { k + 1 };
+            let observation = learner.observe(black_box(y)).expect("finite");
             black_box(observation);
             black_box(learner.free_response_scaled());
             learner
@@ -49,6 +43,12 @@ fn online_sample(c: &mut Criterion) {
             black_box(report);
         })
     });
+}
+
+/// The measurement at sample k: slow sinusoids around the ROV waypoints.
+fn measurement(k: usize) -> [f64; 3] {
+    let t = k as f64 * 0.01;
+    [5.0 + t.sin(), 5.0 + (1.3 * t).cos(), 1.0 + (0.7 * t).sin()]
 }
 
 criterion_group!(benches, online_sample);

@@ -1,5 +1,5 @@
 //! `samples` online-identification samples (observe + commit) of the paper's 3×3 structure,
-//! N = 3, K = 5, on the signals of `benches/nlms.rs`: a fixed workload for counting
+//! N = 3, K = 5, on the (precomputed) signals of `benches/nlms.rs`: a fixed workload for counting
 //! instructions. Instructions per sample = the difference of two runs' counts over the
 //! difference of their sample counts (docs/PERFORMANCE.md):
 //!
@@ -12,6 +12,12 @@ use std::hint::black_box;
 
 use umv_ident::{Adaptation, IdentError, OnlineLearner, RbfConfig, UModel, UModelConfig};
 
+/// The measurement at sample k, as in `benches/nlms.rs`.
+fn measurement(k: usize) -> [f64; 3] {
+    let t = k as f64 * 0.01;
+    [5.0 + t.sin(), 5.0 + (1.3 * t).cos(), 1.0 + (0.7 * t).sin()]
+}
+
 fn main() -> Result<(), IdentError> {
     let samples: usize = std::env::args()
         .nth(1)
@@ -19,10 +25,9 @@ fn main() -> Result<(), IdentError> {
         .unwrap_or(10_000);
     let model = UModel::new(UModelConfig::paper(3, 3, RbfConfig::paper_rov()))?;
     let mut learner = OnlineLearner::new(model, Adaptation::paper())?;
-    for k in 1..=samples {
-        let t = k as f64 * 0.01;
-        let y = [5.0 + t.sin(), 5.0 + (1.3 * t).cos(), 1.0 + (0.7 * t).sin()];
-        black_box(learner.observe(black_box(&y))?);
+    let signals: Vec<[f64; 3]> = (1..=4096).map(measurement).collect();
+    for k in 0..samples {
+        black_box(learner.observe(black_box(&signals[k % signals.len()]))?);
         black_box(learner.free_response_scaled());
         learner.commit(black_box(&[0.3, -0.2, 0.1]))?;
     }

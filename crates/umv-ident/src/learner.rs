@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use crate::config::MAX_DIM;
 use crate::history::OutputHistory;
 use crate::learning_rate::Adaptation;
-use crate::model::{check_finite, check_len, dot};
+use crate::model::{check_finite, check_len};
 use crate::nlms::{Nlms, UpdateReport};
 use crate::{IdentError, UModel};
 
@@ -183,9 +183,9 @@ impl OnlineLearner {
         // `composite`.
         let shared = self.shared_horizon;
         let mut active = [false; MAX_DIM];
-        let mut predictions = [0.0; MAX_DIM];
+        let mut predicted = [false; MAX_DIM];
         let mut slot = 0;
-        for (row, active) in active.iter_mut().enumerate().take(rows) {
+        for row in 0..rows {
             let horizon = self.model.horizon(row);
             // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod depth.
             slot = if horizon <= self.head {
@@ -196,27 +196,34 @@ impl OnlineLearner {
             if self.ring_filled < horizon || self.ring_missing[slot] {
                 continue;
             }
-            let block = row * p..(row + 1) * p;
-            let past = &self.ring[slot * len..(slot + 1) * len][block.clone()];
             if !shared {
-                self.composite[block].copy_from_slice(past);
+                let block = row * p..(row + 1) * p;
+                self.composite[block.clone()]
+                    .copy_from_slice(&self.ring[slot * len..(slot + 1) * len][block]);
             }
-            predictions[row] = dot(self.model.row_parameters(row), past);
+            predicted[row] = true;
+            active[row] = self.adapting && self.hold_covers(horizon) && !self.ring_stale[slot];
+        }
+        let phi = if shared {
+            &self.ring[slot * len..(slot + 1) * len]
+        } else {
+            &self.composite[..]
+        };
+        // Rows without a usable past regressor get values from stale entries: never used.
+        let (predictions, norms) = self.model.predictions_and_norms(phi);
+        for row in (0..rows).filter(|&row| predicted[row]) {
             let scale = self.model.output_scale()[row];
             observation.prediction[row] = Some(predictions[row] * scale);
-            *active = self.adapting && self.hold_covers(horizon) && !self.ring_stale[slot];
         }
         let mut result = Ok(());
         if active.iter().any(|&a| a) {
-            let phi = if shared {
-                &self.ring[slot * len..(slot + 1) * len]
-            } else {
-                &self.composite[..]
-            };
-            match self
-                .nlms
-                .update_predicted(&mut self.model, phi, y, &active, &predictions)
-            {
+            match self.nlms.update_predicted(
+                &mut self.model,
+                phi,
+                y,
+                &active,
+                (&predictions, &norms),
+            ) {
                 Ok(report) => observation.update = Some(report),
                 Err(err) => result = Err(err),
             }

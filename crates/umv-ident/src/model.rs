@@ -245,6 +245,29 @@ impl UModel {
         dot(self.row_parameters(row), &phi[row * p..(row + 1) * p])
     }
 
+    /// The scaled predictions θ_ρ·Φ_ρ and the squared norms ‖Φ_ρ‖² of every row of `phi`
+    /// (r·P entries, checked by the caller), both sums of a row in one pass (they are
+    /// independent, so neither waits on the other). Each runs in the order of [`dot`], from
+    /// the same −0.0, so the results are bit for bit those of [`UModel::predict_row_scaled`]
+    /// and `dot(Φ_ρ, Φ_ρ)`.
+    pub(crate) fn predictions_and_norms(&self, phi: &[f64]) -> ([f64; MAX_DIM], [f64; MAX_DIM]) {
+        let p = self.row_len();
+        let mut predictions = [0.0; MAX_DIM];
+        let mut norms = [0.0; MAX_DIM];
+        let rows = self.theta.chunks_exact(p).zip(phi.chunks_exact(p));
+        for ((theta_row, phi_row), (prediction, norm)) in
+            rows.zip(predictions.iter_mut().zip(norms.iter_mut()))
+        {
+            let (mut dot, mut norm_sq) = (-0.0, -0.0);
+            for (&t, &f) in theta_row.iter().zip(phi_row) {
+                dot += t * f;
+                norm_sq += f * f;
+            }
+            (*prediction, *norm) = (dot, norm_sq);
+        }
+        (predictions, norms)
+    }
+
     /// The prediction ŷ = θ Φ (Eq. 5) in physical units, into `y_hat` (length r).
     ///
     /// # Errors
@@ -349,9 +372,15 @@ pub(crate) fn check_len(
 
 /// Checks that every entry is finite.
 pub(crate) fn check_finite(what: &'static str, slice: &[f64]) -> Result<(), IdentError> {
-    if slice.iter().all(|v| v.is_finite()) {
+    if all_finite(slice) {
         Ok(())
     } else {
         Err(IdentError::NonFinite { what })
     }
+}
+
+/// Whether every entry is finite, without an early exit (no branch per entry: the loop
+/// vectorises, and finite data, the usual case, is read to the end anyway).
+pub(crate) fn all_finite(slice: &[f64]) -> bool {
+    slice.iter().fold(true, |finite, v| finite & v.is_finite())
 }

@@ -6,7 +6,7 @@ use num_traits::Float;
 
 use crate::config::MAX_DIM;
 use crate::learning_rate::{Adaptation, LearningRate};
-use crate::model::{check_finite, check_len, dot};
+use crate::model::{all_finite, check_finite, check_len};
 use crate::{IdentError, UModel};
 
 /// What one update did, per output row. Fixed-size: recording it allocates nothing.
@@ -160,29 +160,23 @@ impl Nlms {
         active: &[bool; MAX_DIM],
     ) -> Result<UpdateReport, IdentError> {
         self.check(model, phi, y)?;
-        let p = model.row_len();
-        let predictions = core::array::from_fn(|row| {
-            if row < model.outputs() && active[row] {
-                dot(model.row_parameters(row), &phi[row * p..(row + 1) * p])
-            } else {
-                0.0
-            }
-        });
-        self.update_checked(model, phi, y, active, &predictions)
+        let (predictions, norms) = model.predictions_and_norms(phi);
+        self.update_checked(model, phi, y, active, &predictions, &norms)
     }
 
-    /// [`Nlms::update_rows`] with the scaled a-priori predictions θ_ρ Φ_ρ of the active rows
-    /// already computed (by [`crate::OnlineLearner::observe`], which reports them too).
+    /// [`Nlms::update_rows`] with the scaled a-priori predictions θ_ρ Φ_ρ and the squared
+    /// norms ‖Φ_ρ‖² of the active rows already computed (by
+    /// [`crate::OnlineLearner::observe`], which reports the predictions too).
     pub(crate) fn update_predicted(
         &mut self,
         model: &mut UModel,
         phi: &[f64],
         y: &[f64],
         active: &[bool; MAX_DIM],
-        predictions: &[f64; MAX_DIM],
+        (predictions, norms): (&[f64; MAX_DIM], &[f64; MAX_DIM]),
     ) -> Result<UpdateReport, IdentError> {
         self.check(model, phi, y)?;
-        self.update_checked(model, phi, y, active, predictions)
+        self.update_checked(model, phi, y, active, predictions, norms)
     }
 
     /// The length and finiteness checks of [`Nlms::update`].
@@ -195,7 +189,8 @@ impl Nlms {
         check_finite("measurement", y)
     }
 
-    /// The update of checked inputs, with `predictions[ρ] = θ_ρ Φ_ρ` for the active rows.
+    /// The update of checked inputs, with `predictions[ρ] = θ_ρ Φ_ρ` and
+    /// `norms[ρ] = ‖Φ_ρ‖²` for the active rows.
     fn update_checked(
         &mut self,
         model: &mut UModel,
@@ -203,15 +198,15 @@ impl Nlms {
         y: &[f64],
         active: &[bool; MAX_DIM],
         predictions: &[f64; MAX_DIM],
+        norms: &[f64; MAX_DIM],
     ) -> Result<UpdateReport, IdentError> {
         let rows = model.outputs();
         let p = model.row_len();
         let mut report = UpdateReport::empty(rows);
         for row in (0..rows).filter(|&row| active[row]) {
-            let phi_row = &phi[row * p..(row + 1) * p];
             let scale = model.output_scale()[row];
             let prediction = predictions[row];
-            let norm_sq = dot(phi_row, phi_row);
+            let norm_sq = norms[row];
             report.prediction[row] = prediction * scale;
             report.error[row] = y[row] / scale - prediction;
             report.regressor_norm_sq[row] = norm_sq;
@@ -253,7 +248,7 @@ impl Nlms {
             if let Some(radius) = robust.projection_radius {
                 project_onto_ball(candidate, anchor, radius);
             }
-            finite &= candidate.iter().all(|v| v.is_finite());
+            finite &= all_finite(candidate);
             report.updated[row] = true;
         }
         if !finite {
