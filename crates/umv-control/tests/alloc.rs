@@ -14,7 +14,7 @@ use umv_control::{Controller, UModelController};
 #[allow(dead_code)]
 mod rov_axes;
 
-use rov_axes::{H, RovAxes, waypoint};
+use rov_axes::{H, MatchedPlant, Plant3, RovAxes, waypoint};
 
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
@@ -40,14 +40,19 @@ struct Counts {
 /// Runs `controller` in closed loop with the fixture plant: `warm_up` uncounted steps, then
 /// `steps` counted ones. With `guards`, every 100th counted step gets a NaN measurement, the
 /// next one a NaN reference, and the next one repeats the previous measurement exactly.
-fn run(controller: &mut UModelController, warm_up: usize, steps: usize, guards: bool) -> Counts {
-    let mut plant = RovAxes::default();
+fn run(
+    controller: &mut UModelController,
+    plant: &mut dyn Plant3,
+    warm_up: usize,
+    steps: usize,
+    guards: bool,
+) -> Counts {
     let mut u = [0.0; 3];
     let mut counts = Counts::default();
-    let mut previous = plant.position();
+    let mut previous = plant.output();
     let mut step = |k: usize, counts: &mut Counts| {
         let mut r = waypoint(k as f64 * H);
-        let mut y = plant.position();
+        let mut y = plant.output();
         if guards && k >= warm_up {
             match k % 100 {
                 0 => y = [f64::NAN; 3],
@@ -92,12 +97,18 @@ fn controller_steps_allocate_nothing() {
     std::hint::black_box(Vec::<f64>::with_capacity(4));
     assert_eq!(region.change().allocations, 1);
 
-    for (name, build) in [
-        ("paper", rov_axes::paper as fn() -> UModelController),
-        ("ours", rov_axes::ours),
+    for (name, build, matched) in [
+        ("paper", rov_axes::paper as fn() -> UModelController, false),
+        ("ours", rov_axes::ours, false),
+        ("matched", rov_axes::matched, true),
     ] {
         let mut controller = build();
-        let steady = run(&mut controller, 500, 10_000, false);
+        let mut plant: Box<dyn Plant3> = if matched {
+            Box::new(MatchedPlant::new())
+        } else {
+            Box::new(RovAxes::default())
+        };
+        let steady = run(&mut controller, plant.as_mut(), 500, 10_000, false);
         assert_eq!(
             steady.allocations, 0,
             "{name}: {steady:?} in 10,000 steady-state steps"
@@ -108,7 +119,7 @@ fn controller_steps_allocate_nothing() {
             "{name}: {steady:?}"
         );
 
-        let guarded = run(&mut controller, 500, 1_000, true);
+        let guarded = run(&mut controller, plant.as_mut(), 500, 1_000, true);
         assert_eq!(
             guarded.allocations, 0,
             "{name}: {guarded:?} with the guards"
