@@ -248,14 +248,32 @@ impl PolynomialModel {
         residual: &mut SVector<f64, R>,
         jacobian: &mut SMatrix<f64, R, N>,
     ) {
+        match self.degree {
+            1 => self.residual_and_jacobian_of_degree::<1, R, N>(u, target, residual, jacobian),
+            2 => self.residual_and_jacobian_of_degree::<2, R, N>(u, target, residual, jacobian),
+            3 => self.residual_and_jacobian_of_degree::<3, R, N>(u, target, residual, jacobian),
+            4 => self.residual_and_jacobian_of_degree::<4, R, N>(u, target, residual, jacobian),
+            _ => self
+                .residual_and_jacobian_of_degree::<MAX_DEGREE, R, N>(u, target, residual, jacobian),
+        }
+    }
+
+    /// [`Self::residual_and_jacobian`] with the degree `D` a compile-time constant too.
+    fn residual_and_jacobian_of_degree<const D: usize, const R: usize, const N: usize>(
+        &self,
+        u: &SVector<f64, N>,
+        target: &Vector,
+        residual: &mut SVector<f64, R>,
+        jacobian: &mut SMatrix<f64, R, N>,
+    ) {
         let mut value = [0.0; R];
         value.copy_from_slice(&self.constant.as_slice()[..R]);
         for col in 0..N {
             let s = u[col];
             let mut q = [0.0; R];
             let mut dq = [0.0; R];
-            for columns in self.columns[..self.degree].iter().rev() {
-                let b = &columns[col];
+            for j in (0..D).rev() {
+                let b = &self.columns[j][col];
                 for k in 0..R {
                     dq[k] = dq[k] * s + q[k];
                     q[k] = q[k] * s + b[k];
