@@ -15,6 +15,12 @@ use std::time::SystemTime;
 
 use anyhow::{Context, Result, bail};
 
+/// The seed of every property test in `verify`, so that a CI run is reproducible (a plain
+/// `cargo test` draws new cases every time, to keep exploring). Closed-loop properties that
+/// are not theorems (adaptive tracking within a time, recovery after a dropout) can have
+/// counterexamples that a new seed finds; those found are reported in docs/ROBUSTNESS.md.
+const PROPTEST_SEED: &str = "20261214";
+
 /// Case count for the second, thorough run of the robustness-bound property tests.
 const HIGH_PROPTEST_CASES: &str = "4096";
 
@@ -103,7 +109,13 @@ fn verify_steps(root: &Path, tally: &mut Tally) -> Result<()> {
         ],
         &[],
     )?;
-    test_step(root, "tests", &["test", "--workspace"], &[], tally)?;
+    test_step(
+        root,
+        "tests",
+        &["test", "--workspace"],
+        &[("PROPTEST_RNG_SEED", PROPTEST_SEED)],
+        tally,
+    )?;
     step(
         root,
         "rustdoc",
@@ -120,7 +132,10 @@ fn verify_steps(root: &Path, tally: &mut Tally) -> Result<()> {
             root,
             &format!("robustness properties ({package}, {HIGH_PROPTEST_CASES} cases)"),
             &["test", "-p", package, "--test", target, "--", filter],
-            &[("PROPTEST_CASES", HIGH_PROPTEST_CASES)],
+            &[
+                ("PROPTEST_CASES", HIGH_PROPTEST_CASES),
+                ("PROPTEST_RNG_SEED", PROPTEST_SEED),
+            ],
             tally,
         )?;
     }

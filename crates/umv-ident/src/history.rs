@@ -61,20 +61,42 @@ impl OutputHistory {
         }
     }
 
-    /// Output `output` measured `lag` samples before the newest (`lag < depth`).
-    pub fn get(&self, lag: usize, output: usize) -> f64 {
+    /// Appends `y` after a gap of `gap` samples without a usable measurement (a dropout or
+    /// a frozen sensor), whose entries were filled by repeating the last good measurement
+    /// `last_good`: the entries of the gap still in the window are replaced by the straight
+    /// line from `last_good` to `y`, so that differences across the gap (the velocity
+    /// feature) see the average rate over it rather than one jump.
+    pub fn push_bridging(&mut self, y: &[f64], last_good: &[f64], gap: usize) {
+        self.push(y);
+        let span = (gap + 1) as f64;
+        for lag in 1..=gap.min(self.depth - 1) {
+            let slot = self.slot(lag);
+            let fraction = lag as f64 / span;
+            let entry = &mut self.data[slot * self.outputs..(slot + 1) * self.outputs];
+            for ((value, &now), &before) in entry.iter_mut().zip(y).zip(last_good) {
+                *value = now + (before - now) * fraction;
+            }
+        }
+    }
+
+    /// The slot of the entry `lag` samples before the newest.
+    fn slot(&self, lag: usize) -> usize {
         // (newest − lag) mod depth, without a division for the usual lag < depth.
         let lag = if lag < self.depth {
             lag
         } else {
             lag % self.depth
         };
-        let slot = if lag <= self.newest {
+        if lag <= self.newest {
             self.newest - lag
         } else {
             self.newest + self.depth - lag
-        };
-        self.data[slot * self.outputs + output]
+        }
+    }
+
+    /// Output `output` measured `lag` samples before the newest (`lag < depth`).
+    pub fn get(&self, lag: usize, output: usize) -> f64 {
+        self.data[self.slot(lag) * self.outputs + output]
     }
 
     /// Forgets every measurement.

@@ -52,6 +52,10 @@ pub struct OnlineLearner {
     /// How many of the next regressors still see a missing or stale output in their
     /// history window.
     unusable_history: usize,
+    /// Samples since the last good measurement (missing or stale ones), and that
+    /// measurement: the history bridges the gap when measurements resume.
+    gap: usize,
+    last_good: [f64; MAX_DIM],
     /// The last H committed regressors, oldest first from `head`.
     ring: Vec<f64>,
     ring_missing: Vec<bool>,
@@ -88,6 +92,8 @@ impl OnlineLearner {
             current_missing: true,
             current_stale: false,
             unusable_history: 0,
+            gap: 0,
+            last_good: [0.0; MAX_DIM],
             ring: vec![0.0; len * horizon],
             ring_missing: vec![true; horizon],
             ring_stale: vec![false; horizon],
@@ -150,6 +156,7 @@ impl OnlineLearner {
         self.current_missing = true;
         self.current_stale = false;
         self.unusable_history = 0;
+        self.gap = 0;
         self.nlms.reset();
         self.sample = 0;
         self.hold_start = 0;
@@ -228,7 +235,14 @@ impl OnlineLearner {
                 Err(err) => result = Err(err),
             }
         }
-        self.history.push(y);
+        if self.gap > 0 && !self.history.is_empty() {
+            self.history
+                .push_bridging(y, &self.last_good[..rows], self.gap);
+        } else {
+            self.history.push(y);
+        }
+        self.last_good[..rows].copy_from_slice(y);
+        self.gap = 0;
         self.current_missing = false;
         self.current_stale = self.unusable_history > 0;
         self.unusable_history = self.unusable_history.saturating_sub(1);
@@ -245,8 +259,13 @@ impl OnlineLearner {
     /// As [`observe`](Self::observe).
     pub fn observe_stale(&mut self, y: &[f64]) -> Result<Observation, IdentError> {
         let adapting = core::mem::replace(&mut self.adapting, false);
+        let (gap, last_good) = (self.gap, self.last_good);
+        // A stale sample is taken as it is, and the gap it belongs to goes on.
+        self.gap = 0;
         let observation = self.observe(y);
         self.adapting = adapting;
+        self.gap = gap + 1;
+        self.last_good = last_good;
         self.current_stale = true;
         self.unusable_history = self.history.depth().saturating_sub(1);
         observation
@@ -275,6 +294,7 @@ impl OnlineLearner {
             self.history.push(&newest[..self.model.outputs()]);
         }
         self.current_missing = true;
+        self.gap += 1;
         self.unusable_history = self.history.depth().saturating_sub(1);
         // The free response stays computable from the held history; errors cannot occur
         // here because the buffers were sized by the model.

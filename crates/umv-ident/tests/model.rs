@@ -207,3 +207,21 @@ fn paper_preset_is_the_papers_structure() {
         Some(2.5)
     );
 }
+
+#[test]
+fn a_gap_in_the_history_is_bridged_by_a_straight_line() {
+    let mut history = umv_ident::OutputHistory::new(1, 4);
+    history.push(&[0.0]);
+    // Three samples without a measurement: the last good one is repeated …
+    for _ in 0..3 {
+        history.push(&[0.0]);
+    }
+    // … until 4.0 arrives: the gap becomes 0 → 4 in equal steps.
+    history.push_bridging(&[4.0], &[0.0], 3);
+    let values: Vec<f64> = (0..4).map(|lag| history.get(lag, 0)).collect();
+    assert_eq!(values, [4.0, 3.0, 2.0, 1.0]);
+    // A gap longer than the window leaves only interpolated entries in it.
+    history.push_bridging(&[14.0], &[4.0], 9);
+    let values: Vec<f64> = (0..4).map(|lag| history.get(lag, 0)).collect();
+    assert_eq!(values, [14.0, 13.0, 12.0, 11.0]);
+}
