@@ -382,5 +382,6 @@ fn sweep(args: SweepArgs) -> Result<()> {
 
 /// The number of worker threads the sweep ran on.
 fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+    // The pool the sweep runs on (RAYON_NUM_THREADS, or one thread per core).
+    rayon::current_num_threads()
 }

@@ -41,14 +41,9 @@ fn run(config: UModelConfig, adaptation: Adaptation) -> usize {
     change.allocations + change.reallocations
 }
 
-/// One test only: the counter is global, and a second test running on another thread would
-/// be counted too.
-#[test]
+/// The whole check, run by `main`: the counter is global, so nothing else may run at the
+/// same time.
 fn online_learning_allocates_nothing() {
-    // The counter is global: let the test harness's main thread reach its blocking wait for
-    // this test first (its first wait allocates, and would be counted if it fell inside a
-    // measured stretch, as it can on a loaded machine).
-    std::thread::sleep(std::time::Duration::from_millis(200));
     // The counter sees an allocation when there is one.
     let region = Region::new(GLOBAL);
     std::hint::black_box(Vec::<f64>::with_capacity(4));
@@ -83,4 +78,11 @@ fn online_learning_allocates_nothing() {
         },
     };
     assert_eq!(run(rich, robust), 0);
+}
+
+/// The binary has no test harness (`harness = false`): its only thread is this one, so the
+/// global counter sees nothing but the code under test.
+fn main() {
+    online_learning_allocates_nothing();
+    println!("test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out");
 }

@@ -14,7 +14,7 @@ use umv_inverse::{Limits, Matrix, PolynomialModel, Solver, SolverSettings, Vecto
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 /// Number of heap allocations (and reallocations) made while `f` runs. The counter is
-/// global, so the checks below run one after another in a single test.
+/// global, so the checks below run one after another on the only thread (see `main`).
 fn allocations_in(f: impl FnOnce()) -> usize {
     let region = Region::new(GLOBAL);
     f();
@@ -39,14 +39,9 @@ fn model(rng: &mut ChaCha8Rng, r: usize, n: usize, degree: usize) -> PolynomialM
     model
 }
 
-/// One test only: the counter is global, and a second test running on another thread would
-/// be counted too.
-#[test]
+/// The whole check, run by `main`: the counter is global, so nothing else may run at the
+/// same time.
 fn ten_thousand_solves_allocate_nothing() {
-    // The counter is global: let the test harness's main thread reach its blocking wait for
-    // this test first (its first wait allocates, and would be counted if it fell inside a
-    // measured stretch, as it can on a loaded machine).
-    std::thread::sleep(std::time::Duration::from_millis(200));
     // The counter works: an allocation inside the measured closure is seen.
     let seen = allocations_in(|| {
         let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(64));
@@ -109,4 +104,11 @@ fn ten_thousand_solves_allocate_nothing() {
         allocations, 0,
         "{allocations} allocations in {solves} solves"
     );
+}
+
+/// The binary has no test harness (`harness = false`): its only thread is this one, so the
+/// global counter sees nothing but the code under test.
+fn main() {
+    ten_thousand_solves_allocate_nothing();
+    println!("test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out");
 }

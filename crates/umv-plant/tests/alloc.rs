@@ -17,7 +17,7 @@ use umv_plant::{
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 /// Number of heap allocations (and reallocations) made while `f` runs. The counter is
-/// global, so the checks below run one after another in a single test.
+/// global, so the checks below run one after another on the only thread (see `main`).
 fn allocations(f: impl FnOnce()) -> usize {
     let region = Region::new(GLOBAL);
     f();
@@ -26,7 +26,6 @@ fn allocations(f: impl FnOnce()) -> usize {
 }
 
 /// One test, so that no other test thread allocates while a loop is counted.
-#[test]
 fn the_hot_paths_allocate_nothing() {
     the_counter_sees_allocations();
     ten_thousand_rov_steps_and_allocations_allocate_nothing();
@@ -130,4 +129,11 @@ fn usv_and_lti_steps_allocate_nothing() {
     });
     assert_eq!(n, 0, "{n} heap allocations in 10,000 USV / LTI steps");
     assert!(acc.is_finite() && y5[1] > 0.0 && y6[1] > 0.0);
+}
+
+/// The binary has no test harness (`harness = false`): its only thread is this one, so the
+/// global counter sees nothing but the code under test.
+fn main() {
+    the_hot_paths_allocate_nothing();
+    println!("test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out");
 }
