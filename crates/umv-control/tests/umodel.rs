@@ -255,7 +255,7 @@ proptest! {
             learning_rate: LearningRate::Normalised { rate: 0.5, epsilon: 1e-9 },
             robust: RobustAdaptation::default(),
         };
-        let mut learner = OnlineLearner::new(model, adaptation.clone()).expect("valid");
+        let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
         let mut plant = TruePlant::new(config.clone(), &theta, &[0.0, 0.0]);
         let mut u = [0.0; 2];
         for k in 0..400 {
