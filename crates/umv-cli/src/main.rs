@@ -116,7 +116,7 @@ struct SweepArgs {
     /// Compute only the runs i ≡ I (mod M).
     #[arg(long, value_name = "I/M", default_value = "0/1")]
     shard: umv_sim::sweep::Shard,
-    /// Folder the results are written to (default: results/sweeps/<scenario name>).
+    /// Folder the results are written to (default: `results/sweeps/<scenario name>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// The controllers to sweep, comma-separated (default: the `[sweep]` table's list, or
