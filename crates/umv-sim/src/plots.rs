@@ -500,9 +500,59 @@ pub fn distribution(
         .collect();
     let boxes: Vec<BoxSummary> = samples.iter().map(|(_, v)| BoxSummary::new(v)).collect();
     let y_range = linear_range(boxes.iter().flat_map(|b| b.sorted.iter().copied()), 0.05);
-    render(path, SINGLE, title, &legend, |area| {
-        draw_boxes(area, metric_name, samples, &boxes, y_range)
+    let labels = BoxLabels::new(samples, &boxes);
+    let size = (SINGLE.0, SINGLE.1 + labels.area_height);
+    render(path, size, title, &legend, |area| {
+        draw_boxes(area, metric_name, &labels, &boxes, y_range)
     })
+}
+
+/// The names under the boxes of [`distribution`], written vertically so that a dozen
+/// controllers do not overlap, and the height they need.
+struct BoxLabels {
+    /// One label per box: the name, with the sample count when the counts differ and the
+    /// number of non-finite samples when there are any.
+    names: Vec<String>,
+    /// The axis description: the common sample count, when there is one.
+    axis: String,
+    /// Height of the label area, px.
+    area_height: u32,
+}
+
+impl BoxLabels {
+    /// Approximate width of one character of the label font, px.
+    const CHAR_WIDTH: u32 = 7;
+
+    fn new(samples: &[(String, Vec<f64>)], boxes: &[BoxSummary]) -> Self {
+        let first = boxes.first().map_or(0, |b| b.sorted.len());
+        let common = boxes.iter().all(|b| b.sorted.len() == first);
+        let names: Vec<String> = samples
+            .iter()
+            .zip(boxes)
+            .map(|((name, _), b)| {
+                let mut label = name.clone();
+                if !common {
+                    label.push_str(&format!(" (n = {})", b.sorted.len()));
+                }
+                if b.non_finite > 0 {
+                    label.push_str(&format!(" ({} non-finite)", b.non_finite));
+                }
+                label
+            })
+            .collect();
+        let axis = if common {
+            format!("n = {first} finite samples per box")
+        } else {
+            String::new()
+        };
+        let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
+        let area_height = Self::CHAR_WIDTH * u32::try_from(longest).unwrap_or(u32::MAX / 16) + 36;
+        Self {
+            names,
+            axis,
+            area_height: area_height.min(SINGLE.1),
+        }
+    }
 }
 
 /// Renders a figure: white page, title, legend strip, then `draw` on the rest; writes the
@@ -811,7 +861,7 @@ impl BoxSummary {
 fn draw_boxes(
     area: &Area<'_>,
     metric_name: &str,
-    samples: &[(String, Vec<f64>)],
+    labels: &BoxLabels,
     boxes: &[BoxSummary],
     y_range: Range<f64>,
 ) -> Drawn {
@@ -819,38 +869,26 @@ fn draw_boxes(
     let mut chart = ChartBuilder::on(area)
         .margin(MARGIN)
         .margin_right(3 * MARGIN)
-        .x_label_area_size(X_LABEL_AREA)
+        .x_label_area_size(labels.area_height)
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(-0.5..count as f64 - 0.5, y_range.clone())?;
     chart
         .configure_mesh()
         .disable_x_mesh()
         .x_labels(0)
+        .x_desc(labels.axis.as_str())
         .y_desc(metric_name)
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 16))
         .light_line_style(WHITE)
         .draw()?;
-    let name_style = TextStyle::from((FONT, 15)).pos(Pos::new(HPos::Center, VPos::Top));
-    chart.draw_series(
-        samples
-            .iter()
-            .zip(boxes)
-            .enumerate()
-            .map(|(i, ((name, _), b))| {
-                let label = if b.non_finite > 0 {
-                    format!(
-                        "{name} (n = {}, {} non-finite)",
-                        b.sorted.len(),
-                        b.non_finite
-                    )
-                } else {
-                    format!("{name} (n = {})", b.sorted.len())
-                };
-                EmptyElement::at((i as f64, y_range.start))
-                    + Text::new(label, (0, 8), name_style.clone())
-            }),
-    )?;
+    let name_style = TextStyle::from((FONT, 15))
+        .transform(FontTransform::Rotate90)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    chart.draw_series(labels.names.iter().enumerate().map(|(i, label)| {
+        EmptyElement::at((i as f64, y_range.start))
+            + Text::new(label.clone(), (0, 8), name_style.clone())
+    }))?;
     let half = 0.25;
     for (i, summary) in boxes.iter().enumerate() {
         let quartiles = [0.25, 0.5, 0.75].map(|p| summary.quantile(p));
