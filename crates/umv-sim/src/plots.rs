@@ -530,14 +530,18 @@ impl BoxLabels {
             .iter()
             .zip(boxes)
             .map(|((name, _), b)| {
-                let mut label = name.clone();
+                let mut notes = Vec::new();
                 if !common {
-                    label.push_str(&format!(" (n = {})", b.sorted.len()));
+                    notes.push(format!("n = {}", b.sorted.len()));
                 }
                 if b.non_finite > 0 {
-                    label.push_str(&format!(" ({} non-finite)", b.non_finite));
+                    notes.push(format!("{} non-finite", b.non_finite));
                 }
-                label
+                if notes.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{name} ({})", notes.join(", "))
+                }
             })
             .collect();
         let axis = if common {

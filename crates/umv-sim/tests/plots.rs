@@ -488,6 +488,23 @@ fn track_xy_draws_every_run_and_the_dead_reckoned_reference() {
     assert!(matches!(err, SimError::Output { .. }), "{err}");
 }
 
+/// With the same number of finite samples in every box, the names stand alone under the
+/// boxes and the count is said once, on the axis.
+#[test]
+fn distribution_states_a_common_sample_count_once() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("spread.svg");
+    let samples: Vec<(String, Vec<f64>)> = ["alpha", "beta"]
+        .iter()
+        .map(|name| (name.to_string(), vec![1.0, 2.0, 3.0, 4.0]))
+        .collect();
+    plots::distribution("spread", "MSE (m²)", &samples, &path).expect("the figure renders");
+    let svg = Svg::read(&path);
+    assert!(svg.has_text("n = 4 finite samples per box"));
+    assert!(svg.has_text("alpha") && svg.has_text("beta"));
+    assert!(!svg.has_text_containing("(n = "));
+}
+
 #[test]
 fn distribution_draws_a_box_per_controller_and_counts_failed_runs() {
     let dir = tempfile::tempdir().expect("a temporary folder");
