@@ -241,8 +241,9 @@ proptest! {
     /// The inputs during learning are open loop on purpose. Learning in closed loop from the
     /// paper's uniform θ = 0.1 starts at a model symmetric in its inputs (B_j has equal
     /// columns, so it is singular): the inverse then returns u₁ = u₂, every update keeps the
-    /// symmetry, and in ~0.2 % of random plants the model never leaves it and the loop
-    /// settles with an offset. With excitation the model still carries some error after 400
+    /// symmetry, and in ~0.2 % of random plants (5 of 3,000) the model never leaves it, or
+    /// stays near it, and the loop settles with an offset (once the output stops moving it
+    /// repeats exactly, and the frozen-sensor guard stops the learning too). With excitation the model still carries some error after 400
     /// samples, and the slowest of 3,000 surveyed plants took ~1,600 samples to come within
     /// 1e-6 (a mode near −0.97 per sample), so the tracking phase is 3,000.
     #[test]
