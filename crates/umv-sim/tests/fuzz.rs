@@ -22,27 +22,11 @@ use umv_sim::scenario::{ControllerSpec, EventSpec};
 use umv_sim::vehicle::Vehicle;
 use umv_sim::{RunOptions, Scenario, SimError};
 
-/// Every scenario file shipped in `scenarios/`, as (file, text).
-fn shipped_files() -> Vec<(String, String)> {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-    let mut files: Vec<_> = std::fs::read_dir(&folder)
-        .expect("scenarios folder")
-        .filter_map(Result::ok)
-        .map(|entry| entry.path())
-        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .map(|path| {
-            let text = std::fs::read_to_string(&path).expect("readable");
-            (path.display().to_string(), text)
-        })
-        .collect()
-}
+use crate::scenario;
 
+/// Every scenario shipped in `scenarios/`, parsed.
 fn shipped() -> Vec<Scenario> {
-    shipped_files()
+    scenario::shipped()
         .iter()
         .map(|(file, text)| Scenario::from_toml(text, file).unwrap_or_else(|e| panic!("{e}")))
         .collect()
@@ -722,7 +706,7 @@ proptest! {
         at in any::<prop::sample::Index>(),
         noise in "[\\[\\]{}=\",.0-9eE+\\-naif# \\n]{1,12}",
     ) {
-        let files = shipped_files();
+        let files = scenario::shipped();
         let text = &files[file.index(files.len())].1;
         let mut cut = at.index(text.len());
         while !text.is_char_boundary(cut) {
@@ -744,7 +728,7 @@ proptest! {
         leaf in any::<prop::sample::Index>(),
         value in extreme(),
     ) {
-        let files = shipped_files();
+        let files = scenario::shipped();
         let text = &files[file.index(files.len())].1;
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
@@ -773,7 +757,7 @@ proptest! {
         leaf in any::<prop::sample::Index>(),
         value in extreme(),
     ) {
-        let files = shipped_files();
+        let files = scenario::shipped();
         let text = &files[file.index(files.len())].1;
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
