@@ -20,8 +20,8 @@ use crate::config::MAX_DIM;
 use crate::model::{check_finite, check_len, dot};
 use crate::{IdentError, UModel};
 
-/// The energy terms of one update of one row.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The energy terms of one update of one row (all zero by default).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RowEnergy {
     /// ‖θ̃_k‖² before the update.
     pub error_energy_before: f64,

@@ -81,18 +81,7 @@ fn run(
         robust: RobustAdaptation::default(),
     };
     let mut nlms = Nlms::new(adaptation, &case.model).expect("valid adaptation");
-    let mut terms = vec![
-        RowEnergy {
-            error_energy_before: 0.0,
-            error_energy_after: 0.0,
-            a_priori: 0.0,
-            a_posteriori: 0.0,
-            eta: 0.0,
-            disturbance: 0.0,
-            step: 0.0,
-        };
-        case.model.outputs()
-    ];
+    let mut terms = vec![RowEnergy::default(); case.model.outputs()];
     for (k, (phi, d)) in case.regressors.iter().zip(&case.disturbances).enumerate() {
         nlms.set_learning_rate(LearningRate::Normalised {
             rate: fraction(k),
@@ -242,18 +231,7 @@ fn hand_update(
         }
     }
     case.model.set_parameters(&theta).expect("finite");
-    let mut terms = vec![
-        RowEnergy {
-            error_energy_before: 0.0,
-            error_energy_after: 0.0,
-            a_priori: 0.0,
-            a_posteriori: 0.0,
-            eta: 0.0,
-            disturbance: 0.0,
-            step: 0.0,
-        };
-        case.model.outputs()
-    ];
+    let mut terms = vec![RowEnergy::default(); case.model.outputs()];
     monitor
         .record(&case.model, phi, d, &steps, &mut terms)
         .expect("sizes");
