@@ -270,15 +270,7 @@ impl PolynomialModel {
         value.copy_from_slice(&self.constant.as_slice()[..R]);
         for col in 0..N {
             let s = u[col];
-            let mut q = [0.0; R];
-            let mut dq = [0.0; R];
-            for j in (0..D).rev() {
-                let b = &self.columns[j][col];
-                for k in 0..R {
-                    dq[k] = dq[k] * s + q[k];
-                    q[k] = q[k] * s + b[k];
-                }
-            }
+            let (q, dq) = self.column_horner::<D, R>(col, s);
             for k in 0..R {
                 value[k] += s * q[k];
                 jacobian[(k, col)] = q[k] + s * dq[k];
@@ -287,6 +279,26 @@ impl PolynomialModel {
         for k in 0..R {
             residual[k] = target[k] - value[k];
         }
+    }
+
+    /// Horner's rule on input `col`'s columns at `s = u_col`: `q = Σ_j B_j[:, col] s^{j−1}`
+    /// and its derivative `q′`, for the first `R` outputs and degree `D`.
+    #[inline(always)]
+    fn column_horner<const D: usize, const R: usize>(
+        &self,
+        col: usize,
+        s: f64,
+    ) -> ([f64; R], [f64; R]) {
+        let mut q = [0.0; R];
+        let mut dq = [0.0; R];
+        for j in (0..D).rev() {
+            let b = &self.columns[j][col];
+            for k in 0..R {
+                dq[k] = dq[k] * s + q[k];
+                q[k] = q[k] * s + b[k];
+            }
+        }
+        (q, dq)
     }
 
     /// `G(u)` into `value` and `J(u)` into the first `n` columns of `jacobian`, with the
@@ -308,15 +320,7 @@ impl PolynomialModel {
             .zip(jacobian_columns)
             .take(self.input_dim)
         {
-            let mut q = [0.0; R];
-            let mut dq = [0.0; R];
-            for j in (0..D).rev() {
-                let b = &self.columns[j][col];
-                for k in 0..R {
-                    dq[k] = dq[k] * s + q[k];
-                    q[k] = q[k] * s + b[k];
-                }
-            }
+            let (q, dq) = self.column_horner::<D, R>(col, s);
             for k in 0..R {
                 value[k] += s * q[k];
                 jacobian_column[k] = q[k] + s * dq[k];
