@@ -156,13 +156,20 @@ fn controller_toml(spec: &umv_sim::ControllerSpec) -> Result<String> {
     })?)
 }
 
-/// The link prefix from the folder of `file` to `folder` (both relative to the current
-/// folder, as the user gave them): `docs/REPRODUCTION.md` and `results` give `../results/`.
-fn relative_prefix(file: &std::path::Path, folder: &std::path::Path) -> String {
-    let depth = file
-        .parent()
-        .map_or(0, |parent| parent.components().count());
-    format!("{}{}/", "../".repeat(depth), folder.display())
+/// The link prefix from the folder of `file` to `folder`, with a trailing `/`:
+/// `docs/REPRODUCTION.md` and `results` give `../results/`. Relative paths are taken from
+/// the current folder; when no relative link exists, `folder` as given (made absolute).
+fn relative_prefix(file: &std::path::Path, folder: &std::path::Path) -> Result<String> {
+    let here = std::env::current_dir()?;
+    let from = here.join(file.parent().unwrap_or(std::path::Path::new("")));
+    let to = here.join(folder);
+    let link = pathdiff::diff_paths(&to, &from).unwrap_or(to);
+    let link = link.to_string_lossy().replace('\\', "/");
+    Ok(if link.is_empty() {
+        String::new()
+    } else {
+        format!("{link}/")
+    })
 }
 
 fn main() -> ExitCode {
@@ -192,7 +199,7 @@ fn execute(command: Command) -> Result<()> {
             spinner.set_message(format!("writing results to {}", out.display()));
             let written = umv_sim::reproduce::write(&reproduction, &out, !no_plots)?;
             if let Some(docs) = docs {
-                let prefix = relative_prefix(&docs, &out);
+                let prefix = relative_prefix(&docs, &out)?;
                 let report = umv_sim::report::report_markdown(&reproduction, &prefix);
                 umv_sim::output::write_atomic(&docs, report.as_bytes())?;
             }
@@ -384,4 +391,22 @@ fn sweep(args: SweepArgs) -> Result<()> {
 fn rayon_threads() -> usize {
     // The pool the sweep runs on (RAYON_NUM_THREADS, or one thread per core).
     rayon::current_num_threads()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_prefix;
+    use std::path::Path;
+
+    #[test]
+    fn report_links_point_from_the_report_to_the_results() {
+        let prefix = |file: &str, folder: &str| {
+            relative_prefix(Path::new(file), Path::new(folder)).expect("a current folder")
+        };
+        assert_eq!(prefix("docs/REPRODUCTION.md", "results"), "../results/");
+        assert_eq!(prefix("REPORT.md", "results"), "results/");
+        assert_eq!(prefix("results/REPORT.md", "results"), "");
+        assert_eq!(prefix("./docs/R.md", "./out/run"), "../out/run/");
+        assert_eq!(prefix("/a/b/R.md", "/a/c"), "../c/");
+    }
 }
