@@ -243,9 +243,10 @@ proptest! {
     /// columns, so it is singular): the inverse then returns u₁ = u₂, every update keeps the
     /// symmetry, and in ~0.2 % of random plants (5 of 3,000) the model never leaves it, or
     /// stays near it, and the loop settles with an offset (once the output stops moving it
-    /// repeats exactly, and the frozen-sensor guard stops the learning too). With excitation the model still carries some error after 400
-    /// samples, and the slowest of 3,000 surveyed plants took ~1,600 samples to come within
-    /// 1e-6 (a mode near −0.97 per sample), so the tracking phase is 3,000.
+    /// repeats exactly, and the frozen-sensor guard stops the learning too). With excitation
+    /// the model still carries some error after 400 samples, and the slowest of 3,000
+    /// surveyed plants took ~1,600 samples to come within 1e-6 (a mode near −0.97 per
+    /// sample), so the tracking phase is 3,000.
     #[test]
     fn adaptive_tracking_after_learning(seed in any::<u64>()) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
