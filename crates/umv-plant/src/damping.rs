@@ -17,6 +17,7 @@ use nalgebra::{Matrix6, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
+use crate::error::check_all_non_negative;
 use crate::rigid_body::min_symmetric_eigenvalue;
 
 /// Linear and diagonal quadratic damping coefficients (positive numbers; see module docs).
@@ -85,14 +86,7 @@ impl Damping {
                 what: "quadratic damping",
             });
         }
-        if let Some(&value) = self.quadratic.iter().find(|v| **v < 0.0) {
-            return Err(PlantError::OutOfRange {
-                what: "quadratic damping coefficient",
-                value,
-                min: 0.0,
-                max: f64::INFINITY,
-            });
-        }
+        check_all_non_negative(self.quadratic.iter(), "quadratic damping coefficient")?;
         let min_eigenvalue = min_symmetric_eigenvalue(&self.linear);
         if min_eigenvalue < -1e-12 * self.linear.amax() {
             return Err(PlantError::NotDissipative {

@@ -21,7 +21,10 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
-use crate::error::{check_all_finite, check_finite, check_len, check_positive};
+use crate::error::{
+    check_all_finite, check_all_non_negative, check_finite, check_len, check_non_negative,
+    check_positive,
+};
 
 /// Settings of an ocean current (see module docs). Defaults: no current.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,15 +86,7 @@ impl Current {
                 settings.direction_std_rad,
             ),
         ] {
-            check_finite(value, what)?;
-            if value < 0.0 {
-                return Err(PlantError::OutOfRange {
-                    what,
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                });
-            }
+            check_non_negative(value, what)?;
         }
         Ok(Self {
             settings: *settings,
@@ -174,14 +169,7 @@ impl SensorNoise {
     /// standard deviation.
     pub fn new(settings: &SensorNoiseSettings) -> Result<Self, PlantError> {
         check_all_finite(settings.std_dev.iter(), "sensor noise standard deviation")?;
-        if let Some(&value) = settings.std_dev.iter().find(|s| **s < 0.0) {
-            return Err(PlantError::OutOfRange {
-                what: "sensor noise standard deviation",
-                value,
-                min: 0.0,
-                max: f64::INFINITY,
-            });
-        }
+        check_all_non_negative(settings.std_dev.iter(), "sensor noise standard deviation")?;
         Ok(Self {
             std_dev: settings.std_dev.clone(),
             rng: ChaCha8Rng::seed_from_u64(settings.seed),

@@ -1,5 +1,6 @@
 //! The error type of umv-plant.
 
+use nalgebra::SVector;
 use thiserror::Error;
 
 /// What can go wrong when building, configuring or stepping a plant model.
@@ -135,6 +136,57 @@ pub(crate) fn check_positive(value: f64, what: &'static str) -> Result<(), Plant
             min: f64::MIN_POSITIVE,
             max: f64::INFINITY,
         })
+    }
+}
+
+/// `Ok` if `value` is finite and ≥ 0, else a typed error naming `what`.
+pub(crate) fn check_non_negative(value: f64, what: &'static str) -> Result<(), PlantError> {
+    check_finite(value, what)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(PlantError::OutOfRange {
+            what,
+            value,
+            min: 0.0,
+            max: f64::INFINITY,
+        })
+    }
+}
+
+/// `Ok` if every entry of `values` is finite and ≥ 0, else the error of
+/// [`check_non_negative`] for the first entry that is not.
+pub(crate) fn check_all_non_negative<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+    what: &'static str,
+) -> Result<(), PlantError> {
+    values
+        .into_iter()
+        .try_for_each(|&value| check_non_negative(value, what))
+}
+
+/// `Ok` for at least one RK4 substep per sample, else [`PlantError::OutOfRange`].
+pub(crate) fn check_substeps(substeps: usize) -> Result<(), PlantError> {
+    if substeps == 0 {
+        Err(PlantError::OutOfRange {
+            what: "RK4 substeps",
+            value: 0.0,
+            min: 1.0,
+            max: f64::INFINITY,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// `x` if every component is finite, else [`PlantError::Diverged`] naming the first that is
+/// not (the plant then keeps its state from before the step).
+pub(crate) fn check_not_diverged<const N: usize>(
+    x: SVector<f64, N>,
+) -> Result<SVector<f64, N>, PlantError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(component) => Err(PlantError::Diverged { component }),
+        None => Ok(x),
     }
 }
 

@@ -16,6 +16,7 @@ use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
+use crate::error::check_non_negative;
 
 /// Standard gravity used to turn a mass into a weight (m/s²): W = m g. With Table 2's
 /// m = 115 kg it gives W = 1128.15 N, the paper's 1.1282·10³ N.
@@ -77,14 +78,7 @@ impl Restoring {
             ("weight (N)", self.weight_n),
             ("buoyancy (N)", self.buoyancy_n),
         ] {
-            if value < 0.0 {
-                return Err(PlantError::OutOfRange {
-                    what,
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                });
-            }
+            check_non_negative(value, what)?;
         }
         Ok(())
     }

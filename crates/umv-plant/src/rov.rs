@@ -37,7 +37,10 @@ use serde::{Deserialize, Serialize};
 use crate::PlantError;
 use crate::damping::Damping;
 use crate::disturbance::PayloadChange;
-use crate::error::{check_all_finite, check_len, check_positive};
+use crate::error::{
+    check_all_finite, check_all_non_negative, check_len, check_non_negative, check_not_diverged,
+    check_positive, check_substeps,
+};
 use crate::kinematics::{
     euler_from_rotation, quaternion_from_euler, quaternion_rate, rotation_from_quaternion,
     scaled_rotation_from_quaternion, skew,
@@ -217,23 +220,8 @@ impl<const M: usize> RovParams<M> {
             "thruster configuration matrix",
         )?;
         check_all_finite(self.thruster_gains.iter(), "thruster gains")?;
-        if let Some(&value) = self.thruster_gains.iter().find(|g| **g < 0.0) {
-            return Err(PlantError::OutOfRange {
-                what: "thruster gain",
-                value,
-                min: 0.0,
-                max: f64::INFINITY,
-            });
-        }
-        if self.substeps == 0 {
-            return Err(PlantError::OutOfRange {
-                what: "RK4 substeps",
-                value: 0.0,
-                min: 1.0,
-                max: f64::INFINITY,
-            });
-        }
-        Ok(())
+        check_all_non_negative(self.thruster_gains.iter(), "thruster gain")?;
+        check_substeps(self.substeps)
     }
 }
 
@@ -282,22 +270,7 @@ impl RovUncertainty {
             .chain(&self.linear_damping_scale)
             .chain(&self.quadratic_damping_scale)
             .chain(&self.thruster_gain_scale);
-        for &value in rest {
-            if !value.is_finite() {
-                return Err(PlantError::NonFinite {
-                    what: "uncertainty scale",
-                });
-            }
-            if value < 0.0 {
-                return Err(PlantError::OutOfRange {
-                    what: "uncertainty scale",
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                });
-            }
-        }
-        Ok(())
+        check_all_non_negative(rest, "uncertainty scale")
     }
 }
 
@@ -521,14 +494,7 @@ impl<const M: usize> Rov<M> {
             ("weight after payload change (N)", weight_n),
             ("buoyancy after payload change (N)", buoyancy_n),
         ] {
-            if value < 0.0 {
-                return Err(PlantError::OutOfRange {
-                    what,
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                });
-            }
+            check_non_negative(value, what)?;
         }
         let weighted_mean = |w0: f64, r0: &Vector3<f64>, dw: f64, total: f64| {
             if total > 0.0 {
@@ -685,10 +651,7 @@ impl<const M: usize> Plant for Rov<M> {
             x.fixed_rows_mut::<4>(ROV_QUATERNION_INDEX)
                 .unscale_mut(norm);
         }
-        if let Some(component) = x.iter().position(|v| !v.is_finite()) {
-            return Err(PlantError::Diverged { component });
-        }
-        self.state = x;
+        self.state = check_not_diverged(x)?;
         Ok(())
     }
 

@@ -32,7 +32,10 @@ use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
-use crate::error::{check_all_finite, check_finite, check_len, check_positive};
+use crate::error::{
+    check_all_finite, check_finite, check_len, check_non_negative, check_not_diverged,
+    check_positive, check_substeps,
+};
 use crate::plant::Plant;
 use crate::rk4::rk4_step;
 
@@ -119,25 +122,9 @@ impl Usv3DofParams {
             ("yaw linear damping", self.yaw_linear),
             ("yaw |r| damping", self.yaw_abs_r),
         ] {
-            check_finite(value, what)?;
-            if value < 0.0 {
-                return Err(PlantError::OutOfRange {
-                    what,
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                });
-            }
+            check_non_negative(value, what)?;
         }
-        if self.substeps == 0 {
-            return Err(PlantError::OutOfRange {
-                what: "RK4 substeps",
-                value: 0.0,
-                min: 1.0,
-                max: f64::INFINITY,
-            });
-        }
-        Ok(())
+        check_substeps(self.substeps)
     }
 }
 
@@ -244,10 +231,7 @@ impl Plant for Usv3Dof {
         let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
             self.derivative(s, tau_u, tau_r)
         });
-        if let Some(component) = x.iter().position(|v| !v.is_finite()) {
-            return Err(PlantError::Diverged { component });
-        }
-        self.state = x;
+        self.state = check_not_diverged(x)?;
         Ok(())
     }
 

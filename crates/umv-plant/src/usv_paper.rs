@@ -29,7 +29,9 @@ use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
-use crate::error::{check_all_finite, check_finite, check_len, check_positive};
+use crate::error::{
+    check_all_finite, check_finite, check_len, check_not_diverged, check_positive, check_substeps,
+};
 use crate::lti::{StateSpace, TransferFunction};
 use crate::plant::Plant;
 use crate::rk4::rk4_step;
@@ -194,14 +196,7 @@ impl UsvPaper {
                 check_positive(limit, what)?;
             }
         }
-        if params.substeps == 0 {
-            return Err(PlantError::OutOfRange {
-                what: "RK4 substeps",
-                value: 0.0,
-                min: 1.0,
-                max: f64::INFINITY,
-            });
-        }
+        check_substeps(params.substeps)?;
         let yaw = match params.yaw {
             YawModel::FirstOrder(n) => {
                 check_finite(n.gain_per_s, "Nomoto gain K")?;
@@ -328,10 +323,7 @@ impl Plant for UsvPaper {
         let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
             self.derivative(s, rudder, command)
         });
-        if let Some(component) = x.iter().position(|v| !v.is_finite()) {
-            return Err(PlantError::Diverged { component });
-        }
-        self.state = x;
+        self.state = check_not_diverged(x)?;
         Ok(())
     }
 
