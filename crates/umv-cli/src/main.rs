@@ -6,6 +6,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use comfy_table::{CellAlignment, Table};
+use umv_sim::compare::RunResult;
+use umv_sim::report::format_mse;
+use umv_sim::scenario::TableSpec;
 use umv_sim::{RunOptions, Scenario};
 
 /// U-model adaptive control of unmanned marine vehicles.
@@ -61,7 +65,8 @@ enum Command {
         #[arg(long, default_value_t = umv_sim::tuning::DEFAULT_BUDGET)]
         budget: usize,
     },
-    /// Run every controller of a scenario and print its tables.
+    /// Run every controller of a scenario and print its tables as Markdown: a row per
+    /// controller, the MSE of every (window, channel) cell, the saturated samples.
     ///
     /// Example: `umv compare scenarios/rov_paper.toml`
     Compare {
@@ -177,10 +182,26 @@ fn main() -> ExitCode {
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("umv: {err:#}");
+            eprintln!("umv: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, `a: b: c`, leaving out a cause whose text the line
+/// already ends with (our errors' messages carry their source, which the chain repeats).
+fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if line.is_empty() {
+            line = text;
+        } else if !line.ends_with(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
 }
 
 fn execute(command: Command) -> Result<()> {
@@ -287,29 +308,38 @@ fn execute(command: Command) -> Result<()> {
             let comparison = umv_sim::compare(&scenario, &RunOptions::default())
                 .context("running the comparison")?;
             for (t, table) in scenario.tables.iter().enumerate() {
-                println!("{}: {}", table.name, table.title);
-                for run in &comparison.runs {
-                    let cells: Vec<String> = run.tables[t]
-                        .iter()
-                        .map(|row| {
-                            row.iter()
-                                .map(|v| format!("{v:.3e}"))
-                                .collect::<Vec<_>>()
-                                .join(" ")
-                        })
-                        .collect();
-                    println!(
-                        "  {:<16} {} | sat {} {}",
-                        run.controller,
-                        cells.join(" | "),
-                        run.summary.saturated_samples,
-                        run.record.failure.as_deref().unwrap_or("")
-                    );
+                println!("{}: {}\n", table.name, table.title);
+                println!("{}\n", mse_table(table, &comparison.runs, t));
+            }
+            for run in &comparison.runs {
+                if let Some(failure) = &run.record.failure {
+                    println!("{} stopped {failure}", run.controller);
                 }
             }
             Ok(())
         }
     }
+}
+
+/// Table `t` of every run as an aligned Markdown table: a row per controller, a column per
+/// (window, channel) cell with its MSE, and the count of saturated samples.
+fn mse_table(table: &TableSpec, runs: &[RunResult], t: usize) -> Table {
+    let mut text = Table::new();
+    text.load_preset(comfy_table::presets::ASCII_MARKDOWN);
+    let mut header = vec!["controller".to_string()];
+    header.extend(table.cell_labels());
+    header.push("saturated samples".to_string());
+    text.set_header(header);
+    for run in runs {
+        let mut row = vec![run.controller.clone()];
+        row.extend(run.tables[t].iter().flatten().map(|&mse| format_mse(mse)));
+        row.push(run.summary.saturated_samples.to_string());
+        text.add_row(row);
+    }
+    for column in text.column_iter_mut().skip(1) {
+        column.set_cell_alignment(CellAlignment::Right);
+    }
+    text
 }
 
 /// `umv sweep`: run a shard (or all) of a sweep, or merge shards.
@@ -395,8 +425,25 @@ fn rayon_threads() -> usize {
 
 #[cfg(test)]
 mod tests {
-    use super::relative_prefix;
+    use super::{one_line, relative_prefix};
+    use anyhow::Context;
     use std::path::Path;
+
+    #[test]
+    fn an_error_reads_as_one_line_without_repeats() {
+        let source = std::fs::read_to_string("/nonexistent/umv.toml").expect_err("no such file");
+        let reason = source.to_string();
+        let err = Err::<(), _>(umv_sim::SimError::Io {
+            path: "/nonexistent/umv.toml".into(),
+            source,
+        })
+        .context("reading the scenario")
+        .expect_err("an error");
+        assert_eq!(
+            one_line(&err),
+            format!("reading the scenario: /nonexistent/umv.toml: {reason}")
+        );
+    }
 
     #[test]
     fn report_links_point_from_the_report_to_the_results() {

@@ -238,30 +238,25 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
     header.extend(runs.iter().map(|run| format!("`{}`", run.controller)));
     let _ = writeln!(out, "| {} |", header.join(" | "));
     let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
-    for (w, window) in table.windows_s.iter().enumerate() {
-        for (c, &channel) in table.channels.iter().enumerate() {
-            let name = table
-                .channel_names
-                .get(c)
-                .cloned()
-                .unwrap_or_else(|| format!("channel {channel}"));
-            let mut row = vec![format!("{}–{} s, {name}", window[0], window[1])];
-            row.extend(
-                paper_roles
-                    .iter()
-                    .map(|role| format_mse(table.paper[*role][w][c])),
-            );
-            if let Some(floor) = floor {
-                let value = floor[w][c];
-                row.push(if value.is_nan() {
-                    "—".to_string()
-                } else {
-                    format_mse(value)
-                });
-            }
-            row.extend(runs.iter().map(|run| format_mse(run.tables[t][w][c])));
-            let _ = writeln!(out, "| {} |", row.join(" | "));
+    let channels = table.channels.len();
+    for (cell, label) in table.cell_labels().into_iter().enumerate() {
+        let (w, c) = (cell / channels, cell % channels);
+        let mut row = vec![label];
+        row.extend(
+            paper_roles
+                .iter()
+                .map(|role| format_mse(table.paper[*role][w][c])),
+        );
+        if let Some(floor) = floor {
+            let value = floor[w][c];
+            row.push(if value.is_nan() {
+                "—".to_string()
+            } else {
+                format_mse(value)
+            });
         }
+        row.extend(runs.iter().map(|run| format_mse(run.tables[t][w][c])));
+        let _ = writeln!(out, "| {} |", row.join(" | "));
     }
     let _ = writeln!(out);
     if floor.is_some() {

@@ -322,6 +322,26 @@ pub struct TableSpec {
     pub claims: Vec<ClaimSpec>,
 }
 
+impl TableSpec {
+    /// The label of every cell, window after window and channel after channel within a
+    /// window (the order of a run's `tables[t]` flattened): "0–20 s, x".
+    pub fn cell_labels(&self) -> Vec<String> {
+        self.windows_s
+            .iter()
+            .flat_map(|window| {
+                self.channels.iter().enumerate().map(move |(c, &channel)| {
+                    let name = self
+                        .channel_names
+                        .get(c)
+                        .cloned()
+                        .unwrap_or_else(|| format!("channel {channel}"));
+                    format!("{}–{} s, {name}", window[0], window[1])
+                })
+            })
+            .collect()
+    }
+}
+
 /// A ranking claim of the paper: in every selected cell of a table, the controller of `role`
 /// has the lowest MSE of the paper's three controllers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
