@@ -136,6 +136,35 @@ fn our_u_model_does_not_drift_on_the_usv() {
     }
 }
 
+/// Our untuned USV U-models track whatever excitation run their batch fit draws: over the
+/// seeds 1–12 (the seed draws the excitation and nothing else in these scenarios), the
+/// summed MSE of Tables 7 and 8 stays below 0.05, about 3× the seed-1 run's. With a 1 s
+/// surge filter `u-model` failed it for 6 of these 12 seeds (summed MSE 0.48–2.5),
+/// so it checks the filter choice in the scenario files, not one lucky draw.
+#[test]
+fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/usv_realistic.toml"
+    );
+    let base = umv_sim::Scenario::from_file(file.as_ref()).expect("the shipped scenario");
+    for seed in 1..=12 {
+        let scenario = umv_sim::Scenario {
+            seed,
+            ..base.clone()
+        };
+        for name in ["u-model", "u-model-adaptive"] {
+            let run = umv_sim::compare::run_one(&scenario, name, &umv_sim::RunOptions::default())
+                .expect("the run");
+            let total = run.objective();
+            assert!(
+                total < 0.05,
+                "seed {seed}, {name}: summed table MSE {total:e}"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_committed_reproduction_report_is_current() {
     let committed = std::fs::read_to_string(
