@@ -92,7 +92,9 @@ not give are ours, stated in the scenario files.
 - `…-tuned`: every controller tuned by the same documented procedure and budget \
 (`umv_sim::tuning`: a coordinate pattern search in log space, 400 evaluations, minimising \
 the summed MSE of the tables on the nominal scenario plus a twin whose reference steps \
-alternate in direction, so that no gain profits from knowing the fixed schedule). The **fair comparison** is between these.
+alternate in direction, so that no gain profits from knowing the fixed schedule; the \
+batch-initialised U-models over three excitation draws, so that none profits from one lucky \
+draw). The **fair comparison** is between these.
 
 Ranking claims are checked three times: among the paper's controllers as we run them \
 (`u-model-paper`, `flc`, `smc`), with our U-model in place of the paper's (`u-model`, `flc`, \

@@ -4,7 +4,12 @@
 //! reports), on the nominal scenario and on the same scenario with every reference step's
 //! direction alternated (5 → 10 m becomes 5 → 0 m), so that no gain can profit from the
 //! scenario's fixed schedule, e.g. by drifting towards the next waypoint before it is
-//! commanded; a run that fails or leaves a window empty scores +∞.
+//! commanded; a run that fails or leaves a window empty scores +∞. A controller whose
+//! initialisation draws an excitation run (a batch-fitted U-model) is scored on both
+//! scenarios with each of [`EXCITATION_DRAWS`] seeds (the scenario's and the next ones), so
+//! that its constants cannot profit from one particular draw either: tuned on the
+//! scenario's seed alone, the ROV's U-model tracked in the unlimited mode for that seed
+//! (summed MSE 1.29) and for none of the next nine (8.9·10⁶ to 10¹²⁹).
 //!
 //! **Search**: a deterministic coordinate pattern search in log space. Starting from the
 //! controller's settings in the scenario, each free constant in turn is multiplied and then
@@ -24,12 +29,15 @@ use rayon::prelude::*;
 use crate::SimError;
 use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
-use crate::scenario::{ControllerSpec, Scenario, TuningRecord};
+use crate::scenario::{ControllerSpec, Initialisation, Scenario, TuningRecord};
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
 
 /// The evaluation budget every controller gets.
 pub const DEFAULT_BUDGET: usize = 400;
+
+/// How many excitation draws score a batch-initialised controller (see the module docs).
+pub const EXCITATION_DRAWS: u64 = 3;
 
 /// The factor the search starts with.
 const INITIAL_FACTOR: f64 = 2.0;
@@ -123,16 +131,29 @@ fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
 }
 
 /// The objective of one controller: the summed table MSE on the scenario and on its
-/// [`alternated`] twin.
+/// [`alternated`] twin, for each of [`EXCITATION_DRAWS`] seeds when its initialisation
+/// draws an excitation run (once otherwise).
 ///
 /// # Errors
 ///
 /// When the controller cannot be built (a run that fails scores +∞ instead).
 pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimError> {
+    let draws = match spec {
+        ControllerSpec::Umodel(spec)
+            if matches!(spec.initialisation, Initialisation::Batch { .. }) =>
+        {
+            EXCITATION_DRAWS
+        }
+        _ => 1,
+    };
     let mut total = 0.0;
-    for scenario in [scenario.clone(), alternated(scenario)] {
-        let record = simulate(&scenario, spec, &RunOptions::default())?;
-        total += evaluate(&scenario, spec.name(), record).objective();
+    for draw in 0..draws {
+        let seed = scenario.seed.wrapping_add(draw);
+        for scenario in [scenario.clone(), alternated(scenario)] {
+            let scenario = Scenario { seed, ..scenario };
+            let record = simulate(&scenario, spec, &RunOptions::default())?;
+            total += evaluate(&scenario, spec.name(), record).objective();
+        }
     }
     Ok(total)
 }
