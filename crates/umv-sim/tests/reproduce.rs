@@ -136,11 +136,12 @@ fn our_u_model_does_not_drift_on_the_usv() {
     }
 }
 
-/// Our untuned USV U-models track whatever excitation run their batch fit draws: over the
-/// seeds 1–12 (the seed draws the excitation and nothing else in these scenarios), the
-/// summed MSE of Tables 7 and 8 stays below 0.05, about 3× the seed-1 run's. With a 1 s
-/// surge filter `u-model` failed it for 6 of these 12 seeds (summed MSE 0.48–2.5),
-/// so it checks the filter choice in the scenario files, not one lucky draw.
+/// Our USV U-models track whatever excitation run their batch fit draws: over the seeds
+/// 1–12 (the seed draws the excitation and nothing else in these scenarios), the summed MSE
+/// of Tables 7 and 8 stays below 0.05, about 3× the seed-1 run's. With a 1 s surge filter
+/// `u-model` failed it for 6 of these 12 seeds (summed MSE 0.48–2.5), so it checks the
+/// filter choice in the scenario files and the tuning over several draws, not one lucky
+/// draw.
 #[test]
 fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
     let file = concat!(
@@ -153,7 +154,7 @@ fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
             seed,
             ..base.clone()
         };
-        for name in ["u-model", "u-model-adaptive"] {
+        for name in ["u-model", "u-model-adaptive", "u-model-tuned"] {
             let run = umv_sim::compare::run_one(&scenario, name, &umv_sim::RunOptions::default())
                 .expect("the run");
             let total = run.objective();
