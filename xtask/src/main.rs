@@ -221,7 +221,7 @@ fn collect_medians(dir: &Path, since: SystemTime, rows: &mut Vec<(String, f64)>)
             let read = |file: &Path| {
                 std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))
             };
-            let id = json_string(&read(&path.join("benchmark.json"))?, "full_id")
+            let id = full_id(&read(&path.join("benchmark.json"))?)
                 .with_context(|| format!("no full_id in {}", path.display()))?;
             let median = median_point_estimate(&read(&estimates)?)
                 .with_context(|| format!("no median in {}", estimates.display()))?;
@@ -233,19 +233,16 @@ fn collect_medians(dir: &Path, since: SystemTime, rows: &mut Vec<(String, f64)>)
     Ok(())
 }
 
-/// The string value of `"key":"…"` in a small flat JSON object (criterion's benchmark.json;
-/// its ids carry no escaped quotes).
-fn json_string(json: &str, key: &str) -> Option<String> {
-    let rest = json.split_once(&format!("\"{key}\":\""))?.1;
-    Some(rest.split_once('"')?.0.replace("\\\\", "\\"))
+/// `full_id` of criterion's benchmark.json.
+fn full_id(json: &str) -> Option<String> {
+    let benchmark: serde_json::Value = serde_json::from_str(json).ok()?;
+    Some(benchmark.get("full_id")?.as_str()?.to_string())
 }
 
 /// `median.point_estimate` of criterion's estimates.json, in ns.
 fn median_point_estimate(json: &str) -> Option<f64> {
-    let median = json.split_once("\"median\":")?.1;
-    let value = median.split_once("\"point_estimate\":")?.1;
-    let end = value.find([',', '}']).unwrap_or(value.len());
-    value[..end].trim().parse().ok()
+    let estimates: serde_json::Value = serde_json::from_str(json).ok()?;
+    estimates.get("median")?.get("point_estimate")?.as_f64()
 }
 
 /// A duration in ns with a readable unit.
@@ -322,7 +319,7 @@ fn workspace_root() -> Result<PathBuf> {
 
 #[cfg(test)]
 mod tests {
-    use super::{Tally, format_duration, json_string, median_point_estimate};
+    use super::{Tally, format_duration, full_id, median_point_estimate};
 
     #[test]
     fn criterion_files_are_read() {
@@ -334,7 +331,7 @@ mod tests {
         );
         let benchmark = r#"{"group_id":"sim/reproduce","function_id":"run (no files, no plots)","value_str":null,"throughput":null,"full_id":"sim/reproduce/run (no files, no plots)","directory_name":"sim_reproduce/run (no files, no plots)","title":"sim/reproduce/run (no files, no plots)"}"#;
         assert_eq!(
-            json_string(benchmark, "full_id").as_deref(),
+            full_id(benchmark).as_deref(),
             Some("sim/reproduce/run (no files, no plots)")
         );
         assert_eq!(format_duration(245.04), "245.0 ns");

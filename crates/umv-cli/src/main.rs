@@ -410,17 +410,12 @@ fn sweep(args: SweepArgs) -> Result<()> {
     println!(
         "{total} runs ({controllers} controllers) in {:.1} s on {} threads; {} files written to {}",
         elapsed.as_secs_f64(),
-        rayon_threads(),
+        // The pool the sweep ran on (RAYON_NUM_THREADS, or one thread per core).
+        rayon::current_num_threads(),
         written.len(),
         out.display()
     );
     Ok(())
-}
-
-/// The number of worker threads the sweep ran on.
-fn rayon_threads() -> usize {
-    // The pool the sweep runs on (RAYON_NUM_THREADS, or one thread per core).
-    rayon::current_num_threads()
 }
 
 #[cfg(test)]

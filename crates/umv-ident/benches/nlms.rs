@@ -5,11 +5,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use umv_ident::{Adaptation, Nlms, OnlineLearner, RbfConfig, UModel, UModelConfig};
 
+#[path = "signals.rs"]
+mod signals;
+
 fn online_sample(c: &mut Criterion) {
     let model = UModel::new(UModelConfig::paper(3, 3, RbfConfig::paper_rov())).expect("valid");
     let mut learner = OnlineLearner::new(model.clone(), Adaptation::paper()).expect("valid");
-    // The measurements are computed beforehand (libm's sin and cos are not timed).
-    let signals: Vec<[f64; 3]> = (1..=4096).map(measurement).collect();
+    let signals = signals::signals();
     let mut k = 0usize;
     c.bench_function("ident/observe+commit 3x3 N=3 K=5", |b| {
         b.iter(|| {
@@ -43,12 +45,6 @@ fn online_sample(c: &mut Criterion) {
             black_box(report);
         })
     });
-}
-
-/// The measurement at sample k: slow sinusoids around the ROV waypoints.
-fn measurement(k: usize) -> [f64; 3] {
-    let t = k as f64 * 0.01;
-    [5.0 + t.sin(), 5.0 + (1.3 * t).cos(), 1.0 + (0.7 * t).sin()]
 }
 
 criterion_group!(benches, online_sample);

@@ -12,11 +12,8 @@ use std::hint::black_box;
 
 use umv_ident::{Adaptation, IdentError, OnlineLearner, RbfConfig, UModel, UModelConfig};
 
-/// The measurement at sample k, as in `benches/nlms.rs`.
-fn measurement(k: usize) -> [f64; 3] {
-    let t = k as f64 * 0.01;
-    [5.0 + t.sin(), 5.0 + (1.3 * t).cos(), 1.0 + (0.7 * t).sin()]
-}
+#[path = "../benches/signals.rs"]
+mod signals;
 
 fn main() -> Result<(), IdentError> {
     let samples: usize = std::env::args()
@@ -25,7 +22,7 @@ fn main() -> Result<(), IdentError> {
         .unwrap_or(10_000);
     let model = UModel::new(UModelConfig::paper(3, 3, RbfConfig::paper_rov()))?;
     let mut learner = OnlineLearner::new(model, Adaptation::paper())?;
-    let signals: Vec<[f64; 3]> = (1..=4096).map(measurement).collect();
+    let signals = signals::signals();
     for k in 0..samples {
         black_box(learner.observe(black_box(&signals[k % signals.len()]))?);
         black_box(learner.free_response_scaled());

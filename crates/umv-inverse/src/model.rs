@@ -47,8 +47,8 @@ pub trait InputModel {
 /// derivatives, on a whole column `i` (all outputs) at a time, with the degree and the
 /// number of outputs dispatched to compile-time constants so the loops unroll and
 /// vectorise. Refilling the parameters
-/// ([`Self::set_constant`], [`Self::set_coefficient`]) copies fixed-size arrays: no
-/// allocation.
+/// ([`Self::set_constant`], [`Self::set_coefficient`], [`Self::set_row`]) copies
+/// fixed-size arrays: no allocation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PolynomialModel {
     output_dim: usize,

@@ -59,7 +59,7 @@ pub fn report_markdown(reproduction: &Reproduction, figures: &str) -> String {
          report.\n",
         env!("CARGO_PKG_VERSION")
     );
-    let _ = writeln!(out, "{}", PREAMBLE);
+    write_preamble(&mut out);
     write_summary(&mut out, reproduction);
     for experiment in &reproduction.experiments {
         write_experiment(&mut out, experiment, figures);
@@ -68,7 +68,12 @@ pub fn report_markdown(reproduction: &Reproduction, figures: &str) -> String {
     out
 }
 
-const PREAMBLE: &str = "\
+/// How to read the report: the modes, the controllers, the tuning procedure (with its
+/// budget and excitation draws from [`crate::tuning`]) and the comparisons.
+fn write_preamble(out: &mut String) {
+    let _ = writeln!(
+        out,
+        "\
 ## How to read this report
 
 Each experiment runs in two modes: **the paper's** (no thrust or rudder limit, which its MSE \
@@ -90,10 +95,10 @@ only (pairs over whose horizon the command moved are skipped: the model assumes 
 expressed in our units); `pid`: a PID, the baseline every user expects. Gains the paper does \
 not give are ours, stated in the scenario files.
 - `…-tuned`: every controller tuned by the same documented procedure and budget \
-(`umv_sim::tuning`: a coordinate pattern search in log space, 400 evaluations, minimising \
+(`umv_sim::tuning`: a coordinate pattern search in log space, {budget} evaluations, minimising \
 the summed MSE of the tables on the nominal scenario plus a twin whose reference steps \
 alternate in direction, so that no gain profits from knowing the fixed schedule; the \
-batch-initialised U-models over three excitation draws, so that none profits from one lucky \
+batch-initialised U-models over {draws} excitation draws, so that none profits from one lucky \
 draw). The **fair comparison** is between these.
 
 Ranking claims are checked three times: among the paper's controllers as we run them \
@@ -101,7 +106,11 @@ Ranking claims are checked three times: among the paper's controllers as we run 
 `smc`), and in the fair comparison (`u-model-tuned`, `flc-tuned`, `smc-tuned`). A claim \
 holds when the named controller has the lowest MSE of the three in every cell the claim \
 covers.
-";
+",
+        budget = crate::tuning::DEFAULT_BUDGET,
+        draws = crate::tuning::EXCITATION_DRAWS,
+    );
+}
 
 const DIFFERENCES: &str = "\
 ## Where our figures differ from the paper's, and why

@@ -146,11 +146,14 @@ pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimE
         }
         _ => 1,
     };
+    let twins = [scenario.clone(), alternated(scenario)];
     let mut total = 0.0;
     for draw in 0..draws {
-        let seed = scenario.seed.wrapping_add(draw);
-        for scenario in [scenario.clone(), alternated(scenario)] {
-            let scenario = Scenario { seed, ..scenario };
+        for twin in &twins {
+            let scenario = Scenario {
+                seed: twin.seed.wrapping_add(draw),
+                ..twin.clone()
+            };
             let record = simulate(&scenario, spec, &RunOptions::default())?;
             total += evaluate(&scenario, spec.name(), record).objective();
         }
