@@ -42,7 +42,8 @@ pub enum ImcFilter {
     },
 }
 
-/// Everything that defines a U-model IMC controller; plain data, so scenario files carry it.
+/// Everything that defines a U-model IMC controller but the sample period (which is the
+/// loop's, as for every controller); plain data, so scenario files carry it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UModelSettings {
@@ -60,8 +61,6 @@ pub struct UModelSettings {
     /// Settings of the Newton–Raphson inverse.
     #[serde(default)]
     pub solver: SolverSettings,
-    /// Sample period h, s.
-    pub sample_period_s: f64,
 }
 
 fn default_true() -> bool {
@@ -71,15 +70,28 @@ fn default_true() -> bool {
 impl UModelSettings {
     /// The paper's structure (Section IV-D.3): H = 1, N = 3, K = 5 RBF neurons, θ = 0.1, nLMS
     /// μ̄ = 0.3, no IMC filter.
-    pub fn paper(model: UModelConfig, sample_period_s: f64) -> Self {
+    pub fn paper(model: UModelConfig) -> Self {
         Self {
             model,
             adaptation: Adaptation::paper(),
             adaptive: true,
             filter: ImcFilter::Identity,
             solver: SolverSettings::default(),
-            sample_period_s,
         }
+    }
+
+    /// Checks the model, the adaptation, the solver and the filter (one time constant
+    /// ≥ 0 per output).
+    ///
+    /// # Errors
+    ///
+    /// As [`UModelController::new`], but for the dimensions of the command limits.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        self.model.validate()?;
+        self.adaptation.validate()?;
+        self.solver.validate()?;
+        // The filter's checks do not depend on the sample period.
+        filter_poles(&self.filter, self.model.outputs, 1.0).map(drop)
     }
 }
 
@@ -109,7 +121,8 @@ pub struct UModelController {
 }
 
 impl UModelController {
-    /// A controller with the given settings and command limits (one per model input).
+    /// A controller with the given settings, sample period h (s) and command limits (one per
+    /// model input).
     ///
     /// # Errors
     ///
@@ -117,8 +130,12 @@ impl UModelController {
     /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::InvalidParameter`]
     /// for an invalid filter or sample period, and [`ControlError::Dimension`] when the limits
     /// or filter do not match the model's dimensions.
-    pub fn new(settings: UModelSettings, limits: CommandLimits) -> Result<Self, ControlError> {
-        let h = settings.sample_period_s;
+    pub fn new(
+        settings: UModelSettings,
+        sample_period_s: f64,
+        limits: CommandLimits,
+    ) -> Result<Self, ControlError> {
+        let h = sample_period_s;
         if !(h.is_finite() && h > 0.0) {
             return Err(ControlError::InvalidParameter {
                 name: "sample_period_s",

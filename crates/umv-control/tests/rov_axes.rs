@@ -170,7 +170,7 @@ pub fn waypoint(t_s: f64) -> [f64; 3] {
 /// K = 5 RBF neurons on the ROV centres, H = 1, θ = 0.1, nLMS μ̄ = 0.3, no IMC filter.
 pub fn paper() -> UModelController {
     let model = UModelConfig::paper(3, 3, RbfConfig::paper_rov());
-    UModelController::new(UModelSettings::paper(model, H), limits()).expect("valid")
+    UModelController::new(UModelSettings::paper(model), H, limits()).expect("valid")
 }
 
 /// Ours, adapting (scenarios/rov_realistic.toml, `u-model-adaptive`): N = 1, H = 10, a free
@@ -213,9 +213,8 @@ pub fn ours() -> UModelController {
             time_constants_s: vec![0.5; 3],
         },
         solver: Default::default(),
-        sample_period_s: H,
     };
-    let mut controller = UModelController::new(settings, limits()).expect("valid");
+    let mut controller = UModelController::new(settings, H, limits()).expect("valid");
     let signal = ExcitationSignal::RandomSteps {
         amplitude: vec![100.0, 70.7, 70.7],
         min_hold_s: 1.0,

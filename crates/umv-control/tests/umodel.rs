@@ -123,7 +123,7 @@ fn true_parameters(model: &UModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
 
 fn controller(settings: UModelSettings, bound: f64) -> UModelController {
     let n = settings.model.inputs;
-    UModelController::new(settings, CommandLimits::symmetric(n, bound).expect("valid"))
+    UModelController::new(settings, H, CommandLimits::symmetric(n, bound).expect("valid"))
         .expect("valid settings")
 }
 
@@ -158,7 +158,7 @@ fn a_perfect_model_gives_y_equal_f_r_delayed_by_h() {
         let y0 = [0.2, -0.1];
         let r = [1.0, 0.5];
 
-        let mut settings = UModelSettings::paper(config.clone(), H);
+        let mut settings = UModelSettings::paper(config.clone());
         settings.adaptive = false;
         // The closed form holds to the inverse's stopping tolerance: stop on the residual only.
         settings.solver.residual_tolerance = 1e-14;
@@ -208,7 +208,7 @@ fn a_constant_output_disturbance_is_removed() {
         let config = structure(2);
         let model = UModel::new(config.clone()).expect("valid");
         let theta = true_parameters(&model, &mut rng);
-        let mut settings = UModelSettings::paper(config.clone(), H);
+        let mut settings = UModelSettings::paper(config.clone());
         settings.adaptive = adaptive;
         settings.filter = ImcFilter::FirstOrder {
             time_constants_s: vec![0.03, 0.03],
@@ -268,7 +268,7 @@ proptest! {
             learner.commit(&u).expect("finite");
             plant.apply(&u);
         }
-        let mut settings = UModelSettings::paper(config, H);
+        let mut settings = UModelSettings::paper(config);
         settings.adaptation = adaptation;
         let mut imc = controller(settings, 5.0);
         imc.set_initial_parameters(learner.model().parameters()).expect("finite");
@@ -296,7 +296,7 @@ proptest! {
         } else {
             structure(3)
         };
-        let mut imc = controller(UModelSettings::paper(config, H), 2.0);
+        let mut imc = controller(UModelSettings::paper(config), 2.0);
         let mut u = vec![0.0; 2];
         for (reference, measurement) in &inputs {
             let before = imc.learner().model().parameters().to_vec();
@@ -328,21 +328,24 @@ fn signal() -> impl Strategy<Value = f64> {
 fn bad_settings_fail_at_construction() {
     let config = structure(1);
     let limits = CommandLimits::symmetric(2, 1.0).expect("valid");
-    let mut settings = UModelSettings::paper(config.clone(), 0.0);
-    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
-    settings.sample_period_s = H;
+    let mut settings = UModelSettings::paper(config.clone());
+    assert!(UModelController::new(settings.clone(), 0.0, limits.clone()).is_err());
+    assert!(settings.validate().is_ok());
     settings.filter = ImcFilter::FirstOrder {
         time_constants_s: vec![0.1],
     };
-    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
+    assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
+    assert!(settings.validate().is_err());
     settings.filter = ImcFilter::FirstOrder {
         time_constants_s: vec![0.1, f64::NAN],
     };
-    assert!(UModelController::new(settings.clone(), limits.clone()).is_err());
+    assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
+    assert!(settings.validate().is_err());
     settings.filter = ImcFilter::Identity;
     settings.model.degree = 0;
-    assert!(UModelController::new(settings.clone(), limits).is_err());
+    assert!(UModelController::new(settings.clone(), H, limits).is_err());
+    assert!(settings.validate().is_err());
     settings.model.degree = 3;
     let wrong = CommandLimits::symmetric(3, 1.0).expect("valid");
-    assert!(UModelController::new(settings, wrong).is_err());
+    assert!(UModelController::new(settings, H, wrong).is_err());
 }

@@ -73,6 +73,7 @@
 
 #![forbid(unsafe_code)]
 
+mod bilinear;
 pub mod damping;
 pub mod disturbance;
 mod error;
@@ -87,6 +88,7 @@ pub mod thrusters;
 pub mod usv3dof;
 pub mod usv_paper;
 
+pub use bilinear::Bilinear;
 pub use damping::Damping;
 pub use disturbance::{Current, CurrentSettings, PayloadChange, SensorNoise, SensorNoiseSettings};
 pub use error::PlantError;

@@ -149,6 +149,50 @@ impl Default for UsvPaperParams {
     }
 }
 
+impl UsvPaperParams {
+    /// Checks every parameter: finite sway speed, finite thruster gain ≥ 0, positive limits
+    /// (+∞ counts as none), substeps ≥ 1, a valid Nomoto model.
+    ///
+    /// # Errors
+    ///
+    /// [`PlantError::NonFinite`], [`PlantError::OutOfRange`] or the Nomoto model's error,
+    /// naming the parameter.
+    pub fn validate(&self) -> Result<(), PlantError> {
+        let params = self;
+        check_finite(params.sway_speed_mps, "sway speed (m/s)")?;
+        check_finite(params.thruster_gain, "thruster gain")?;
+        if params.thruster_gain < 0.0 {
+            return Err(PlantError::OutOfRange {
+                what: "thruster gain",
+                value: params.thruster_gain,
+                min: 0.0,
+                max: f64::INFINITY,
+            });
+        }
+        // A limit must be positive; +∞ is the same as none (a scenario file cannot write None
+        // over a default).
+        for (limit, what) in [
+            (params.rudder_limit_rad, "rudder limit (rad)"),
+            (params.thruster_command_limit, "thruster command limit"),
+        ] {
+            if let Some(limit) = limit.filter(|l| *l != f64::INFINITY) {
+                check_positive(limit, what)?;
+            }
+        }
+        check_substeps(params.substeps)?;
+        match params.yaw {
+            YawModel::FirstOrder(n) => {
+                check_finite(n.gain_per_s, "Nomoto gain K")?;
+                check_positive(n.time_constant_s, "Nomoto time constant T (s)")?;
+            }
+            YawModel::SecondOrder(n) => {
+                TransferFunction::nomoto_second_order(n.gain_per_s, n.t1_s, n.t2_s, n.t3_s)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 enum YawDynamics {
     FirstOrder {
@@ -172,40 +216,14 @@ impl UsvPaper {
     /// The model at rest at the origin, heading north (ψ = 0).
     ///
     /// # Errors
-    /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] for invalid Nomoto constants,
-    /// sway speed, limits (must be > 0), thruster gain (must be ≥ 0) or substeps (must be
-    /// ≥ 1).
+    /// [`UsvPaperParams::validate`]'s errors.
     pub fn new(params: UsvPaperParams) -> Result<Self, PlantError> {
-        check_finite(params.sway_speed_mps, "sway speed (m/s)")?;
-        check_finite(params.thruster_gain, "thruster gain")?;
-        if params.thruster_gain < 0.0 {
-            return Err(PlantError::OutOfRange {
-                what: "thruster gain",
-                value: params.thruster_gain,
-                min: 0.0,
-                max: f64::INFINITY,
-            });
-        }
-        // A limit must be positive; +∞ is the same as none (a scenario file cannot write None
-        // over a default).
-        for (limit, what) in [
-            (params.rudder_limit_rad, "rudder limit (rad)"),
-            (params.thruster_command_limit, "thruster command limit"),
-        ] {
-            if let Some(limit) = limit.filter(|l| *l != f64::INFINITY) {
-                check_positive(limit, what)?;
-            }
-        }
-        check_substeps(params.substeps)?;
+        params.validate()?;
         let yaw = match params.yaw {
-            YawModel::FirstOrder(n) => {
-                check_finite(n.gain_per_s, "Nomoto gain K")?;
-                check_positive(n.time_constant_s, "Nomoto time constant T (s)")?;
-                YawDynamics::FirstOrder {
-                    gain_per_s: n.gain_per_s,
-                    time_constant_s: n.time_constant_s,
-                }
-            }
+            YawModel::FirstOrder(n) => YawDynamics::FirstOrder {
+                gain_per_s: n.gain_per_s,
+                time_constant_s: n.time_constant_s,
+            },
             YawModel::SecondOrder(n) => YawDynamics::SecondOrder(
                 TransferFunction::nomoto_second_order(n.gain_per_s, n.t1_s, n.t2_s, n.t3_s)?
                     .realise::<2>()?,

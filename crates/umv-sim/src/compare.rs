@@ -7,7 +7,7 @@ use crate::harness::{RunOptions, simulate};
 use crate::metrics::{self, RunSummary};
 use crate::record::Record;
 use crate::reference::Reference;
-use crate::scenario::Scenario;
+use umv_scenario::{Cells, Scenario};
 
 /// One controller's run and its metrics.
 #[derive(Debug, Clone)]
@@ -19,7 +19,7 @@ pub struct RunResult {
     /// Whole-run metrics.
     pub summary: RunSummary,
     /// The scenario's tables for this run: `[table][window][channel]` MSE.
-    pub tables: Vec<Vec<Vec<f64>>>,
+    pub tables: Vec<Cells>,
 }
 
 impl RunResult {

@@ -3,12 +3,12 @@
 
 use umv_control::{
     CommandLimits, Controller, Excitation, FuzzyController, HeadingFrame, PidController,
-    SlidingModeController, UModelController, UModelSettings,
+    SlidingModeController, UModelController,
 };
 use umv_ident::fit_batch;
+use umv_scenario::{ControllerSpec, Initialisation, PlantSpec, Scenario, UModelSpec};
 
 use crate::SimError;
-use crate::scenario::{ControllerSpec, Initialisation, PlantSpec, Scenario, UModelSpec};
 use crate::vehicle::Vehicle;
 
 /// A controller the harness can drive and send to another thread.
@@ -79,8 +79,9 @@ pub fn build_umodel(
     limits: CommandLimits,
     seed: u64,
 ) -> Result<UModelController, SimError> {
-    let mut controller = UModelController::new(umodel_settings(scenario, spec), limits.clone())?
-        .with_name(spec.name.clone());
+    let mut controller =
+        UModelController::new(spec.settings.clone(), scenario.sample_period_s, limits.clone())?
+            .with_name(spec.name.clone());
     if let Initialisation::Batch {
         excitation,
         duration_s,
@@ -100,18 +101,6 @@ pub fn build_umodel(
     Ok(controller)
 }
 
-/// The U-model controller's settings of a spec (the sample period is the scenario's).
-fn umodel_settings(scenario: &Scenario, spec: &UModelSpec) -> UModelSettings {
-    UModelSettings {
-        model: spec.model.clone(),
-        adaptation: spec.adaptation,
-        adaptive: spec.adaptive,
-        filter: spec.filter.clone(),
-        solver: spec.solver,
-        sample_period_s: scenario.sample_period_s,
-    }
-}
-
 /// Runs the checks of building controller `spec` for `vehicle` (the controller's own
 /// validation, and the excitation generator of a batch initialisation) without running the
 /// excitation or fitting: for validating scenario files.
@@ -128,7 +117,7 @@ pub fn check(
         return build(scenario, spec, vehicle, scenario.seed).map(drop);
     };
     let limits = vehicle.command_limits(&scenario.plant)?;
-    UModelController::new(umodel_settings(scenario, spec), limits.clone())?;
+    UModelController::new(spec.settings.clone(), scenario.sample_period_s, limits.clone())?;
     if let Initialisation::Batch { excitation, .. } = &spec.initialisation {
         Excitation::new(
             excitation.clone(),

@@ -14,7 +14,7 @@ use umv_plant::RovParams;
 use crate::metrics;
 use crate::record::Record;
 use crate::reference::Reference;
-use crate::scenario::{Scenario, TableSpec};
+use umv_scenario::{Cells, Scenario, TableSpec};
 
 /// One translational axis of the ROV.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,7 +128,7 @@ impl Axis {
 
 /// The floor of each cell of `table` (`[window][channel]` MSE) for the ROV scenario, the axes
 /// limited to `max_force_n` (per tracked channel).
-pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Vec<Vec<f64>> {
+pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Cells {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
     let reference = Reference::new(&scenario.reference);
@@ -199,7 +199,7 @@ pub fn zero_floor_table(
     table: &TableSpec,
     channel: usize,
     zero: f64,
-) -> Vec<Vec<f64>> {
+) -> Cells {
     let reference = Reference::new(&scenario.reference);
     let mut r = vec![0.0; scenario.tracked()];
     let mut steps = Vec::new();

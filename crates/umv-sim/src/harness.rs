@@ -1,13 +1,14 @@
 //! The closed loop: at each sample, events, measurement (noise and sensor faults),
-//! controller, record, plant step. The harness owns time; nothing else does.
+//! controller, plant step, observers. The harness owns time; nothing else does.
 
 use umv_plant::{RovUncertainty, SensorNoise, SensorNoiseSettings};
+use umv_scenario::{ControllerSpec, EventSpec, Scenario};
 
 use crate::SimError;
 use crate::controllers::{self, BoxedController};
+use crate::observer::{Observer, RunShape, Sample};
 use crate::record::Record;
 use crate::reference::Reference;
-use crate::scenario::{ControllerSpec, EventSpec, Scenario};
 use crate::vehicle::{MAX_MEASURED, Vehicle};
 
 /// Variations of a run beyond its scenario: for Monte Carlo sweeps.
@@ -21,7 +22,7 @@ pub struct RunOptions {
     pub seed: Option<u64>,
 }
 
-/// Runs controller `spec` on the scenario.
+/// Runs controller `spec` on the scenario and records every sample.
 ///
 /// Time indexing: at sample k (t_k = k h) the events due by t_k act, the controller reads
 /// y_k and r_k (r(t_k + preview·h) with preview) and chooses u_k, which the plant holds over
@@ -35,141 +36,180 @@ pub fn simulate(
     spec: &ControllerSpec,
     options: &RunOptions,
 ) -> Result<Record, SimError> {
+    let mut record = Record::default();
+    observe(scenario, spec, options, &mut record)?;
+    Ok(record)
+}
+
+/// Runs controller `spec` on the scenario, telling `observer` of every sample (nothing is
+/// kept unless the observer keeps it).
+///
+/// # Errors
+///
+/// As [`simulate`].
+pub fn observe(
+    scenario: &Scenario,
+    spec: &ControllerSpec,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<(), SimError> {
     let seed = options.seed.unwrap_or(scenario.seed);
     let vehicle = Vehicle::new(&scenario.plant, options.uncertainty.as_ref())?;
     let controller = controllers::build(scenario, spec, &vehicle, seed)?;
-    run_loop(scenario, vehicle, controller, options, seed)
+    run_loop(scenario, vehicle, controller, options, seed, observer)
+}
+
+/// The measurement path: the scenario's noise, the noise that events start, and the
+/// sensor faults (bias, dropouts).
+struct Sensors<'a> {
+    events: Vec<&'a EventSpec>,
+    next_event: usize,
+    noise: Option<SensorNoise>,
+    event_noise: Vec<SensorNoise>,
+    last_good: [f64; MAX_MEASURED],
+    seed: u64,
+}
+
+impl<'a> Sensors<'a> {
+    fn new(scenario: &'a Scenario, options: &'a RunOptions, seed: u64) -> Result<Self, SimError> {
+        let mut events: Vec<&EventSpec> = scenario
+            .events
+            .iter()
+            .chain(&options.extra_events)
+            .collect();
+        events.sort_by(|a, b| a.time_s().total_cmp(&b.time_s()));
+        let noise = if scenario.noise_std.is_empty() {
+            None
+        } else {
+            Some(SensorNoise::new(&SensorNoiseSettings {
+                std_dev: scenario.noise_std.clone(),
+                seed: seed.wrapping_add(0x5eed),
+            })?)
+        };
+        Ok(Self {
+            events,
+            next_event: 0,
+            noise,
+            event_noise: Vec::new(),
+            last_good: [0.0; MAX_MEASURED],
+            seed,
+        })
+    }
+
+    /// Applies the events due by `t` to the vehicle (sensor noise events start their own
+    /// seeded generator).
+    fn apply_due(&mut self, t: f64, vehicle: &mut Vehicle) -> Result<(), SimError> {
+        while let Some(&event) = self.events.get(self.next_event) {
+            if event.time_s() > t + 1e-12 {
+                break;
+            }
+            if let EventSpec::SensorNoise { std_dev, .. } = event {
+                self.event_noise.push(SensorNoise::new(&SensorNoiseSettings {
+                    std_dev: std_dev.clone(),
+                    seed: self.seed.wrapping_add(0x5eed + 1 + self.next_event as u64),
+                })?);
+            }
+            vehicle.apply(event)?;
+            self.next_event += 1;
+        }
+        Ok(())
+    }
+
+    /// The tracked measurement at `t` from the true `tracked` signals: noise, then the
+    /// active sensor faults (bias; dropouts as NaN or the last good sample).
+    fn measure(&mut self, t: f64, measurement: &mut [f64]) -> Result<(), SimError> {
+        for noise in self.noise.iter_mut().chain(&mut self.event_noise) {
+            noise.apply(measurement)?;
+        }
+        let last_good = &self.last_good[..measurement.len()];
+        for event in &self.events[..self.next_event] {
+            match **event {
+                EventSpec::SensorBias { channel, bias, .. } => {
+                    if let Some(value) = measurement.get_mut(channel) {
+                        *value += bias;
+                    }
+                }
+                EventSpec::SensorDropout {
+                    time_s,
+                    duration_s,
+                    frozen,
+                } if t < time_s + duration_s => {
+                    if frozen {
+                        measurement.copy_from_slice(last_good);
+                    } else {
+                        measurement.fill(f64::NAN);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if measurement.iter().all(|v| v.is_finite()) {
+            self.last_good[..measurement.len()].copy_from_slice(measurement);
+        }
+        Ok(())
+    }
 }
 
 /// The loop itself, for a built vehicle and controller.
 ///
 /// # Errors
 ///
-/// [`SimError`] for invalid noise settings or a controller dimension error.
+/// [`SimError`] for invalid noise settings, an event the plant refuses, or a controller
+/// dimension error.
 pub fn run_loop(
     scenario: &Scenario,
     mut vehicle: Vehicle,
     mut controller: BoxedController,
     options: &RunOptions,
     seed: u64,
-) -> Result<Record, SimError> {
+    observer: &mut dyn Observer,
+) -> Result<(), SimError> {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
     let tracked = vehicle.tracked();
     let measured = vehicle.measured();
     let reference = Reference::new(&scenario.reference);
-    let mut record = Record::with_capacity(
+    let mut sensors = Sensors::new(scenario, options, seed)?;
+    observer.observe_start(&RunShape {
         samples,
         tracked,
-        vehicle.signal_names(),
-        vehicle.command_names(),
-    );
-    let mut events: Vec<&EventSpec> = scenario
-        .events
-        .iter()
-        .chain(&options.extra_events)
-        .collect();
-    events.sort_by(|a, b| a.time_s().total_cmp(&b.time_s()));
-    let mut next_event = 0;
-    let mut noise = if scenario.noise_std.is_empty() {
-        None
-    } else {
-        Some(SensorNoise::new(&SensorNoiseSettings {
-            std_dev: scenario.noise_std.clone(),
-            seed: seed.wrapping_add(0x5eed),
-        })?)
-    };
-
-    // Noise started by `SensorNoise` events, each with its own seeded generator.
-    let mut event_noise: Vec<SensorNoise> = Vec::new();
-
+        signal_names: vehicle.signal_names(),
+        command_names: vehicle.command_names(),
+        sample_period_s: h,
+    });
     let mut truth = [0.0; MAX_MEASURED];
     let mut measurement = [0.0; MAX_MEASURED];
-    let mut last_good = [0.0; MAX_MEASURED];
     let mut r = [0.0; MAX_MEASURED];
     let mut u = vec![0.0; controller.command_dim()];
     let preview_s = scenario.preview_samples as f64 * h;
+    let mut failure = None;
     for k in 0..samples {
         let t = k as f64 * h;
-        while next_event < events.len() && events[next_event].time_s() <= t + 1e-12 {
-            if let EventSpec::SensorNoise { std_dev, .. } = events[next_event] {
-                event_noise.push(SensorNoise::new(&SensorNoiseSettings {
-                    std_dev: std_dev.clone(),
-                    seed: seed.wrapping_add(0x5eed + 1 + next_event as u64),
-                })?);
-            }
-            vehicle.apply(events[next_event])?;
-            next_event += 1;
-        }
+        sensors.apply_due(t, &mut vehicle)?;
         vehicle.measure(&mut truth[..measured]);
-        measurement[..measured].copy_from_slice(&truth[..measured]);
-        for noise in noise.iter_mut().chain(&mut event_noise) {
-            noise.apply(&mut measurement[..tracked])?;
-        }
-        apply_sensor_faults(
-            &events[..next_event],
-            t,
-            &mut measurement[..tracked],
-            &last_good[..tracked],
-        );
-        if measurement[..tracked].iter().all(|v| v.is_finite()) {
-            last_good[..tracked].copy_from_slice(&measurement[..tracked]);
-        }
+        measurement[..tracked].copy_from_slice(&truth[..tracked]);
+        sensors.measure(t, &mut measurement[..tracked])?;
         reference.at(t + preview_s, &mut r[..tracked]);
         let seen = controller.measurement_dim().min(measured);
         controller.step(&r[..tracked], &measurement[..seen], &mut u)?;
-
-        record.time_s.push(t);
-        record.reference.extend_from_slice(&r[..tracked]);
-        record.output.extend_from_slice(&truth[..measured]);
-        record
-            .measurement
-            .extend_from_slice(&measurement[..tracked]);
-        record.command.extend_from_slice(&u);
+        let stepped = vehicle.step(h, &u);
         let diagnostics = controller.diagnostics().copied().unwrap_or_default();
-        record
-            .model_output
-            .extend_from_slice(&diagnostics.model_output[..tracked]);
-        record
-            .learning_rate
-            .extend_from_slice(&diagnostics.learning_rate[..tracked]);
-        record.solver_iterations.push(diagnostics.solver_iterations);
-        record.solver_residual.push(diagnostics.solver_residual);
-        record.flags.push(diagnostics.flags);
-
-        match vehicle.step(h, &u) {
-            Ok(saturated) => record.actuator_saturated.push(saturated),
-            Err(err) => {
-                record.actuator_saturated.push(false);
-                record.failure = Some(format!("at t = {t:.2} s: {err}"));
-                break;
-            }
+        observer.observe_sample(&Sample {
+            index: k,
+            time_s: t,
+            reference: &r[..tracked],
+            output: &truth[..measured],
+            measurement: &measurement[..tracked],
+            command: &u,
+            diagnostics: &diagnostics,
+            actuator_saturated: *stepped.as_ref().unwrap_or(&false),
+        });
+        if let Err(err) = stepped {
+            failure = Some(format!("at t = {t:.2} s: {err}"));
+            break;
         }
     }
-    Ok(record)
+    observer.observe_end(failure.as_deref());
+    Ok(())
 }
 
-/// Sensor faults active at `t`: bias, and dropouts (NaN, or the last good sample).
-fn apply_sensor_faults(active: &[&EventSpec], t: f64, measurement: &mut [f64], last_good: &[f64]) {
-    for event in active {
-        match **event {
-            EventSpec::SensorBias { channel, bias, .. } => {
-                if let Some(value) = measurement.get_mut(channel) {
-                    *value += bias;
-                }
-            }
-            EventSpec::SensorDropout {
-                time_s,
-                duration_s,
-                frozen,
-            } if t < time_s + duration_s => {
-                if frozen {
-                    measurement.copy_from_slice(last_good);
-                } else {
-                    measurement.fill(f64::NAN);
-                }
-            }
-            _ => {}
-        }
-    }
-}

@@ -1,35 +1,42 @@
 //! Closed-loop studies of marine-vehicle controllers: the harness that drives any plant of
-//! umv-plant with any controller of umv-control, scenario files, metrics, tuning, sweeps and
-//! the reproduction of the U-model paper's experiments (Section IV-D, Tables 6–8,
-//! Figs. 6–11).
+//! umv-plant with any controller of umv-control on a scenario of umv-scenario, metrics,
+//! physical floors, tuning, Monte Carlo sweeps and the runs of the U-model paper's
+//! reproduction (Section IV-D, Tables 6–8). Nothing here writes a file: `umv_report` does.
 //!
-//! - [`Scenario`]: a TOML study (plant, reference, events, tables, controllers).
-//! - [`simulate`]: one run → [`Record`] (struct-of-arrays, preallocated).
+//! - [`simulate`]: one run → [`Record`] (struct-of-arrays, preallocated); [`observe`]: one
+//!   run told to any [`Observer`] (recording is only one of them).
 //! - [`metrics`]: windowed MSE, running MSE, IAE, ISE, effort, overshoot, settling.
 //! - [`compare()`]: every controller of a scenario, in parallel.
+//! - [`tuning`]: the documented pattern search every controller gets.
+//! - [`sweep`]: the Monte Carlo runner (draws, shards, one row per run).
+//! - [`reproduction`]: the paper's experiments and their floors.
+//! - [`check`]: what a scenario's data checks cannot see (building its plant and
+//!   controllers).
 
-pub mod compare;
-pub mod controllers;
+mod check;
+mod compare;
+mod controllers;
 mod error;
 pub mod floor;
-pub mod harness;
+mod harness;
 pub mod metrics;
-pub mod output;
-pub mod plots;
-pub mod record;
-pub mod reference;
-pub mod report;
-pub mod reproduce;
-pub mod scenario;
+mod observer;
+mod record;
+mod reference;
+pub mod reproduction;
 pub mod sweep;
 pub mod tuning;
-pub mod vehicle;
+mod vehicle;
 
-pub use compare::{Comparison, RunResult, compare};
+pub use check::check;
+pub use compare::{Comparison, RunResult, compare, evaluate, run_one};
+pub use controllers::{BoxedController, build, build_umodel, excite};
 pub use error::SimError;
-pub use harness::{RunOptions, simulate};
+pub use harness::{RunOptions, observe, run_loop, simulate};
+pub use observer::{Observer, Progress, RunShape, Sample};
 pub use record::Record;
-pub use scenario::{ControllerSpec, Scenario};
+pub use reference::Reference;
+pub use vehicle::{MAX_MEASURED, RovVehicle, UsvPaperVehicle, Vehicle, rov_demand_limits};
 
 /// The README's example, compiled and run as a doctest so it cannot rot.
 #[doc = include_str!("../../../README.md")]

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::record::Record;
 use crate::reference::Reference;
-use crate::scenario::TableSpec;
+use umv_scenario::{Cells, TableSpec};
 
 /// Band of the 2 % settling time, as a fraction of the step size.
 pub const SETTLING_BAND: f64 = 0.02;
@@ -29,7 +29,7 @@ pub fn window_mse(record: &Record, channel: usize, start_s: f64, end_s: f64) -> 
 }
 
 /// The cells of a table for a run: `[window][channel]` windowed MSE.
-pub fn table_mse(record: &Record, table: &TableSpec) -> Vec<Vec<f64>> {
+pub fn table_mse(record: &Record, table: &TableSpec) -> Cells {
     table
         .windows_s
         .iter()

@@ -1,10 +1,13 @@
-//! What a run records, per sample, as struct-of-arrays preallocated for the whole run.
+//! What a run records, per sample, as struct-of-arrays preallocated for the whole run: the
+//! observer that keeps everything.
 
 use umv_control::StepFlags;
 
+use crate::observer::{Observer, RunShape, Sample};
+
 /// The signals of one closed-loop run. Per-sample vectors are row-major: entry `k·m + i`
 /// is channel i at sample k.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Record {
     /// Tracked channels r (reference, model output, learning rate).
     pub tracked: usize,
@@ -43,35 +46,6 @@ pub struct Record {
 }
 
 impl Record {
-    /// An empty record with room for `samples` samples.
-    pub fn with_capacity(
-        samples: usize,
-        tracked: usize,
-        signal_names: &'static [&'static str],
-        command_names: &'static [&'static str],
-    ) -> Self {
-        let (measured, commands) = (signal_names.len(), command_names.len());
-        Self {
-            tracked,
-            measured,
-            commands,
-            signal_names,
-            command_names,
-            time_s: Vec::with_capacity(samples),
-            reference: Vec::with_capacity(samples * tracked),
-            output: Vec::with_capacity(samples * measured),
-            measurement: Vec::with_capacity(samples * tracked),
-            command: Vec::with_capacity(samples * commands),
-            model_output: Vec::with_capacity(samples * tracked),
-            learning_rate: Vec::with_capacity(samples * tracked),
-            solver_iterations: Vec::with_capacity(samples),
-            solver_residual: Vec::with_capacity(samples),
-            flags: Vec::with_capacity(samples),
-            actuator_saturated: Vec::with_capacity(samples),
-            failure: None,
-        }
-    }
-
     /// Number of samples recorded.
     pub fn samples(&self) -> usize {
         self.time_s.len()
@@ -102,5 +76,54 @@ impl Record {
         ]
         .iter()
         .all(|data| data.iter().all(|v| v.is_finite()))
+    }
+}
+
+impl Observer for Record {
+    /// Starts an empty record with room for the whole run.
+    fn observe_start(&mut self, shape: &RunShape) {
+        let (samples, tracked) = (shape.samples, shape.tracked);
+        let (measured, commands) = (shape.signal_names.len(), shape.command_names.len());
+        *self = Self {
+            tracked,
+            measured,
+            commands,
+            signal_names: shape.signal_names,
+            command_names: shape.command_names,
+            time_s: Vec::with_capacity(samples),
+            reference: Vec::with_capacity(samples * tracked),
+            output: Vec::with_capacity(samples * measured),
+            measurement: Vec::with_capacity(samples * tracked),
+            command: Vec::with_capacity(samples * commands),
+            model_output: Vec::with_capacity(samples * tracked),
+            learning_rate: Vec::with_capacity(samples * tracked),
+            solver_iterations: Vec::with_capacity(samples),
+            solver_residual: Vec::with_capacity(samples),
+            flags: Vec::with_capacity(samples),
+            actuator_saturated: Vec::with_capacity(samples),
+            failure: None,
+        };
+    }
+
+    fn observe_sample(&mut self, sample: &Sample<'_>) {
+        let tracked = self.tracked;
+        let diagnostics = sample.diagnostics;
+        self.time_s.push(sample.time_s);
+        self.reference.extend_from_slice(sample.reference);
+        self.output.extend_from_slice(sample.output);
+        self.measurement.extend_from_slice(sample.measurement);
+        self.command.extend_from_slice(sample.command);
+        self.model_output
+            .extend_from_slice(&diagnostics.model_output[..tracked]);
+        self.learning_rate
+            .extend_from_slice(&diagnostics.learning_rate[..tracked]);
+        self.solver_iterations.push(diagnostics.solver_iterations);
+        self.solver_residual.push(diagnostics.solver_residual);
+        self.flags.push(diagnostics.flags);
+        self.actuator_saturated.push(sample.actuator_saturated);
+    }
+
+    fn observe_end(&mut self, failure: Option<&str>) {
+        self.failure = failure.map(String::from);
     }
 }

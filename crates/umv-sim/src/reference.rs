@@ -1,7 +1,7 @@
 //! Reference schedules: steps and waypoints (piecewise constant) or ramps (piecewise
 //! linear), one per tracked channel.
 
-use crate::scenario::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
+use umv_scenario::{ChannelSchedule, Interpolation, ReferenceSpec};
 
 /// The reference r(t) of every tracked channel, in SI units.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,10 +47,7 @@ impl Reference {
 
 impl Schedule {
     fn new(spec: &ChannelSchedule) -> Self {
-        let factor = match spec.unit {
-            Unit::Si => 1.0,
-            Unit::Degrees => std::f64::consts::PI / 180.0,
-        };
+        let factor = spec.unit.to_si();
         Self {
             times_s: spec.times_s.clone(),
             values: spec.values.iter().map(|v| v * factor).collect(),

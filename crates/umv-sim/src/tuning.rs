@@ -29,7 +29,8 @@ use rayon::prelude::*;
 use crate::SimError;
 use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
-use crate::scenario::{ControllerSpec, Initialisation, Scenario, TuningRecord};
+use crate::observer::Progress;
+use umv_scenario::{ControllerSpec, Initialisation, Scenario, TuningRecord};
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
 
@@ -76,12 +77,14 @@ fn constants(spec: &ControllerSpec, scenario: &Scenario) -> Vec<f64> {
             .flat_map(|c| [c.kp, c.ki, c.kd])
             .collect(),
         ControllerSpec::Umodel(spec) => {
-            let mut values = match &spec.filter {
+            let settings = &spec.settings;
+            let mut values = match &settings.filter {
                 ImcFilter::FirstOrder { time_constants_s } => time_constants_s.clone(),
                 ImcFilter::Identity => vec![DEFAULT_FILTER_TIME_CONSTANT_S; scenario.tracked()],
             };
-            values.extend((0..spec.model.outputs).map(|row| spec.model.horizon.of(row) as f64));
-            if let Some(rbf) = &spec.model.free_response.rbf {
+            let model = &settings.model;
+            values.extend((0..model.outputs).map(|row| model.horizon.of(row) as f64));
+            if let Some(rbf) = &model.free_response.rbf {
                 values.push(rbf.width_or_spacing());
             }
             values
@@ -109,18 +112,19 @@ fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
             }
         }
         ControllerSpec::Umodel(spec) => {
-            let channels = spec.model.outputs;
-            spec.filter = ImcFilter::FirstOrder {
+            let settings = &mut spec.settings;
+            let channels = settings.model.outputs;
+            settings.filter = ImcFilter::FirstOrder {
                 time_constants_s: values[..channels].to_vec(),
             };
-            spec.model.horizon = Horizon::PerRow(
+            settings.model.horizon = Horizon::PerRow(
                 values[channels..2 * channels]
                     .iter()
                     .map(|h| (h.round() as usize).max(1))
                     .collect(),
             );
             if let (Some(rbf), Some(&width)) = (
-                spec.model.free_response.rbf.as_mut(),
+                settings.model.free_response.rbf.as_mut(),
                 values.get(2 * channels),
             ) {
                 rbf.width = Some(width);
@@ -177,7 +181,8 @@ pub fn alternated(scenario: &Scenario) -> Scenario {
 }
 
 /// Tunes controller `start` of the scenario with `budget` evaluations; `progress` is told
-/// the evaluations used and the best objective after every step of the search.
+/// the evaluations used (of `budget`) and the best objective after every step of the
+/// search.
 ///
 /// # Errors
 ///
@@ -186,7 +191,7 @@ pub fn tune(
     scenario: &Scenario,
     start: &str,
     budget: usize,
-    progress: impl Fn(usize, f64),
+    progress: &dyn Progress,
 ) -> Result<Tuned, SimError> {
     let start_spec = scenario.controller(start)?.clone();
     let mut values = constants(&start_spec, scenario);
@@ -198,7 +203,7 @@ pub fn tune(
     let mut best = start_objective;
     let mut evaluations = 1;
     let mut factor = INITIAL_FACTOR;
-    progress(evaluations, best);
+    progress.advance(evaluations, budget, Some(best));
     'search: while factor >= FINAL_FACTOR {
         let mut improved = false;
         for &i in &free {
@@ -224,25 +229,18 @@ pub fn tune(
                 best = value;
                 improved = true;
             }
-            progress(evaluations, best);
+            progress.advance(evaluations, budget, Some(best));
         }
         if !improved {
             factor = factor.sqrt();
         }
     }
-    let mut spec = with_constants(&start_spec, &values);
-    let name = format!("{start}-tuned");
     let record = TuningRecord {
         start: start.to_string(),
         evaluations,
         objective: best,
     };
-    match &mut spec {
-        ControllerSpec::Umodel(s) => (s.name, s.tuning) = (name, Some(record)),
-        ControllerSpec::Fuzzy(s) => (s.name, s.tuning) = (name, Some(record)),
-        ControllerSpec::SlidingMode(s) => (s.name, s.tuning) = (name, Some(record)),
-        ControllerSpec::Pid(s) => (s.name, s.tuning) = (name, Some(record)),
-    }
+    let spec = with_constants(&start_spec, &values).renamed(format!("{start}-tuned"), Some(record));
     Ok(Tuned {
         spec,
         start_objective,

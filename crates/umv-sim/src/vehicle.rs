@@ -3,13 +3,28 @@
 
 use nalgebra::{SVector, Vector3, Vector6};
 use umv_control::CommandLimits;
-use umv_plant::{Allocator, Plant, Rov, RovParams, RovUncertainty, Usv3Dof, UsvPaper};
+use umv_plant::{
+    Allocator, Bilinear, PayloadChange, Plant, Rov, RovParams, RovUncertainty, Usv3Dof, UsvPaper,
+};
+use umv_scenario::{EventSpec, HeadingHold, PlantSpec, RovSpec};
 
 use crate::SimError;
-use crate::scenario::{EventSpec, HeadingHold, PlantSpec, RovSpec};
 
 /// Largest measurement vector (tracked outputs plus auxiliary signals).
 pub const MAX_MEASURED: usize = 4;
+
+/// The body-frame demands (X, Y, Z) the ROV's allocator can meet on each axis alone with
+/// every thruster at most `thrust_limit_n`, N: surge from thrusters 1 and 2 (unit gains),
+/// sway and heave from 3 and 4 at 45°. These are the command limits of every controller
+/// on the ROV, and the force limits of its physical floor.
+pub fn rov_demand_limits(thrust_limit_n: f64) -> [f64; 3] {
+    let l = thrust_limit_n;
+    [
+        2.0 * l,
+        2.0 * l * std::f64::consts::FRAC_1_SQRT_2,
+        2.0 * l * std::f64::consts::FRAC_1_SQRT_2,
+    ]
+}
 
 /// A plant with its command interface.
 #[derive(Debug, Clone)]
@@ -111,7 +126,7 @@ impl Vehicle {
                 usv.output(&mut y);
                 out[..4].copy_from_slice(&y[..4]);
             }
-            Self::Bilinear(plant) => out[..2].copy_from_slice(&plant.output),
+            Self::Bilinear(plant) => out[..2].copy_from_slice(&plant.output()),
         }
     }
 
@@ -126,15 +141,7 @@ impl Vehicle {
             CommandLimits::new(bounds.iter().map(|b| -b).collect(), bounds.to_vec())
         };
         Ok(match (self, spec) {
-            (Self::Rov(rov), _) => {
-                // Surge from thrusters 1 and 2 (unit gains); sway and heave from 3 and 4 at 45°.
-                let l = rov.thrust_limit_n;
-                symmetric(&[
-                    2.0 * l,
-                    2.0 * l * std::f64::consts::FRAC_1_SQRT_2,
-                    2.0 * l * std::f64::consts::FRAC_1_SQRT_2,
-                ])?
-            }
+            (Self::Rov(rov), _) => symmetric(&rov_demand_limits(rov.thrust_limit_n))?,
             (Self::UsvPaper(usv), _) => symmetric(&[
                 bound(usv.usv.params().rudder_limit_rad),
                 bound(usv.usv.params().thruster_command_limit),
@@ -202,7 +209,20 @@ impl Vehicle {
             (Self::Usv3Dof(usv), EventSpec::Force { force, .. }) => {
                 usv.set_disturbance_force(&Vector3::from_column_slice(force))?;
             }
-            (Self::Rov(rov), EventSpec::Payload(change)) => rov.rov.apply_payload_change(change)?,
+            (
+                Self::Rov(rov),
+                &EventSpec::Payload {
+                    time_s,
+                    mass_kg,
+                    buoyancy_n,
+                    position_m,
+                },
+            ) => rov.rov.apply_payload_change(&PayloadChange {
+                time_s,
+                mass_kg,
+                buoyancy_n,
+                position_m,
+            })?,
             (
                 Self::Rov(rov),
                 EventSpec::ThrusterEfficiency {
@@ -315,50 +335,5 @@ impl RovVehicle {
         self.saturated = !allocation.is_met();
         self.rov.step(sample_period_s, forces.as_slice())?;
         Ok(self.saturated)
-    }
-}
-
-/// The MIMO bilinear plant of Ali, Al-Sunni and Shafiq (2006) (DESIGN.md):
-///
-/// ```text
-/// y1(k) = 0.21 y1(k−1) − 0.12 y2(k−2) + 0.3 y1(k−1) u2(k−1) − 1.6 u2(k−1) + 1.2 u1(k−1)
-/// y2(k) = 0.25 y2(k−1) − 0.1 y1(k−2) − 0.2 y2(k−1) u1(k−1) − 2.6 u1(k−1) − 1.2 u2(k−1)
-/// ```
-///
-/// A first-degree U-model whose coefficients depend on past outputs; discrete-time, so the
-/// sample period is ignored.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Bilinear {
-    /// y(k).
-    output: [f64; 2],
-    /// y(k−1).
-    previous: [f64; 2],
-}
-
-impl Bilinear {
-    /// Applies u(k): y(k+1) from y(k), y(k−1) and u(k).
-    ///
-    /// # Errors
-    ///
-    /// [`SimError::Plant`] for a non-finite input or output.
-    pub fn step(&mut self, u: &[f64]) -> Result<(), SimError> {
-        if u.len() != 2 || u.iter().any(|v| !v.is_finite()) {
-            return Err(umv_plant::PlantError::NonFinite {
-                what: "bilinear plant input",
-            }
-            .into());
-        }
-        let [y1, y2] = self.output;
-        let [y1_previous, y2_previous] = self.previous;
-        let next = [
-            0.21 * y1 - 0.12 * y2_previous + 0.3 * y1 * u[1] - 1.6 * u[1] + 1.2 * u[0],
-            0.25 * y2 - 0.1 * y1_previous - 0.2 * y2 * u[0] - 2.6 * u[0] - 1.2 * u[1],
-        ];
-        if next.iter().any(|v| !v.is_finite()) {
-            return Err(umv_plant::PlantError::Diverged { component: 0 }.into());
-        }
-        self.previous = self.output;
-        self.output = next;
-        Ok(())
     }
 }

@@ -1,0 +1,199 @@
+//! The controllers a scenario compares, each carrying the library's own settings type.
+
+use serde::{Deserialize, Serialize};
+use umv_control::{ExcitationSignal, FuzzySettings, PidSettings, SlidingModeSettings, UModelSettings};
+
+use crate::error::short;
+use crate::field::{FieldError, positive, refuse};
+
+/// Most inverse iterations a scenario may allow per sample.
+pub const MAX_SOLVER_ITERATIONS: u32 = 10_000;
+
+/// Most samples a run or an excitation run may have.
+pub const MAX_SAMPLES: f64 = 10_000_000.0;
+
+/// A controller in the comparison.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// The U-model IMC controller.
+    Umodel(Box<UModelSpec>),
+    /// The fuzzy logic controller, one channel per tracked output.
+    Fuzzy(BaselineSpec<FuzzySettings>),
+    /// The sliding mode controller, one channel per tracked output.
+    SlidingMode(BaselineSpec<SlidingModeSettings>),
+    /// PID, one channel per tracked output.
+    Pid(BaselineSpec<PidSettings>),
+}
+
+/// A per-axis baseline: its name and one settings entry per tracked channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineSpec<S> {
+    /// Name in reports.
+    pub name: String,
+    /// Settings per tracked channel.
+    pub channels: Vec<S>,
+    /// Where the settings came from, if `umv tune` produced them.
+    #[serde(default)]
+    pub tuning: Option<TuningRecord>,
+}
+
+/// A U-model controller: its name, the library's settings, and where its parameters start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UModelSpec {
+    /// Name in reports.
+    pub name: String,
+    /// The controller's settings (the sample period is the scenario's).
+    pub settings: UModelSettings,
+    /// Where the parameters start.
+    #[serde(default)]
+    pub initialisation: Initialisation,
+    /// Where the settings came from, if `umv tune` produced them.
+    #[serde(default)]
+    pub tuning: Option<TuningRecord>,
+}
+
+/// Where a U-model's parameters start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Initialisation {
+    /// Every parameter at the model's `initial_parameter` (the paper: 0.1).
+    #[default]
+    Configured,
+    /// A batch least-squares fit of an open-loop excitation run of the same plant (same
+    /// uncertainty and events) before the closed-loop run.
+    Batch {
+        /// The excitation signal.
+        excitation: ExcitationSignal,
+        /// Length of the excitation run, s.
+        duration_s: f64,
+    },
+}
+
+/// The provenance of tuned settings, written by `umv tune`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuningRecord {
+    /// The controller the search started from.
+    pub start: String,
+    /// Objective evaluations the search used.
+    pub evaluations: usize,
+    /// The objective reached (summed MSE over the scenario's tables).
+    pub objective: f64,
+}
+
+impl ControllerSpec {
+    /// The controller's name in reports.
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Umodel(spec) => &spec.name,
+            Self::Fuzzy(spec) => &spec.name,
+            Self::SlidingMode(spec) => &spec.name,
+            Self::Pid(spec) => &spec.name,
+        }
+    }
+
+    /// How it was tuned, if it was.
+    pub fn tuning(&self) -> Option<&TuningRecord> {
+        match self {
+            Self::Umodel(spec) => spec.tuning.as_ref(),
+            Self::Fuzzy(spec) => spec.tuning.as_ref(),
+            Self::SlidingMode(spec) => spec.tuning.as_ref(),
+            Self::Pid(spec) => spec.tuning.as_ref(),
+        }
+    }
+
+    /// The same controller renamed, with its tuning record.
+    #[must_use]
+    pub fn renamed(mut self, name: String, tuning: Option<TuningRecord>) -> Self {
+        match &mut self {
+            Self::Umodel(s) => (s.name, s.tuning) = (name, tuning),
+            Self::Fuzzy(s) => (s.name, s.tuning) = (name, tuning),
+            Self::SlidingMode(s) => (s.name, s.tuning) = (name, tuning),
+            Self::Pid(s) => (s.name, s.tuning) = (name, tuning),
+        }
+        self
+    }
+
+    /// Checks the controller's settings against the plant's `tracked` outputs (one
+    /// command each) and the sample period; fields are relative to the controller.
+    ///
+    /// # Errors
+    ///
+    /// The first refused field.
+    pub fn validate(&self, tracked: usize, sample_period_s: f64) -> Result<(), FieldError> {
+        if self.name().trim().is_empty() {
+            return refuse("name", "must not be empty");
+        }
+        match self {
+            Self::Umodel(spec) => spec.validate(tracked, sample_period_s),
+            Self::Fuzzy(spec) => spec.validate(tracked, FuzzySettings::validate),
+            Self::SlidingMode(spec) => spec.validate(tracked, SlidingModeSettings::validate),
+            Self::Pid(spec) => spec.validate(tracked, PidSettings::validate),
+        }
+    }
+}
+
+impl<S> BaselineSpec<S> {
+    /// Checks one valid settings entry per tracked channel.
+    fn validate<E: std::fmt::Display>(
+        &self,
+        tracked: usize,
+        check: impl Fn(&S) -> Result<(), E>,
+    ) -> Result<(), FieldError> {
+        if self.channels.len() != tracked {
+            return refuse(
+                "channels",
+                format!("{} channels given, the plant tracks {tracked}", self.channels.len()),
+            );
+        }
+        for (i, channel) in self.channels.iter().enumerate() {
+            check(channel).or_else(|err| refuse(format!("channels[{i}]"), err.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+impl UModelSpec {
+    fn validate(&self, tracked: usize, sample_period_s: f64) -> Result<(), FieldError> {
+        let model = &self.settings.model;
+        if model.outputs != tracked || model.inputs != tracked {
+            return refuse(
+                "settings.model",
+                format!(
+                    "outputs = {} and inputs = {} must both be {tracked} for this plant",
+                    model.outputs, model.inputs
+                ),
+            );
+        }
+        self.settings
+            .validate()
+            .or_else(|err| refuse("settings", err.to_string()))?;
+        if self.settings.solver.max_iterations > MAX_SOLVER_ITERATIONS {
+            return refuse(
+                "settings.solver.max_iterations",
+                format!(
+                    "{} must be at most {MAX_SOLVER_ITERATIONS} per sample",
+                    self.settings.solver.max_iterations
+                ),
+            );
+        }
+        if let Initialisation::Batch { duration_s, .. } = &self.initialisation {
+            if !positive(*duration_s) {
+                return refuse(
+                    "initialisation.duration_s",
+                    format!("{} must be finite and positive", short(*duration_s)),
+                );
+            }
+            if duration_s / sample_period_s > MAX_SAMPLES {
+                return refuse(
+                    "initialisation.duration_s",
+                    format!("{}: more than 10 million samples", short(*duration_s)),
+                );
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,107 @@
+//! Malformed scenarios are refused with the file, the dotted field path, the line and
+//! column, and the offending value.
+
+use umv_scenario::{Scenario, ScenarioError};
+
+const BASE: &str = r#"
+name = "t"
+sample_period_s = 0.01
+duration_s = 10.0
+
+[plant]
+kind = "bilinear"
+
+[reference]
+channels = [
+    { times_s = [0.0], values = [1.0] },
+    { times_s = [0.0], values = [1.0] },
+]
+
+[[controllers]]
+kind = "pid"
+name = "a"
+channels = [{ kp = 1.0 }, { kp = 1.0 }]
+
+[[controllers]]
+kind = "pid"
+name = "b"
+channels = [{ kp = 1.0 }, { kp = 1.0 }]
+"#;
+
+/// The refusal of `text`: (field, line and column, reason).
+fn refusal(text: &str) -> (String, Option<(usize, usize)>, String) {
+    match Scenario::from_toml(text, "t.toml") {
+        Err(ScenarioError::Invalid {
+            file,
+            field,
+            line_column,
+            reason,
+        }) => {
+            assert_eq!(file, "t.toml");
+            (field, line_column, reason)
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_base_scenario_is_valid() {
+    Scenario::from_toml(BASE, "t.toml").expect("valid");
+}
+
+#[test]
+fn a_missing_top_level_field_is_named_itself() {
+    let text = BASE.replace("duration_s = 10.0\n", "");
+    let (field, _, reason) = refusal(&text);
+    assert_eq!(field, "duration_s");
+    assert!(reason.contains("missing field"), "{reason}");
+}
+
+#[test]
+fn an_unknown_key_in_the_second_controller_names_that_controller_and_its_line() {
+    let text = BASE.replace("name = \"b\"\n", "name = \"b\"\nkq = 2.0\n");
+    let (field, line_column, reason) = refusal(&text);
+    assert_eq!(field, "controllers[1].kq", "{reason}");
+    let line = text.lines().position(|l| l.starts_with("kq")).expect("the line") + 1;
+    assert_eq!(line_column.map(|(l, _)| l), Some(line), "{field}: {reason}");
+}
+
+#[test]
+fn a_value_out_of_range_names_the_field_its_line_and_value() {
+    let text = BASE.replace("duration_s = 10.0", "duration_s = -1e300");
+    let (field, line_column, reason) = refusal(&text);
+    assert_eq!(field, "duration_s");
+    assert_eq!(line_column, Some((4, 14)), "{reason}");
+    assert!(reason.contains("-1e300"), "{reason}");
+    assert!(reason.len() < 100, "{reason}");
+}
+
+#[test]
+fn a_wrong_channel_count_names_the_controller() {
+    let text = BASE.replacen("channels = [{ kp = 1.0 }, { kp = 1.0 }]", "channels = [{ kp = 1.0 }]", 2);
+    let (field, _, reason) = refusal(&text);
+    assert_eq!(field, "controllers[0].channels", "{reason}");
+}
+
+#[test]
+fn duplicate_and_empty_names_are_refused() {
+    let text = BASE.replace("name = \"b\"", "name = \"a\"");
+    assert_eq!(refusal(&text).0, "controllers[1].name");
+    let text = BASE.replace("name = \"b\"", "name = \" \"");
+    assert_eq!(refusal(&text).0, "controllers[1].name");
+}
+
+#[test]
+fn a_syntax_error_has_a_line_and_column() {
+    let text = BASE.replace("duration_s = 10.0", "duration_s = = 10.0");
+    let (_, line_column, _) = refusal(&text);
+    assert_eq!(line_column.map(|(l, _)| l), Some(4));
+}
+
+#[test]
+fn an_event_outside_the_run_or_for_the_wrong_plant_is_refused() {
+    let event = "\n[[events]]\nkind = \"current\"\ntime_s = 1.0\nspeed_mps = 0.1\ndirection_rad = 0.0\n";
+    let text = BASE.replacen("\n[[controllers]]", &format!("{event}\n[[controllers]]"), 1);
+    let (field, _, reason) = refusal(&text);
+    assert_eq!(field, "events[0].kind", "{reason}");
+}

@@ -1,0 +1,5 @@
+//! Integration tests of umv-scenario: every shipped scenario parses and validates, and each
+//! kind of malformed file is refused with the field, the position and the reason.
+
+mod errors;
+mod shipped;

@@ -1,0 +1,120 @@
+//! The reproduction of the paper's experiments (`umv reproduce`): its two experiments, each
+//! in the paper's mode (no thrust or rudder limit) and a realistic one, and the bilinear
+//! check plant, with every controller and the physical floors. Running only: `umv_report`
+//! writes the files.
+
+use rayon::prelude::*;
+use umv_scenario::{Cells, PlantSpec, Scenario};
+
+use crate::SimError;
+use crate::compare::{Comparison, compare};
+use crate::floor::{rov_floor, zero_floor_table};
+use crate::harness::RunOptions;
+use crate::vehicle::rov_demand_limits;
+
+/// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
+/// (file name, contents). The paper's two experiments in its mode and the realistic one,
+/// then the bilinear check plant of DESIGN.md, on which the U-model learns online from
+/// θ = 0.1.
+pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
+    (
+        "scenarios/rov_paper.toml",
+        include_str!("../../../scenarios/rov_paper.toml"),
+    ),
+    (
+        "scenarios/rov_realistic.toml",
+        include_str!("../../../scenarios/rov_realistic.toml"),
+    ),
+    (
+        "scenarios/usv_paper.toml",
+        include_str!("../../../scenarios/usv_paper.toml"),
+    ),
+    (
+        "scenarios/usv_realistic.toml",
+        include_str!("../../../scenarios/usv_realistic.toml"),
+    ),
+    (
+        "scenarios/bilinear.toml",
+        include_str!("../../../scenarios/bilinear.toml"),
+    ),
+];
+
+/// The paper USV's tracked channel that goes through Eq. 81 (surge speed).
+const USV_SURGE: usize = 1;
+
+/// The right-half-plane zero of Eq. 81, s = 16.28/28.77 ≈ 0.566 rad/s.
+fn eq81_zero() -> f64 {
+    umv_plant::TransferFunction::usv_thruster_eq81()
+        .zeros()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NAN, f64::max)
+}
+
+/// One scenario of the reproduction with its runs.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The file it came from.
+    pub file: String,
+    /// Every controller's run.
+    pub comparison: Comparison,
+    /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
+    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
+    pub floors: Vec<Option<Cells>>,
+}
+
+/// The whole reproduction.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The experiments, in [`REPRODUCTION_SCENARIOS`] order.
+    pub experiments: Vec<Experiment>,
+}
+
+/// Runs every experiment (no file is written).
+///
+/// # Errors
+///
+/// [`SimError`] when a scenario is invalid or a controller cannot be built.
+pub fn run() -> Result<Reproduction, SimError> {
+    let experiments = REPRODUCTION_SCENARIOS
+        .par_iter()
+        .map(|(file, text)| {
+            let scenario = Scenario::from_toml(text, file)?;
+            run_experiment(scenario, file)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Reproduction { experiments })
+}
+
+/// Runs one scenario's comparison and its floors.
+///
+/// # Errors
+///
+/// As [`compare`].
+pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimError> {
+    let comparison = compare(&scenario, &RunOptions::default())?;
+    let floors = scenario
+        .tables
+        .iter()
+        .map(|table| match &scenario.plant {
+            // The floor of each axis alone under its demand limit.
+            PlantSpec::Rov(rov) => rov
+                .thrust_limit_n
+                .map(|limit| rov_floor(&scenario, table, &rov_demand_limits(limit))),
+            // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
+            PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => {
+                Some(zero_floor_table(&scenario, table, USV_SURGE, eq81_zero()))
+            }
+            _ => None,
+        })
+        .collect();
+    Ok(Experiment {
+        scenario,
+        file: file.to_string(),
+        comparison,
+        floors,
+    })
+}
+
