@@ -7,10 +7,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use comfy_table::{CellAlignment, Table};
-use umv_sim::compare::RunResult;
-use umv_sim::report::format_mse;
-use umv_sim::scenario::TableSpec;
-use umv_sim::{RunOptions, Scenario};
+use umv_report::format_mse;
+use umv_scenario::{ControllerSpec, Scenario, TableSpec};
+use umv_sim::{Progress, RunOptions, RunResult};
 
 /// U-model adaptive control of unmanned marine vehicles.
 #[derive(Debug, Parser)]
@@ -118,7 +117,7 @@ struct SweepArgs {
     /// The sweep seed: run i draws from (seed, i) only.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Compute only the runs i ≡ I (mod M).
+    /// Compute only the runs i ≡ I (mod M); shards are 0-based: I runs from 0 to M − 1.
     #[arg(long, value_name = "I/M", default_value = "0/1")]
     shard: umv_sim::sweep::Shard,
     /// Folder the results are written to (default: `results/sweeps/<scenario name>`).
@@ -151,10 +150,10 @@ enum SweepCommand {
 }
 
 /// The `[[controllers]]` TOML entry of a controller, for pasting into a scenario file.
-fn controller_toml(spec: &umv_sim::ControllerSpec) -> Result<String> {
+fn controller_toml(spec: &ControllerSpec) -> Result<String> {
     #[derive(serde::Serialize)]
     struct Entry<'a> {
-        controllers: [&'a umv_sim::ControllerSpec; 1],
+        controllers: [&'a ControllerSpec; 1],
     }
     Ok(toml::to_string(&Entry {
         controllers: [spec],
@@ -204,6 +203,39 @@ fn one_line(err: &anyhow::Error) -> String {
     line
 }
 
+/// Reads a scenario file, validates its data and builds its plant and controllers once.
+fn load(path: &std::path::Path) -> Result<Scenario> {
+    let scenario = Scenario::from_file(path)?;
+    umv_sim::check(&scenario, &path.display().to_string())?;
+    Ok(scenario)
+}
+
+/// A progress bar as a [`Progress`] observer of a study.
+struct Bar {
+    bar: indicatif::ProgressBar,
+    what: String,
+}
+
+impl Bar {
+    /// A bar of `total` units with `template` (indicatif's syntax).
+    fn new(total: usize, template: &str, what: String) -> Result<Self> {
+        let bar = indicatif::ProgressBar::new(total as u64);
+        bar.set_style(indicatif::ProgressStyle::with_template(template)?.progress_chars("=> "));
+        bar.set_message(what.clone());
+        Ok(Self { bar, what })
+    }
+}
+
+impl Progress for Bar {
+    fn advance(&self, done: usize, _total: usize, best: Option<f64>) {
+        self.bar.set_position(done as u64);
+        if let Some(best) = best {
+            self.bar
+                .set_message(format!("{}: objective {best:.4e}", self.what));
+        }
+    }
+}
+
 fn execute(command: Command) -> Result<()> {
     match command {
         Command::Reproduce {
@@ -215,14 +247,14 @@ fn execute(command: Command) -> Result<()> {
             spinner.set_message("running the paper's experiments with every controller");
             spinner.enable_steady_tick(std::time::Duration::from_millis(120));
             let started = std::time::Instant::now();
-            let reproduction = umv_sim::reproduce::run()?;
+            let reproduction = umv_sim::reproduction::run()?;
             let ran = started.elapsed();
             spinner.set_message(format!("writing results to {}", out.display()));
-            let written = umv_sim::reproduce::write(&reproduction, &out, !no_plots)?;
+            let written = umv_report::figures::write(&reproduction, &out, !no_plots)?;
             if let Some(docs) = docs {
                 let prefix = relative_prefix(&docs, &out)?;
-                let report = umv_sim::report::report_markdown(&reproduction, &prefix);
-                umv_sim::output::write_atomic(&docs, report.as_bytes())?;
+                let report = umv_report::report::report_markdown(&reproduction, &prefix);
+                umv_report::output::write_atomic(&docs, report.as_bytes())?;
             }
             spinner.finish_and_clear();
             let runs: usize = reproduction
@@ -245,7 +277,7 @@ fn execute(command: Command) -> Result<()> {
             controller,
             out,
         } => {
-            let scenario = Scenario::from_file(&scenario)?;
+            let scenario = load(&scenario)?;
             let names: Vec<String> = match controller {
                 Some(name) => vec![name],
                 None => scenario
@@ -255,9 +287,12 @@ fn execute(command: Command) -> Result<()> {
                     .collect(),
             };
             for name in names {
-                let run = umv_sim::compare::run_one(&scenario, &name, &RunOptions::default())?;
+                let run = umv_sim::run_one(&scenario, &name, &RunOptions::default())?;
                 let path = out.join(format!("{}_{}.csv", scenario.name, name));
-                umv_sim::output::write_atomic(&path, &umv_sim::output::record_csv(&run.record)?)?;
+                umv_report::output::write_atomic(
+                    &path,
+                    &umv_report::output::record_csv(&run.record)?,
+                )?;
                 println!(
                     "{}: {} samples -> {}",
                     name,
@@ -272,20 +307,14 @@ fn execute(command: Command) -> Result<()> {
             controller,
             budget,
         } => {
-            let scenario = Scenario::from_file(&scenario)?;
-            let bar = indicatif::ProgressBar::new(budget as u64);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{msg} [{bar:30}] {pos}/{len} evaluations",
-                )?
-                .progress_chars("=> "),
-            );
-            let tuned =
-                umv_sim::tuning::tune(&scenario, &controller, budget, |evaluations, best| {
-                    bar.set_position(evaluations as u64);
-                    bar.set_message(format!("tuning {controller}: objective {best:.4e}"));
-                })?;
-            bar.finish_and_clear();
+            let scenario = load(&scenario)?;
+            let bar = Bar::new(
+                budget,
+                "{msg} [{bar:30}] {pos}/{len} evaluations",
+                format!("tuning {controller}"),
+            )?;
+            let tuned = umv_sim::tuning::tune(&scenario, &controller, budget, &bar)?;
+            bar.bar.finish_and_clear();
             let name = tuned.spec.name().to_string();
             let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
             eprintln!(
@@ -304,7 +333,7 @@ fn execute(command: Command) -> Result<()> {
         }
         Command::Sweep(args) => sweep(args),
         Command::Compare { scenario } => {
-            let scenario = Scenario::from_file(&scenario)?;
+            let scenario = load(&scenario)?;
             let comparison = umv_sim::compare(&scenario, &RunOptions::default())
                 .context("running the comparison")?;
             for (t, table) in scenario.tables.iter().enumerate() {
@@ -344,22 +373,23 @@ fn mse_table(table: &TableSpec, runs: &[RunResult], t: usize) -> Table {
 
 /// `umv sweep`: run a shard (or all) of a sweep, or merge shards.
 fn sweep(args: SweepArgs) -> Result<()> {
-    use umv_sim::sweep::{self, SweepOptions, SweepTable};
+    use umv_report::sweep as report;
+    use umv_sim::sweep::{self, SweepOptions};
     if let Some(SweepCommand::Merge { out, shards }) = args.merge {
         let tables = shards
             .iter()
             .map(|path| {
                 let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
-                Ok((path.clone(), SweepTable::from_csv(&bytes, path)?))
+                Ok((path.clone(), report::from_csv(&bytes, path)?))
             })
             .collect::<Result<Vec<_>>>()?;
-        let merged = SweepTable::merge(tables)?;
+        let merged = report::merge(tables)?;
         let name = merged
             .rows
             .first()
             .map_or_else(String::new, |row| row.scenario.clone());
-        let written = sweep::write(&merged, &name, &out, "")?;
-        print!("{}", sweep::markdown(&merged));
+        let written = report::write(&merged, &name, &out, "")?;
+        print!("{}", report::markdown(&merged));
         println!(
             "{} shards merged; {} files written to {}",
             shards.len(),
@@ -371,7 +401,10 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let (Some(file), Some(runs)) = (args.scenario, args.runs) else {
         anyhow::bail!("umv sweep needs a scenario and --runs (or `merge`)");
     };
-    let scenario = Scenario::from_file(&file)?;
+    if runs == 0 {
+        anyhow::bail!("--runs 0: a sweep needs at least one run");
+    }
+    let scenario = load(&file)?;
     let spec = sweep::spec_of(&scenario)?;
     let out = args
         .out
@@ -381,23 +414,27 @@ fn sweep(args: SweepArgs) -> Result<()> {
         seed: args.seed,
         shard: args.shard,
         controllers: args.controllers,
-        records: args.records.then(|| out.join("records")),
+        keep_records: args.records,
     };
+    let records = out.join("records");
     let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
     let total = options.shard.runs(runs).count() * controllers;
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} runs, {elapsed} (ETA {eta})",
-        )?
-        .progress_chars("=> "),
-    );
-    bar.set_message(format!("sweeping {}", scenario.name));
+    let bar = Bar::new(
+        total,
+        "{msg} [{bar:30}] {pos}/{len} runs, {elapsed} (ETA {eta})",
+        format!("sweeping {}", scenario.name),
+    )?;
     let started = std::time::Instant::now();
-    let table = sweep::run(&scenario, &options, &|| bar.inc(1))?;
+    let write_record = |row: &sweep::RunRow, record: &umv_sim::Record| {
+        let path = records.join(format!("run-{}-{}.csv", row.run, row.controller));
+        umv_report::output::record_csv(record)
+            .and_then(|csv| umv_report::output::write_atomic(&path, &csv))
+            .map_err(|err| err.to_string())
+    };
+    let table = sweep::run(&scenario, &options, &bar, &write_record)?;
     let elapsed = started.elapsed();
-    bar.finish_and_clear();
-    let written = sweep::write(&table, &scenario.name, &out, &options.shard.suffix())?;
+    bar.bar.finish_and_clear();
+    let written = report::write(&table, &scenario.name, &out, &options.shard.suffix())?;
     let success = &spec.success;
     println!(
         "Success: the run completes, every recorded signal is finite, and |r - y| <= {:?} \
@@ -406,7 +443,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         table.channel_names.join(", "),
         success.settling_allowance_s
     );
-    print!("{}", sweep::markdown(&table));
+    print!("{}", report::markdown(&table));
     println!(
         "{total} runs ({controllers} controllers) in {:.1} s on {} threads; {} files written to {}",
         elapsed.as_secs_f64(),
@@ -428,7 +465,7 @@ mod tests {
     fn an_error_reads_as_one_line_without_repeats() {
         let source = std::fs::read_to_string("/nonexistent/umv.toml").expect_err("no such file");
         let reason = source.to_string();
-        let err = Err::<(), _>(umv_sim::SimError::Io {
+        let err = Err::<(), _>(umv_report::ReportError::Io {
             path: "/nonexistent/umv.toml".into(),
             source,
         })

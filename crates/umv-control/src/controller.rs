@@ -68,6 +68,18 @@ pub fn check_len(what: &'static str, slice: &[f64], expected: usize) -> Result<(
 /// Maximum number of channels a controller reports diagnostics for.
 pub const MAX_CHANNELS: usize = 6;
 
+// The U-model controller keeps per-channel state in arrays of MAX_CHANNELS and hands its
+// model (umv-ident) to the inverse (umv-inverse): the three bounds must agree, and so must
+// the largest polynomial degree either side accepts.
+const _: () = assert!(
+    MAX_CHANNELS == umv_ident::MAX_DIM && MAX_CHANNELS == umv_inverse::MAX_DIM,
+    "MAX_CHANNELS, umv_ident::MAX_DIM and umv_inverse::MAX_DIM must be equal"
+);
+const _: () = assert!(
+    umv_ident::MAX_DEGREE == umv_inverse::MAX_DEGREE,
+    "umv_ident::MAX_DEGREE and umv_inverse::MAX_DEGREE must be equal"
+);
+
 /// What a controller did at its last step: the signals the paper plots (model output,
 /// learning rate) and the guards that fired. Fixed-size so that recording it allocates
 /// nothing.

@@ -210,6 +210,10 @@ pub struct UsvPaper {
     surge: StateSpace<2>,
     state: SVector<f64, USV_PAPER_STATE_DIM>,
     initial_state: SVector<f64, USV_PAPER_STATE_DIM>,
+    /// Fraction of the limited thruster command the thruster delivers (a fault), 0..=1.
+    thruster_efficiency: f64,
+    /// The command a stuck thruster delivers whatever it is commanded (a fault).
+    thruster_stuck: Option<f64>,
 }
 
 impl UsvPaper {
@@ -236,6 +240,8 @@ impl UsvPaper {
             surge,
             state: SVector::zeros(),
             initial_state: SVector::zeros(),
+            thruster_efficiency: 1.0,
+            thruster_stuck: None,
         })
     }
 
@@ -264,6 +270,47 @@ impl UsvPaper {
         check_finite(sway_speed_mps, "sway speed (m/s)")?;
         self.params.sway_speed_mps = sway_speed_mps;
         Ok(())
+    }
+
+    /// The thruster delivers `efficiency` (0..=1; 0 = dead) of its limited command from now
+    /// on: a thruster fault.
+    ///
+    /// # Errors
+    /// [`PlantError::OutOfRange`] outside [0, 1] (NaN included).
+    pub fn set_thruster_efficiency(&mut self, efficiency: f64) -> Result<(), PlantError> {
+        if !(0.0..=1.0).contains(&efficiency) {
+            return Err(PlantError::OutOfRange {
+                what: "thruster efficiency",
+                value: efficiency,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+        self.thruster_efficiency = efficiency;
+        Ok(())
+    }
+
+    /// The thruster is stuck at `command` (limited like any command) whatever it is
+    /// commanded from now on, or works again (`None`): a thruster fault.
+    ///
+    /// # Errors
+    /// [`PlantError::NonFinite`] for a non-finite command.
+    pub fn set_thruster_stuck(&mut self, command: Option<f64>) -> Result<(), PlantError> {
+        if let Some(command) = command {
+            check_finite(command, "stuck thruster command")?;
+        }
+        self.thruster_stuck = command;
+        Ok(())
+    }
+
+    /// The thruster command c the plant acts on for the commanded `c`: limited once, then
+    /// scaled by the efficiency of a weak thruster, or the stuck command.
+    fn delivered_command(&self, command: f64) -> f64 {
+        let limit = self.params.thruster_command_limit;
+        match self.thruster_stuck {
+            Some(stuck) => clip(stuck, limit),
+            None => self.thruster_efficiency * clip(command, limit),
+        }
     }
 
     /// The yaw rate r (rad/s) of a state.
@@ -336,8 +383,7 @@ impl Plant for UsvPaper {
         check_len(input.len(), 2, "USV input [rudder, thruster command]")?;
         check_all_finite(input.iter(), "USV input [rudder, thruster command]")?;
         let rudder = clip(input[0], self.params.rudder_limit_rad);
-        let command =
-            self.params.thruster_gain * clip(input[1], self.params.thruster_command_limit);
+        let command = self.params.thruster_gain * self.delivered_command(input[1]);
         let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
             self.derivative(s, rudder, command)
         });

@@ -1,1 +1,28 @@
-//! placeholder
+//! Reports of umv studies: CSV time series, JSON summaries, Markdown tables, SVG figures,
+//! the reproduction report of the U-model paper and the tables of Monte Carlo sweeps.
+//!
+//! The simulator (`umv_sim`) computes and writes nothing; this crate turns its results
+//! into files, every one written atomically (a temporary file renamed into place), so that
+//! a reader never sees a half-written file. A user who embeds the simulator does not
+//! compile plotters or csv.
+//!
+//! - [`output`]: a run's time series as CSV, JSON of any result, atomic writes.
+//! - [`figures`]: a reproduction's files: CSVs, figures, `summary.json`, `REPORT.md`.
+//! - [`report`]: the reproduction report (the paper's Tables 6–8 beside ours, every
+//!   ranking claim checked).
+//! - [`plots`]: the SVG figures.
+//! - [`sweep`]: a sweep's rows as CSV (written and read back), shard merging, the
+//!   aggregate per controller and per fault, its Markdown and box plots.
+
+mod error;
+pub mod figures;
+mod format;
+pub mod output;
+pub mod plots;
+mod quantile;
+pub mod report;
+pub mod sweep;
+
+pub use error::ReportError;
+pub use format::format_mse;
+pub use quantile::quantile;

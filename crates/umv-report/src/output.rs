@@ -6,31 +6,32 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::SimError;
-use crate::record::Record;
+use umv_sim::Record;
+
+use crate::ReportError;
 
 /// Writes `contents` to `path` atomically (temporary file + rename), creating the folder.
 ///
 /// # Errors
 ///
-/// [`SimError::Io`] naming the path.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SimError> {
+/// [`ReportError::Io`] naming the path.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
     let folder = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(folder).map_err(|err| SimError::io(folder, err))?;
+    std::fs::create_dir_all(folder).map_err(|err| ReportError::io(folder, err))?;
     let mut builder = tempfile::Builder::new();
     // Results are for everyone to read, as a plainly created file would be.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
     let mut file = builder
         .tempfile_in(folder)
-        .map_err(|err| SimError::io(folder, err))?;
+        .map_err(|err| ReportError::io(folder, err))?;
     file.write_all(contents)
-        .map_err(|err| SimError::io(path, err))?;
+        .map_err(|err| ReportError::io(path, err))?;
     file.persist(path)
-        .map_err(|err| SimError::io(path, err.error))?;
+        .map_err(|err| ReportError::io(path, err.error))?;
     Ok(())
 }
 
@@ -40,9 +41,9 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SimError> {
 ///
 /// # Errors
 ///
-/// [`SimError::Output`] if the CSV cannot be encoded.
-pub fn record_csv(record: &Record) -> Result<Vec<u8>, SimError> {
-    let encode = |err: csv::Error| SimError::Output {
+/// [`ReportError::Output`] if the CSV cannot be encoded.
+pub fn record_csv(record: &Record) -> Result<Vec<u8>, ReportError> {
+    let encode = |err: csv::Error| ReportError::Output {
         path: "<csv>".into(),
         reason: err.to_string(),
     };
@@ -77,7 +78,7 @@ pub fn record_csv(record: &Record) -> Result<Vec<u8>, SimError> {
         row.push(u8::from(record.flags[k].non_finite_input).to_string());
         writer.write_record(&row).map_err(encode)?;
     }
-    writer.into_inner().map_err(|err| SimError::Output {
+    writer.into_inner().map_err(|err| ReportError::Output {
         path: "<csv>".into(),
         reason: err.to_string(),
     })
@@ -87,9 +88,9 @@ pub fn record_csv(record: &Record) -> Result<Vec<u8>, SimError> {
 ///
 /// # Errors
 ///
-/// [`SimError::Output`] if it cannot be encoded.
-pub fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, SimError> {
-    serde_json::to_vec_pretty(value).map_err(|err| SimError::Output {
+/// [`ReportError::Output`] if it cannot be encoded.
+pub fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, ReportError> {
+    serde_json::to_vec_pretty(value).map_err(|err| ReportError::Output {
         path: "<json>".into(),
         reason: err.to_string(),
     })

@@ -28,14 +28,11 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::SimError;
-use crate::compare::RunResult;
-use crate::metrics;
+use umv_scenario::{PlantSpec, Scenario};
+use umv_sim::{Record, Reference, RunResult, metrics};
+
+use crate::ReportError;
 use crate::output::write_atomic;
-use crate::record::Record;
-use crate::reference::Reference;
-use crate::scenario::{PlantSpec, Scenario};
-use crate::vehicle::Vehicle;
 
 /// Largest number of points drawn per series (longer series are decimated).
 pub const MAX_POINTS: usize = 2000;
@@ -149,16 +146,15 @@ struct Panel<'a> {
 ///
 /// # Errors
 ///
-/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the figure
-/// cannot be drawn, [`SimError::Io`] if it cannot be written.
+/// [`ReportError::Output`] if the figure
+/// cannot be drawn, [`ReportError::Io`] if it cannot be written.
 pub fn tracking_and_mse(
     scenario: &Scenario,
     runs: &[RunResult],
     path: &Path,
-) -> Result<(), SimError> {
-    scenario.validate(&scenario.name)?;
+) -> Result<(), ReportError> {
     let tracked = scenario.tracked();
-    let names = signal_names(scenario, runs);
+    let names = signal_names(runs);
     let grid = reference_grid(scenario);
     let inks = controller_inks(scenario, runs);
     let mut tracking = Vec::with_capacity(tracked);
@@ -240,12 +236,11 @@ pub fn tracking_and_mse(
 ///
 /// # Errors
 ///
-/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the plant has
-/// no x, y and z signals or the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// [`ReportError::Output`] if the plant has
+/// no x, y and z signals or the figure cannot be drawn, [`ReportError::Io`] if it cannot be
 /// written.
-pub fn trajectory_3d(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), SimError> {
-    scenario.validate(&scenario.name)?;
-    let names = signal_names(scenario, runs);
+pub fn trajectory_3d(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), ReportError> {
+    let names = signal_names(runs);
     let index = |name: &str| names.iter().position(|n| *n == name);
     let (Some(x), Some(y), Some(z)) = (index("x_m"), index("y_m"), index("z_m")) else {
         return Err(output_error(path, "the plant has no x, y and z signals"));
@@ -312,12 +307,11 @@ pub fn trajectory_3d(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Re
 ///
 /// # Errors
 ///
-/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the plant has
-/// no x and y signals or the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// [`ReportError::Output`] if the plant has
+/// no x and y signals or the figure cannot be drawn, [`ReportError::Io`] if it cannot be
 /// written.
-pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), SimError> {
-    scenario.validate(&scenario.name)?;
-    let names = signal_names(scenario, runs);
+pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), ReportError> {
+    let names = signal_names(runs);
     let index = |name: &str| names.iter().position(|n| *n == name);
     let (Some(x), Some(y)) = (index("x_m"), index("y_m")) else {
         return Err(output_error(path, "the plant has no x and y signals"));
@@ -411,16 +405,15 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
 ///
 /// # Errors
 ///
-/// [`SimError::Scenario`] if the scenario is invalid, [`SimError::Output`] if the figure
-/// cannot be drawn, [`SimError::Io`] if it cannot be written.
+/// [`ReportError::Output`] if the figure
+/// cannot be drawn, [`ReportError::Io`] if it cannot be written.
 pub fn learning_rates(
     scenario: &Scenario,
     runs: &[RunResult],
     path: &Path,
-) -> Result<(), SimError> {
-    scenario.validate(&scenario.name)?;
+) -> Result<(), ReportError> {
     let tracked = scenario.tracked();
-    let names = signal_names(scenario, runs);
+    let names = signal_names(runs);
     let inks = controller_inks(scenario, runs);
     let adaptive: Vec<(&RunResult, Ink)> = runs
         .iter()
@@ -485,14 +478,14 @@ pub fn learning_rates(
 ///
 /// # Errors
 ///
-/// [`SimError::Output`] if the figure cannot be drawn, [`SimError::Io`] if it cannot be
+/// [`ReportError::Output`] if the figure cannot be drawn, [`ReportError::Io`] if it cannot be
 /// written.
 pub fn distribution(
     title: &str,
     metric_name: &str,
     samples: &[(String, Vec<f64>)],
     path: &Path,
-) -> Result<(), SimError> {
+) -> Result<(), ReportError> {
     let legend: Vec<(String, Ink)> = samples
         .iter()
         .enumerate()
@@ -567,7 +560,7 @@ fn render(
     title: &str,
     legend: &[(String, Ink)],
     draw: impl FnOnce(&Area<'_>) -> Drawn,
-) -> Result<(), SimError> {
+) -> Result<(), ReportError> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -589,8 +582,8 @@ fn render(
     write_atomic(path, svg.as_bytes())
 }
 
-fn output_error(path: &Path, reason: &str) -> SimError {
-    SimError::Output {
+fn output_error(path: &Path, reason: &str) -> ReportError {
+    ReportError::Output {
         path: path.to_path_buf(),
         reason: reason.to_string(),
     }
@@ -850,14 +843,9 @@ impl BoxSummary {
         }
     }
 
-    /// The `p`-quantile (0 ≤ p ≤ 1), linear between order statistics; `None` when empty.
+    /// The `p`-quantile (0 ≤ p ≤ 1) of [`crate::quantile`]; `None` when empty.
     fn quantile(&self, p: f64) -> Option<f64> {
-        let last = self.sorted.len().checked_sub(1)?;
-        let rank = p * last as f64;
-        let below = (rank.floor() as usize).min(last);
-        let above = (below + 1).min(last);
-        let (a, b) = (self.sorted[below], self.sorted[above]);
-        Some(a + (b - a) * (rank - below as f64))
+        (!self.sorted.is_empty()).then(|| crate::quantile::quantile(&self.sorted, p))
     }
 }
 
@@ -1204,17 +1192,9 @@ fn controller_inks(scenario: &Scenario, runs: &[RunResult]) -> Vec<Ink> {
         .collect()
 }
 
-/// The names of the measured signals: the runs' records', or the scenario's vehicle's when
-/// there is no run.
-fn signal_names(scenario: &Scenario, runs: &[RunResult]) -> &'static [&'static str] {
-    runs.first()
-        .map(|run| run.record.signal_names)
-        .or_else(|| {
-            Vehicle::new(&scenario.plant, None)
-                .ok()
-                .map(|vehicle| vehicle.signal_names())
-        })
-        .unwrap_or(&[])
+/// The names of the measured signals, from the runs' records (none without a run).
+fn signal_names(runs: &[RunResult]) -> &'static [&'static str] {
+    runs.first().map_or(&[], |run| run.record.signal_names)
 }
 
 /// The symbol and unit of a signal name like `psi_rad` (ψ, rad) or `u_mps` (u, m/s); a

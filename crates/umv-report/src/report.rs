@@ -3,9 +3,12 @@
 
 use std::fmt::Write as _;
 
-use crate::compare::RunResult;
-use crate::reproduce::{Experiment, FigureNames, Reproduction};
-use crate::scenario::{ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
+use umv_scenario::{ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
+use umv_sim::RunResult;
+use umv_sim::reproduction::{Experiment, Reproduction};
+
+use crate::figures::FigureNames;
+use crate::format::format_mse;
 
 /// The paper's three controllers, as roles.
 pub const ROLES: [&str; 3] = ["u-model", "flc", "smc"];
@@ -28,20 +31,6 @@ pub fn role_controller(role: &str, comparison: Comparison) -> String {
         ("u-model", Comparison::Presets) => "u-model-paper".to_string(),
         (role, Comparison::Presets | Comparison::Ours) => role.to_string(),
         (role, Comparison::Fair) => format!("{role}-tuned"),
-    }
-}
-
-/// A number as the paper prints them: three significant digits.
-pub fn format_mse(value: f64) -> String {
-    if !value.is_finite() {
-        "diverged".to_string()
-    } else if value == 0.0 {
-        "0".to_string()
-    } else if (0.01..1000.0).contains(&value.abs()) {
-        let digits = (2 - value.abs().log10().floor() as i32).max(0) as usize;
-        format!("{value:.digits$}")
-    } else {
-        format!("{value:.2e}")
     }
 }
 
@@ -69,7 +58,7 @@ pub fn report_markdown(reproduction: &Reproduction, figures: &str) -> String {
 }
 
 /// How to read the report: the modes, the controllers, the tuning procedure (with its
-/// budget and excitation draws from [`crate::tuning`]) and the comparisons.
+/// budget and excitation draws from [`umv_sim::tuning`]) and the comparisons.
 fn write_preamble(out: &mut String) {
     let _ = writeln!(
         out,
@@ -107,8 +96,8 @@ Ranking claims are checked three times: among the paper's controllers as we run 
 holds when the named controller has the lowest MSE of the three in every cell the claim \
 covers.
 ",
-        budget = crate::tuning::DEFAULT_BUDGET,
-        draws = crate::tuning::EXCITATION_DRAWS,
+        budget = umv_sim::tuning::DEFAULT_BUDGET,
+        draws = umv_sim::tuning::EXCITATION_DRAWS,
     );
 }
 
@@ -302,24 +291,6 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
     }
 }
 
-/// The cells a claim covers: (window, channel) indices into the table.
-fn claim_cells(table: &TableSpec, claim: &ClaimSpec) -> Vec<(usize, usize)> {
-    let windows: Vec<usize> = if claim.windows.is_empty() {
-        (0..table.windows_s.len()).collect()
-    } else {
-        claim.windows.clone()
-    };
-    let channels: Vec<usize> = if claim.channels.is_empty() {
-        (0..table.channels.len()).collect()
-    } else {
-        claim.channels.clone()
-    };
-    windows
-        .iter()
-        .flat_map(|&w| channels.iter().map(move |&c| (w, c)))
-        .collect()
-}
-
 /// Checks a claim on a set of values per role; `value(role, window, channel)`.
 fn verdict(
     table: &TableSpec,
@@ -327,7 +298,7 @@ fn verdict(
     value: impl Fn(&str, usize, usize) -> Option<f64>,
 ) -> String {
     let mut exceptions = Vec::new();
-    for (w, c) in claim_cells(table, claim) {
+    for (w, c) in table.claim_cells(claim) {
         let Some(claimed) = value(&claim.role, w, c) else {
             return "not evaluated (a controller is missing)".to_string();
         };
@@ -400,10 +371,10 @@ pub fn describe(spec: &ControllerSpec) -> String {
     match spec {
         ControllerSpec::Umodel(spec) => format!(
             "H = {:?}, N = {}, filter {:?}, {}",
-            spec.model.horizon,
-            spec.model.degree,
-            spec.filter,
-            if spec.adaptive { "adaptive" } else { "frozen" }
+            spec.settings.model.horizon,
+            spec.settings.model.degree,
+            spec.settings.filter,
+            if spec.settings.adaptive { "adaptive" } else { "frozen" }
         ),
         ControllerSpec::Fuzzy(spec) => spec
             .channels

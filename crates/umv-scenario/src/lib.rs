@@ -46,6 +46,6 @@ pub use plant::{
 pub use reference::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 pub use scenario::Scenario;
 pub use sweep::{
-    FaultSpec, NO_FAULT, RovRanges, SuccessCriterion, SweepSpec, UncertaintySpec, UsvPaperRanges,
+    FaultSpec, NO_FAULT, RovUncertaintySpec, SuccessCriterion, SweepSpec, UncertaintySpec, UsvPaperUncertaintySpec,
 };
 pub use table::{Cells, ClaimSpec, TableSpec};

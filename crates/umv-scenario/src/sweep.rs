@@ -49,16 +49,16 @@ pub enum UncertaintySpec {
     #[default]
     None,
     /// The ROV's parameters.
-    Rov(RovRanges),
+    Rov(RovUncertaintySpec),
     /// The paper USV's parameters.
-    UsvPaper(UsvPaperRanges),
+    UsvPaper(UsvPaperUncertaintySpec),
 }
 
 /// Ranges of the ROV's parameters: factors on the nominal values (default [1, 1]), and the
 /// added mass as a fraction of the rigid-body mass (default [0, 0]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct RovRanges {
+pub struct RovUncertaintySpec {
     /// Factor on the translational block of M_RB (weight and buoyancy unchanged).
     pub mass_scale: Interval,
     /// Factor on the rotational block of M_RB.
@@ -73,7 +73,7 @@ pub struct RovRanges {
     pub thruster_gain_scale: Interval,
 }
 
-impl Default for RovRanges {
+impl Default for RovUncertaintySpec {
     fn default() -> Self {
         Self {
             mass_scale: [1.0, 1.0],
@@ -89,7 +89,7 @@ impl Default for RovRanges {
 /// Ranges of the paper USV's parameters, as factors on the nominal values (default [1, 1]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct UsvPaperRanges {
+pub struct UsvPaperUncertaintySpec {
     /// Factor on the Nomoto gain K.
     pub nomoto_gain_scale: Interval,
     /// Factor on the Nomoto time constant T (all of T₁, T₂, T₃ for Eq. 77).
@@ -100,7 +100,7 @@ pub struct UsvPaperRanges {
     pub sway_speed_scale: Interval,
 }
 
-impl Default for UsvPaperRanges {
+impl Default for UsvPaperUncertaintySpec {
     fn default() -> Self {
         Self {
             nomoto_gain_scale: [1.0, 1.0],

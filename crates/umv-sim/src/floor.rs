@@ -12,6 +12,7 @@
 use umv_plant::RovParams;
 
 use crate::metrics;
+use crate::observer::{Observer, RunShape};
 use crate::record::Record;
 use crate::reference::Reference;
 use umv_scenario::{Cells, Scenario, TableSpec};
@@ -134,7 +135,14 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
     let reference = Reference::new(&scenario.reference);
     let tracked = scenario.tracked();
     // Build a record of the optimal trajectories so the table uses the same MSE as runs.
-    let mut record = Record::with_capacity(samples, tracked, &["x", "y", "z"], &["X", "Y", "Z"]);
+    let mut record = Record::default();
+    record.observe_start(&RunShape {
+        samples,
+        tracked,
+        signal_names: &["x", "y", "z"],
+        command_names: &["X", "Y", "Z"],
+        sample_period_s: h,
+    });
     let mut r = vec![0.0; tracked];
     for k in 0..samples {
         reference.at(k as f64 * h, &mut r);

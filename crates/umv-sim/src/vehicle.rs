@@ -31,8 +31,8 @@ pub fn rov_demand_limits(thrust_limit_n: f64) -> [f64; 3] {
 pub enum Vehicle {
     /// The ROV with allocator and heading hold.
     Rov(Box<RovVehicle>),
-    /// The paper's USV model with its thruster faults.
-    UsvPaper(UsvPaperVehicle),
+    /// The paper's USV model.
+    UsvPaper(UsvPaper),
     /// The 3-DOF surface vessel.
     Usv3Dof(Usv3Dof),
     /// The bilinear check plant.
@@ -61,11 +61,7 @@ impl Vehicle {
     pub fn new(spec: &PlantSpec, uncertainty: Option<&RovUncertainty>) -> Result<Self, SimError> {
         Ok(match spec {
             PlantSpec::Rov(rov) => Self::Rov(Box::new(RovVehicle::new(rov, uncertainty)?)),
-            PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaperVehicle {
-                usv: UsvPaper::new(usv.params)?,
-                thruster_efficiency: 1.0,
-                thruster_stuck: None,
-            }),
+            PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaper::new(usv.params)?),
             PlantSpec::Usv3Dof(usv) => Self::Usv3Dof(Usv3Dof::new(usv.params)?),
             PlantSpec::Bilinear(_) => Self::Bilinear(Bilinear::default()),
         })
@@ -118,7 +114,7 @@ impl Vehicle {
             }
             Self::UsvPaper(usv) => {
                 let mut y = [0.0; 5];
-                usv.usv.output(&mut y);
+                usv.output(&mut y);
                 out[..4].copy_from_slice(&y[..4]);
             }
             Self::Usv3Dof(usv) => {
@@ -143,8 +139,8 @@ impl Vehicle {
         Ok(match (self, spec) {
             (Self::Rov(rov), _) => symmetric(&rov_demand_limits(rov.thrust_limit_n))?,
             (Self::UsvPaper(usv), _) => symmetric(&[
-                bound(usv.usv.params().rudder_limit_rad),
-                bound(usv.usv.params().thruster_command_limit),
+                bound(usv.params().rudder_limit_rad),
+                bound(usv.params().thruster_command_limit),
             ])?,
             (Self::Usv3Dof(_), PlantSpec::Usv3Dof(spec)) => {
                 let limits = spec.force_limits.unwrap_or([f64::INFINITY; 2]);
@@ -166,7 +162,18 @@ impl Vehicle {
     pub fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
         match self {
             Self::Rov(rov) => rov.step(sample_period_s, command),
-            Self::UsvPaper(usv) => usv.step(sample_period_s, command),
+            Self::UsvPaper(usv) => {
+                // The rudder stop or the thruster limit saturates.
+                let params = usv.params();
+                let saturated = params
+                    .rudder_limit_rad
+                    .is_some_and(|limit| command[0].abs() > limit)
+                    || params
+                        .thruster_command_limit
+                        .is_some_and(|limit| command[1].abs() > limit);
+                usv.step(sample_period_s, command)?;
+                Ok(saturated)
+            }
             Self::Usv3Dof(usv) => {
                 // The plant takes (τ_u, τ_r); commands come in the tracked outputs' order.
                 usv.step(sample_period_s, &[command[1], command[0]])?;
@@ -242,47 +249,17 @@ impl Vehicle {
                 },
             ) => rov.stuck[*thruster] = Some(*force_n),
             (Self::UsvPaper(usv), EventSpec::SwaySpeed { sway_speed_mps, .. }) => {
-                usv.usv.set_sway_speed(*sway_speed_mps)?;
+                usv.set_sway_speed(*sway_speed_mps)?;
             }
             (Self::UsvPaper(usv), EventSpec::ThrusterEfficiency { efficiency, .. }) => {
-                usv.thruster_efficiency = *efficiency;
+                usv.set_thruster_efficiency(*efficiency)?;
             }
             (Self::UsvPaper(usv), EventSpec::ThrusterStuck { force_n, .. }) => {
-                usv.thruster_stuck = Some(*force_n);
+                usv.set_thruster_stuck(Some(*force_n))?;
             }
             _ => {}
         }
         Ok(())
-    }
-}
-
-/// The paper's USV and the faults of its thruster.
-#[derive(Debug, Clone)]
-pub struct UsvPaperVehicle {
-    usv: UsvPaper,
-    /// Fraction of the (limited) thruster command the thruster delivers (fault), 0..=1.
-    thruster_efficiency: f64,
-    /// The thruster command the stuck thruster delivers whatever it is commanded (fault).
-    thruster_stuck: Option<f64>,
-}
-
-impl UsvPaperVehicle {
-    /// The vehicle model.
-    pub fn usv(&self) -> &UsvPaper {
-        &self.usv
-    }
-
-    /// The plant receives [δ, c'] with c' = efficiency · clip(c), or the stuck command.
-    fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
-        let params = self.usv.params();
-        let rudder = params.rudder_limit_rad.unwrap_or(f64::INFINITY);
-        let thrust = params.thruster_command_limit.unwrap_or(f64::INFINITY);
-        let saturated = command[0].abs() > rudder || command[1].abs() > thrust;
-        let delivered = self
-            .thruster_stuck
-            .unwrap_or(self.thruster_efficiency * command[1].clamp(-thrust, thrust));
-        self.usv.step(sample_period_s, &[command[0], delivered])?;
-        Ok(saturated)
     }
 }
 

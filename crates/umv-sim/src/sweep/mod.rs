@@ -10,10 +10,10 @@
 //!   run's measurement noise.
 //! - Uncertainty. Every parameter is a uniform draw from its interval: multiplicative factors
 //!   on the nominal mass, inertia, each linear and quadratic damping coefficient and each
-//!   thruster gain of the ROV (`umv_scenario::RovRanges`); an added mass M_A,ii = (nominal) + f_i M_RB,ii
+//!   thruster gain of the ROV (`umv_scenario::RovUncertaintySpec`); an added mass M_A,ii = (nominal) + f_i M_RB,ii
 //!   per degree of freedom (the nominal M_A is zero, DESIGN.md, so a relative range on it
 //!   would be void); factors on the paper USV's Nomoto K and T, Eq. 81's gain and the sway
-//!   speed (`umv_scenario::UsvPaperRanges`, applied through [`umv_plant::UsvPaperParams`]).
+//!   speed (`umv_scenario::UsvPaperUncertaintySpec`, applied through [`umv_plant::UsvPaperParams`]).
 //! - Controllers keep their nominal settings: each is built once against the nominal plant
 //!   (a batch-initialised U-model fits its excitation run of the nominal plant with the
 //!   scenario's seed, exactly as in `umv compare`), and every run starts from a copy.
