@@ -29,8 +29,8 @@ const HIGH_PROPTEST_CASES: &str = "4096";
 /// never-emit-NaN guarantees.
 const ROBUSTNESS_TESTS: &[(&str, &str, &str)] = &[("umv-ident", "lib", "energy::")];
 
-/// Crates that must build without the standard library (issue 8: the controller core goes
-/// onto a microcontroller).
+/// Crates that must build without the standard library: the controller core must run on a
+/// vehicle's own microcontroller.
 const NO_STD_CRATES: &[&str] = &["umv-ident", "umv-inverse", "umv-control"];
 
 fn main() -> ExitCode {

@@ -1,6 +1,6 @@
 //! One full U-model IMC controller step (mismatch, nLMS update, filter, inverse with its
-//! restart from the box centre, limits, commit) in steady state, r = n = 3 (issue 8 target:
-//! ≤ 500 ns for N = 3, K = 5).
+//! restart from the box centre, limits, commit) in steady state, r = n = 3 (target: ≤ 500 ns
+//! for N = 3, K = 5; docs/PERFORMANCE.md).
 //!
 //! Each controller first runs 40 s of the ROV waypoint experiment in closed loop with a
 //! fixture plant (`tests/rov_axes.rs`: the ROV's axes, or for the matched case a plant that

@@ -1,6 +1,9 @@
 //! Excitation signals for identifying a plant before closed-loop control: random steps or a
 //! chirp, within the command limits. A logged excitation run fitted by
-//! `umv_ident::fit_batch` initialises [`crate::UModelController`] (issue 6, part 7).
+//! `umv_ident::fit_batch` initialises [`crate::UModelController`]: in the feasibility study
+//! such a fit reached the physical floor where online learning from the constant θ = 0.1 did
+//! not, because closed-loop data without excitation do not identify the model
+//! (docs/DESIGN.md, §9).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,4 +1,4 @@
-//! Test fixtures: two one-channel plants of the DESIGN.md feasibility study, as
+//! Test fixtures: two one-channel plants of the feasibility study (docs/DESIGN.md, §9), as
 //! independent closed loops for sign and tuning checks of the baselines. RK4 at h, the
 //! controller's command held over each sample.
 //!

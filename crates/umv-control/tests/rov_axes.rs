@@ -2,9 +2,9 @@
 //! realistic mode's body-demand limits (±100, ±70.7, ±70.7 N) and the ROV experiment's
 //! waypoints (5, 5, 1) m for 0–20 s, then (10, 10, 2) m:
 //!
-//! - [`RovAxes`]: three decoupled copies of the ROV's surge axis (DESIGN.md feasibility
-//!   study, Table 2: m v̇ = X − 26.114 v − 145.76 |v| v, ẋ = v, RK4 at h = 0.01 s) standing
-//!   for x, y and z;
+//! - [`RovAxes`]: three decoupled copies of the ROV's surge axis (the feasibility study of
+//!   docs/DESIGN.md §9, Table 2: m v̇ = X − 26.114 v − 145.76 |v| v, ẋ = v, RK4 at
+//!   h = 0.01 s) standing for x, y and z;
 //! - [`MatchedPlant`]: a plant that is itself a U-model of the paper's structure, so that a
 //!   controller of that structure started at its parameters has a perfect model.
 //!

@@ -1,5 +1,5 @@
 //! One sample of online identification for r = n = 3, N = 3, K = 5 (the ROV's size):
-//! predict + nLMS update + free response + commit. Target ≤ 150 ns (issues 4 and 8).
+//! predict + nLMS update + free response + commit. Target ≤ 150 ns (docs/PERFORMANCE.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -45,7 +45,7 @@ pub struct UModelConfig {
     #[serde(default)]
     pub free_response: FreeResponse,
     /// Prediction horizon H ≥ 1, one for every row or one per row: row ρ predicts
-    /// y_{k+H_ρ} from u_k (DESIGN.md, "Sensitivity of a one-step model"); H = 1 is the
+    /// y_{k+H_ρ} from u_k (docs/DESIGN.md, §3 "Prediction horizon"); H = 1 is the
     /// paper's structure.
     #[serde(default)]
     pub horizon: Horizon,

@@ -21,7 +21,7 @@
 //! stable for 0 < μ_ρ‖Φ_ρ‖² < 2 (Eq. 58). The paper's structure is H = 1, RBF-only B_0, N = 3,
 //! K = 5, θ = 0.1 and μ̄ = 0.3 ([`UModelConfig::paper`], [`Adaptation::paper`]); the horizon H,
 //! the linear term and bias, the signal scales and the robust modifications are ours
-//! (DESIGN.md, "Sensitivity of a one-step model" and the feasibility study).
+//! (docs/DESIGN.md, §3 "Prediction horizon" and §9 "Two reproduction modes").
 //!
 //! - [`UModel`]: parameters, regressor, prediction, Jacobian; nothing allocates after
 //!   construction.

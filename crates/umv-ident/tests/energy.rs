@@ -1,4 +1,4 @@
-//! The energy relations of Section III (DESIGN.md, "The energy relations"), as properties of
+//! The energy relations of Section III (docs/DESIGN.md, §5 "Energy relations"), as properties of
 //! the crate's nLMS update on data y = θ*Φ + d. `cargo xtask verify` reruns this module at
 //! 4096 cases.
 

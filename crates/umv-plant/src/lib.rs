@@ -17,7 +17,7 @@
 //! 6×m thruster matrix $T$ ([`thrusters`]) and the kinematics
 //! $J(\eta) = \mathrm{diag}(R_{zyx}, T_\Theta)$ ([`kinematics`]). Internally attitude is a
 //! unit quaternion (same ODE, no singularity, no trigonometry per step); outputs are Euler
-//! angles. [`RovParams::paper`] is Table 2 with DESIGN.md's choices: $M_A = 0$, $r_G = 0$,
+//! angles. [`RovParams::paper`] is Table 2 with our choices (docs/DESIGN.md, §8.1): $M_A = 0$, $r_G = 0$,
 //! $r_B = (0, 0, -0.05)$ m, $W = B = 1128.2$ N.
 //!
 //! **Paper USV** ([`UsvPaper`], Eqs. 71–73, 77–78, 81): first- (or second-) order Nomoto

@@ -37,8 +37,9 @@ pub struct Restoring {
 }
 
 impl Restoring {
-    /// The paper's ROV (Table 2: W = B = 1128.2 N) with DESIGN.md's choices r_G = 0 and
-    /// r_B = (0, 0, −0.05) m: buoyancy 5 cm above gravity, B·BG ≈ 56 N·m/rad.
+    /// The paper's ROV (Table 2: W = B = 1128.2 N) with our choices r_G = 0 and
+    /// r_B = (0, 0, −0.05) m (docs/DESIGN.md, §8.1 "The ROV"): buoyancy 5 cm above gravity,
+    /// B·BG ≈ 56 N·m/rad.
     #[must_use]
     pub fn paper_rov() -> Self {
         Self {

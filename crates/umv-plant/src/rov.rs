@@ -91,8 +91,8 @@ pub struct RovParams<const M: usize = 4> {
 
 impl RovParams<4> {
     /// The paper's ROV: Table 2 (M_RB, T, D_linear, D_quadratic, W = B = 1128.2 N) with
-    /// DESIGN.md's choices for what Table 2 leaves open: M_A = 0, r_G = 0,
-    /// r_B = (0, 0, −0.05) m; unit thruster gains; one RK4 step per sample.
+    /// our choices for what Table 2 leaves open (docs/DESIGN.md, §8.1 "The ROV"): M_A = 0,
+    /// r_G = 0, r_B = (0, 0, −0.05) m; unit thruster gains; one RK4 step per sample.
     #[must_use]
     pub fn paper() -> Self {
         #[rustfmt::skip]

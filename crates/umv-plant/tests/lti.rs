@@ -32,7 +32,8 @@ fn eq81_poles_zero_and_dc_gain() {
     assert_eq!(zeros.len(), 1);
     assert!((zeros[0].re - 16.28 / 28.77).abs() < 1e-14);
     assert!((g.dc_gain().expect("no pole at 0") - 16.28 / 16.33).abs() < 1e-15);
-    // DESIGN.md's rounded figures: poles −0.365 and −44.72, zero +0.566, DC gain 0.997.
+    // The rounded figures of docs/DESIGN.md §8.2: poles −0.365 and −44.72, zero +0.566,
+    // DC gain 0.997.
     assert!((p1 + 0.365).abs() < 5e-4 && (p2 + 44.72).abs() < 5e-3);
     assert!((zeros[0].re - 0.566).abs() < 5e-4);
     assert!((g.dc_gain().expect("finite") - 0.997).abs() < 5e-4);

@@ -168,7 +168,7 @@ fn sway_demand_rolls_the_vehicle_to_the_static_balance() {
         assert!((y[3] - roll).abs() < 1e-8, "roll {} vs {roll}", y[3]);
         assert!((y[7] - steady_speed(29.996, 170.52, y_demand)).abs() < 1e-8);
         if y_demand > 70.0 {
-            // DESIGN.md: a full sway demand rolls the vehicle by ≈ 0.5 rad.
+            // docs/DESIGN.md §8.1: a full sway demand rolls the vehicle by ≈ 0.55 rad.
             assert!((roll.abs() - 0.546).abs() < 1e-3, "roll {roll}");
         }
     }

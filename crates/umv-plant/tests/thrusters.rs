@@ -10,8 +10,8 @@ const A: f64 = 0.7071;
 
 #[test]
 fn square_selection_has_determinant_minus_0_62() {
-    // DESIGN.md: the surge, sway, heave and yaw rows of T form a square, invertible map with
-    // determinant −0.62 (= −4 · 0.31 · 0.7071²).
+    // docs/DESIGN.md §8.1: the surge, sway, heave and yaw rows of T form a square,
+    // invertible map with determinant −0.62 (= −4 · 0.31 · 0.7071²).
     let t = paper_rov_configuration();
     let square = Matrix4::from_rows(&[t.row(0), t.row(1), t.row(2), t.row(5)]);
     let det = square.determinant();
@@ -71,7 +71,7 @@ proptest! {
 
 #[test]
 fn reachable_demands_with_50_n_thrusters() {
-    // DESIGN.md: |X| ≤ 100 N, |Y| ≤ 70.7 N, |Z| ≤ 70.7 N with ±50 N per thruster.
+    // docs/DESIGN.md §8.1: |X| ≤ 100 N, |Y| ≤ 70.7 N, |Z| ≤ 70.7 N with ±50 N per thruster.
     let allocator = Allocator::paper_rov(50.0).expect("valid");
     let y_max = 100.0 * A;
     let single = |dof: usize, value: f64| {
