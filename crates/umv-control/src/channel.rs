@@ -3,7 +3,7 @@
 //!
 //! The FLC, SMC and PID baselines control each tracked output with its own command,
 //! ignoring the coupling between channels (that coupling is what the U-model learns):
-//! channel i computes $u_i = C_i(r_i, y_i)$, then the vector $u$ is clipped to the
+//! channel i computes u_i = C_i(r_i, y_i), then the vector u is clipped to the
 //! [`CommandLimits`].
 
 use alloc::string::String;

@@ -1,27 +1,29 @@
 //! Fuzzy logic controller (paper Section IV-B, Table 5): a zero-order Sugeno controller on
 //! the error and its rate, one per channel.
 //!
-//! Inputs, normalised and clamped: $e_n = \mathrm{clamp}(k_e\, e, -1, 1)$ and
-//! $\dot e_n = \mathrm{clamp}(k_{\dot e}\, \dot e, -1, 1)$ with $e = r - y$.
+//! Inputs, normalised and clamped: e_n = clamp(k_e e, −1, 1) and ė_n = clamp(k_ė ė, −1, 1)
+//! with e = r − y.
 //! Seven triangular sets NL, NM, NS, Z, PS, PM, PL on each input, with peaks
-//! $p_i = -1, -2/3, -1/3, 0, 1/3, 2/3, 1$, each reaching zero at its neighbours' peaks:
+//! p_i = −1, −2/3, −1/3, 0, 1/3, 2/3, 1, each reaching zero at its neighbours' peaks:
 //!
-//! $$ \mu_i(x) = \max\left(0,\ 1 - 3\,|x - p_i|\right), $$
+//! ```text
+//! μ_i(x) = max(0, 1 − 3 |x − p_i|)
+//! ```
 //!
 //! the end sets NL and PL being shoulders (1 beyond ±1, which the clamp realises). The sets
-//! form a partition of unity, $\sum_i \mu_i(x) = 1$. Rule (i, j) — "if e is $A_i$ and ė is
-//! $A_j$ then u = $c_{ij}$" — fires with strength $w_{ij} = \mu_i(e_n) \wedge \mu_j(\dot e_n)$
-//! (product, or minimum), and the weighted average over all 49 rules (Sugeno
-//! defuzzification) is the normalised surface
+//! form a partition of unity, Σ_i μ_i(x) = 1. Rule (i, j) — "if e is A_i and ė is A_j then
+//! u = c_ij" — fires with strength w_ij = μ_i(e_n) ∧ μ_j(ė_n) (product, or minimum), and
+//! the weighted average over all 49 rules (Sugeno defuzzification) is the normalised surface
 //!
-//! $$ f(e_n, \dot e_n) = \frac{\sum_{ij} w_{ij}\, c_{ij}}{\sum_{ij} w_{ij}}, \qquad
-//!    u = k_u\, f(e_n, \dot e_n). $$
+//! ```text
+//! f(e_n, ė_n) = Σ_ij w_ij c_ij / Σ_ij w_ij,        u = k_u f(e_n, ė_n)
+//! ```
 //!
-//! With the product AND the denominator is 1 and $f$ is the bilinear interpolation of the
-//! table between the peaks; in either case $f$ is a convex combination of table entries,
-//! so $-0.75 \le f \le 0.75$.
+//! With the product AND the denominator is 1 and f is the bilinear interpolation of the
+//! table between the peaks; in either case f is a convex combination of table entries,
+//! so −0.75 ≤ f ≤ 0.75.
 //!
-//! The constants $c_{ij}$ are Table 5 exactly as printed ([`RULE_TABLE`]). The printed
+//! The constants c_ij are Table 5 exactly as printed ([`RULE_TABLE`]). The printed
 //! table departs from the Toeplitz pattern its caption announces on one diagonal: the
 //! entries (e, ė) = (Z, PL), (PS, PM), (PM, PS), (PL, Z) read 0.25 where the pattern gives
 //! 0.75, so the surface is not monotone there. We keep the printed values.
@@ -61,10 +63,10 @@ pub const RULE_TABLE: [[f64; FUZZY_SETS]; FUZZY_SETS] = [
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AndOperator {
-    /// $w = \mu_e \cdot \mu_{\dot e}$ (the surface is then bilinear between the peaks).
+    /// w = μ_e · μ_ė (the surface is then bilinear between the peaks).
     #[default]
     Product,
-    /// $w = \min(\mu_e, \mu_{\dot e})$.
+    /// w = min(μ_e, μ_ė).
     Minimum,
 }
 
@@ -83,7 +85,7 @@ fn memberships(x: f64) -> [f64; FUZZY_SETS] {
     SET_PEAKS.map(|peak| (1.0 - 3.0 * Float::abs(x - peak)).max(0.0))
 }
 
-/// The normalised Sugeno surface $f(e_n, \dot e_n)$ of Table 5 (module docs): inputs are
+/// The normalised Sugeno surface f(e_n, ė_n) of Table 5 (module docs): inputs are
 /// clamped to [−1, 1]; the result lies in [−0.75, 0.75], and is NaN only for a NaN input.
 pub fn fuzzy_surface(error_n: f64, error_rate_n: f64, and: AndOperator) -> f64 {
     let mu_e = memberships(error_n);
@@ -123,13 +125,13 @@ const TABLE_EXTREMES: (f64, f64) = {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FuzzySettings {
-    /// $k_e$: $e_n = k_e (r - y)$, in 1/(output unit); the error that saturates the input is
-    /// $1/k_e$. Finite, > 0.
+    /// k_e: e_n = k_e (r − y), in 1/(output unit); the error that saturates the input is
+    /// 1/k_e. Finite, > 0.
     pub error_gain: f64,
-    /// $k_{\dot e}$: $\dot e_n = k_{\dot e}\, \dot e$, in s/(output unit). Finite, > 0.
+    /// k_ė: ė_n = k_ė ė, in s/(output unit). Finite, > 0.
     pub rate_gain: f64,
-    /// $k_u$: $u = k_u f$, in command units. Since $|f| \le 0.75$, full command needs
-    /// $k_u = \text{limit} / 0.75$. Finite, > 0.
+    /// k_u: u = k_u f, in command units. Since |f| ≤ 0.75, full command needs
+    /// k_u = limit / 0.75. Finite, > 0.
     pub output_gain: f64,
     /// The fuzzy AND.
     pub and_operator: AndOperator,
@@ -168,8 +170,8 @@ impl FuzzySettings {
     }
 }
 
-/// One channel of the fuzzy logic controller: $u = k_u f(k_e e, k_{\dot e} \dot e)$ with
-/// $e = r - y$ and ė by backward difference.
+/// One channel of the fuzzy logic controller: u = k_u f(k_e e, k_ė ė) with e = r − y and ė
+/// by backward difference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FuzzyChannel {
     settings: FuzzySettings,

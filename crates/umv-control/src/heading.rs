@@ -3,23 +3,25 @@
 //! The ROV's thrusters act in the body frame, so a per-axis baseline must compare the
 //! reference with the position in body axes. With the heading ψ held by the shared
 //! auto-heading loop (roll and pitch small), the earth-fixed (NED) position
-//! $p^n = (x, y, z)$ maps to body axes by the yaw rotation alone
+//! pⁿ = (x, y, z) maps to body axes by the yaw rotation alone
 //! (Fossen 2011, Eq. 2.18 with φ = θ = 0):
 //!
-//! $$ p^b = R_z(\psi)^\top p^n, \qquad
-//!    R_z(\psi)^\top = \begin{pmatrix} \cos\psi & \sin\psi & 0 \\
-//!                                   -\sin\psi & \cos\psi & 0 \\ 0 & 0 & 1 \end{pmatrix}, $$
+//! ```text
+//! pᵇ = R_z(ψ)ᵀ pⁿ,     R_z(ψ)ᵀ = [  cos ψ   sin ψ   0 ]
+//!                               [ −sin ψ   cos ψ   0 ]
+//!                               [    0       0     1 ]
+//! ```
 //!
 //! applied to the reference and the measured position alike, so the inner controller's
-//! errors are the body-frame errors $R_z(\psi)^\top (r^n - p^n)$ and its commands the
-//! body-frame demand (X, Y, Z) the thruster allocator meets.
+//! errors are the body-frame errors R_z(ψ)ᵀ(rⁿ − pⁿ) and its commands the body-frame demand
+//! (X, Y, Z) the thruster allocator meets.
 
 use num_traits::Float;
 
 use crate::{ControlError, Controller, Diagnostics, check_len};
 
 /// Rotates an earth-frame horizontal vector (x, y) into body axes at heading `psi_rad`:
-/// $(x_b, y_b) = (\cos\psi\, x + \sin\psi\, y,\; -\sin\psi\, x + \cos\psi\, y)$.
+/// (x_b, y_b) = (cos ψ · x + sin ψ · y, −sin ψ · x + cos ψ · y).
 pub fn earth_to_body(psi_rad: f64, x: f64, y: f64) -> (f64, f64) {
     let (sin, cos) = Float::sin_cos(psi_rad);
     (cos * x + sin * y, -sin * x + cos * y)

@@ -1,46 +1,50 @@
 //! PID controller with a filtered derivative and anti-windup, one per channel: the
 //! baseline every user expects.
 //!
-//! Parallel form, with $e = r - y$:
+//! Parallel form, with e = r − y:
 //!
-//! $$ u_k = k_p e_k + I_k + k_d D_k, \qquad I_k = I_{k-1} + k_i h e_k, $$
+//! ```text
+//! u_k = k_p e_k + I_k + k_d D_k,        I_k = I_{k−1} + k_i h e_k
+//! ```
 //!
-//! where $D_k$ is the rate of the error (or, by default, of $-y$: derivative on the
+//! where D_k is the rate of the error (or, by default, of −y: derivative on the
 //! measurement, so reference steps cause no kick), the backward-Euler discretisation of
-//! the filtered derivative $s/(T_f s + 1)$ of the signal x:
+//! the filtered derivative s/(T_f s + 1) of the signal x:
 //!
-//! $$ D_k = \frac{T_f D_{k-1} + (x_k - x_{k-1})}{T_f + h}, $$
+//! ```text
+//! D_k = (T_f D_{k−1} + (x_k − x_{k−1})) / (T_f + h)
+//! ```
 //!
-//! the raw backward difference $(x_k - x_{k-1})/h$ for $T_f = 0$.
+//! the raw backward difference (x_k − x_{k−1})/h for T_f = 0.
 //!
 //! **Anti-windup by conditional integration** (integrator clamping): the integrator takes
-//! the step $k_i h e_k$ only if the resulting command lies inside the limits, or if the
-//! step drives a command that is beyond a limit back towards it. Otherwise $I$ is frozen,
+//! the step k_i h e_k only if the resulting command lies inside the limits, or if the
+//! step drives a command that is beyond a limit back towards it. Otherwise I is frozen,
 //! so a long saturation does not wind it up and the loop recovers without the overshoot of
 //! a wound-up integrator. This needs no extra tuning constant (back-calculation needs a
 //! tracking time).
 //!
 //! **Bumpless reset**: [`ChannelController::reset`] clears the integrator and the
-//! derivative's memory; the first sample after a reset (or construction) has $D = 0$, so
-//! the command starts at $k_p e$ without a derivative spike.
+//! derivative's memory; the first sample after a reset (or construction) has D = 0, so
+//! the command starts at k_p e without a derivative spike.
 //!
 //! # Typical gains
 //!
-//! For a channel with inertia m, linear damping $d_l$ and a desired closed-loop natural
+//! For a channel with inertia m, linear damping d_l and a desired closed-loop natural
 //! frequency ω (rad/s) with damping ratio ζ ≈ 0.7–1 (pole placement on
-//! $m\ddot y + d_l \dot y = u$):
+//! m ÿ + d_l ẏ = u):
 //!
-//! - $k_p \approx m \omega^2$ (command per output unit);
-//! - $k_d \approx 2 \zeta m \omega - d_l$ (command per output unit per second), ≥ 0;
-//! - $k_i \approx k_p\, \omega / 10$ or 0 (command per output unit-second): small, it only
+//! - k_p ≈ m ω² (command per output unit);
+//! - k_d ≈ 2 ζ m ω − d_l (command per output unit per second), ≥ 0;
+//! - k_i ≈ k_p ω / 10 or 0 (command per output unit-second): small, it only
 //!   removes the steady-state offset;
-//! - $T_f \approx k_d / (N k_p)$ with N = 5–20, and at least a few sample periods.
+//! - T_f ≈ k_d / (N k_p) with N = 5–20, and at least a few sample periods.
 //!
-//! For the ROV (m = 115 kg, $d_l$ ≈ 26–59 N·s/m, |X| ≤ 100 N) ω = 0.5–2 rad/s gives
-//! $k_p$ ≈ 30–460 N/m, $k_d$ ≈ 60–430 N·s/m, $k_i$ ≈ 0–90 N/(m·s). The thrust limit, not the
+//! For the ROV (m = 115 kg, d_l ≈ 26–59 N·s/m, |X| ≤ 100 N) ω = 0.5–2 rad/s gives
+//! k_p ≈ 30–460 N/m, k_d ≈ 60–430 N·s/m, k_i ≈ 0–90 N/(m·s). The thrust limit, not the
 //! gains, bounds the step response here: the ROV saturates for errors beyond
-//! $|X|_{max}/k_p$. On the surge axis alone (the feasibility study's 5 m then 10 m steps,
-//! |X| ≤ 100 N) the ζ = 1 PD of this rule gives MSE 4.51 / 3.59 / 3.54 / 3.53 m² over
+//! |X|_max / k_p. On the surge axis alone (the feasibility study of docs/DESIGN.md §9: 5 m
+//! then 10 m steps, |X| ≤ 100 N) the ζ = 1 PD of this rule gives MSE 4.51 / 3.59 / 3.54 / 3.53 m² over
 //! 0–20 s for ω = 0.5 / 1 / 1.5 / 2 rad/s, overshoot under 1 mm, against the time-optimal
 //! floor 3.53.
 //!
@@ -57,13 +61,13 @@ use crate::{ControlError, PerAxis, validate};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PidSettings {
-    /// $k_p$, command per output unit (N/m for a position loop). Finite, ≥ 0.
+    /// k_p, command per output unit (N/m for a position loop). Finite, ≥ 0.
     pub kp: f64,
-    /// $k_i$, command per output unit-second (N/(m·s)). Finite, ≥ 0.
+    /// k_i, command per output unit-second (N/(m·s)). Finite, ≥ 0.
     pub ki: f64,
-    /// $k_d$, command per output unit per second (N·s/m). Finite, ≥ 0.
+    /// k_d, command per output unit per second (N·s/m). Finite, ≥ 0.
     pub kd: f64,
-    /// $T_f$, time constant of the derivative's first-order low-pass, in s (0 = raw
+    /// T_f, time constant of the derivative's first-order low-pass, in s (0 = raw
     /// backward difference). Finite, ≥ 0.
     pub derivative_filter_s: f64,
     /// Which signal the derivative acts on (default: the measurement).

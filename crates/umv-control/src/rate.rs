@@ -2,14 +2,15 @@
 //! first-order low-pass.
 //!
 //! The raw rate of a sampled signal x is the backward difference
-//! $\dot x_k \approx (x_k - x_{k-1}) / h$. With a filter time constant $T_f > 0$ it passes
-//! through the backward-Euler discretisation of $1/(T_f s + 1)$:
+//! ẋ_k ≈ (x_k − x_{k−1}) / h. With a filter time constant T_f > 0 it passes through the
+//! backward-Euler discretisation of 1/(T_f s + 1):
 //!
-//! $$ d_k = \frac{T_f\, d_{k-1} + (x_k - x_{k-1})}{T_f + h}
-//!        = (1 - \alpha)\, d_{k-1} + \alpha\, \frac{x_k - x_{k-1}}{h},
-//!   \qquad \alpha = \frac{h}{T_f + h}, $$
+//! ```text
+//! d_k = (T_f d_{k−1} + (x_k − x_{k−1})) / (T_f + h)
+//!     = (1 − α) d_{k−1} + α (x_k − x_{k−1}) / h,        α = h / (T_f + h)
+//! ```
 //!
-//! i.e. the filtered derivative $s/(T_f s + 1)$ (Åström and Hägglund 2006, ch. 3).
+//! i.e. the filtered derivative s/(T_f s + 1) (Åström and Hägglund 2006, ch. 3).
 //! The first sample after construction or reset has no predecessor and gives rate 0, so a
 //! controller does not kick when it starts.
 

@@ -1,41 +1,44 @@
 //! Sliding mode controller (paper Section IV-C, Eqs. 65–70, Tables 3–4), one per channel.
 //!
-//! Per channel, with the tracking error $e = y - y_d$, a sliding variable s of the
-//! channel's relative degree (Slotine and Li 1991, Eq. 7.3,
-//! $s = (\tfrac{d}{dt} + \gamma)^{n-1} e$, and its integral form), with γ > 0 the bandwidth:
+//! Per channel, with the tracking error e = y − y_d, a sliding variable s of the channel's
+//! relative degree (Slotine and Li 1991, Eq. 7.3, s = (d/dt + γ)ⁿ⁻¹ e, and its integral
+//! form), with γ > 0 the bandwidth:
 //!
-//! - [`SlidingSurface::ErrorRate`], the paper's: $s = \dot e + \gamma e$, for a channel of
-//!   relative degree two (a position driven by a force);
-//! - [`SlidingSurface::ErrorIntegral`]: $s = e + \gamma \int e\, dt$, for a channel of
-//!   relative degree one (a speed driven by a thrust), with integral action.
+//! - [`SlidingSurface::ErrorRate`], the paper's: s = ė + γ e, for a channel of relative
+//!   degree two (a position driven by a force);
+//! - [`SlidingSurface::ErrorIntegral`]: s = e + γ ∫e dt, for a channel of relative degree one
+//!   (a speed driven by a thrust), with integral action.
 //!
 //! The control law (Eq. 67) is the equivalent control plus a switching term whose sign
 //! function (Eq. 69) is softened by the boundary layer of thickness Φ (Eq. 70):
 //!
-//! $$ u = u_{eq} - K\, \mathrm{sat}(s / \Phi), \qquad
-//!    \mathrm{sat}(x) = \begin{cases} \mathrm{sgn}(x) & |x| \ge 1 \\ x & |x| < 1 \end{cases} $$
+//! ```text
+//! u = u_eq − K sat(s/Φ),        sat(x) = sgn(x)  for |x| ≥ 1
+//!                                        x       for |x| < 1
+//! ```
 //!
-//! so inside the layer ($|s| < \Phi$) the switching term is linear in s, $-K s / \Phi$,
-//! and outside it is $\mp K$. A positive command must push y up (a force along the axis).
+//! so inside the layer (|s| < Φ) the switching term is linear in s, −K s/Φ, and outside it
+//! is ∓K. A positive command must push y up (a force along the axis).
 //!
 //! The equivalent control is optional. From a nominal model of the channel
-//! ([`NominalModel`]) $m \dot v + d_l v + d_q |v| v = u$, where $v = \dot y$ for the rate
-//! surface and $v = y$ for the integral one, setting $\dot s = 0$ with the reference's
-//! derivatives taken as zero (no controller sees the reference ahead of time) gives
+//! ([`NominalModel`]) m v̇ + d_l v + d_q |v| v = u, where v = ẏ for the rate surface and
+//! v = y for the integral one, setting ṡ = 0 with the reference's derivatives taken as zero
+//! (no controller sees the reference ahead of time) gives
 //!
-//! $$ u_{eq} = -m \gamma \epsilon + d_l v + d_q |v| v, \qquad
-//!    \epsilon = \dot e \ \text{(rate surface)}, \quad \epsilon = e \ \text{(integral surface)}, $$
+//! ```text
+//! u_eq = −m γ ε + d_l v + d_q |v| v,     ε = ė (rate surface),   ε = e (integral surface)
+//! ```
 //!
-//! and on the nominal model the closed loop obeys $\dot s = -(K/m)\,\mathrm{sat}(s/\Phi)$,
-//! the constant reaching law of Eq. 68 with $F = K/m$ outside the layer. Without the
-//! nominal model $u_{eq} = 0$ and the switching term does all the work.
+//! and on the nominal model the closed loop obeys ṡ = −(K/m) sat(s/Φ), the constant reaching
+//! law of Eq. 68 with F = K/m outside the layer. Without the nominal model u_eq = 0 and the
+//! switching term does all the work.
 //!
-//! The integral surface's integrator takes the step $h e$ only while the result stays
+//! The integral surface's integrator takes the step h e only while the result stays
 //! inside the boundary layer or moves s towards it (conditional integration, as the PID's
 //! anti-windup), so a saturated reaching phase does not wind it up.
 //!
 //! Why two surfaces: the rate surface feeds ẏ back, and on the USV's surge channel
-//! (Eq. 81, whose $-28.77 s$ term passes the command straight into ẏ with the wrong sign)
+//! (Eq. 81, whose −28.77 s term passes the command straight into ẏ with the wrong sign)
 //! that is unstable. A run of the Table 4 surge preset with the rate surface
 //! (γ = 2, command ±2, 0.2 m/s reference) limit-cycles at the full switching gain, y
 //! swinging between about −0.43 and 0.83 m/s with a 3 s period; for every γ from 0.5 to
@@ -45,21 +48,20 @@
 //!
 //! # The paper's presets (Tables 3–4) in our units
 //!
-//! The tables print unit-free "controller output equations": $u = (K_1 s)/10$ with
-//! $K_1 = 10$ (ROV x), 7 (ROV y), 4 (USV heading); $u = (K_2 s - s^2)/6$ with $K_2 = 6$
-//! (ROV z), 3 (USV surge); boundary layers Φ = 0.1 (ROV) and 0.7 (USV). We read each as
-//! the switching term acting on the saturated sliding variable, with a gain on a
-//! normalised command: the switching gain is $K = (K_i / c) \cdot u_{\text{scale}}$, where
-//! $c$ is the printed divisor (10 or 6) and $u_{\text{scale}}$ the channel's command scale,
-//! which we take to be its command limit (e.g. 100 N for the ROV's surge: $K_x$ = 100 N,
-//! $K_y$ = 0.7 × 70.7 N, $K_z$ = 70.7 N). Two further decisions:
+//! The tables print unit-free "controller output equations": u = (K₁ s)/10 with K₁ = 10
+//! (ROV x), 7 (ROV y), 4 (USV heading); u = (K₂ s − s²)/6 with K₂ = 6 (ROV z), 3 (USV surge);
+//! boundary layers Φ = 0.1 (ROV) and 0.7 (USV). We read each as the switching term acting on
+//! the saturated sliding variable, with a gain on a normalised command: the switching gain
+//! is K = (K_i / c) · u_scale, where c is the printed divisor (10 or 6) and u_scale the
+//! channel's command scale, which we take to be its command limit (e.g. 100 N for the ROV's
+//! surge: K_x = 100 N, K_y = 0.7 × 70.7 N, K_z = 70.7 N). Two further decisions:
 //!
-//! - the sign: the printed equations add $+K s$; with $e = y - y_d$ that is positive
-//!   feedback, so we take the standard reaching-law sign $-K\,\mathrm{sat}(s/\Phi)$;
-//! - the $-s^2$ term of the z and USV-surge equations is even in s, so it would push
-//!   harder one way than the other (at $|s| = \Phi$ the normalised command would be
-//!   $+5/6$ one way and $-7/6$ the other) and no sliding-mode argument supports it: we
-//!   drop it and keep the odd, saturated part.
+//! - the sign: the printed equations add +K s; with e = y − y_d that is positive feedback,
+//!   so we take the standard reaching-law sign −K sat(s/Φ);
+//! - the −s² term of the z and USV-surge equations is even in s, so it would push harder one
+//!   way than the other (at |s| = Φ the normalised command would be +5/6 one way and −7/6
+//!   the other) and no sliding-mode argument supports it: we drop it and keep the odd,
+//!   saturated part.
 //!
 //! The paper gives no bandwidth γ; ours are [`ROV_BANDWIDTH`] and [`USV_BANDWIDTH`], and
 //! the USV's surge preset uses the integral surface (above).
@@ -75,25 +77,25 @@ use crate::channel::ChannelController;
 use crate::rate::{DerivativeSource, RateEstimator, saturate_finite};
 use crate::{ControlError, PerAxis, validate};
 
-/// Eq. 70: the boundary-layer saturation $\mathrm{sat}(s/\Phi)$, i.e. $s/\Phi$ clamped to
+/// Eq. 70: the boundary-layer saturation sat(s/Φ), i.e. s/Φ clamped to
 /// [−1, 1]. `boundary_layer` must be > 0; NaN in gives NaN out.
 pub fn boundary_layer_saturation(s: f64, boundary_layer: f64) -> f64 {
     (s / boundary_layer).clamp(-1.0, 1.0)
 }
 
 /// Nominal model of one channel for the equivalent control:
-/// $m \dot v + d_l v + d_q |v| v = u$ in the channel's command units, with $v = \dot y$
+/// m v̇ + d_l v + d_q |v| v = u in the channel's command units, with v = ẏ
 /// for [`SlidingSurface::ErrorRate`] (e.g. the ROV's surge, Table 2: m = 115 kg,
-/// $d_l$ = 26.114 N·s/m, $d_q$ = 145.76 N·s²/m²) and $v = y$ for
+/// d_l = 26.114 N·s/m, d_q = 145.76 N·s²/m²) and v = y for
 /// [`SlidingSurface::ErrorIntegral`] (a speed channel).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NominalModel {
-    /// m, command per unit of $\dot v$ (kg for a force on a position). Finite, > 0.
+    /// m, command per unit of v̇ (kg for a force on a position). Finite, > 0.
     pub mass: f64,
-    /// $d_l$, command per unit of v (N·s/m). Finite, ≥ 0.
+    /// d_l, command per unit of v (N·s/m). Finite, ≥ 0.
     pub linear_damping: f64,
-    /// $d_q$, command per unit of $v^2$ (N·s²/m²). Finite, ≥ 0.
+    /// d_q, command per unit of v² (N·s²/m²). Finite, ≥ 0.
     pub quadratic_damping: f64,
 }
 
@@ -110,7 +112,7 @@ impl NominalModel {
         Ok(())
     }
 
-    /// The equivalent control $u_{eq} = -m\gamma\epsilon + d_l v + d_q|v|v$ (module docs).
+    /// The equivalent control u_eq = −m γ ε + d_l v + d_q |v| v (module docs).
     fn equivalent_control(&self, bandwidth: f64, epsilon: f64, v: f64) -> f64 {
         -self.mass * bandwidth * epsilon
             + self.linear_damping * v
@@ -122,11 +124,11 @@ impl NominalModel {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SlidingSurface {
-    /// $s = \dot e + \gamma e$ (the paper's; relative degree two). s and Φ are in output
+    /// s = ė + γ e (the paper's; relative degree two). s and Φ are in output
     /// units per second.
     #[default]
     ErrorRate,
-    /// $s = e + \gamma \int e\,dt$ (relative degree one, integral action). s and Φ are in
+    /// s = e + γ ∫e dt (relative degree one, integral action). s and Φ are in
     /// output units.
     ErrorIntegral,
 }
@@ -138,14 +140,14 @@ pub struct SlidingModeSettings {
     /// The sliding variable.
     pub surface: SlidingSurface,
     /// γ, the bandwidth of the sliding surface, in 1/s: on the surface the error decays as
-    /// $e^{-\gamma t}$. Finite, > 0.
+    /// exp(−γ t). Finite, > 0.
     pub bandwidth: f64,
     /// K, the switching gain, in command units (N for a force). Finite, ≥ 0.
     pub switching_gain: f64,
     /// Φ, the boundary-layer thickness on s, in the units of s (see [`SlidingSurface`]).
     /// Finite, > 0.
     pub boundary_layer: f64,
-    /// Nominal model for the equivalent control; `None`: $u_{eq} = 0$.
+    /// Nominal model for the equivalent control; `None`: u_eq = 0.
     pub nominal: Option<NominalModel>,
     /// Which signal's rate is ė (the paper: the error's).
     pub derivative_source: DerivativeSource,
@@ -168,17 +170,17 @@ impl Default for SlidingModeSettings {
     }
 }
 
-/// Table 3, ROV channels x, y, z: the printed tuning parameters $K_1, K_1, K_2$.
+/// Table 3, ROV channels x, y, z: the printed tuning parameters K₁, K₁, K₂.
 pub const PAPER_ROV_TUNING: [f64; 3] = [10.0, 7.0, 6.0];
 
-/// Table 3: the divisors c of the printed output equations ($u = (K_1 s)/10$,
-/// $u = (K_2 s - s^2)/6$). The switching gain is $K_i / c$ of the command scale.
+/// Table 3: the divisors c of the printed output equations (u = (K₁ s)/10,
+/// u = (K₂ s − s²)/6). The switching gain is K_i / c of the command scale.
 pub const PAPER_ROV_DIVISOR: [f64; 3] = [10.0, 10.0, 6.0];
 
 /// Table 3: the ROV's boundary layer Φ = 0.1 (m/s), all three channels.
 pub const PAPER_ROV_BOUNDARY_LAYER: f64 = 0.1;
 
-/// Table 4, USV channels heading ψ and surge speed u: the printed $K_1, K_2$.
+/// Table 4, USV channels heading ψ and surge speed u: the printed K₁, K₂.
 pub const PAPER_USV_TUNING: [f64; 2] = [4.0, 3.0];
 
 /// Table 4: the divisors c of the printed output equations (10 and 6).
@@ -204,7 +206,7 @@ pub const ROV_BANDWIDTH: f64 = 1.0;
 ///   overshoot of a 5° step 0 / 1.1 / 10.5 % for γ = 2 / 5 / 10: γ = 5;
 /// - surge: MSE per window 4.7e-3, 2.1e-3, 1.2e-2 (γ = 0.1); 4.3e-3, 1.8e-3, 9.8e-3
 ///   (γ = 0.3); 4.5e-3, 1.8e-3, 9.5e-3 (γ = 0.5); 1.3e-2, 4.6e-3, 1.0e-2 (γ = 0.8).
-///   Inside the layer the law is a PI with $k_p = K/\Phi$, $k_i = \gamma K/\Phi$, whose
+///   Inside the layer the law is a PI with k_p = K/Φ, k_i = γ K/Φ, whose
 ///   loop on Eq. 81 is stable only for γ < 0.84 (Routh): γ = 0.3 takes the flat optimum
 ///   with margin. (Best PI over a grid for comparison: 2.4e-3, 1.2e-3, 9.5e-3.)
 pub const USV_BANDWIDTH: [f64; 2] = [5.0, 0.3];
@@ -227,8 +229,8 @@ impl SlidingModeSettings {
     }
 
     /// Table 3's ROV presets for the x, y, z channels:
-    /// $K = $ [`PAPER_ROV_TUNING`] / [`PAPER_ROV_DIVISOR`] × `command_scale` (the command the paper's unit
-    /// output stands for, per channel: we take the channel's command limit, e.g.
+    /// K = [`PAPER_ROV_TUNING`] / [`PAPER_ROV_DIVISOR`] × `command_scale` (the command the
+    /// paper's unit output stands for, per channel: we take the channel's command limit, e.g.
     /// `[100.0, 70.7, 70.7]` N), Φ = [`PAPER_ROV_BOUNDARY_LAYER`], γ = [`ROV_BANDWIDTH`],
     /// no nominal model.
     ///
@@ -246,11 +248,10 @@ impl SlidingModeSettings {
     }
 
     /// Table 4's USV presets for the heading and surge-speed channels:
-    /// $K = $ [`PAPER_USV_TUNING`] / [`PAPER_USV_DIVISOR`] × `command_scale` (rudder limit,
+    /// K = [`PAPER_USV_TUNING`] / [`PAPER_USV_DIVISOR`] × `command_scale` (rudder limit,
     /// thruster command limit), Φ = [`PAPER_USV_BOUNDARY_LAYER`], γ = [`USV_BANDWIDTH`], no
     /// nominal model; the heading on the rate surface, the surge speed on the integral
     /// surface (module docs: the rate surface limit-cycles on Eq. 81).
-    ///
     ///
     /// # Errors
     ///
@@ -273,7 +274,7 @@ impl SlidingModeSettings {
     }
 }
 
-/// Presets with $K = (K_i / c)\, u_{\text{scale}}$ per channel (module docs).
+/// Presets with K = (K_i / c) · u_scale per channel (module docs).
 fn paper_preset<const N: usize>(
     tuning: [f64; N],
     divisor: [f64; N],

@@ -6,24 +6,29 @@
 //!
 //! **ROV** ([`Rov`], paper Eq. 63, SNAME notation of Table 1; Fossen 2011):
 //!
-//! $$ M\dot\nu + C(\nu)\nu + D(\nu_r)\nu_r + g(\eta) = \tau + \tau_d, \qquad
-//!    \tau = T f, \qquad \dot\eta = J(\eta)\nu, $$
+//! ```text
+//! M ν̇ + C(ν) ν + D(ν_r) ν_r + g(η) = τ + τ_d,     τ = T f,     η̇ = J(η) ν
+//! ```
 //!
-//! with $M = M_{RB} + M_A$ ([`rigid_body`]), the Coriolis–centripetal
-//! $C(\nu)\nu = C_{RB}(\nu)\nu + C_A(\nu_r)\nu_r$ from the inertia matrices
-//! ([`coriolis_force`]), damping $D(\nu_r)\nu_r = D_l\nu_r + d_q\circ|\nu_r|\circ\nu_r$ on the
-//! velocity relative to the current ([`Damping`]), restoring forces
-//! $g(\eta) = -[(W-B)k;\,(W r_G - B r_B)\times k]$, $k = R^\top e_3$ ([`Restoring`]), the
-//! 6×m thruster matrix $T$ ([`thrusters`]) and the kinematics
-//! $J(\eta) = \mathrm{diag}(R_{zyx}, T_\Theta)$ ([`kinematics`]). Internally attitude is a
-//! unit quaternion (same ODE, no singularity, no trigonometry per step); outputs are Euler
-//! angles. [`RovParams::paper`] is Table 2 with our choices (docs/DESIGN.md, §8.1): $M_A = 0$, $r_G = 0$,
-//! $r_B = (0, 0, -0.05)$ m, $W = B = 1128.2$ N.
+//! with M = M_RB + M_A ([`rigid_body`]), the Coriolis–centripetal
+//! C(ν)ν = C_RB(ν)ν + C_A(ν_r)ν_r from the inertia matrices ([`coriolis_force`]), damping
+//! D(ν_r)ν_r = D_l ν_r + d_q ∘ |ν_r| ∘ ν_r on the velocity relative to the current
+//! ([`Damping`]), restoring forces g(η) = −[(W − B) k; (W r_G − B r_B) × k] with k = Rᵀe₃
+//! ([`Restoring`]), the 6×m thruster matrix T ([`thrusters`]) and the kinematics
+//! J(η) = diag(R_zyx, T_Θ) ([`kinematics`]). Internally attitude is a unit quaternion (same
+//! ODE, no singularity, no trigonometry per step); outputs are Euler angles.
+//! [`RovParams::paper`] is Table 2 with our choices (docs/DESIGN.md, §8.1): M_A = 0, r_G = 0,
+//! r_B = (0, 0, −0.05) m, W = B = 1128.2 N.
 //!
 //! **Paper USV** ([`UsvPaper`], Eqs. 71–73, 77–78, 81): first- (or second-) order Nomoto
-//! steering $T\dot r + r = K\delta$, the thruster $u(s)/c(s) = (-28.77s + 16.28)/(s^2 +
-//! 45.09s + 16.33)$ and $\dot x = u\cos\psi - v\sin\psi$, $\dot y = u\sin\psi + v\cos\psi$
-//! (Eq. 72's sign fixed), sway speed $v = 0.01$ m/s as a disturbance.
+//! steering, the thruster of Eq. 81 and the planar kinematics, with the sway speed
+//! v = 0.01 m/s as a disturbance:
+//!
+//! ```text
+//! T ṙ + r = K δ,   ψ̇ = r                                     (Eq. 78)
+//! u(s)/c(s) = (−28.77 s + 16.28) / (s² + 45.09 s + 16.33)    (Eq. 81)
+//! ẋ = u cos ψ − v sin ψ,   ẏ = u sin ψ + v cos ψ             (Eqs. 71–72, 72's sign fixed)
+//! ```
 //!
 //! **3-DOF surface vessel** ([`Usv3Dof`], Eqs. 74–76) with CyberShip II parameters
 //! (Skjetne, Smogeli and Fossen 2004).
