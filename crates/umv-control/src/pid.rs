@@ -44,9 +44,9 @@
 //! k_p ≈ 30–460 N/m, k_d ≈ 60–430 N·s/m, k_i ≈ 0–90 N/(m·s). The thrust limit, not the
 //! gains, bounds the step response here: the ROV saturates for errors beyond
 //! |X|_max / k_p. On the surge axis alone (the feasibility study of docs/DESIGN.md §9: 5 m
-//! then 10 m steps, |X| ≤ 100 N) the ζ = 1 PD of this rule gives MSE 4.51 / 3.59 / 3.54 / 3.53 m² over
-//! 0–20 s for ω = 0.5 / 1 / 1.5 / 2 rad/s, overshoot under 1 mm, against the time-optimal
-//! floor 3.53.
+//! then 10 m steps, |X| ≤ 100 N) the ζ = 1 PD of this rule gives MSE
+//! 4.51 / 3.59 / 3.54 / 3.53 m² over 0–20 s for ω = 0.5 / 1 / 1.5 / 2 rad/s, overshoot under
+//! 1 mm, against the time-optimal floor 3.53.
 //!
 //! Reference: Åström and Hägglund (2006), *Advanced PID Control*, ISA, ch. 3 (filtering,
 //! windup, bumpless transfer); Åström and Murray (2008), *Feedback Systems*, Sec. 10.4–10.5.
