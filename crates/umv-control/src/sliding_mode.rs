@@ -190,10 +190,11 @@ pub const PAPER_USV_DIVISOR: [f64; 2] = [10.0, 6.0];
 pub const PAPER_USV_BOUNDARY_LAYER: f64 = 0.7;
 
 /// Our sliding-surface bandwidth γ for the ROV's x, y, z channels, in 1/s (the paper
-/// gives none). On the surge axis alone (feasibility-study set-up: |X| ≤ 100 N, 5 m then
-/// 10 m) the Table 3 preset gives MSE 3.894 / 3.571 / 3.533 / 3.529 m² (0–20 s) for
-/// γ = 0.25 / 0.5 / 1 / 2, against the time-optimal floor 3.53, overshoot under 1 mm: γ = 1
-/// is within 0.1 % of the floor and keeps the slowest surface that does.
+/// gives none). On the surge axis alone (the feasibility study of docs/DESIGN.md §9:
+/// |X| ≤ 100 N, 5 m then 10 m) the Table 3 preset gives MSE 3.894 / 3.571 / 3.533 /
+/// 3.529 m² (0–20 s) for γ = 0.25 / 0.5 / 1 / 2, against the time-optimal floor 3.53,
+/// overshoot under 1 mm: γ = 1 is within 0.1 % of the floor and keeps the slowest surface
+/// that does.
 pub const ROV_BANDWIDTH: f64 = 1.0;
 
 /// Our sliding-surface bandwidths γ for the USV's heading (rate surface) and surge-speed
