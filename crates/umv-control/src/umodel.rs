@@ -12,7 +12,8 @@
 //! with G(u) = c_k + Σ_j B_j u^{∘j} the U-model's prediction of y_{k+H} and u_k limited. With a
 //! perfect model the loop gives y = F r delayed by H, and a constant output disturbance is
 //! removed by the mismatch feedback (Eq. 2). H = 1, F = identity, RBF-only free response,
-//! θ = 0.1 and μ̄ = 0.3 is the paper's bare structure ([`UModelSettings::paper`]).
+//! θ = 0.1 and μ̄ = 0.3 is the paper's bare structure ([`UModelSettings::paper`]); why H > 1
+//! and the filter: docs/DESIGN.md §§3 and 7.
 
 use alloc::string::String;
 use alloc::vec;

@@ -11,7 +11,8 @@
 //! 3. For μ_k > η_k and e_a + d ≠ 0 the step inequality fails.
 //! 4. With d = 0 and 0 < μ‖Φ‖² < 2, ‖θ̃_{k+1}‖ ≤ ‖θ̃_k‖ (the Eq. 58 bound).
 //!
-//! (The paper's Eq. 41 has its three cases mislabelled; these are the correct statements.)
+//! (The paper's Eq. 41 has its three cases mislabelled; these are the correct statements,
+//! derived in docs/DESIGN.md §5.)
 
 use alloc::vec;
 use alloc::vec::Vec;

@@ -19,7 +19,8 @@
 //! with `J⁺ = J⁻¹` when `r = n`, the least-squares (Gauss–Newton) pseudo-inverse when
 //! `r > n` (Eq. 12's 2-input 3-output case), the minimum-norm one when `r < n`, damped by
 //! Levenberg–Marquardt near a singular `J`, and `Π` the projection onto the box limits. See
-//! [`Solver`] for the iteration and [`SolveReport`] for what it reports.
+//! [`Solver`] for the iteration, [`SolveReport`] for what it reports, and docs/DESIGN.md §6
+//! for how the controller uses it.
 //!
 //! - [`InputModel`]: the small trait the solver inverts; [`PolynomialModel`] implements it
 //!   for the U-model.

@@ -14,8 +14,9 @@
 //! (paper: 0.01 m/s). ψ is not wrapped to (−π, π].
 //!
 //! The paper's Eq. 72 prints ẏ = u sin ψ − v cos ψ; rotating the body velocity [u, v] by ψ
-//! gives +v cos ψ, which is what is implemented. Eq. 78 prints r/δ = K/(s(1 + Ts)); that right
-//! side is ψ/δ (Eq. 80 integrates it once more for y), so the yaw rate obeys T ṙ + r = K δ.
+//! gives +v cos ψ, which is what is implemented (docs/DESIGN.md §8.2). Eq. 78 prints
+//! r/δ = K/(s(1 + Ts)); that right side is ψ/δ (Eq. 80 integrates it once more for y), so the
+//! yaw rate obeys T ṙ + r = K δ.
 //!
 //! The rudder angle is clipped to ±`rudder_limit_rad` (a physical stop) and the thruster
 //! command to ±`thruster_command_limit` when set.
