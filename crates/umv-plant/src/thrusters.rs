@@ -17,20 +17,40 @@
 //! weighted minimum-norm solution (Fossen 2011, Chapter 12)
 //!
 //! ```text
-//! f = W⁻¹ T_sᵀ (T_s W⁻¹ T_sᵀ)⁻¹ τ_s,   minimising fᵀ W f subject to T_s f = τ_s,
+//! f = P τ_s,  P = W⁻¹ T_sᵀ (T_s W⁻¹ T_sᵀ)⁻¹,   minimising fᵀ W f subject to T_s f = τ_s,
 //! ```
 //!
-//! precomputed at construction, then clips each thruster to its limits and reports the part
-//! of the demand that the clipped forces do not deliver. The default selection for the
-//! paper's ROV is surge, sway, heave and yaw: a square, invertible 4×4 block of T
-//! (determinant −4·0.31·0.7071² = −0.62), so f = T_s⁻¹ τ_s exactly. Demanding a zero yaw
-//! moment leaves roll and pitch to fall out (a sway force makes −0.414 N·m of roll per N).
+//! precomputed at construction. When that f leaves a thruster's limits it redistributes:
+//! it solves the bounded least-squares problem
+//!
+//! ```text
+//! minimise ‖T_s f − τ_s‖²  subject to  f_min ≤ f ≤ f_max
+//! ```
+//!
+//! by a primal active set (Nocedal and Wright 2006, Section 16.5; Lawson and Hanson 1974,
+//! BVLS): saturated thrusters are held at their limit, the free ones re-solved for the rest
+//! of the demand by the weighted minimum-norm least-squares map, stepping only as far as the
+//! next limit, and a held thruster is released when the gradient T_sᵀ(T_s f − τ_s) pulls it
+//! back inside. So a demand that some forces within the limits can produce is met, and an
+//! infeasible one leaves the least unmet demand it can; what is left is reported. The
+//! iteration count is bounded (4m + 6 active-set changes) and every iterate stays within the
+//! limits.
+//!
+//! A weak or dead thruster can be declared ([`Allocator::set_thruster_efficiency`]): the
+//! allocator then plans with T diag(e). Infinite limits stand for the largest force whose
+//! generalised force stays representable (2⁹⁶⁰ divided by the largest row sum of |T|,
+//! ≈ 10²⁸⁸ N), so the forces, T f and the unmet demand are finite for every finite demand.
+//!
+//! The default selection for the paper's ROV is surge, sway, heave and yaw: a square,
+//! invertible 4×4 block of T (determinant −4·0.31·0.7071² = −0.62), so f = T_s⁻¹ τ_s exactly
+//! while no thruster saturates. Demanding a zero yaw moment leaves roll and pitch to fall
+//! out (a sway force makes −0.414 N·m of roll per N).
 
-use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
+use nalgebra::{DMatrix, Matrix6, SMatrix, SVector, SymmetricEigen, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
-use crate::error::{check_all_finite, check_len};
+use crate::error::{check_all_finite, check_finite, check_len};
 
 /// Table 2's thruster configuration matrix T (6×4) of the paper's ROV.
 #[must_use]
@@ -88,32 +108,79 @@ impl Default for DofSelection {
 pub struct Allocation<const M: usize> {
     /// Thruster forces f (N), within the limits.
     pub forces_n: SVector<f64, M>,
-    /// The generalised force T f they produce (all six DOFs).
+    /// The generalised force T diag(e) f they produce (all six DOFs; e = the declared
+    /// efficiencies).
     pub achieved: Vector6<f64>,
-    /// Demand minus achieved on the selected DOFs (zero on the others): what saturation
+    /// Demand minus achieved on the selected DOFs (zero on the others): what the limits
     /// left unmet.
     pub unmet: Vector6<f64>,
-    /// Which thrusters were clipped to a limit.
+    /// Which thrusters the allocator held at a limit.
     pub saturated: [bool; M],
 }
 
 impl<const M: usize> Allocation<M> {
-    /// Whether the demand on the selected DOFs was met (no thruster saturated).
+    /// Whether the demand on the selected DOFs was met: every unmet entry is within
+    /// 10⁻⁹·max(1, |demand|) of zero. Thrusters may be at a limit while the others make up
+    /// for them.
     #[must_use]
     pub fn is_met(&self) -> bool {
-        !self.saturated.iter().any(|s| *s)
+        self.unmet
+            .iter()
+            .zip(self.achieved.iter())
+            .all(|(u, a)| u.abs() <= MET_TOLERANCE * (a + u).abs().max(1.0))
     }
 }
 
-/// Weighted pseudo-inverse thrust allocation with per-thruster limits (see module docs).
+/// Relative tolerance of [`Allocation::is_met`].
+const MET_TOLERANCE: f64 = 1e-9;
+
+/// Smallest singular value, relative to the largest, of the weighted selected rows of T for
+/// a direction to count as producible (below it the direction is treated as missing).
+pub const RANK_TOLERANCE: f64 = 1e-6;
+
+/// Demands above this magnitude (2⁵⁰⁰) are solved scaled by [`HUGE_DEMAND_SCALE`], so that
+/// no intermediate product overflows.
+const HUGE_DEMAND: f64 = power_of_two(500);
+/// 2⁻⁶⁰⁰: a power of two, so the scaling is exact.
+const HUGE_DEMAND_SCALE: f64 = power_of_two(-600);
+/// 2⁹⁶⁰: with every force at most this divided by the largest row sum of |T|, every entry of
+/// T f stays below 2⁹⁶⁰ and demand − T f is finite for every finite demand.
+const REPRESENTABLE_GENERALISED_FORCE: f64 = power_of_two(960);
+
+/// 2ⁿ for a normal exponent n (−1022 ≤ n ≤ 1023), exactly.
+const fn power_of_two(n: i64) -> f64 {
+    // The biased exponent 1023 + n lies in 1 ..= 2046 for the exponents used here.
+    #[allow(clippy::cast_sign_loss)]
+    f64::from_bits(((1023 + n) as u64) << 52)
+}
+
+/// Which limit an allocator holds a thruster at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Held {
+    Lower,
+    Upper,
+}
+
+/// Weighted pseudo-inverse thrust allocation with per-thruster limits and redistribution
+/// (see module docs). Allocates no heap memory after construction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Allocator<const M: usize = 4> {
     configuration: SMatrix<f64, 6, M>,
-    /// W⁻¹T_sᵀ(T_sW⁻¹T_sᵀ)⁻¹ placed in the selected columns; zero columns elsewhere.
+    /// T diag(e): the configuration with the declared thruster efficiencies.
+    effective: SMatrix<f64, 6, M>,
+    /// The selected rows of T diag(e); zero rows for the DOFs not selected.
+    selected: SMatrix<f64, 6, M>,
+    /// P = W⁻¹A_sᵀ(A_sW⁻¹A_sᵀ)⁺ for A_s = `selected`, all thrusters free.
     pseudo_inverse: SMatrix<f64, M, 6>,
     selection: DofSelection,
+    inverse_weights: SVector<f64, M>,
+    efficiency: SVector<f64, M>,
+    /// The limits as given.
     min_force_n: SVector<f64, M>,
     max_force_n: SVector<f64, M>,
+    /// The limits used: as given, but at most the representable bound in magnitude.
+    lower_n: SVector<f64, M>,
+    upper_n: SVector<f64, M>,
 }
 
 impl Allocator<4> {
@@ -134,16 +201,17 @@ impl Allocator<4> {
 }
 
 impl<const M: usize> Allocator<M> {
-    /// Builds the allocator: precomputes the weighted minimum-norm pseudo-inverse of the
-    /// selected rows of `configuration` (weights `weights`, each > 0: a larger weight makes a
-    /// thruster work less), with thruster limits `min_force_n ≤ f ≤ max_force_n` (N; may be
-    /// infinite).
+    /// Builds the allocator for the thruster configuration T (`configuration`), the DOFs to
+    /// meet, positive weights W (a larger weight makes a thruster work less) and limits
+    /// `min_force_n ≤ f ≤ max_force_n` (N; may be infinite). Precomputes the weighted
+    /// minimum-norm pseudo-inverse of the selected rows.
     ///
     /// # Errors
     /// [`PlantError::NonFinite`] for non-finite T or weights, or NaN limits;
     /// [`PlantError::OutOfRange`] for a non-positive weight or a limit pair with min > max;
     /// [`PlantError::Dimension`] if more DOFs are selected than there are thrusters (or
-    /// none); [`PlantError::SingularAllocation`] if the selected rows are not independent.
+    /// none); [`PlantError::SingularAllocation`] if the selected rows are not independent
+    /// (smallest singular value of T_s W^(−1/2) at most [`RANK_TOLERANCE`] times the largest).
     pub fn new(
         configuration: &SMatrix<f64, 6, M>,
         selection: DofSelection,
@@ -188,59 +256,117 @@ impl<const M: usize> Allocator<M> {
                 got: k,
             });
         }
-        // A = T_s W^{-1/2} (k × M); f = W^{-1/2} A⁺ τ_s with A⁺ = Aᵀ(AAᵀ)⁻¹ for full row rank.
-        let inv_sqrt_w: Vec<f64> = weights.iter().map(|w| 1.0 / w.sqrt()).collect();
-        let rows: Vec<usize> = selection.indices().collect();
-        let a = DMatrix::from_fn(k, M, |i, j| configuration[(rows[i], j)] * inv_sqrt_w[j]);
-        let singular_values = a.clone().svd(false, false).singular_values;
-        let max_singular_value = singular_values.max();
-        let min_singular_value = singular_values.min();
-        if min_singular_value.is_nan() || min_singular_value <= 1e-9 * max_singular_value {
+        let (min_singular_value, max_singular_value) =
+            selected_singular_values(configuration, selection, weights);
+        if min_singular_value.is_nan() || min_singular_value <= RANK_TOLERANCE * max_singular_value
+        {
             return Err(PlantError::SingularAllocation {
                 min_singular_value,
                 max_singular_value,
             });
         }
-        let gram = &a * a.transpose();
-        let Some(gram_inv) = gram.try_inverse() else {
-            return Err(PlantError::SingularAllocation {
-                min_singular_value,
-                max_singular_value,
-            });
-        };
-        let a_pinv = a.transpose() * gram_inv;
-        let mut pseudo_inverse = SMatrix::<f64, M, 6>::zeros();
-        for (col, &dof) in rows.iter().enumerate() {
-            for j in 0..M {
-                pseudo_inverse[(j, dof)] = inv_sqrt_w[j] * a_pinv[(j, col)];
-            }
-        }
-        Ok(Self {
+        let largest_row_sum = (0..6)
+            .map(|i| configuration.row(i).abs().sum())
+            .fold(0.0, f64::max);
+        let bound = REPRESENTABLE_GENERALISED_FORCE / largest_row_sum.max(1.0);
+        let mut allocator = Self {
             configuration: *configuration,
-            pseudo_inverse,
+            effective: *configuration,
+            selected: SMatrix::zeros(),
+            pseudo_inverse: SMatrix::zeros(),
             selection,
+            inverse_weights: weights.map(|w| 1.0 / w),
+            efficiency: SVector::repeat(1.0),
             min_force_n: *min_force_n,
             max_force_n: *max_force_n,
-        })
+            lower_n: min_force_n.map(|v| v.max(-bound)),
+            upper_n: max_force_n.map(|v| v.min(bound)),
+        };
+        allocator.update_efficiency();
+        Ok(allocator)
     }
 
-    /// Allocates a demand τ_d (N, N·m; entries of unselected DOFs are ignored): f = P τ_d,
-    /// clipped to the limits, with the achieved force and the unmet demand. Allocates no heap
-    /// memory.
+    /// Declares thruster `thruster`'s efficiency e ∈ [0, 1] (1 = healthy, 0 = dead): the
+    /// allocator then plans with T diag(e), so the other thrusters make up for a weak or
+    /// dead one. Allocates no heap memory.
+    ///
+    /// # Errors
+    /// [`PlantError::Dimension`] for a thruster index out of range; [`PlantError::NonFinite`]
+    /// / [`PlantError::OutOfRange`] for an efficiency outside [0, 1]. On error nothing
+    /// changes.
+    pub fn set_thruster_efficiency(
+        &mut self,
+        thruster: usize,
+        efficiency: f64,
+    ) -> Result<(), PlantError> {
+        if thruster >= M {
+            return Err(PlantError::Dimension {
+                what: "thruster index (must be below the number of thrusters)",
+                expected: M,
+                got: thruster,
+            });
+        }
+        check_finite(efficiency, "thruster efficiency")?;
+        if !(0.0..=1.0).contains(&efficiency) {
+            return Err(PlantError::OutOfRange {
+                what: "thruster efficiency",
+                value: efficiency,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+        self.efficiency[thruster] = efficiency;
+        self.update_efficiency();
+        Ok(())
+    }
+
+    /// The declared thruster efficiencies.
+    #[must_use]
+    pub fn thruster_efficiency(&self) -> &SVector<f64, M> {
+        &self.efficiency
+    }
+
+    fn update_efficiency(&mut self) {
+        let mut effective = self.configuration;
+        for (j, e) in self.efficiency.iter().enumerate() {
+            effective.column_mut(j).scale_mut(*e);
+        }
+        let mut selected = SMatrix::<f64, 6, M>::zeros();
+        for i in self.selection.indices() {
+            selected.set_row(i, &effective.row(i));
+        }
+        self.effective = effective;
+        self.selected = selected;
+        self.pseudo_inverse = weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
+    }
+
+    /// Allocates a demand τ_d (N, N·m; entries of unselected DOFs are ignored) and reports
+    /// the achieved force and the unmet demand. Allocates no heap memory; the forces are
+    /// finite and within the limits for every finite demand.
+    ///
+    /// First f = P τ_d; if a thruster exceeds a limit, bounded least squares by an active
+    /// set (see module docs): held thrusters stay at their limit while the free ones are
+    /// re-solved for the rest of the demand.
     ///
     /// # Errors
     /// [`PlantError::NonFinite`] if the demand is not finite.
     pub fn allocate(&self, demand: &Vector6<f64>) -> Result<Allocation<M>, PlantError> {
         check_all_finite(demand.iter(), "allocation demand")?;
-        let unclipped = self.pseudo_inverse * demand;
-        let mut saturated = [false; M];
-        let mut forces_n = unclipped;
-        for (j, f) in forces_n.iter_mut().enumerate() {
-            let clipped = f.clamp(self.min_force_n[j], self.max_force_n[j]);
-            saturated[j] = clipped != *f;
-            *f = clipped;
+        let mut b = Vector6::zeros();
+        for i in self.selection.indices() {
+            b[i] = demand[i];
         }
-        let achieved = self.configuration * forces_n;
+        let scale = if b.amax() > HUGE_DEMAND {
+            HUGE_DEMAND_SCALE
+        } else {
+            1.0
+        };
+        let (scaled_forces, held) = self.solve(&(b * scale), scale);
+        let mut forces_n = scaled_forces / scale;
+        for (j, f) in forces_n.iter_mut().enumerate() {
+            *f = f.clamp(self.lower_n[j], self.upper_n[j]);
+        }
+        let achieved = self.effective * forces_n;
         let mut unmet = Vector6::zeros();
         for i in self.selection.indices() {
             unmet[i] = demand[i] - achieved[i];
@@ -249,8 +375,88 @@ impl<const M: usize> Allocator<M> {
             forces_n,
             achieved,
             unmet,
-            saturated,
+            saturated: held.map(|h| h.is_some()),
         })
+    }
+
+    /// Bounded least squares min ‖A_s f − b‖ over lower ≤ f ≤ upper (all scaled by
+    /// `scale`), by a primal active set from the clipped pseudo-inverse solution.
+    fn solve(&self, b: &Vector6<f64>, scale: f64) -> (SVector<f64, M>, [Option<Held>; M]) {
+        let lower = self.lower_n * scale;
+        let upper = self.upper_n * scale;
+        let mut f = self.pseudo_inverse * b;
+        let mut held = [None; M];
+        for j in 0..M {
+            if f[j] > upper[j] {
+                f[j] = upper[j];
+                held[j] = Some(Held::Upper);
+            } else if f[j] < lower[j] {
+                f[j] = lower[j];
+                held[j] = Some(Held::Lower);
+            }
+        }
+        if held.iter().all(Option::is_none) {
+            return (f, held);
+        }
+        let column_norms = SVector::<f64, M>::from_fn(|j, _| self.selected.column(j).norm());
+        for _ in 0..4 * M + 6 {
+            let free = held.map(|h| h.is_none());
+            let mut residual = *b;
+            for j in (0..M).filter(|&j| !free[j]) {
+                residual -= self.selected.column(j) * f[j];
+            }
+            let target = weighted_pseudo_inverse(&self.selected, &self.inverse_weights, &free)
+                * residual;
+            // Move the free thrusters towards their target, stopping at the first limit.
+            let mut step = 1.0;
+            let mut blocking = None;
+            for j in (0..M).filter(|&j| free[j]) {
+                let d = target[j] - f[j];
+                let (bound, side) = if d > 0.0 {
+                    (upper[j], Held::Upper)
+                } else {
+                    (lower[j], Held::Lower)
+                };
+                if (d > 0.0 && target[j] > bound) || (d < 0.0 && target[j] < bound) {
+                    let s = (bound - f[j]) / d;
+                    if s < step {
+                        step = s;
+                        blocking = Some((j, bound, side));
+                    }
+                }
+            }
+            for j in (0..M).filter(|&j| free[j]) {
+                f[j] += step * (target[j] - f[j]);
+            }
+            if let Some((j, bound, side)) = blocking {
+                f[j] = bound;
+                held[j] = Some(side);
+                continue;
+            }
+            // Optimal on the free set: release the held thruster whose limit hurts most
+            // (the gradient Aᵀ(A f − b) points into the box), if any.
+            let error = self.selected * f - b;
+            let gradient = self.selected.tr_mul(&error);
+            let size = b.amax() + (error - b).amax();
+            let mut release = None;
+            let mut worst = 0.0;
+            for j in 0..M {
+                let pull = match held[j] {
+                    Some(Held::Upper) => gradient[j],
+                    Some(Held::Lower) => -gradient[j],
+                    None => continue,
+                };
+                if pull > 1e-10 * column_norms[j] * size && pull > worst {
+                    worst = pull;
+                    release = Some(j);
+                }
+            }
+            match release {
+                Some(j) => held[j] = None,
+                None => break,
+            }
+        }
+        (f, held)
     }
 
     /// Allocates a demand given as a slice of length 6.
@@ -262,13 +468,14 @@ impl<const M: usize> Allocator<M> {
         self.allocate(&Vector6::from_column_slice(demand))
     }
 
-    /// The precomputed allocation matrix P (m×6, zero columns for unselected DOFs).
+    /// The precomputed allocation matrix P (m×6, zero columns for unselected DOFs), for the
+    /// declared efficiencies.
     #[must_use]
     pub fn allocation_matrix(&self) -> &SMatrix<f64, M, 6> {
         &self.pseudo_inverse
     }
 
-    /// The thruster configuration matrix T.
+    /// The thruster configuration matrix T (without efficiencies).
     #[must_use]
     pub fn configuration(&self) -> &SMatrix<f64, 6, M> {
         &self.configuration
@@ -279,4 +486,54 @@ impl<const M: usize> Allocator<M> {
     pub fn selection(&self) -> DofSelection {
         self.selection
     }
+
+    /// The thrust limits (N) as given: (lower, upper).
+    #[must_use]
+    pub fn limits_n(&self) -> (&SVector<f64, M>, &SVector<f64, M>) {
+        (&self.min_force_n, &self.max_force_n)
+    }
+}
+
+/// The smallest and largest singular values of T_s W^(−1/2), the weighted selected rows of
+/// T (construction-time rank check; allocates).
+pub(crate) fn selected_singular_values<const M: usize>(
+    configuration: &SMatrix<f64, 6, M>,
+    selection: DofSelection,
+    weights: &SVector<f64, M>,
+) -> (f64, f64) {
+    let rows: Vec<usize> = selection.indices().collect();
+    let a = DMatrix::from_fn(rows.len(), M, |i, j| {
+        configuration[(rows[i], j)] / weights[j].sqrt()
+    });
+    let singular_values = a.svd(false, false).singular_values;
+    (singular_values.min(), singular_values.max())
+}
+
+/// P = W⁻¹Aᵀ(A W⁻¹Aᵀ)⁺ restricted to the `free` thrusters (zero rows for the others): the
+/// weighted minimum-norm least-squares solution map of A f = b. `selected` holds the selected
+/// rows of T (zero rows elsewhere), so the pseudo-inverse of the 6×6 Gram matrix drops the
+/// unselected DOFs and any direction the free thrusters cannot produce (eigenvalues at most
+/// [`RANK_TOLERANCE`]² times the largest). Stack only.
+fn weighted_pseudo_inverse<const M: usize>(
+    selected: &SMatrix<f64, 6, M>,
+    inverse_weights: &SVector<f64, M>,
+    free: &[bool; M],
+) -> SMatrix<f64, M, 6> {
+    let mut a = SMatrix::<f64, 6, M>::zeros();
+    let mut a_weighted = SMatrix::<f64, 6, M>::zeros();
+    for j in (0..M).filter(|&j| free[j]) {
+        a.set_column(j, &selected.column(j));
+        a_weighted.set_column(j, &(selected.column(j) * inverse_weights[j]));
+    }
+    let gram = a_weighted * a.transpose();
+    let eigen = SymmetricEigen::new((gram + gram.transpose()) * 0.5);
+    let largest = eigen.eigenvalues.amax();
+    let mut gram_pinv = Matrix6::zeros();
+    for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
+        if lambda > RANK_TOLERANCE * RANK_TOLERANCE * largest {
+            let v = eigen.eigenvectors.column(i);
+            gram_pinv += v * v.transpose() / lambda;
+        }
+    }
+    a_weighted.transpose() * gram_pinv
 }
