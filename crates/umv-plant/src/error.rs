@@ -107,6 +107,40 @@ pub enum PlantError {
         /// The denominator at s = 0 (for a state-space model, det A).
         denominator_at_zero: f64,
     },
+    /// A field of a vehicle description is invalid: the path of the field and why.
+    #[error("vehicle description field `{field}`: {source}")]
+    InField {
+        /// The field's path, e.g. `thrusters[2].direction`.
+        field: String,
+        /// What is wrong with it.
+        source: Box<PlantError>,
+    },
+    /// A description gives both of two alternatives, or neither.
+    #[error("give exactly one of {alternatives}")]
+    ExclusiveFields {
+        /// The alternatives.
+        alternatives: &'static str,
+    },
+    /// Two parts of a description disagree.
+    #[error("{what} disagree by {mismatch:e}")]
+    Inconsistent {
+        /// What disagrees.
+        what: &'static str,
+        /// The largest absolute difference.
+        mismatch: f64,
+    },
+    /// The thrusters cannot produce a selected DOF independently of the others.
+    #[error(
+        "the thrusters cannot produce {dof} independently of the DOFs selected before it: the selected rows of T have rank {rank}, not {selected}"
+    )]
+    UnreachableDof {
+        /// The first selected DOF that adds no rank (surge, sway, heave, roll, pitch, yaw).
+        dof: &'static str,
+        /// The rank of the selected rows of T.
+        rank: usize,
+        /// The number of selected DOFs.
+        selected: usize,
+    },
     /// Integration produced a non-finite state; the model's state was left as before the step.
     #[error("the state became non-finite during the step (component {component}); state restored")]
     Diverged {
@@ -212,5 +246,14 @@ pub(crate) fn check_len(got: usize, expected: usize, what: &'static str) -> Resu
             expected,
             got,
         })
+    }
+}
+
+/// Wraps an error with the path of the description field it concerns.
+pub(crate) fn in_field(field: impl Into<String>) -> impl FnOnce(PlantError) -> PlantError {
+    let field = field.into();
+    move |source| PlantError::InField {
+        field,
+        source: Box::new(source),
     }
 }

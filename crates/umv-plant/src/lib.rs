@@ -73,6 +73,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod actuator;
 pub mod damping;
 pub mod disturbance;
 mod error;
@@ -86,7 +87,10 @@ pub mod rov;
 pub mod thrusters;
 pub mod usv3dof;
 pub mod usv_paper;
+pub mod vehicle_description;
+pub mod vehicle_presets;
 
+pub use actuator::{ActuatorParams, ThrustCurve, ThrusterActuators};
 pub use damping::Damping;
 pub use disturbance::{Current, CurrentSettings, PayloadChange, SensorNoise, SensorNoiseSettings};
 pub use error::PlantError;
@@ -99,6 +103,11 @@ pub use rov::{
     ROV_OUTPUT_DIM, ROV_POSITION_INDEX, ROV_QUATERNION_INDEX, ROV_STATE_DIM, ROV_VELOCITY_INDEX,
     Rov, RovParams, RovStateVector, RovUncertainty,
 };
-pub use thrusters::{Allocation, Allocator, DofSelection, paper_rov_configuration};
+pub use thrusters::{Allocation, Allocator, DofSelection, RANK_TOLERANCE, paper_rov_configuration};
 pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
 pub use usv3dof::{Usv3Dof, Usv3DofParams};
+pub use vehicle_description::{
+    DampingDescription, Dof, Matrix3Description, Matrix6Description, RigidBodyDescription,
+    ThrusterDescription, VehicleDescription,
+};
+pub use vehicle_presets::{BLUEROV2_GRAVITY_MPS2, BLUEROV2_THRUST_LIMIT_N, T200_THRUST_CURVE_N};

@@ -256,8 +256,12 @@ impl<const M: usize> Allocator<M> {
                 got: k,
             });
         }
+        // T_s W^(−1/2), the weighted selected rows.
+        let rows: Vec<usize> = selection.indices().collect();
         let (min_singular_value, max_singular_value) =
-            selected_singular_values(configuration, selection, weights);
+            singular_value_range(DMatrix::from_fn(k, M, |i, j| {
+                configuration[(rows[i], j)] / weights[j].sqrt()
+            }));
         if min_singular_value.is_nan() || min_singular_value <= RANK_TOLERANCE * max_singular_value
         {
             return Err(PlantError::SingularAllocation {
@@ -337,7 +341,14 @@ impl<const M: usize> Allocator<M> {
         }
         self.effective = effective;
         self.selected = selected;
-        self.pseudo_inverse = weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
+        let mut pseudo_inverse =
+            weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
+        // The unselected DOFs' columns are zero up to rounding in the eigenvectors: make them
+        // exactly zero, as documented.
+        for i in (0..6).filter(|&i| !self.selection.dofs[i]) {
+            pseudo_inverse.column_mut(i).fill(0.0);
+        }
+        self.pseudo_inverse = pseudo_inverse;
     }
 
     /// Allocates a demand τ_d (N, N·m; entries of unselected DOFs are ignored) and reports
@@ -405,8 +416,8 @@ impl<const M: usize> Allocator<M> {
             for j in (0..M).filter(|&j| !free[j]) {
                 residual -= self.selected.column(j) * f[j];
             }
-            let target = weighted_pseudo_inverse(&self.selected, &self.inverse_weights, &free)
-                * residual;
+            let target =
+                weighted_pseudo_inverse(&self.selected, &self.inverse_weights, &free) * residual;
             // Move the free thrusters towards their target, stopping at the first limit.
             let mut step = 1.0;
             let mut blocking = None;
@@ -494,17 +505,9 @@ impl<const M: usize> Allocator<M> {
     }
 }
 
-/// The smallest and largest singular values of T_s W^(−1/2), the weighted selected rows of
-/// T (construction-time rank check; allocates).
-pub(crate) fn selected_singular_values<const M: usize>(
-    configuration: &SMatrix<f64, 6, M>,
-    selection: DofSelection,
-    weights: &SVector<f64, M>,
-) -> (f64, f64) {
-    let rows: Vec<usize> = selection.indices().collect();
-    let a = DMatrix::from_fn(rows.len(), M, |i, j| {
-        configuration[(rows[i], j)] / weights[j].sqrt()
-    });
+/// The smallest and largest singular values of `a` (construction-time rank checks;
+/// allocates).
+pub(crate) fn singular_value_range(a: DMatrix<f64>) -> (f64, f64) {
     let singular_values = a.svd(false, false).singular_values;
     (singular_values.min(), singular_values.max())
 }

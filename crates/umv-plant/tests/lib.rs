@@ -1,5 +1,7 @@
 //! Integration tests of umv-plant (one test binary; one module per concept).
 
+mod actuator;
+mod bluerov2;
 mod disturbance;
 mod errors;
 mod kinematics;
@@ -11,3 +13,4 @@ mod settings;
 mod thrusters;
 mod usv3dof;
 mod usv_paper;
+mod vehicle_description;

@@ -219,3 +219,252 @@ fn bad_allocator_inputs_are_typed_errors() {
         Err(PlantError::NonFinite { .. })
     ));
 }
+
+/// A thruster set from raw numbers: thruster j at r = 0.5·(p₀, p₁, p₂) m pushing along the
+/// normalised (p₃, p₄, p₅); column [d; r × d].
+fn random_configuration<const M: usize>(raw: &[f64]) -> SMatrix<f64, 6, M> {
+    SMatrix::from_fn(|i, j| {
+        let p = &raw[6 * j..6 * j + 6];
+        let r = nalgebra::Vector3::new(p[0], p[1], p[2]) * 0.5;
+        let d = nalgebra::Vector3::new(p[3], p[4], p[5]);
+        let d = d / d.norm().max(1e-3);
+        let m = r.cross(&d);
+        [d.x, d.y, d.z, m.x, m.y, m.z][i]
+    })
+}
+
+/// A random allocator over eight thrusters, or None where the selection is degenerate.
+fn random_allocator(
+    raw: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    weights: &[f64],
+    selection: [bool; 6],
+) -> Option<Allocator<8>> {
+    let t = random_configuration::<8>(raw);
+    Allocator::new(
+        &t,
+        DofSelection { dofs: selection },
+        &SVector::from_column_slice(weights),
+        &SVector::from_column_slice(lower),
+        &SVector::from_column_slice(upper),
+    )
+    .ok()
+}
+
+fn selection_strategy() -> impl Strategy<Value = [bool; 6]> {
+    prop::array::uniform6(any::<bool>()).prop_filter("at least one DOF", |s| s.iter().any(|b| *b))
+}
+
+/// min ‖T_s f − τ_s‖ is never worse than clipping the pseudo-inverse solution.
+fn clipped_residual(allocator: &Allocator<8>, demand: &Vector6<f64>) -> f64 {
+    let (lo, hi) = allocator.limits_n();
+    let f = allocator.allocation_matrix() * demand;
+    let clipped = SVector::<f64, 8>::from_fn(|j, _| f[j].clamp(lo[j], hi[j]));
+    let achieved = allocator.configuration() * clipped;
+    allocator
+        .selection()
+        .indices()
+        .map(|i| (demand[i] - achieved[i]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+proptest! {
+    /// A demand that forces within the limits produce is met exactly (bounded least squares
+    /// reaches zero residual), the limits hold and the unmet demand is demand − T f.
+    #[test]
+    fn feasible_demands_are_met_by_any_thruster_set(
+        raw in prop::collection::vec(-1.0..1.0f64, 48),
+        lower in prop::collection::vec(-50.0..-1.0f64, 8),
+        upper in prop::collection::vec(1.0..50.0f64, 8),
+        weights in prop::collection::vec(0.2..5.0f64, 8),
+        t in prop::collection::vec(0.0..1.0f64, 8),
+        selection in selection_strategy(),
+    ) {
+        let Some(allocator) = random_allocator(&raw, &lower, &upper, &weights, selection) else {
+            return Err(TestCaseError::reject("degenerate selection"));
+        };
+        let f_star = SVector::<f64, 8>::from_fn(|j, _| lower[j] + t[j] * (upper[j] - lower[j]));
+        let tau = allocator.configuration() * f_star;
+        let alloc = allocator.allocate(&tau).expect("finite");
+        for j in 0..8 {
+            prop_assert!(alloc.forces_n[j] >= lower[j] && alloc.forces_n[j] <= upper[j]);
+        }
+        let achieved = allocator.configuration() * alloc.forces_n;
+        for i in 0..6 {
+            let expected = if selection[i] { tau[i] - achieved[i] } else { 0.0 };
+            prop_assert_eq!(alloc.unmet[i], expected);
+            prop_assert!(alloc.unmet[i].abs() < 1e-8 * (1.0 + tau.amax()), "unmet {:?}", alloc.unmet);
+        }
+        prop_assert!(alloc.is_met());
+    }
+
+    /// Any finite demand, feasible or not, huge or not: finite forces within the limits,
+    /// the unmet demand exactly demand − T f, and no more unmet than plain clipping leaves.
+    #[test]
+    fn any_demand_gives_finite_forces_within_the_limits(
+        raw in prop::collection::vec(-1.0..1.0f64, 48),
+        lower in prop::collection::vec(-50.0..-1.0f64, 8),
+        upper in prop::collection::vec(1.0..50.0f64, 8),
+        weights in prop::collection::vec(0.2..5.0f64, 8),
+        demand in prop::collection::vec(-1.0..1.0f64, 6),
+        exponent in 0..308i32,
+        selection in selection_strategy(),
+        infinite in any::<bool>(),
+    ) {
+        let (lower, upper) = if infinite {
+            (vec![f64::NEG_INFINITY; 8], vec![f64::INFINITY; 8])
+        } else {
+            (lower, upper)
+        };
+        let Some(allocator) = random_allocator(&raw, &lower, &upper, &weights, selection) else {
+            return Err(TestCaseError::reject("degenerate selection"));
+        };
+        let tau = Vector6::from_column_slice(&demand) * 10f64.powi(exponent);
+        let alloc = allocator.allocate(&tau).expect("finite");
+        prop_assert!(alloc.forces_n.iter().all(|f| f.is_finite()));
+        prop_assert!(alloc.unmet.iter().chain(alloc.achieved.iter()).all(|v| v.is_finite()));
+        for j in 0..8 {
+            prop_assert!(alloc.forces_n[j] >= lower[j] && alloc.forces_n[j] <= upper[j]);
+        }
+        let achieved = allocator.configuration() * alloc.forces_n;
+        prop_assert_eq!(achieved, alloc.achieved);
+        for i in allocator.selection().indices() {
+            prop_assert_eq!(alloc.unmet[i], tau[i] - achieved[i]);
+        }
+        if !infinite {
+            let unmet = alloc.unmet.norm();
+            let clipped = clipped_residual(&allocator, &tau);
+            prop_assert!(unmet <= clipped * (1.0 + 1e-9) + 1e-9, "{unmet} > clipped {clipped}");
+        }
+    }
+
+    /// A declared weak or dead thruster is planned around: a demand the remaining thrust
+    /// can produce is met, and a dead thruster is left off.
+    #[test]
+    fn declared_faults_are_allocated_around(
+        raw in prop::collection::vec(-1.0..1.0f64, 48),
+        t in prop::collection::vec(0.0..1.0f64, 8),
+        efficiency in prop::collection::vec(prop_oneof![Just(0.0), 0.3..1.0f64], 8),
+        selection in selection_strategy(),
+    ) {
+        let lim = vec![40.0; 8];
+        let neg: Vec<f64> = lim.iter().map(|v| -v).collect();
+        let Some(mut allocator) = random_allocator(&raw, &neg, &lim, &[1.0; 8], selection) else {
+            return Err(TestCaseError::reject("degenerate selection"));
+        };
+        for (j, e) in efficiency.iter().enumerate() {
+            allocator.set_thruster_efficiency(j, *e).expect("valid");
+        }
+        let e = SVector::<f64, 8>::from_column_slice(&efficiency);
+        let f_star = SVector::<f64, 8>::from_fn(|j, _| -40.0 + 80.0 * t[j]);
+        let effective = allocator.configuration() * SMatrix::<f64, 8, 8>::from_diagonal(&e);
+        let tau = effective * f_star;
+        let alloc = allocator.allocate(&tau).expect("finite");
+        prop_assert!(alloc.unmet.amax() < 1e-8 * (1.0 + tau.amax()), "unmet {:?}", alloc.unmet);
+        prop_assert!(((effective * alloc.forces_n) - alloc.achieved).amax() < 1e-12 * (1.0 + tau.amax()));
+        for j in (0..8).filter(|&j| efficiency[j] == 0.0) {
+            prop_assert_eq!(alloc.forces_n[j], 0.0);
+        }
+    }
+}
+
+#[test]
+fn the_paper_square_selection_is_the_inverse_of_the_square_block() {
+    let t = paper_rov_configuration();
+    let square = Matrix4::from_rows(&[t.row(0), t.row(1), t.row(2), t.row(5)]);
+    let inverse = square.try_inverse().expect("invertible");
+    for limit in [f64::INFINITY, 50.0] {
+        let allocator = Allocator::paper_rov(limit).expect("valid");
+        let p = allocator.allocation_matrix();
+        for (k, dof) in [0, 1, 2, 5].into_iter().enumerate() {
+            for j in 0..4 {
+                assert!((p[(j, dof)] - inverse[(j, k)]).abs() < 1e-12 * inverse.amax());
+            }
+        }
+        let demand = Vector6::new(30.0, -20.0, 15.0, 0.0, 0.0, 4.0);
+        let alloc = allocator.allocate(&demand).expect("finite");
+        let exact = inverse * Vector4::new(30.0, -20.0, 15.0, 4.0);
+        assert!((alloc.forces_n - exact).amax() < 1e-12 * exact.amax());
+        assert!(alloc.saturated.iter().all(|s| !s));
+    }
+}
+
+#[test]
+fn saturation_leaves_the_least_unmet_demand() {
+    // Surge 90 N with 5 N·m yaw: f₁ + f₂ = 90, 0.31(f₁ − f₂) = 5 needs f₁ = 53.06 > 50, so
+    // the demand is infeasible. Holding f₁ = 50, the rest is the least-squares problem in
+    // f₂ and d = f₃ − f₄ (f₃ + f₄ = 0 keeps heave): rows X: f₂ = 40, Y: A d = 0,
+    // N: −0.31 f₂ + 0.012 d = 5 − 15.5, solved here by its normal equations.
+    let allocator = Allocator::paper_rov(50.0).expect("valid");
+    let alloc = allocator
+        .allocate(&Vector6::new(90.0, 0.0, 0.0, 0.0, 0.0, 5.0))
+        .expect("finite");
+    let rows = nalgebra::Matrix3x2::new(1.0, 0.0, 0.0, A, -0.31, 0.012);
+    let rhs = nalgebra::Vector3::new(40.0, 0.0, -10.5);
+    let x = (rows.transpose() * rows).try_inverse().expect("full rank") * rows.transpose() * rhs;
+    let expected = Vector4::new(50.0, x[0], 0.5 * x[1], -0.5 * x[1]);
+    assert!(
+        (alloc.forces_n - expected).amax() < 1e-9,
+        "{} vs {expected}",
+        alloc.forces_n
+    );
+    assert!(alloc.saturated[0] && !alloc.saturated[1]);
+    assert!(!alloc.is_met());
+    // Clipping alone (f₁ = 50, f₂ = 36.94) would leave more unmet.
+    let clipped = Vector4::new(50.0, 90.0 - 53.064_516_129_032_26, 0.0, 0.0);
+    let clipped_unmet =
+        Vector6::new(90.0, 0.0, 0.0, 0.0, 0.0, 5.0) - paper_rov_configuration() * clipped;
+    let selected =
+        |v: &Vector6<f64>| (v[0].powi(2) + v[1].powi(2) + v[2].powi(2) + v[5].powi(2)).sqrt();
+    assert!(selected(&alloc.unmet) < selected(&clipped_unmet));
+}
+
+#[test]
+fn a_declared_weak_thruster_is_compensated() {
+    let mut allocator = Allocator::paper_rov(50.0).expect("valid");
+    allocator.set_thruster_efficiency(0, 0.5).expect("valid");
+    let alloc = allocator
+        .allocate(&Vector6::new(40.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+        .expect("finite");
+    // 0.5 f₁ + f₂ = 40 and 0.31 (0.5 f₁ − f₂) = 0: f₁ = 40, f₂ = 20.
+    assert!((alloc.forces_n - Vector4::new(40.0, 20.0, 0.0, 0.0)).amax() < 1e-12);
+    assert!(alloc.is_met());
+    assert!((alloc.achieved[0] - 40.0).abs() < 1e-12);
+    assert!(matches!(
+        allocator.set_thruster_efficiency(4, 1.0),
+        Err(PlantError::Dimension { got: 4, .. })
+    ));
+    assert!(matches!(
+        allocator.set_thruster_efficiency(1, 1.5),
+        Err(PlantError::OutOfRange { value, .. }) if value == 1.5
+    ));
+    assert!(allocator.set_thruster_efficiency(1, f64::NAN).is_err());
+    assert_eq!(
+        allocator.thruster_efficiency()[1],
+        1.0,
+        "unchanged on error"
+    );
+}
+
+#[test]
+fn infinite_limits_give_finite_forces_for_huge_demands() {
+    let allocator = Allocator::paper_rov(f64::INFINITY).expect("valid");
+    for demand in [
+        Vector6::new(1e308, -1e308, 1e308, 0.0, 0.0, -1e308),
+        Vector6::new(f64::MAX, 0.0, 0.0, 0.0, 0.0, f64::MAX),
+        Vector6::new(1e200, 1e-200, 0.0, 0.0, 0.0, 0.0),
+    ] {
+        let alloc = allocator.allocate(&demand).expect("finite");
+        assert!(alloc.forces_n.iter().all(|f| f.is_finite()), "{demand:?}");
+        assert!(alloc.unmet.iter().all(|f| f.is_finite()), "{demand:?}");
+        assert!(alloc.achieved.iter().all(|f| f.is_finite()), "{demand:?}");
+    }
+    // Large but representable demands are still met exactly.
+    let alloc = allocator
+        .allocate(&Vector6::new(1e200, 0.0, 0.0, 0.0, 0.0, 0.0))
+        .expect("finite");
+    assert!(alloc.is_met());
+    assert!((alloc.forces_n[0] - 5e199).abs() < 1e187);
+}
