@@ -28,8 +28,16 @@
 //! **3-DOF surface vessel** ([`Usv3Dof`], Eqs. 74–76) with CyberShip II parameters
 //! (Skjetne, Smogeli and Fossen 2004).
 //!
-//! **Building blocks**: an allocation-free [`Allocator`] (weighted pseudo-inverse with
-//! thrust limits and unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
+//! **Vehicles as data** ([`VehicleDescription`]): mass, r_G, inertia (or M_RB), M_A,
+//! damping, W, B, r_B, current and thrusters by position and direction (T computed), each
+//! with limits, an optional lag and thrust curve ([`ThrusterActuators`]); validation names
+//! the offending field. Presets: [`VehicleDescription::paper_rov`] (identical to
+//! [`RovParams::paper`]) and [`VehicleDescription::bluerov2_heavy`] (von Benzon et al. 2022),
+//! shipped as `vehicles/*.toml`.
+//!
+//! **Building blocks**: an allocation-free [`Allocator`] for any thruster set (weighted
+//! pseudo-inverse, redistribution by bounded least squares when thrusters saturate, declared
+//! thruster faults, unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
 //! exact zero-order-hold [`DiscreteStateSpace`], a fixed-size [`rk4_step`], seeded
 //! disturbances ([`Current`], [`SensorNoise`], [`PayloadChange`]), and the [`Plant`] trait
 //! the simulation harness drives.
@@ -65,6 +73,12 @@
 //!   Transactions on Automatic Control* 23(3), 395–404.
 //! - G. F. Franklin, J. D. Powell, M. L. Workman (1998), *Digital Control of Dynamic
 //!   Systems*, 3rd ed., Addison-Wesley.
+//! - M. von Benzon, F. F. Sørensen, E. Uth, J. Jouffroy, J. Liniger, S. Pedersen (2022), "An
+//!   Open-Source Benchmark Simulator: Control of a BlueROV2 Underwater Robot", *Journal of
+//!   Marine Science and Engineering* 10(12), 1898.
+//! - C. L. Lawson, R. J. Hanson (1974), *Solving Least Squares Problems*, Prentice-Hall.
+//! - P. B. Stark, R. L. Parker (1995), "Bounded-variable least-squares: an algorithm and
+//!   applications", *Computational Statistics* 10, 129–141.
 //! - IMO (2002), Resolution MSC.137(76), *Standards for Ship Manoeuvrability*.
 //! - W. Kutta (1901), "Beitrag zur näherungsweisen Integration totaler
 //!   Differentialgleichungen", *Zeitschrift für Mathematik und Physik* 46, 435–453.

@@ -27,8 +27,8 @@
 //! minimise ‖T_s f − τ_s‖²  subject to  f_min ≤ f ≤ f_max
 //! ```
 //!
-//! by a primal active set (Nocedal and Wright 2006, Section 16.5; Lawson and Hanson 1974,
-//! BVLS): saturated thrusters are held at their limit, the free ones re-solved for the rest
+//! by a primal active set (Lawson and Hanson 1974, Chapter 23; Stark and Parker 1995):
+//! saturated thrusters are held at their limit, the free ones re-solved for the rest
 //! of the demand by the weighted minimum-norm least-squares map, stepping only as far as the
 //! next limit, and a held thruster is released when the gradient T_sᵀ(T_s f − τ_s) pulls it
 //! back inside. So a demand that some forces within the limits can produce is met, and an
@@ -172,6 +172,10 @@ pub struct Allocator<const M: usize = 4> {
     selected: SMatrix<f64, 6, M>,
     /// P = W⁻¹A_sᵀ(A_sW⁻¹A_sᵀ)⁺ for A_s = `selected`, all thrusters free.
     pseudo_inverse: SMatrix<f64, M, 6>,
+    /// P for healthy thrusters, W⁻¹T_sᵀ(T_sW⁻¹T_sᵀ)⁻¹ by the explicit inverse of the
+    /// full-rank Gram matrix, kept so that healthy allocations are exactly those of that
+    /// formula.
+    nominal_pseudo_inverse: SMatrix<f64, M, 6>,
     selection: DofSelection,
     inverse_weights: SVector<f64, M>,
     efficiency: SVector<f64, M>,
@@ -256,18 +260,28 @@ impl<const M: usize> Allocator<M> {
                 got: k,
             });
         }
-        // T_s W^(−1/2), the weighted selected rows.
+        // A = T_s W^(−1/2) (k × M); P = W^(−1/2) A⁺ with A⁺ = Aᵀ(AAᵀ)⁻¹ for full row rank.
+        let inv_sqrt_w: Vec<f64> = weights.iter().map(|w| 1.0 / w.sqrt()).collect();
         let rows: Vec<usize> = selection.indices().collect();
-        let (min_singular_value, max_singular_value) =
-            singular_value_range(DMatrix::from_fn(k, M, |i, j| {
-                configuration[(rows[i], j)] / weights[j].sqrt()
-            }));
+        let a = DMatrix::from_fn(k, M, |i, j| configuration[(rows[i], j)] * inv_sqrt_w[j]);
+        let (min_singular_value, max_singular_value) = singular_value_range(a.clone());
+        let singular = PlantError::SingularAllocation {
+            min_singular_value,
+            max_singular_value,
+        };
         if min_singular_value.is_nan() || min_singular_value <= RANK_TOLERANCE * max_singular_value
         {
-            return Err(PlantError::SingularAllocation {
-                min_singular_value,
-                max_singular_value,
-            });
+            return Err(singular);
+        }
+        let Some(gram_inv) = (&a * a.transpose()).try_inverse() else {
+            return Err(singular);
+        };
+        let a_pinv = a.transpose() * gram_inv;
+        let mut nominal_pseudo_inverse = SMatrix::<f64, M, 6>::zeros();
+        for (col, &dof) in rows.iter().enumerate() {
+            for j in 0..M {
+                nominal_pseudo_inverse[(j, dof)] = inv_sqrt_w[j] * a_pinv[(j, col)];
+            }
         }
         let largest_row_sum = (0..6)
             .map(|i| configuration.row(i).abs().sum())
@@ -277,7 +291,8 @@ impl<const M: usize> Allocator<M> {
             configuration: *configuration,
             effective: *configuration,
             selected: SMatrix::zeros(),
-            pseudo_inverse: SMatrix::zeros(),
+            pseudo_inverse: nominal_pseudo_inverse,
+            nominal_pseudo_inverse,
             selection,
             inverse_weights: weights.map(|w| 1.0 / w),
             efficiency: SVector::repeat(1.0),
@@ -341,14 +356,17 @@ impl<const M: usize> Allocator<M> {
         }
         self.effective = effective;
         self.selected = selected;
-        let mut pseudo_inverse =
-            weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
-        // The unselected DOFs' columns are zero up to rounding in the eigenvectors: make them
-        // exactly zero, as documented.
-        for i in (0..6).filter(|&i| !self.selection.dofs[i]) {
-            pseudo_inverse.column_mut(i).fill(0.0);
-        }
-        self.pseudo_inverse = pseudo_inverse;
+        self.pseudo_inverse = if self.efficiency.iter().all(|e| *e == 1.0) {
+            self.nominal_pseudo_inverse
+        } else {
+            let mut p = weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
+            // The unselected DOFs' columns are zero up to rounding in the eigenvectors: make
+            // them exactly zero, as documented.
+            for i in (0..6).filter(|&i| !self.selection.dofs[i]) {
+                p.column_mut(i).fill(0.0);
+            }
+            p
+        };
     }
 
     /// Allocates a demand τ_d (N, N·m; entries of unselected DOFs are ignored) and reports

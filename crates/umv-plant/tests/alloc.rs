@@ -7,10 +7,11 @@
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use std::alloc::System;
 
-use nalgebra::{Vector3, Vector4, Vector6};
+use nalgebra::{SVector, Vector3, Vector4, Vector6};
 use umv_plant::{
     Allocator, Current, CurrentSettings, PayloadChange, Plant, Rov, SensorNoise,
     SensorNoiseSettings, TransferFunction, Usv3Dof, Usv3DofParams, UsvPaper, UsvPaperParams,
+    VehicleDescription,
 };
 
 #[global_allocator]
@@ -30,6 +31,7 @@ fn the_hot_paths_allocate_nothing() {
     the_counter_sees_allocations();
     ten_thousand_rov_steps_and_allocations_allocate_nothing();
     usv_and_lti_steps_allocate_nothing();
+    bluerov2_redistribution_faults_and_actuators_allocate_nothing();
 }
 
 fn the_counter_sees_allocations() {
@@ -129,6 +131,54 @@ fn usv_and_lti_steps_allocate_nothing() {
     });
     assert_eq!(n, 0, "{n} heap allocations in 10,000 USV / LTI steps");
     assert!(acc.is_finite() && y5[1] > 0.0 && y6[1] > 0.0);
+}
+
+fn bluerov2_redistribution_faults_and_actuators_allocate_nothing() {
+    let mut description = VehicleDescription::bluerov2_heavy();
+    for thruster in &mut description.thrusters {
+        thruster.time_constant_s = Some(0.1);
+    }
+    let mut allocator = description.allocator::<8>().expect("valid");
+    let mut actuators = description.actuators::<8>().expect("valid");
+    let mut rov = description.rov::<8>().expect("valid");
+    let (mut saturated, mut met) = (0, 0);
+    let n = allocations(|| {
+        for k in 0..5000 {
+            let t = f64::from(k) * 0.01;
+            // Beyond the 85 N surge reach half the time: the redistribution path runs.
+            let demand = Vector6::new(
+                120.0 * (0.2 * t).sin(),
+                20.0 * (0.1 * t).cos(),
+                -5.0,
+                0.0,
+                0.0,
+                2.0 * (0.3 * t).sin(),
+            );
+            if k == 1000 {
+                allocator.set_thruster_efficiency(2, 0.0).expect("valid");
+                let mut efficiency = SVector::<f64, 8>::repeat(1.0);
+                efficiency[2] = 0.0;
+                rov.set_thruster_efficiency(&efficiency).expect("valid");
+            }
+            let allocation = allocator.allocate(&demand).expect("finite");
+            if allocation.is_met() {
+                met += 1;
+            } else {
+                saturated += 1;
+            }
+            let commands = actuators.commands_for_forces(&allocation.forces_n);
+            let forces = actuators.step(0.01, &commands).expect("finite");
+            rov.step(0.01, forces.as_slice()).expect("finite");
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "{n} heap allocations in 5,000 BlueROV2 steps with allocation"
+    );
+    assert!(
+        saturated > 100 && met > 100,
+        "both paths ran: {saturated} saturated, {met} met"
+    );
 }
 
 /// The binary has no test harness (`harness = false`): its only thread is this one, so the

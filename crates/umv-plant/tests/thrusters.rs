@@ -468,3 +468,28 @@ fn infinite_limits_give_finite_forces_for_huge_demands() {
     assert!(alloc.is_met());
     assert!((alloc.forces_n[0] - 5e199).abs() < 1e187);
 }
+
+#[test]
+fn healthy_paper_allocations_are_the_closed_formula_exactly() {
+    // P = Aᵀ(AAᵀ)⁻¹ for A = T_s (unit weights), as the allocator computed it before
+    // redistribution existed: the paper ROV's unsaturated allocations are unchanged, bit
+    // for bit, also after a declared fault is cleared.
+    let t = paper_rov_configuration();
+    let rows = [0usize, 1, 2, 5];
+    let a = DMatrix::from_fn(4, 4, |i, j| t[(rows[i], j)]);
+    let formula = a.transpose() * (&a * a.transpose()).try_inverse().expect("invertible");
+    let mut allocator = Allocator::paper_rov(50.0).expect("valid");
+    let check = |allocator: &Allocator| {
+        let p = allocator.allocation_matrix();
+        for (k, dof) in rows.iter().enumerate() {
+            for j in 0..4 {
+                assert_eq!(p[(j, *dof)], formula[(j, k)]);
+            }
+        }
+    };
+    check(&allocator);
+    allocator.set_thruster_efficiency(1, 0.4).expect("valid");
+    assert!(allocator.allocation_matrix()[(1, 0)] != formula[(1, 0)]);
+    allocator.set_thruster_efficiency(1, 1.0).expect("valid");
+    check(&allocator);
+}
