@@ -249,11 +249,22 @@ pub(crate) fn check_len(got: usize, expected: usize, what: &'static str) -> Resu
     }
 }
 
-/// Wraps an error with the path of the description field it concerns.
+/// Wraps an error with the path of the description field it concerns; an error that already
+/// names a field inside this one gets the joined path (`thrusters[2]` + `direction` =
+/// `thrusters[2].direction`).
 pub(crate) fn in_field(field: impl Into<String>) -> impl FnOnce(PlantError) -> PlantError {
     let field = field.into();
-    move |source| PlantError::InField {
-        field,
-        source: Box::new(source),
+    move |source| match source {
+        PlantError::InField {
+            field: inner,
+            source,
+        } => PlantError::InField {
+            field: format!("{field}.{inner}"),
+            source,
+        },
+        other => PlantError::InField {
+            field,
+            source: Box::new(other),
+        },
     }
 }

@@ -466,7 +466,8 @@ impl<const M: usize> Allocator<M> {
             // (the gradient Aᵀ(A f − b) points into the box), if any.
             let error = self.selected * f - b;
             let gradient = self.selected.tr_mul(&error);
-            let size = b.amax() + (error - b).amax();
+            // The scale of the gradient's rounding: |b| + |A f|.
+            let size = b.amax() + (error + b).amax();
             let mut release = None;
             let mut worst = 0.0;
             for j in 0..M {

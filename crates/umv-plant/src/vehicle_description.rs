@@ -24,7 +24,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::actuator::{ActuatorParams, ThrustCurve, ThrusterActuators};
 use crate::damping::Damping;
-use crate::error::{check_all_finite, check_positive, check_substeps, in_field};
+use crate::error::{
+    check_all_finite, check_non_negative, check_positive, check_substeps, in_field,
+};
 use crate::restoring::Restoring;
 use crate::rigid_body::{
     SYMMETRY_TOLERANCE, check_symmetric, check_symmetric_positive_definite, rigid_body_mass_matrix,
@@ -332,18 +334,19 @@ impl VehicleDescription {
     /// Weight, buoyancy and where they act.
     ///
     /// # Errors
-    /// [`Restoring::validate`]'s errors, naming the restoring fields.
+    /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] (negative W or B), naming
+    /// `weight_n`, `buoyancy_n` or `centre_of_buoyancy_m`.
     pub fn restoring(&self) -> Result<Restoring, PlantError> {
-        let restoring = Restoring {
+        check_non_negative(self.weight_n, "weight (N)").map_err(in_field("weight_n"))?;
+        check_non_negative(self.buoyancy_n, "buoyancy (N)").map_err(in_field("buoyancy_n"))?;
+        check_all_finite(self.centre_of_buoyancy_m.iter(), "centre of buoyancy")
+            .map_err(in_field("centre_of_buoyancy_m"))?;
+        Ok(Restoring {
             weight_n: self.weight_n,
             buoyancy_n: self.buoyancy_n,
             centre_of_gravity_m: Vector3::from(self.rigid_body.centre_of_gravity_m),
             centre_of_buoyancy_m: Vector3::from(self.centre_of_buoyancy_m),
-        };
-        restoring
-            .validate()
-            .map_err(in_field("weight_n, buoyancy_n, centre_of_buoyancy_m"))?;
-        Ok(restoring)
+        })
     }
 
     /// T (6×m), one column per thruster.

@@ -120,17 +120,16 @@ fn validation_names_the_field() {
         PlantError::NotDissipative { min_eigenvalue, .. } if (min_eigenvalue + 33.0).abs() < 1e-9
     ));
 
+    // Negative buoyancy.
+    let (field, source) = field_of(bluerov2_with(|d| d.buoyancy_n = -1.0).validate());
+    assert_eq!(field, "buoyancy_n");
+    assert!(matches!(source, PlantError::OutOfRange { value, .. } if value == -1.0));
+
     // A zero thrust direction.
     let (field, source) =
         field_of(bluerov2_with(|d| d.thrusters[2].direction = Some([0.0; 3])).validate());
-    assert_eq!(field, "thrusters[2]");
-    match source {
-        PlantError::InField { field, source } => {
-            assert_eq!(field, "direction");
-            assert!(matches!(*source, PlantError::OutOfRange { value, .. } if value == 0.0));
-        }
-        other => panic!("expected the direction field, got {other:?}"),
-    }
+    assert_eq!(field, "thrusters[2].direction");
+    assert!(matches!(source, PlantError::OutOfRange { value, .. } if value == 0.0));
 
     // Position and column both given.
     let (field, source) = field_of(
@@ -163,10 +162,7 @@ fn validation_names_the_field() {
         .validate()
         .expect_err("invalid")
         .to_string();
-    assert!(
-        message.contains("thrusters[2]") && message.contains("direction"),
-        "{message}"
-    );
+    assert!(message.contains("`thrusters[2].direction`"), "{message}");
 }
 
 #[test]
@@ -253,4 +249,36 @@ fn files_are_checked_strictly() {
         rov.step(0.1, &[0.0; 4]).expect("finite");
     }
     assert!(rov.state()[10] > 0.5, "carried north by the current");
+}
+
+#[test]
+fn table_2_is_a_geometry_up_to_its_rounding() {
+    // Table 2 prints T, not the geometry, so the paper preset gives T by columns. T is
+    // nonetheless the T of thrusters 1–2 pushing forward at y = ∓0.31 m, z = −0.016 m and
+    // thrusters 3–4 pushing along (0, ±1, 1)/√2 at x = 0.012·√2 m, y = ∓0.293/√2 m,
+    // z = 0 (r × d = (±y, −x, ±x)/√2 up to the signs of d, i.e. K = ∓0.293, M = −0.012, N = ±0.012): the
+    // columns agree to the four digits printed (0.7071 for 1/√2).
+    let s = std::f64::consts::SQRT_2;
+    let geometry = [
+        ([0.0, -0.31, -0.016], [1.0, 0.0, 0.0]),
+        ([0.0, 0.31, -0.016], [1.0, 0.0, 0.0]),
+        ([0.012 * s, -0.293 * s, 0.0], [0.0, 1.0, 1.0]),
+        ([0.012 * s, 0.293 * s, 0.0], [0.0, -1.0, 1.0]),
+    ];
+    let mut description = VehicleDescription::paper_rov(50.0);
+    for (thruster, (r, d)) in description.thrusters.iter_mut().zip(geometry) {
+        thruster.configuration_column = None;
+        thruster.position_m = Some(r);
+        thruster.direction = Some(d);
+    }
+    let from_geometry = description.thruster_configuration().expect("valid");
+    let table_2 = umv_plant::paper_rov_configuration();
+    for i in 0..6 {
+        for j in 0..4 {
+            assert!(
+                (from_geometry[(i, j)] - table_2[(i, j)]).abs() < 5e-5,
+                "T[{i}][{j}]"
+            );
+        }
+    }
 }
