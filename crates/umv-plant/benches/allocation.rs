@@ -19,14 +19,19 @@ fn allocation(c: &mut Criterion) {
     dead.set_thruster_efficiency(2, 0.0).expect("valid");
     let met = Vector6::new(40.0, 10.0, -5.0, 0.0, 0.0, 2.0);
     let saturating = Vector6::new(120.0, 30.0, -5.0, 0.0, 0.0, 5.0);
-    one(c, "paper_allocate_met", &paper, &within);
-    one(c, "paper_allocate_saturated", &paper, &beyond);
-    one(c, "bluerov2_allocate_met", &bluerov2, &met);
-    one(c, "bluerov2_allocate_saturated", &bluerov2, &saturating);
-    one(c, "bluerov2_dead_thruster_allocate_met", &dead, &met);
+    one(c, "paper_allocate_moderate_demand", &paper, &within);
+    one(c, "paper_allocate_excess_demand", &paper, &beyond);
+    one(c, "bluerov2_allocate_moderate_demand", &bluerov2, &met);
+    one(c, "bluerov2_allocate_excess_demand", &bluerov2, &saturating);
     one(
         c,
-        "bluerov2_dead_thruster_allocate_saturated",
+        "bluerov2_dead_thruster_allocate_moderate_demand",
+        &dead,
+        &met,
+    );
+    one(
+        c,
+        "bluerov2_dead_thruster_allocate_excess_demand",
         &dead,
         &saturating,
     );
