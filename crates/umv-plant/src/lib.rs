@@ -33,8 +33,16 @@
 //! **3-DOF surface vessel** ([`Usv3Dof`], Eqs. 74–76) with CyberShip II parameters
 //! (Skjetne, Smogeli and Fossen 2004).
 //!
-//! **Building blocks**: an allocation-free [`Allocator`] (weighted pseudo-inverse with
-//! thrust limits and unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
+//! **Vehicles as data** ([`VehicleDescription`]): mass, r_G, inertia (or M_RB), M_A,
+//! damping, W, B, r_B, current and thrusters by position and direction (T computed), each
+//! with limits, an optional lag and thrust curve ([`ThrusterActuators`]); validation names
+//! the offending field. Presets: [`VehicleDescription::paper_rov`] (identical to
+//! [`RovParams::paper`]) and [`VehicleDescription::bluerov2_heavy`] (von Benzon et al. 2022),
+//! shipped as `vehicles/*.toml`.
+//!
+//! **Building blocks**: an allocation-free [`Allocator`] for any thruster set (weighted
+//! pseudo-inverse, redistribution by bounded least squares when thrusters saturate, declared
+//! thruster faults, unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
 //! exact zero-order-hold [`DiscreteStateSpace`], a fixed-size [`rk4_step`], seeded
 //! disturbances ([`Current`], [`SensorNoise`], [`PayloadChange`]), and the [`Plant`] trait
 //! the simulation harness drives.
@@ -70,6 +78,12 @@
 //!   Transactions on Automatic Control* 23(3), 395–404.
 //! - G. F. Franklin, J. D. Powell, M. L. Workman (1998), *Digital Control of Dynamic
 //!   Systems*, 3rd ed., Addison-Wesley.
+//! - M. von Benzon, F. F. Sørensen, E. Uth, J. Jouffroy, J. Liniger, S. Pedersen (2022), "An
+//!   Open-Source Benchmark Simulator: Control of a BlueROV2 Underwater Robot", *Journal of
+//!   Marine Science and Engineering* 10(12), 1898.
+//! - C. L. Lawson, R. J. Hanson (1974), *Solving Least Squares Problems*, Prentice-Hall.
+//! - P. B. Stark, R. L. Parker (1995), "Bounded-variable least-squares: an algorithm and
+//!   applications", *Computational Statistics* 10, 129–141.
 //! - IMO (2002), Resolution MSC.137(76), *Standards for Ship Manoeuvrability*.
 //! - W. Kutta (1901), "Beitrag zur näherungsweisen Integration totaler
 //!   Differentialgleichungen", *Zeitschrift für Mathematik und Physik* 46, 435–453.
@@ -78,6 +92,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod actuator;
 mod bilinear;
 pub mod damping;
 pub mod disturbance;
@@ -92,7 +107,10 @@ pub mod rov;
 pub mod thrusters;
 pub mod usv3dof;
 pub mod usv_paper;
+pub mod vehicle_description;
+pub mod vehicle_presets;
 
+pub use actuator::{ActuatorParams, ThrustCurve, ThrusterActuators};
 pub use bilinear::Bilinear;
 pub use damping::Damping;
 pub use disturbance::{Current, CurrentSettings, PayloadChange, SensorNoise, SensorNoiseSettings};
@@ -106,6 +124,11 @@ pub use rov::{
     ROV_OUTPUT_DIM, ROV_POSITION_INDEX, ROV_QUATERNION_INDEX, ROV_STATE_DIM, ROV_VELOCITY_INDEX,
     Rov, RovParams, RovStateVector, RovUncertainty,
 };
-pub use thrusters::{Allocation, Allocator, DofSelection, paper_rov_configuration};
+pub use thrusters::{Allocation, Allocator, DofSelection, RANK_TOLERANCE, paper_rov_configuration};
 pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
 pub use usv3dof::{Usv3Dof, Usv3DofParams};
+pub use vehicle_description::{
+    DampingDescription, Dof, Matrix3Description, Matrix6Description, RigidBodyDescription,
+    ThrusterDescription, VehicleDescription,
+};
+pub use vehicle_presets::{BLUEROV2_GRAVITY_MPS2, BLUEROV2_THRUST_LIMIT_N, T200_THRUST_CURVE_N};
