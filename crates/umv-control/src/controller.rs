@@ -113,6 +113,10 @@ pub struct StepFlags {
     /// The inverse failed or did not converge, and the command fell back to the last safe
     /// one (or to the best admissible iterate, see the controller's docs).
     pub inverse_fallback: bool,
+    /// The inverse spent its whole per-sample iteration budget
+    /// (`SolverSettings::sample_budget`) without converging: the command is the best
+    /// admissible iterate found within it.
+    pub inverse_budget_exhausted: bool,
     /// At least one command entry was clipped to its limit.
     pub saturated: bool,
     /// The learning-rate bound of Eq. 58 (0 < μ‖Φ‖² < 2) was violated at this step.

@@ -223,24 +223,41 @@ impl UModelController {
     /// Solves G(u) = x from the warm start (the previous command, as the paper). When that
     /// stops above the residual tolerance (the target is out of reach, or the warm start sits
     /// on a flat part or a local extremum of the polynomial, where Newton stalls), it solves
-    /// again from the centre of the limits and keeps the better of the two.
+    /// again from the centre of the limits and keeps the better of the two. Both solves
+    /// together take at most the settings' `sample_budget` steps: the restart gets what the
+    /// first left. Also returns whether the budget ran out.
     fn invert(
         &self,
         target: &umv_inverse::Vector,
         warm_start: &umv_inverse::Vector,
-    ) -> Result<(umv_inverse::Vector, umv_inverse::SolveReport), InverseError> {
-        let first = self
-            .solver
-            .solve(&self.polynomial, target, warm_start, &self.scaled_limits)?;
-        if first.1.residual_norm <= self.solver.settings().residual_tolerance {
-            return Ok(first);
+    ) -> Result<(umv_inverse::Vector, umv_inverse::SolveReport, bool), InverseError> {
+        let settings = self.solver.settings();
+        let budget = settings.sample_budget;
+        let first = self.solver.solve_within(
+            &self.polynomial,
+            target,
+            warm_start,
+            &self.scaled_limits,
+            budget,
+        )?;
+        if first.1.residual_norm <= settings.residual_tolerance {
+            return Ok((first.0, first.1, false));
+        }
+        let left = budget.saturating_sub(first.1.iterations);
+        if left == 0 {
+            return Ok((first.0, first.1, !first.1.converged));
         }
         let mut centre = umv_inverse::Vector::zeros();
         self.scaled_limits.project(&mut centre);
-        let second = self
-            .solver
-            .solve(&self.polynomial, target, &centre, &self.scaled_limits)?;
+        let second = self.solver.solve_within(
+            &self.polynomial,
+            target,
+            &centre,
+            &self.scaled_limits,
+            left,
+        )?;
         let iterations = first.1.iterations + second.1.iterations;
+        let exhausted = iterations >= budget && !second.1.converged;
         let (u, report) = if second.1.residual_norm < first.1.residual_norm {
             second
         } else {
@@ -252,6 +269,7 @@ impl UModelController {
                 iterations,
                 ..report
             },
+            exhausted,
         ))
     }
 
@@ -367,13 +385,14 @@ impl Controller for UModelController {
             .load_polynomial()
             .and_then(|()| self.invert(&target, &warm_start));
         match solved {
-            Ok((u_scaled, report)) => {
+            Ok((u_scaled, report, exhausted)) => {
                 let input_scale = self.learner.model().input_scale();
                 for (i, out) in self.candidate.iter_mut().enumerate() {
                     *out = u_scaled[i] * input_scale[i];
                 }
                 self.diagnostics.solver_iterations = report.iterations;
                 self.diagnostics.solver_residual = report.residual_norm;
+                self.diagnostics.flags.inverse_budget_exhausted = exhausted;
             }
             Err(_) => {
                 self.candidate.copy_from_slice(&self.last_command);

@@ -246,10 +246,9 @@ impl UModel {
     }
 
     /// The scaled predictions θ_ρ·Φ_ρ and the squared norms ‖Φ_ρ‖² of every row of `phi`
-    /// (r·P entries, checked by the caller), both sums of a row in one pass (they are
-    /// independent, so neither waits on the other). Each runs in the order of [`dot`], from
-    /// the same −0.0, so the results are bit for bit those of [`UModel::predict_row_scaled`]
-    /// and `dot(Φ_ρ, Φ_ρ)`.
+    /// (r·P entries, checked by the caller), both sums of a row in one pass, each split
+    /// over [`LANES`] independent partial sums (so neither waits on the other, and the
+    /// compiler vectorises them).
     pub(crate) fn predictions_and_norms(&self, phi: &[f64]) -> ([f64; MAX_DIM], [f64; MAX_DIM]) {
         let p = self.row_len();
         let mut predictions = [0.0; MAX_DIM];
@@ -258,12 +257,23 @@ impl UModel {
         for ((theta_row, phi_row), (prediction, norm)) in
             rows.zip(predictions.iter_mut().zip(norms.iter_mut()))
         {
-            let (mut dot, mut norm_sq) = (-0.0, -0.0);
-            for (&t, &f) in theta_row.iter().zip(phi_row) {
-                dot += t * f;
-                norm_sq += f * f;
+            let mut dot = [0.0; LANES];
+            let mut norm_sq = [0.0; LANES];
+            let (theta_lanes, phi_lanes) =
+                (theta_row.chunks_exact(LANES), phi_row.chunks_exact(LANES));
+            let (theta_rest, phi_rest) = (theta_lanes.remainder(), phi_lanes.remainder());
+            for (t, f) in theta_lanes.zip(phi_lanes) {
+                for lane in 0..LANES {
+                    dot[lane] += t[lane] * f[lane];
+                    norm_sq[lane] += f[lane] * f[lane];
+                }
             }
-            (*prediction, *norm) = (dot, norm_sq);
+            for (lane, (&t, &f)) in theta_rest.iter().zip(phi_rest).enumerate() {
+                dot[lane] += t * f;
+                norm_sq[lane] += f * f;
+            }
+            *prediction = (dot[0] + dot[1]) + (dot[2] + dot[3]);
+            *norm = (norm_sq[0] + norm_sq[1]) + (norm_sq[2] + norm_sq[3]);
         }
         (predictions, norms)
     }
@@ -347,6 +357,9 @@ fn history_depth(config: &UModelConfig) -> usize {
     let rbf = free.rbf.as_ref().map_or(0, |rbf| rbf.lag);
     linear.max(rbf) + 1
 }
+
+/// Partial sums per row in [`UModel::predictions_and_norms`].
+const LANES: usize = 4;
 
 /// `Σ a_i b_i`.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {

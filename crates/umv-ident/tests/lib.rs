@@ -6,4 +6,5 @@ mod batch;
 mod energy;
 mod learner;
 mod model;
+mod rbf;
 mod support;

@@ -62,6 +62,57 @@ pub(crate) fn lu_solve<const D: usize>(
     Some(SVector::from(x))
 }
 
+/// Smallest `|det A| / (64 a³)` (`a = max |A_ij|`) for which [`cramer_solve3`] answers:
+/// then `κ_∞(A) ≤ 18 a³/|det A| ≤ 0.3 · 10⁴`, so Cramer's rule loses at most about four
+/// digits, as LU would.
+const CRAMER_MIN_DETERMINANT_RATIO: f64 = 1e-4;
+
+/// Solves the 3 × 3 system `A x = b` by Cramer's rule, `x = adj(A) b / det A`: one division,
+/// and every product independent of the others, so its latency is a fraction of
+/// [`lu_solve`]'s (whose back-substitution chains three divisions).
+///
+/// Answers only where that is as accurate as LU and where [`lu_solve`] with the same
+/// `min_pivot_ratio` would not call `A` singular: when `|det A| ≥ 64 max(min_pivot_ratio,
+/// 10⁻⁴) a³`. (Partial pivoting keeps every pivot `|u_kk| ≤ 4a`, and
+/// `|det A| = Π |u_kk|`, so the smallest pivot is at least `|det A| / (16 a²)` and the
+/// pivot ratio at least `|det A| / (64 a³)`.) Otherwise `None`: the caller then solves by
+/// LU, which decides singularity as before; likewise for entries beyond 10^±90.
+pub(crate) fn cramer_solve3(
+    a: &SMatrix<f64, 3, 3>,
+    b: &SVector<f64, 3>,
+    min_pivot_ratio: f64,
+) -> Option<SVector<f64, 3>> {
+    let m = |i: usize, j: usize| a[(i, j)];
+    // Cofactors of the first row, then the rest of the adjugate.
+    let c00 = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
+    let c01 = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
+    let c02 = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
+    let det = m(0, 0) * c00 + m(0, 1) * c01 + m(0, 2) * c02;
+    let largest = a
+        .iter()
+        .fold(0.0_f64, |largest, v| largest.max(Float::abs(*v)));
+    let threshold = 64.0 * min_pivot_ratio.max(CRAMER_MIN_DETERMINANT_RATIO);
+    // Entries far from 1 (their cubes, and the determinant, near the ends of the exponent
+    // range) go to LU; the comparisons are false for NaN.
+    let in_range = largest >= 1e-90 && largest <= 1e90;
+    if !(in_range && Float::abs(det) >= threshold * (largest * largest * largest)) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let c10 = m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2);
+    let c11 = m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0);
+    let c12 = m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1);
+    let c20 = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
+    let c21 = m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2);
+    let c22 = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+    // x_i = Σ_k C_ki b_k / det (the adjugate is the transposed cofactor matrix).
+    Some(SVector::from([
+        (c00 * b[0] + c10 * b[1] + c20 * b[2]) * inv_det,
+        (c01 * b[0] + c11 * b[1] + c21 * b[2]) * inv_det,
+        (c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv_det,
+    ]))
+}
+
 /// Solves `A x = b` for a symmetric `A` by the Cholesky factorisation `A = L Lᵀ` (only the
 /// lower triangle of `A` is read).
 ///
@@ -124,7 +175,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    use super::{cholesky_solve, lu_solve};
+    use super::{CRAMER_MIN_DETERMINANT_RATIO, cholesky_solve, cramer_solve3, lu_solve};
 
     fn random_matrix<const D: usize>(rng: &mut ChaCha8Rng) -> SMatrix<f64, D, D> {
         SMatrix::from_fn(|_, _| rng.random_range(-1.0..=1.0))
@@ -187,5 +238,88 @@ mod tests {
         let nan = SMatrix::<f64, 3, 3>::repeat(f64::NAN);
         assert!(lu_solve(&nan, &b, 0.0).is_none());
         assert!(cholesky_solve(&nan, &b, 0.0).is_none());
+    }
+
+    /// A 3 × 3 matrix `U diag(σ) Vᵀ` with random orthogonal `U`, `V` (QR of random
+    /// matrices) and singular values `1, σ₂, σ₃`, then its columns scaled by `scales`: any
+    /// condition number, well or badly scaled.
+    fn conditioned(rng: &mut ChaCha8Rng, sigma: [f64; 3], scales: [f64; 3]) -> SMatrix<f64, 3, 3> {
+        let u = random_matrix::<3>(rng).qr().q();
+        let v = random_matrix::<3>(rng).qr().q();
+        let a = u * SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from(sigma)) * v.transpose();
+        SMatrix::from_fn(|i, j| a[(i, j)] * scales[j])
+    }
+
+    /// Cramer's rule against LU over condition numbers from 1 to 10¹⁶ and column scales
+    /// over twelve decades: where it answers, LU would not have called the matrix singular
+    /// (for the default pivot ratio and stricter ones), and the two solutions agree to
+    /// within the forward-error bound `c ε κ(A) ‖x‖` of a backward-stable solve; near
+    /// singular matrices are left to LU; and well-conditioned ones do take the fast path.
+    #[test]
+    fn cramer_agrees_with_lu_and_defers_ill_conditioned_systems() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut answered = 0;
+        for case in 0..20_000 {
+            let log_kappa = rng.random_range(0.0..16.0);
+            let kappa = 10f64.powf(log_kappa);
+            let middle = 10f64.powf(-rng.random_range(0.0..=log_kappa));
+            let scales = if case % 2 == 0 {
+                [1.0; 3]
+            } else {
+                core::array::from_fn(|_| 10f64.powf(rng.random_range(-6.0..6.0)))
+            };
+            let a = conditioned(&mut rng, [1.0, middle, 1.0 / kappa], scales);
+            let b = SVector::<f64, 3>::from_fn(|_, _| rng.random_range(-1.0..=1.0));
+            for ratio in [0.0, 1e-12, 1e-6, 1e-3] {
+                let Some(x) = cramer_solve3(&a, &b, ratio) else {
+                    continue;
+                };
+                let Some(reference) = lu_solve(&a, &b, ratio) else {
+                    panic!("Cramer answered where LU (ratio {ratio}) found {a} singular");
+                };
+                let dynamic = DMatrix::from_column_slice(3, 3, a.as_slice());
+                let singular = dynamic.singular_values();
+                let condition = singular.max() / singular.min();
+                let bound = 64.0 * f64::EPSILON * condition * reference.norm();
+                assert!(
+                    (x - reference).norm() <= bound,
+                    "Cramer {x} vs LU {reference}, κ = {condition:e}, for {a}"
+                );
+                answered += 1;
+            }
+            if log_kappa < 1.0 && case % 2 == 0 {
+                assert!(cramer_solve3(&a, &b, 1e-12).is_some(), "κ < 10: {a}");
+            }
+            // Far beyond the threshold's condition number: always LU's decision.
+            if kappa > 1e8 && case % 2 == 0 {
+                assert!(cramer_solve3(&a, &b, 0.0).is_none(), "κ = {kappa:e}: {a}");
+            }
+        }
+        assert!(
+            answered > 10_000,
+            "the fast path answered only {answered} times"
+        );
+        // The threshold is the documented one.
+        assert_eq!(CRAMER_MIN_DETERMINANT_RATIO, 1e-4);
+    }
+
+    #[test]
+    fn cramer_refuses_singular_and_non_finite_systems() {
+        let b = SVector::<f64, 3>::repeat(1.0);
+        let singular = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 5.0, 7.0, 9.0);
+        assert!(cramer_solve3(&singular, &b, 0.0).is_none());
+        assert!(cramer_solve3(&SMatrix::zeros(), &b, 0.0).is_none());
+        assert!(cramer_solve3(&SMatrix::repeat(f64::NAN), &b, 0.0).is_none());
+        let mut huge = SMatrix::<f64, 3, 3>::identity() * 1e200;
+        assert!(cramer_solve3(&huge, &b, 0.0).is_none(), "det overflows");
+        huge[(0, 0)] = f64::INFINITY;
+        assert!(cramer_solve3(&huge, &b, 0.0).is_none());
+        let tiny = SMatrix::<f64, 3, 3>::identity() * 1e-110;
+        assert!(cramer_solve3(&tiny, &b, 0.0).is_none(), "det underflows");
+        assert!(lu_solve(&tiny, &b, 0.0).is_some());
+        // Exact on a permuted diagonal.
+        let permuted = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 0.0, 0.0, 0.0, 4.0, 8.0, 0.0, 0.0);
+        let x = cramer_solve3(&permuted, &SVector::from([2.0, 4.0, 8.0]), 1e-12);
+        assert_eq!(x, Some(SVector::from([1.0, 1.0, 1.0])));
     }
 }

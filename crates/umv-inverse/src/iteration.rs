@@ -9,7 +9,7 @@
 use nalgebra::{SMatrix, SVector};
 use num_traits::Float;
 
-use crate::dense::{cholesky_solve, lu_solve};
+use crate::dense::{cholesky_solve, cramer_solve3, lu_solve};
 use crate::{
     InputModel, InverseError, Limits, Matrix, PolynomialModel, SolveReport, SolverSettings,
     StopReason, Vector,
@@ -30,6 +30,8 @@ pub(crate) struct Problem<'a> {
     pub limits: &'a Limits,
     /// Validated settings.
     pub settings: &'a SolverSettings,
+    /// The most steps this solve may take (at most `settings.max_iterations`).
+    pub max_iterations: u32,
 }
 
 /// The model at one admissible point.
@@ -218,10 +220,21 @@ fn step<const R: usize, const N: usize>(
         0.0
     };
     let step = if damping == 0.0 && R == N && set.count == N {
-        // Newton (Eq. 17): J Δ = e.
+        // Newton (Eq. 17): J Δ = e, by Cramer's rule for a well-conditioned 3 × 3 J (the
+        // test is a compile-time constant), by LU otherwise.
         let square = SMatrix::<f64, N, N>::from_fn(|i, k| if i < R { j[(i, k)] } else { 0.0 });
         let rhs = SVector::<f64, N>::from_fn(|i, _| if i < R { e[i] } else { 0.0 });
-        lu_solve(&square, &rhs, ratio)?
+        let cramer = if N == 3 {
+            let square3 = SMatrix::<f64, 3, 3>::from_fn(|i, k| square[(i, k)]);
+            let rhs3 = SVector::<f64, 3>::from_fn(|i, _| rhs[i]);
+            cramer_solve3(&square3, &rhs3, ratio)
+        } else {
+            None
+        };
+        match cramer {
+            Some(x) => SVector::<f64, N>::from_fn(|i, _| x[i]),
+            None => lu_solve(&square, &rhs, ratio)?,
+        }
     } else if R >= set.count {
         // Gauss–Newton / Levenberg–Marquardt: (J_FᵀJ_F + μI) Δ = J_Fᵀe, with the held inputs'
         // rows and columns replaced by s (so their Δ is 0 and the pivot scale is kept).
@@ -354,7 +367,7 @@ pub(crate) fn solve<const R: usize, const N: usize>(
         if set.gradient_sq <= gradient_tolerance_sq * set.jacobian_sq * current.residual_norm_sq {
             break StopReason::Stationary;
         }
-        if iterations >= settings.max_iterations {
+        if iterations >= problem.max_iterations {
             break StopReason::MaxIterations;
         }
         iterations += 1;

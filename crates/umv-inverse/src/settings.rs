@@ -14,8 +14,14 @@ use crate::InverseError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSettings {
-    /// Largest number of steps tried (accepted or rejected), ≥ 1. Default 30.
+    /// Largest number of steps tried (accepted or rejected) in one solve, ≥ 1. Default 30.
     pub max_iterations: u32,
+    /// Largest number of steps a caller that solves more than once per control sample
+    /// spends on that sample over all its solves: the U-model controller gives its restart
+    /// from the box centre only what the warm-started solve left, and keeps the better
+    /// iterate ([`crate::Solver::solve_within`]). A model that is hard to invert then costs
+    /// at most a few times a normal sample. ≥ 1, default 10.
+    pub sample_budget: u32,
     /// Stop when the residual `‖G(u) − x‖₂` is at most this (output units), ≥ 0.
     /// Default 1e-10.
     pub residual_tolerance: f64,
@@ -48,6 +54,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             max_iterations: 30,
+            sample_budget: 10,
             residual_tolerance: 1e-10,
             step_tolerance: 1e-12,
             gradient_tolerance: 1e-12,
@@ -67,11 +74,17 @@ impl SolverSettings {
     ///
     /// [`InverseError::InvalidSetting`] naming the first field out of range.
     pub fn validate(&self) -> Result<(), InverseError> {
-        let checks: [(&'static str, f64, bool, &'static str); 9] = [
+        let checks: [(&'static str, f64, bool, &'static str); 10] = [
             (
                 "max_iterations",
                 f64::from(self.max_iterations),
                 self.max_iterations >= 1,
+                "at least 1",
+            ),
+            (
+                "sample_budget",
+                f64::from(self.sample_budget),
+                self.sample_budget >= 1,
                 "at least 1",
             ),
             (

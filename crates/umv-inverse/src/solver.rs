@@ -124,6 +124,31 @@ impl Solver {
         warm_start: &Vector,
         limits: &Limits,
     ) -> Result<(Vector, SolveReport), InverseError> {
+        self.solve_within(
+            model,
+            target,
+            warm_start,
+            limits,
+            self.settings.max_iterations,
+        )
+    }
+
+    /// [`Solver::solve`] with at most `max_iterations` steps (and never more than the
+    /// settings' `max_iterations`): for a caller sharing a per-sample budget between several
+    /// solves. With `max_iterations = 0` it evaluates the warm start only, and stops there
+    /// with [`StopReason::MaxIterations`] unless that already meets a tolerance.
+    ///
+    /// # Errors
+    ///
+    /// As [`Solver::solve`].
+    pub fn solve_within<M: InputModel + ?Sized>(
+        &self,
+        model: &M,
+        target: &Vector,
+        warm_start: &Vector,
+        limits: &Limits,
+        max_iterations: u32,
+    ) -> Result<(Vector, SolveReport), InverseError> {
         let r = model.output_dim();
         let n = model.input_dim();
         check_dim("model output dimension r", r)?;
@@ -144,6 +169,7 @@ impl Solver {
             warm_start,
             limits,
             settings: &self.settings,
+            max_iterations: max_iterations.min(self.settings.max_iterations),
         };
         match n {
             1 => solve_with_inputs::<1>(r, &problem),

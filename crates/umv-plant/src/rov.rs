@@ -284,6 +284,9 @@ pub struct Rov<const M: usize = 4> {
     /// (M_RB + M_A)⁻¹.
     mass_inverse: Matrix6<f64>,
     has_added_mass: bool,
+    /// Which of M_RB, (M_RB + M_A)⁻¹ and D_l have zero off-diagonal blocks (see
+    /// [`Sparsity`]), for the products of the derivative.
+    sparsity: Sparsity,
     /// Restoring parameters after payload changes.
     restoring: Restoring,
     /// T diag(gains ∘ efficiency).
@@ -320,6 +323,7 @@ impl<const M: usize> Rov<M> {
             rigid_body_mass: params.rigid_body_mass,
             mass_inverse,
             has_added_mass: params.added_mass.iter().any(|v| *v != 0.0),
+            sparsity: Sparsity::of(&params.rigid_body_mass, &mass_inverse, &params.damping),
             restoring: params.restoring,
             thrust_map: params.thruster_configuration,
             efficiency: SVector::repeat(1.0),
@@ -521,6 +525,7 @@ impl<const M: usize> Rov<M> {
         };
         self.rigid_body_mass = rigid_body_mass;
         self.mass_inverse = mass_inverse;
+        self.sparsity = Sparsity::of(&rigid_body_mass, &mass_inverse, &self.params.damping);
         Ok(())
     }
 
@@ -564,8 +569,14 @@ impl<const M: usize> Rov<M> {
         );
 
         // M ν̇ = τ − C_RB(ν)ν − D(ν_r)ν_r − g(η) [− C_A(ν_r)ν_r + M_A ν̇_c].
-        let coriolis = coriolis_from_momenta(&nu, &(self.rigid_body_mass * nu));
-        let damping = self.params.damping.force(&nu_r);
+        let sparsity = self.sparsity;
+        let momenta = mul_blocks(&self.rigid_body_mass, &nu, sparsity.rigid_body_mass);
+        let coriolis = coriolis_from_momenta(&nu, &momenta);
+        let damping = if sparsity.linear_damping {
+            diagonal_damping(&self.params.damping, &nu_r)
+        } else {
+            self.params.damping.force(&nu_r)
+        };
         let mut rhs = tau - coriolis - damping - restoring_force;
         if self.has_added_mass {
             // ν̇_c = [−ω × v_c^b; 0] for a current constant in NED.
@@ -582,7 +593,7 @@ impl<const M: usize> Rov<M> {
             );
             rhs += m_a * nu_c_dot - added_coriolis;
         }
-        let nu_dot = self.mass_inverse * rhs;
+        let nu_dot = mul_blocks(&self.mass_inverse, &rhs, sparsity.mass_inverse);
         RovStateVector::from([
             nu_dot[0],
             nu_dot[1],
@@ -608,6 +619,53 @@ impl<const M: usize> Rov<M> {
         }
         self.thrust_map = t;
     }
+}
+
+/// Which 6 × 6 matrices of the derivative are sparse enough for a shorter product. The
+/// shorter products leave out only terms that are exactly zero, so they give the same sums.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Sparsity {
+    /// M_RB is block diagonal (r_G = 0): M_RB ν is two 3 × 3 products.
+    rigid_body_mass: bool,
+    /// (M_RB + M_A)⁻¹ is block diagonal.
+    mass_inverse: bool,
+    /// D_l is diagonal (Table 2's): D(ν_r) ν_r is element-wise.
+    linear_damping: bool,
+}
+
+impl Sparsity {
+    fn of(rigid_body_mass: &Matrix6<f64>, mass_inverse: &Matrix6<f64>, damping: &Damping) -> Self {
+        let off_diagonal_zero = |m: &Matrix6<f64>, off: fn(usize, usize) -> bool| {
+            (0..6).all(|i| (0..6).all(|j| !off(i, j) || m[(i, j)] == 0.0))
+        };
+        let other_block = |i: usize, j: usize| (i < 3) != (j < 3);
+        Self {
+            rigid_body_mass: off_diagonal_zero(rigid_body_mass, other_block),
+            mass_inverse: off_diagonal_zero(mass_inverse, other_block),
+            linear_damping: off_diagonal_zero(&damping.linear, |i, j| i != j),
+        }
+    }
+}
+
+/// M v, as two 3 × 3 products when `block_diagonal` (M's off-diagonal 3 × 3 blocks are
+/// zero), each row summed in the same column order as the full product.
+#[inline]
+fn mul_blocks(m: &Matrix6<f64>, v: &Vector6<f64>, block_diagonal: bool) -> Vector6<f64> {
+    if !block_diagonal {
+        return m * v;
+    }
+    let upper = m.fixed_view::<3, 3>(0, 0) * v.fixed_rows::<3>(0);
+    let lower = m.fixed_view::<3, 3>(3, 3) * v.fixed_rows::<3>(3);
+    Vector6::new(upper.x, upper.y, upper.z, lower.x, lower.y, lower.z)
+}
+
+/// [`Damping::force`] for a diagonal D_l: `D_l,ii ν_i + d_q,i |ν_i| ν_i` per entry.
+#[inline]
+fn diagonal_damping(damping: &Damping, nu_r: &Vector6<f64>) -> Vector6<f64> {
+    Vector6::from_fn(|i, _| {
+        let v = nu_r[i];
+        damping.linear[(i, i)] * v + damping.quadratic[i] * (v.abs() * v)
+    })
 }
 
 /// (M_RB + M_A)⁻¹ by Cholesky (stack only).
