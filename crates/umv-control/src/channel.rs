@@ -9,6 +9,7 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
+use crate::gate::{GateSettings, InnovationGate, Verdict};
 use crate::{CommandLimits, ControlError, Controller, Diagnostics, MAX_CHANNELS, check_len};
 
 /// A single-input single-output control law for one channel of a [`PerAxis`] controller.
@@ -47,7 +48,11 @@ pub trait ChannelController: Sized {
 ///
 /// Guards: a channel whose reference or measurement is not finite holds its last command,
 /// its state untouched, and [`crate::StepFlags::non_finite_input`] is set (the other
-/// channels keep working: a dropped depth reading does not freeze surge and sway).
+/// channels keep working: a dropped depth reading does not freeze surge and sway). A
+/// channel whose measurement the channel's [`InnovationGate`] rejects does the same and
+/// sets [`crate::StepFlags::gated`]; the innovation is the change of the measurement since
+/// the channel's last accepted one, in output units (an exact repeat, a frozen sensor, is
+/// not judged). So a spike never enters a derivative filter or an integrator.
 /// Every command passes through [`CommandLimits::apply`], so it is finite and inside the
 /// limits; [`crate::StepFlags::saturated`] reports a clip.
 #[derive(Debug, Clone)]
@@ -57,6 +62,10 @@ pub struct PerAxis<C> {
     limits: CommandLimits,
     last_command: Vec<f64>,
     candidate: Vec<f64>,
+    /// One single-channel gate per channel.
+    gates: Vec<InnovationGate>,
+    /// Each channel's last accepted measurement (NaN before the first).
+    accepted: Vec<f64>,
     diagnostics: Diagnostics,
 }
 
@@ -94,8 +103,11 @@ impl<C: ChannelController> PerAxis<C> {
         let mut last_command = alloc::vec![0.0; channels.len()];
         limits.zero_command(&mut last_command);
         let candidate = last_command.clone();
+        let gate = InnovationGate::new(GateSettings::default(), 1)?;
         let mut controller = Self {
             name: String::from(C::NAME),
+            gates: alloc::vec![gate; channels.len()],
+            accepted: alloc::vec![f64::NAN; channels.len()],
             channels,
             limits,
             last_command,
@@ -111,6 +123,23 @@ impl<C: ChannelController> PerAxis<C> {
     pub fn with_name(mut self, name: impl Into<String>) -> Self {
         self.name = name.into();
         self
+    }
+
+    /// Replaces the innovation gate of every channel (by default
+    /// [`GateSettings::default`], in the channels' output units).
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::OutOfRange`] for invalid settings.
+    pub fn with_gate(mut self, settings: GateSettings) -> Result<Self, ControlError> {
+        let gate = InnovationGate::new(settings, 1)?;
+        self.gates.fill(gate);
+        Ok(self)
+    }
+
+    /// The innovation gates, one per channel.
+    pub fn gates(&self) -> &[InnovationGate] {
+        &self.gates
     }
 
     /// The channels, in order.
@@ -152,29 +181,35 @@ impl<C: ChannelController> Controller for PerAxis<C> {
         check_len("measurement", measurement, r)?;
         check_len("command", command, r)?;
         let mut non_finite_input = false;
-        let inputs = reference.iter().zip(measurement);
-        let bounds = self.limits.lower().iter().zip(self.limits.upper());
-        for ((((channel, candidate), &last), (&r_i, &y_i)), (&lower, &upper)) in self
-            .channels
-            .iter_mut()
-            .zip(&mut self.candidate)
-            .zip(&self.last_command)
-            .zip(inputs)
-            .zip(bounds)
-        {
-            *candidate = if r_i.is_finite() && y_i.is_finite() {
-                channel.step(r_i, y_i, lower, upper)
-            } else {
+        let (mut gated, mut recentred) = (false, false);
+        for i in 0..r {
+            let (r_i, y_i) = (reference[i], measurement[i]);
+            self.candidate[i] = self.last_command[i];
+            if !(r_i.is_finite() && y_i.is_finite()) {
                 non_finite_input = true;
-                last
-            };
+                continue;
+            }
+            let accepted = self.accepted[i];
+            let innovation = (accepted.is_finite() && y_i != accepted).then(|| y_i - accepted);
+            let verdict = self.gates[i].judge(&[innovation]);
+            recentred |= verdict == Verdict::Recentred;
+            if !verdict.passes() {
+                gated = true;
+                continue;
+            }
+            self.accepted[i] = y_i;
+            let (lower, upper) = (self.limits.lower()[i], self.limits.upper()[i]);
+            self.candidate[i] = self.channels[i].step(r_i, y_i, lower, upper);
         }
         let saturated = self
             .limits
             .apply(&self.candidate, &self.last_command, command);
         self.last_command.copy_from_slice(command);
         self.diagnostics.flags.non_finite_input = non_finite_input;
+        self.diagnostics.flags.gated = gated;
+        self.diagnostics.flags.gate_recentred = recentred;
         self.diagnostics.flags.saturated = saturated;
+        self.diagnostics.rejected_samples = self.gates.iter().map(InnovationGate::rejected).sum();
         Ok(())
     }
 
@@ -182,6 +217,10 @@ impl<C: ChannelController> Controller for PerAxis<C> {
         for channel in &mut self.channels {
             channel.reset();
         }
+        for gate in &mut self.gates {
+            gate.reset();
+        }
+        self.accepted.fill(f64::NAN);
         self.limits.zero_command(&mut self.last_command);
         let channels = self.diagnostics.channels;
         self.diagnostics = Diagnostics {

@@ -86,6 +86,9 @@ pub struct Diagnostics {
     pub solver_iterations: u32,
     /// Residual norm ‖G(u) − x‖ the inverse stopped at.
     pub solver_residual: f64,
+    /// Samples the innovation gate rejected since construction or reset
+    /// ([`crate::InnovationGate`]; summed over channels for a per-axis controller).
+    pub rejected_samples: u64,
     /// Guards and events of this step.
     pub flags: StepFlags,
 }
@@ -99,6 +102,7 @@ impl Default for Diagnostics {
             regressor_norm_sq: [0.0; MAX_CHANNELS],
             solver_iterations: 0,
             solver_residual: 0.0,
+            rejected_samples: 0,
             flags: StepFlags::default(),
         }
     }
@@ -122,4 +126,9 @@ pub struct StepFlags {
     /// The measurement repeated the previous one exactly (a frozen sensor): the command was
     /// computed from it, but the model did not learn from it.
     pub stale_input: bool,
+    /// The innovation gate rejected the measurement as an outlier: the last safe command
+    /// was held, and the sample entered no filter, integrator or model.
+    pub gated: bool,
+    /// The innovation gate re-centred at this step (a persistent change got through).
+    pub gate_recentred: bool,
 }

@@ -11,10 +11,11 @@ mod limits;
 
 pub use controller::{Controller, Diagnostics, MAX_CHANNELS, StepFlags, check_len};
 pub use error::ControlError;
-pub use limits::CommandLimits;
+pub use limits::{CommandLimits, UNLIMITED_BOUND};
 
 mod channel;
 mod fuzzy;
+mod gate;
 mod heading;
 mod pid;
 mod rate;
@@ -26,6 +27,7 @@ pub use fuzzy::{
     AndOperator, FUZZY_SETS, FuzzyChannel, FuzzyController, FuzzySettings, RULE_TABLE, SET_PEAKS,
     fuzzy_surface,
 };
+pub use gate::{GateSettings, InnovationGate, MAX_GATE_WINDOW, Verdict, WARM_UP};
 pub use heading::{HeadingFrame, earth_to_body};
 pub use pid::{PidChannel, PidController, PidSettings};
 pub use rate::DerivativeSource;

@@ -7,9 +7,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::ControlError;
 
+/// The bound of an unlimited channel ([`CommandLimits::unlimited`]): the largest finite
+/// `f64`, so that a clamped command is always finite.
+pub const UNLIMITED_BOUND: f64 = f64::MAX;
+
 /// Per-channel box limits `lower ≤ u ≤ upper` on a controller's command.
 ///
-/// Limits may be infinite (the paper's unlimited mode) but never NaN, and `lower ≤ upper`.
+/// Every bound is finite and `lower ≤ upper`, so a clamped command is finite; an unlimited
+/// channel (the paper's unlimited mode) has the bounds ±[`UNLIMITED_BOUND`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "LimitsRepr", into = "LimitsRepr")]
 pub struct CommandLimits {
@@ -45,8 +50,9 @@ impl CommandLimits {
     ///
     /// # Errors
     ///
-    /// [`ControlError::InvalidParameter`] when the lengths differ, a bound is NaN, or a
-    /// lower bound exceeds its upper bound.
+    /// [`ControlError::Dimension`] when the lengths differ; [`ControlError::OutOfRange`]
+    /// with the offending bound when a bound is not finite (NaN or ±∞: use
+    /// ±[`UNLIMITED_BOUND`] for an open side) or a lower bound exceeds its upper bound.
     pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, ControlError> {
         if lower.len() != upper.len() {
             return Err(ControlError::Dimension {
@@ -55,11 +61,21 @@ impl CommandLimits {
                 got: upper.len(),
             });
         }
-        for (lo, hi) in lower.iter().zip(&upper) {
-            if lo.is_nan() || hi.is_nan() || lo > hi {
-                return Err(ControlError::InvalidParameter {
-                    name: "command limits",
-                    reason: "each lower bound must be ≤ its upper bound, and neither NaN",
+        for (&lo, &hi) in lower.iter().zip(&upper) {
+            for (name, value) in [("command limits lower", lo), ("command limits upper", hi)] {
+                if !value.is_finite() {
+                    return Err(ControlError::OutOfRange {
+                        name,
+                        value,
+                        expected: "finite (an open side is ±UNLIMITED_BOUND)",
+                    });
+                }
+            }
+            if lo > hi {
+                return Err(ControlError::OutOfRange {
+                    name: "command limits lower",
+                    value: lo,
+                    expected: "≤ its upper bound",
                 });
             }
         }
@@ -70,16 +86,17 @@ impl CommandLimits {
     ///
     /// # Errors
     ///
-    /// [`ControlError::InvalidParameter`] when `bound` is negative or NaN.
+    /// [`ControlError::OutOfRange`] when `bound` is negative or not finite.
     pub fn symmetric(channels: usize, bound: f64) -> Result<Self, ControlError> {
         Self::new(alloc::vec![-bound; channels], alloc::vec![bound; channels])
     }
 
-    /// No limits (±∞) on `channels` channels: the paper's unlimited mode.
+    /// No limits on `channels` channels (the paper's unlimited mode): the bounds
+    /// ±[`UNLIMITED_BOUND`], so every command is still finite.
     pub fn unlimited(channels: usize) -> Self {
         Self {
-            lower: alloc::vec![f64::NEG_INFINITY; channels],
-            upper: alloc::vec![f64::INFINITY; channels],
+            lower: alloc::vec![-UNLIMITED_BOUND; channels],
+            upper: alloc::vec![UNLIMITED_BOUND; channels],
         }
     }
 

@@ -18,7 +18,9 @@
 //! step drives a command that is beyond a limit back towards it. Otherwise $I$ is frozen,
 //! so a long saturation does not wind it up and the loop recovers without the overshoot of
 //! a wound-up integrator. This needs no extra tuning constant (back-calculation needs a
-//! tracking time).
+//! tracking time). $I$ itself is clamped to the command limits: a larger $I$ could not move
+//! the clipped command, so from anywhere it unwinds in at most
+//! $(u_{max} - u_{min}) / (k_i h |e|)$ samples.
 //!
 //! **Bumpless reset**: [`ChannelController::reset`] clears the integrator and the
 //! derivative's memory; the first sample after a reset (or construction) has $D = 0$, so
@@ -157,7 +159,9 @@ impl ChannelController for PidChannel {
             || (command > upper && increment < 0.0)
             || (command < lower && increment > 0.0);
         if integrate && integral.is_finite() {
-            self.integral = integral;
+            // I alone never leaves the command range: beyond it, it could not move the
+            // clipped command, only delay its return (unwinding takes bounded time).
+            self.integral = integral.clamp(lower, upper);
         }
         proportional_derivative + self.integral
     }

@@ -24,7 +24,12 @@ use umv_ident::{Adaptation, OnlineLearner, UModel, UModelConfig};
 use umv_inverse::{InverseError, Limits, PolynomialModel, Solver, SolverSettings};
 
 use crate::controller::{Controller, Diagnostics, check_len};
+use crate::gate::{GateSettings, InnovationGate, Verdict};
 use crate::{CommandLimits, ControlError, MAX_CHANNELS};
+
+/// An IMC filter state beyond this many output scales from zero counts as overflowing and
+/// is re-initialised from the measurement (no vehicle output is a million scales out).
+const STATE_BOUND_SCALED: f64 = 1e6;
 
 /// The IMC filter F between the corrected reference r − E and the model's target.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -60,6 +65,9 @@ pub struct UModelSettings {
     /// Settings of the Newton–Raphson inverse.
     #[serde(default)]
     pub solver: SolverSettings,
+    /// The innovation gate on the mismatch E_k, in scaled output units.
+    #[serde(default)]
+    pub gate: GateSettings,
     /// Sample period h, s.
     pub sample_period_s: f64,
 }
@@ -78,6 +86,7 @@ impl UModelSettings {
             adaptive: true,
             filter: ImcFilter::Identity,
             solver: SolverSettings::default(),
+            gate: GateSettings::default(),
             sample_period_s,
         }
     }
@@ -103,6 +112,7 @@ pub struct UModelController {
     /// y_{k−1}, to recognise a frozen sensor (valid when `measurement_seen`).
     previous_measurement: [f64; MAX_CHANNELS],
     measurement_seen: bool,
+    gate: InnovationGate,
     last_command: Vec<f64>,
     candidate: Vec<f64>,
     diagnostics: Diagnostics,
@@ -115,7 +125,8 @@ impl UModelController {
     ///
     /// [`ControlError::Model`] for an invalid model or adaptation setting,
     /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::InvalidParameter`]
-    /// for an invalid filter or sample period, and [`ControlError::Dimension`] when the limits
+    /// for an invalid filter or sample period, [`ControlError::OutOfRange`] for invalid gate
+    /// settings, and [`ControlError::Dimension`] when the limits
     /// or filter do not match the model's dimensions.
     pub fn new(settings: UModelSettings, limits: CommandLimits) -> Result<Self, ControlError> {
         let h = settings.sample_period_s;
@@ -138,6 +149,7 @@ impl UModelController {
         let scaled_limits = scale_limits(&limits, model.input_scale())?;
         let polynomial = PolynomialModel::new(r, n, model.layout().degree)?;
         let solver = Solver::new(settings.solver)?;
+        let gate = InnovationGate::new(settings.gate, r)?;
         let initial_parameters = model.parameters().to_vec();
         let mut learner = OnlineLearner::new(model, settings.adaptation)?;
         learner.set_adapting(settings.adaptive);
@@ -159,6 +171,7 @@ impl UModelController {
             filter_started: false,
             previous_measurement: [0.0; MAX_CHANNELS],
             measurement_seen: false,
+            gate,
             diagnostics: Diagnostics::default(),
         })
     }
@@ -185,6 +198,11 @@ impl UModelController {
         &self.limits
     }
 
+    /// The innovation gate on the mismatch.
+    pub fn gate(&self) -> &InnovationGate {
+        &self.gate
+    }
+
     /// Starts from given parameters (e.g. a batch fit of an excitation run,
     /// `umv_ident::fit_batch`) instead of the configured initial value; [`Controller::reset`]
     /// returns to them, and leakage and projection are anchored on them.
@@ -200,11 +218,28 @@ impl UModelController {
     }
 
     /// Advances the filter and returns the target of channel `i` for corrected reference `v`.
-    fn filter(&mut self, i: usize, v: f64) -> f64 {
+    /// A state that is not finite or beyond [`STATE_BOUND_SCALED`] output scales is
+    /// re-initialised from the measurement `y`.
+    fn filter(&mut self, i: usize, v: f64, y: f64, output_scale: f64) -> f64 {
         let a = self.filter_pole[i];
-        let x = a * self.filter_state[i] + (1.0 - a) * v;
+        let mut x = a * self.filter_state[i] + (1.0 - a) * v;
+        if !(Float::abs(x / output_scale) <= STATE_BOUND_SCALED) {
+            x = y;
+        }
         self.filter_state[i] = x;
         x
+    }
+
+    /// Judges y_k by its mismatch against the model's prediction, in scaled output units.
+    fn judge(&mut self, measurement: &[f64]) -> Verdict {
+        let predicted = self.learner.next_prediction();
+        let scales = self.learner.model().output_scale();
+        let innovations: [Option<f64>; MAX_CHANNELS] = core::array::from_fn(|i| {
+            let (prediction, (&y, &scale)) =
+                (predicted[i]?, measurement.iter().zip(scales).nth(i)?);
+            Some((y - prediction) / scale)
+        });
+        self.gate.judge(&innovations[..measurement.len()])
     }
 
     /// Loads the frozen model's polynomial in u_k into the inverse's model, row by row: row
@@ -255,15 +290,15 @@ impl UModelController {
         ))
     }
 
-    /// Holds the last safe command (a non-finite measurement or reference).
-    fn hold(&mut self, measurement_finite: bool, command: &mut [f64]) {
-        if !measurement_finite {
+    /// Holds the last safe command (a non-finite measurement or reference, or a gated
+    /// measurement: `measurement_usable = false` lets the learner treat it as missing).
+    fn hold(&mut self, measurement_usable: bool, command: &mut [f64]) {
+        if !measurement_usable {
             self.learner.observe_missing();
         }
         // The held command is what the plant receives, so it is what Φ_k must carry.
         let _committed = self.learner.commit(&self.last_command);
         command.copy_from_slice(&self.last_command);
-        self.diagnostics.flags.non_finite_input = true;
     }
 }
 
@@ -301,6 +336,7 @@ impl Controller for UModelController {
 
         let measurement_finite = measurement.iter().all(|v| v.is_finite());
         if !measurement_finite {
+            self.diagnostics.flags.non_finite_input = true;
             self.hold(false, command);
             return Ok(());
         }
@@ -310,6 +346,21 @@ impl Controller for UModelController {
         // drives the loop, but the model learns neither from it nor from regressors built on
         // it.
         let stale = self.measurement_seen && *measurement == self.previous_measurement[..r];
+        // A gated sample is held like a missing one: it reaches neither the model nor the
+        // mismatch. A stale one is not judged (a frozen sensor's mismatch drifts; it is not
+        // learned from anyway).
+        let verdict = if stale {
+            Verdict::Accepted
+        } else {
+            self.judge(measurement)
+        };
+        self.diagnostics.rejected_samples = self.gate.rejected();
+        self.diagnostics.flags.gate_recentred = verdict == Verdict::Recentred;
+        if !verdict.passes() {
+            self.diagnostics.flags.gated = true;
+            self.hold(false, command);
+            return Ok(());
+        }
         self.previous_measurement[..r].copy_from_slice(measurement);
         self.measurement_seen = true;
         self.diagnostics.flags.stale_input = stale;
@@ -323,7 +374,11 @@ impl Controller for UModelController {
         if let Some(observation) = observation {
             for (i, prediction) in observation.prediction[..r].iter().enumerate() {
                 if let Some(prediction) = prediction {
+                    // An overflowing mismatch (only after a re-centring) is no correction.
                     mismatch[i] = measurement[i] - prediction;
+                    if !mismatch[i].is_finite() {
+                        mismatch[i] = 0.0;
+                    }
                     self.diagnostics.model_output[i] = *prediction;
                 }
             }
@@ -337,6 +392,7 @@ impl Controller for UModelController {
             }
         }
         if !reference.iter().all(|v| v.is_finite()) {
+            self.diagnostics.flags.non_finite_input = true;
             self.hold(true, command);
             return Ok(());
         }
@@ -359,7 +415,8 @@ impl Controller for UModelController {
         let output_scale: [f64; MAX_CHANNELS] =
             core::array::from_fn(|i| model.output_scale().get(i).copied().unwrap_or(1.0));
         for i in 0..r {
-            let x = self.filter(i, reference[i] - mismatch[i]);
+            let v = reference[i] - mismatch[i];
+            let x = self.filter(i, v, measurement[i], output_scale[i]);
             target[i] = x / output_scale[i];
         }
 
@@ -398,6 +455,7 @@ impl Controller for UModelController {
         self.filter_started = false;
         self.filter_state = [0.0; MAX_CHANNELS];
         self.measurement_seen = false;
+        self.gate.reset();
         self.diagnostics = Diagnostics::default();
     }
 
@@ -443,9 +501,10 @@ fn scale_limits(limits: &CommandLimits, input_scale: &[f64]) -> Result<Limits, C
     let n = limits.len();
     let mut lower = [0.0; MAX_CHANNELS];
     let mut upper = [0.0; MAX_CHANNELS];
+    // An unlimited bound divided by a small scale overflows: it stays the largest finite.
     for i in 0..n {
-        lower[i] = limits.lower()[i] / input_scale[i];
-        upper[i] = limits.upper()[i] / input_scale[i];
+        lower[i] = (limits.lower()[i] / input_scale[i]).max(f64::MIN);
+        upper[i] = (limits.upper()[i] / input_scale[i]).min(f64::MAX);
     }
     Ok(Limits::new(&lower[..n], &upper[..n])?)
 }

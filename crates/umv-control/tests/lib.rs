@@ -6,5 +6,6 @@ mod guards;
 mod heading;
 mod pid;
 mod plants;
+mod recovery;
 mod sliding_mode;
 mod umodel;

@@ -18,6 +18,13 @@ pub const MAX_DEGREE: usize = 5;
 pub const MAX_NEURONS: usize = 16;
 /// Largest number of past outputs (lags) in the free response.
 pub const MAX_LAGS: usize = 8;
+/// Smallest signal scale, RBF width or velocity scale a configuration may give.
+pub const MIN_SCALE: f64 = 1e-9;
+/// Largest signal scale, RBF width or velocity scale, and largest magnitude of an RBF
+/// centre, an initial parameter or a saved parameter: beyond these the regressor of an
+/// ordinary measurement underflows or overflows.
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
 /// Largest prediction horizon H, samples (100 s at the paper's 100 Hz): the learner keeps
 /// the last H regressors, so H bounds its memory.
 pub const MAX_HORIZON: usize = 10_000;
@@ -209,7 +216,10 @@ impl UModelConfig {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] naming the first field out of range.
+    /// [`IdentError::InvalidConfig`] naming the first field out of range, or
+    /// [`IdentError::OutOfRange`] naming it with its value when it is finite but absurd: a
+    /// scale or RBF width outside [[`MIN_SCALE`], [`MAX_MAGNITUDE`]], an RBF centre or the
+    /// initial parameter of magnitude beyond [`MAX_MAGNITUDE`].
     pub fn validate(&self) -> Result<(), IdentError> {
         let bad = |field, reason| Err(IdentError::InvalidConfig { field, reason });
         if !(1..=MAX_DIM).contains(&self.outputs) {
@@ -237,6 +247,7 @@ impl UModelConfig {
         if !self.initial_parameter.is_finite() {
             return bad("initial_parameter", "must be finite");
         }
+        check_magnitude("initial_parameter", &[self.initial_parameter])?;
         check_scales("input_scale", &self.input_scale, self.inputs)?;
         check_scales("output_scale", &self.output_scale, self.outputs)?;
         if let Some(rbf) = &self.free_response.rbf {
@@ -246,10 +257,12 @@ impl UModelConfig {
             if rbf.centres.iter().any(|c| !c.is_finite()) {
                 return bad("free_response.rbf.centres", "must be finite");
             }
+            check_magnitude("free_response.rbf.centres", &rbf.centres)?;
             let width = rbf.width_or_spacing();
             if !(width.is_finite() && width > 0.0) {
                 return bad("free_response.rbf.width", "must be finite and positive");
             }
+            check_range("free_response.rbf.width", width)?;
             if rbf.lag > MAX_LAGS {
                 return bad("free_response.rbf.lag", "must be at most 8");
             }
@@ -289,7 +302,32 @@ fn check_scales(field: &'static str, scales: &[f64], len: usize) -> Result<(), I
             reason: "every scale must be finite and positive",
         });
     }
-    Ok(())
+    scales.iter().try_for_each(|&s| check_range(field, s))
+}
+
+/// Requires a positive `value` in [[`MIN_SCALE`], [`MAX_MAGNITUDE`]].
+fn check_range(field: &'static str, value: f64) -> Result<(), IdentError> {
+    if (MIN_SCALE..=MAX_MAGNITUDE).contains(&value) {
+        Ok(())
+    } else {
+        Err(IdentError::OutOfRange {
+            field,
+            value,
+            expected: "between 1e-9 and 1e9",
+        })
+    }
+}
+
+/// Requires every value to have magnitude at most [`MAX_MAGNITUDE`].
+pub(crate) fn check_magnitude(field: &'static str, values: &[f64]) -> Result<(), IdentError> {
+    match values.iter().find(|v| !(v.abs() <= MAX_MAGNITUDE)) {
+        Some(&value) => Err(IdentError::OutOfRange {
+            field,
+            value,
+            expected: "magnitude at most 1e9",
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Where each part of a row's parameter vector θ_ρ (and regressor Φ_ρ) sits, Eq. 12's

@@ -14,6 +14,17 @@ pub enum IdentError {
         /// Why it is invalid.
         reason: &'static str,
     },
+    /// A configuration or saved value is finite but outside the range a model can work
+    /// with (e.g. an RBF centre of 1e308 or a scale of 1e-320).
+    #[error("U-model `{field}` = {value:e} is out of range: expected {expected}")]
+    OutOfRange {
+        /// The offending field, as named in the configuration or saved model.
+        field: &'static str,
+        /// The value it had.
+        value: f64,
+        /// The range it must lie in.
+        expected: &'static str,
+    },
     /// A slice has the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     Dimension {

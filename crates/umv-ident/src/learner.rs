@@ -250,6 +250,33 @@ impl OnlineLearner {
         result.map(|()| observation)
     }
 
+    /// The prediction ŷ_{k|k−H_ρ} = θ_ρ Φ_{k−H_ρ} of the next measurement per row, physical
+    /// units, with the current parameters: what [`observe`](Self::observe) will report in
+    /// [`Observation::prediction`], computed without taking the measurement (for gating it
+    /// first). `None` where `observe` reports none.
+    pub fn next_prediction(&self) -> [Option<f64>; MAX_DIM] {
+        let (p, depth, len) = (
+            self.model.row_len(),
+            self.model.max_horizon(),
+            self.current.len(),
+        );
+        core::array::from_fn(|row| {
+            if row >= self.model.outputs() {
+                return None;
+            }
+            let horizon = self.model.horizon(row);
+            let slot = (self.head + depth - horizon) % depth;
+            if self.ring_filled < horizon || self.ring_missing[slot] {
+                return None;
+            }
+            let start = slot * len + row * p;
+            let phi = &self.ring[start..start + p];
+            let theta = self.model.row_parameters(row);
+            let dot: f64 = theta.iter().zip(phi).map(|(t, f)| t * f).sum();
+            Some(dot * self.model.output_scale()[row])
+        })
+    }
+
     /// Takes a measurement that is finite but known to be stale (a frozen sensor repeating
     /// its last sample): predictions as [`observe`](Self::observe), but no update, and every
     /// regressor whose history holds it still predicts but is never learned from.

@@ -133,7 +133,9 @@ pub struct RobustAdaptation {
     /// σ of the σ-modification: θ ← θ + μ(eΦ − σ(θ − θ₀)).
     #[serde(default)]
     pub leakage: Option<f64>,
-    /// Radius R of the projection that keeps ‖θ_ρ − θ₀,ρ‖ ≤ R for every row.
+    /// Radius R of the projection that keeps ‖θ_ρ − θ₀,ρ‖ ≤ R for every row (`None`: the
+    /// default radius of [`RobustAdaptation::radius`], which scales with the model).
+    /// Projection is always on, so no single sample moves θ by more than 2R.
     #[serde(default)]
     pub projection_radius: Option<f64>,
     /// No update while ‖Φ_ρ,k − Φ_ρ,k−1‖² of every row is below this.
@@ -147,7 +149,28 @@ pub struct RobustAdaptation {
     pub hold_tolerance: Option<f64>,
 }
 
+/// The default projection radius in multiples of max(‖θ₀,ρ‖, √P) (see
+/// [`RobustAdaptation::radius`]).
+pub const DEFAULT_PROJECTION_FACTOR: f64 = 10.0;
+
 impl RobustAdaptation {
+    /// The projection radius of a row whose anchor is `anchor_row` (P entries): the
+    /// configured radius, or by default
+    ///
+    /// ```text
+    /// R_ρ = 10 · max(‖θ₀,ρ‖, √P)
+    /// ```
+    ///
+    /// ten times the anchor's size, or ten scaled units per parameter for an anchor near
+    /// zero (the model works in scaled units, where a parameter of order one is ordinary).
+    pub fn radius(&self, anchor_row: &[f64]) -> f64 {
+        self.projection_radius.unwrap_or_else(|| {
+            let norm = anchor_row.iter().map(|a| a * a).sum::<f64>();
+            let p = anchor_row.len() as f64;
+            DEFAULT_PROJECTION_FACTOR * num_traits::Float::sqrt(norm.max(p))
+        })
+    }
+
     /// Checks every threshold is finite and non-negative (radius positive).
     ///
     /// # Errors

@@ -77,12 +77,12 @@ mod rbf;
 pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch};
 pub use config::{
     FreeResponse, Horizon, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, MAX_HORIZON, MAX_LAGS,
-    MAX_NEURONS, RbfConfig, UModelConfig,
+    MAX_MAGNITUDE, MAX_NEURONS, MIN_SCALE, RbfConfig, UModelConfig,
 };
 pub use error::IdentError;
 pub use history::OutputHistory;
 pub use learner::{Observation, OnlineLearner};
-pub use learning_rate::{Adaptation, LearningRate, RobustAdaptation};
+pub use learning_rate::{Adaptation, DEFAULT_PROJECTION_FACTOR, LearningRate, RobustAdaptation};
 pub use model::UModel;
 pub use nlms::{Nlms, UpdateReport};
 pub use persist::SavedModel;

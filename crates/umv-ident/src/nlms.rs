@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 use num_traits::Float;
 
 use crate::config::MAX_DIM;
-use crate::learning_rate::{Adaptation, LearningRate};
+use crate::learning_rate::{Adaptation, LearningRate, RobustAdaptation};
 use crate::model::{all_finite, check_finite, check_len};
 use crate::{IdentError, UModel};
 
@@ -70,6 +70,10 @@ pub struct Nlms {
     adaptation: Adaptation,
     /// θ₀, the parameters leakage pulls towards and projection is centred on.
     anchor: Vec<f64>,
+    /// The projection radius R_ρ of every row around θ₀ ([`RobustAdaptation::radius`]).
+    radius: [f64; MAX_DIM],
+    /// Entries P of one row.
+    row_len: usize,
     /// The regressor of the previous call, for the excitation gate (kept only with one).
     previous: Vec<f64>,
     has_previous: bool,
@@ -85,9 +89,12 @@ impl Nlms {
     /// [`IdentError::InvalidConfig`] for invalid adaptation constants.
     pub fn new(adaptation: Adaptation, model: &UModel) -> Result<Self, IdentError> {
         adaptation.validate()?;
+        let anchor = model.parameters().to_vec();
         Ok(Self {
+            radius: radii(&adaptation.robust, &anchor, model.row_len()),
+            row_len: model.row_len(),
             adaptation,
-            anchor: model.parameters().to_vec(),
+            anchor,
             previous: model.new_regressor(),
             has_previous: false,
             candidate: model.parameters().to_vec(),
@@ -119,6 +126,7 @@ impl Nlms {
         check_len("anchor", anchor, self.anchor.len())?;
         check_finite("anchor", anchor)?;
         self.anchor.copy_from_slice(anchor);
+        self.radius = radii(&self.adaptation.robust, anchor, self.row_len);
         Ok(())
     }
 
@@ -245,9 +253,7 @@ impl Nlms {
             for (((c, &t), &a), &f) in candidate.iter_mut().zip(theta).zip(anchor).zip(phi_row) {
                 *c = t + step * (error * f - leakage * (t - a));
             }
-            if let Some(radius) = robust.projection_radius {
-                project_onto_ball(candidate, anchor, radius);
-            }
+            project_onto_ball(candidate, anchor, self.radius[row]);
             finite &= all_finite(candidate);
             report.updated[row] = true;
         }
@@ -267,6 +273,15 @@ impl Nlms {
         self.has_previous = true;
         Ok(report)
     }
+}
+
+/// The projection radius of every row of `anchor` (rows of `row_len` entries).
+fn radii(robust: &RobustAdaptation, anchor: &[f64], row_len: usize) -> [f64; MAX_DIM] {
+    let mut radius = [0.0; MAX_DIM];
+    for (r, row) in radius.iter_mut().zip(anchor.chunks_exact(row_len)) {
+        *r = robust.radius(row);
+    }
+    radius
 }
 
 /// ‖a − b‖².

@@ -4,7 +4,7 @@ use alloc::vec::Vec;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::UModelConfig;
+use crate::config::{UModelConfig, check_magnitude};
 use crate::{IdentError, UModel};
 
 /// A model as stored on disk: configuration plus parameters (row after row, as
@@ -30,10 +30,13 @@ impl From<&UModel> for SavedModel {
 impl TryFrom<SavedModel> for UModel {
     type Error = IdentError;
 
-    /// Rebuilds the model, validating the configuration and the parameters.
+    /// Rebuilds the model, validating the configuration (every range of
+    /// [`UModelConfig::validate`]) and the parameters (finite, magnitude at most
+    /// [`crate::MAX_MAGNITUDE`]).
     fn try_from(saved: SavedModel) -> Result<Self, IdentError> {
         let mut model = UModel::new(saved.config)?;
         model.set_parameters(&saved.parameters)?;
+        check_magnitude("parameters", &saved.parameters)?;
         Ok(model)
     }
 }

@@ -75,8 +75,8 @@ pub enum InverseError {
         /// The offending value.
         value: f64,
     },
-    /// A box limit has `lower > upper`, or a NaN bound.
-    #[error("limit {index}: lower {lower} > upper {upper}, or a bound is NaN")]
+    /// A box limit has `lower > upper`, or a bound that is not finite.
+    #[error("limit {index}: lower {lower} > upper {upper}, or a bound is not finite")]
     InvalidLimits {
         /// The input's index.
         index: usize,
@@ -100,5 +100,16 @@ pub enum InverseError {
     EigenvaluesDidNotConverge {
         /// Degree of the polynomial whose roots were sought.
         degree: usize,
+    },
+    /// The companion matrix's eigenvalues came out non-finite (its entries overflowed
+    /// inside the iteration): the polynomial's roots are not representable this way.
+    #[error("a root of the degree-{degree} polynomial came out non-finite ({re} + {im}i)")]
+    NonFiniteRoot {
+        /// The polynomial's degree.
+        degree: usize,
+        /// The root's real part.
+        re: f64,
+        /// The root's imaginary part.
+        im: f64,
     },
 }

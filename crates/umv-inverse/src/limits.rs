@@ -5,8 +5,9 @@ use crate::{InverseError, MAX_DIM, Vector};
 
 /// Box limits `lower ≤ u ≤ upper` on an `n`-input model, in the input's units.
 ///
-/// Validated: `lower_i ≤ upper_i`, no NaN; infinite bounds (`±∞`) leave a side open, and
-/// `lower_i = upper_i` fixes an input.
+/// Validated: every bound finite and `lower_i ≤ upper_i`, so a projected input is always
+/// finite; `lower_i = upper_i` fixes an input, and an open side is ±[`f64::MAX`]
+/// ([`Limits::unbounded`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     dim: usize,
@@ -21,7 +22,8 @@ impl Limits {
     ///
     /// [`InverseError::DimensionMismatch`] if the slices differ in length;
     /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ n ≤ MAX_DIM`;
-    /// [`InverseError::InvalidLimits`] for a NaN bound or `lower[i] > upper[i]`.
+    /// [`InverseError::InvalidLimits`] for a bound that is not finite (NaN or ±∞) or
+    /// `lower[i] > upper[i]`.
     pub fn new(lower: &[f64], upper: &[f64]) -> Result<Self, InverseError> {
         if upper.len() != lower.len() {
             return Err(InverseError::DimensionMismatch {
@@ -33,7 +35,7 @@ impl Limits {
         check_dim("limits dimension n", lower.len())?;
         let mut limits = Self::unbounded(lower.len())?;
         for (index, (&lo, &hi)) in lower.iter().zip(upper).enumerate() {
-            if lo.is_nan() || hi.is_nan() || lo > hi {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                 return Err(InverseError::InvalidLimits {
                     index,
                     lower: lo,
@@ -51,7 +53,7 @@ impl Limits {
     /// # Errors
     ///
     /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ dim ≤ MAX_DIM`;
-    /// [`InverseError::InvalidLimits`] if `bound` is NaN or negative.
+    /// [`InverseError::InvalidLimits`] if `bound` is not finite or negative.
     pub fn symmetric(dim: usize, bound: f64) -> Result<Self, InverseError> {
         check_dim("limits dimension n", dim)?;
         let bounds = [bound; MAX_DIM];
@@ -62,7 +64,8 @@ impl Limits {
         )
     }
 
-    /// No limits on `dim` inputs (`−∞ < u_i < ∞`).
+    /// No limits on `dim` inputs: the bounds ±[`f64::MAX`], every finite input inside, and
+    /// every projected input finite.
     ///
     /// # Errors
     ///
@@ -71,8 +74,8 @@ impl Limits {
         check_dim("limits dimension n", dim)?;
         Ok(Self {
             dim,
-            lower: Vector::repeat(f64::NEG_INFINITY),
-            upper: Vector::repeat(f64::INFINITY),
+            lower: Vector::repeat(f64::MIN),
+            upper: Vector::repeat(f64::MAX),
         })
     }
 

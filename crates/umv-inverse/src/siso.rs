@@ -72,7 +72,9 @@ pub struct SisoSolution {
 /// # Errors
 ///
 /// [`InverseError::NonFiniteVector`] for a non-finite coefficient;
-/// [`InverseError::EigenvaluesDidNotConverge`] if faer's eigenvalue iteration fails.
+/// [`InverseError::EigenvaluesDidNotConverge`] if faer's eigenvalue iteration fails;
+/// [`InverseError::NonFiniteRoot`] if it returns a non-finite root (never a NaN or infinite
+/// root without an error).
 pub fn polynomial_roots(coefficients: &[f64]) -> Result<Vec<ComplexRoot>, InverseError> {
     if let Some((index, &value)) = coefficients
         .iter()
@@ -106,10 +108,23 @@ pub fn polynomial_roots(coefficients: &[f64]) -> Result<Vec<ComplexRoot>, Invers
     let eigenvalues = companion
         .eigenvalues()
         .map_err(|_| InverseError::EigenvaluesDidNotConverge { degree })?;
-    Ok(eigenvalues
+    let roots: Vec<ComplexRoot> = eigenvalues
         .into_iter()
         .map(|z| ComplexRoot { re: z.re, im: z.im })
-        .collect())
+        .collect();
+    // A companion matrix whose entries span most of f64's range can overflow inside the
+    // eigenvalue iteration: its roots are then not roots at all.
+    match roots
+        .iter()
+        .find(|z| !(z.re.is_finite() && z.im.is_finite()))
+    {
+        Some(z) => Err(InverseError::NonFiniteRoot {
+            degree,
+            re: z.re,
+            im: z.im,
+        }),
+        None => Ok(roots),
+    }
 }
 
 /// Solves the SISO `G(u) = target` for a [`PolynomialModel`] with `r = n = 1`: the
@@ -122,7 +137,8 @@ pub fn polynomial_roots(coefficients: &[f64]) -> Result<Vec<ComplexRoot>, Invers
 ///   `limits.dim() = 1`;
 /// - [`InverseError::NonFiniteVector`] for a non-finite `target` or `previous` (or a
 ///   constant term `c − x` that overflows);
-/// - [`InverseError::EigenvaluesDidNotConverge`] from [`polynomial_roots`].
+/// - [`InverseError::EigenvaluesDidNotConverge`] or [`InverseError::NonFiniteRoot`] from
+///   [`polynomial_roots`].
 pub fn solve(
     model: &PolynomialModel,
     target: f64,
@@ -195,7 +211,7 @@ pub fn solve(
     let input = critical
         .iter()
         .map(|z| polish(&derivative, z.re).clamp(lower, upper))
-        .chain([lower, upper].into_iter().filter(|end| end.is_finite()))
+        .chain([lower, upper])
         .chain([held_previous])
         .map(|u| (u, evaluate(q, u).abs()))
         .min_by(|(a, qa), (b, qb)| {

@@ -1,0 +1,260 @@
+//! The innovation gate: a measurement whose innovation is an outlier against the running
+//! robust scale of recent innovations is rejected before it reaches a controller's state.
+//!
+//! Per channel i, with the last `window` accepted innovations ν_i (a fixed-size ring):
+//!
+//! ```text
+//! m_i   = median(ν_i)
+//! s_i   = max(1.4826 · median(|ν_i − m_i|), floor)      robust scale (MAD, Gaussian-consistent)
+//! reject  when  |ν_k,i − m_i| > threshold · s_i  on any channel, or ν_k,i is not finite
+//! ```
+//!
+//! What the innovation is belongs to the controller: the U-model's one-step mismatch
+//! E_k = y_k − ŷ_{k|k−H} in scaled output units, a per-axis baseline's change of the
+//! measurement since its last accepted sample. While a channel's ring holds fewer than
+//! [`WARM_UP`] innovations every sample passes (there is no scale yet). A persistent
+//! change (a real step of the plant or the sensor) must still get through: after
+//! `recentre_after` consecutive rejections the gate re-centres (forgets its rings, accepts
+//! the sample and warms up again). A rejected sample is counted; it never enters the ring.
+//!
+//! Reference: F. R. Hampel (1974), "The influence curve and its role in robust
+//! estimation", *JASA* 69(346), 383–393 (the MAD and the 1.4826 factor); P. J. Huber and
+//! E. M. Ronchetti (2009), *Robust Statistics*, 2nd ed., Wiley, Sec. 5.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{ControlError, MAX_CHANNELS, validate};
+
+/// Largest ring of innovations a gate keeps per channel.
+pub const MAX_GATE_WINDOW: usize = 64;
+
+/// Accepted innovations a channel needs before it is tested (fewer: every sample passes).
+pub const WARM_UP: usize = 8;
+
+/// 1/Φ⁻¹(3/4): the MAD times this estimates the standard deviation of a normal sample.
+const MAD_TO_SIGMA: f64 = 1.4826;
+
+/// Settings of an [`InnovationGate`]: plain data, every field defaulted.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GateSettings {
+    /// Whether the gate is on (off: every sample passes).
+    pub enabled: bool,
+    /// The gate's half-width in robust scales (`threshold · s_i`), finite and > 0.
+    pub threshold: f64,
+    /// The smallest robust scale s_i, in the innovation's units (a U-model's scaled output
+    /// units; a baseline's output units), finite and > 0: a noiseless loop has a MAD near
+    /// zero and would otherwise reject every small change.
+    pub floor: f64,
+    /// Innovations kept per channel, `WARM_UP..=MAX_GATE_WINDOW`.
+    pub window: usize,
+    /// Consecutive rejections after which the gate re-centres, ≥ 1.
+    pub recentre_after: u32,
+}
+
+impl Default for GateSettings {
+    /// On, 6 robust scales with a floor of 0.1, 32 innovations, re-centring after 50
+    /// consecutive rejections (0.5 s at 100 Hz).
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            threshold: 6.0,
+            floor: 0.1,
+            window: 32,
+            recentre_after: 50,
+        }
+    }
+}
+
+impl GateSettings {
+    /// The gate switched off.
+    pub fn disabled() -> Self {
+        Self {
+            enabled: false,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every setting.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::OutOfRange`] naming the first invalid setting.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        validate::positive("gate.threshold", self.threshold)?;
+        validate::positive("gate.floor", self.floor)?;
+        if !(WARM_UP..=MAX_GATE_WINDOW).contains(&self.window) {
+            return Err(ControlError::OutOfRange {
+                name: "gate.window",
+                value: self.window as f64,
+                expected: "between 8 and 64",
+            });
+        }
+        if self.recentre_after == 0 {
+            return Err(ControlError::OutOfRange {
+                name: "gate.recentre_after",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What the gate decided for one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The sample is consistent with the recent innovations (or the gate is warming up).
+    Accepted,
+    /// The sample is an outlier: the caller must hold, not learn from it.
+    Rejected,
+    /// The sample was an outlier after `recentre_after − 1` others in a row: the gate took
+    /// it as a persistent change, forgot its rings and accepted it.
+    Recentred,
+}
+
+impl Verdict {
+    /// Whether the caller may use the sample.
+    pub fn passes(self) -> bool {
+        self != Self::Rejected
+    }
+}
+
+/// The innovation gate on up to [`MAX_CHANNELS`] channels (module docs). Fixed-size: it
+/// allocates nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InnovationGate {
+    settings: GateSettings,
+    channels: usize,
+    ring: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
+    filled: [usize; MAX_CHANNELS],
+    head: [usize; MAX_CHANNELS],
+    consecutive: u32,
+    rejected: u64,
+    recentred: u64,
+}
+
+impl InnovationGate {
+    /// A gate on `channels` channels.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlError::OutOfRange`] for invalid settings, [`ControlError::Dimension`] for
+    /// more than [`MAX_CHANNELS`] channels.
+    pub fn new(settings: GateSettings, channels: usize) -> Result<Self, ControlError> {
+        settings.validate()?;
+        if channels > MAX_CHANNELS {
+            return Err(ControlError::Dimension {
+                what: "gate channels (at most 6)",
+                expected: MAX_CHANNELS,
+                got: channels,
+            });
+        }
+        Ok(Self {
+            settings,
+            channels,
+            ring: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
+            filled: [0; MAX_CHANNELS],
+            head: [0; MAX_CHANNELS],
+            consecutive: 0,
+            rejected: 0,
+            recentred: 0,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &GateSettings {
+        &self.settings
+    }
+
+    /// Samples rejected since construction or [`reset`](Self::reset).
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// Times the gate re-centred since construction or [`reset`](Self::reset).
+    pub fn recentred(&self) -> u64 {
+        self.recentred
+    }
+
+    /// Rejections in a row up to now.
+    pub fn consecutive_rejections(&self) -> u32 {
+        self.consecutive
+    }
+
+    /// Judges one sample's innovations (`None`: the channel has none at this sample and is
+    /// neither tested nor recorded) and records the accepted ones.
+    pub fn judge(&mut self, innovations: &[Option<f64>]) -> Verdict {
+        if !self.settings.enabled {
+            return Verdict::Accepted;
+        }
+        let channels = self.channels.min(innovations.len());
+        let outlier = (0..channels)
+            .any(|i| innovations[i].is_some_and(|nu| !nu.is_finite() || self.is_outlier(i, nu)));
+        let verdict = if !outlier {
+            self.consecutive = 0;
+            Verdict::Accepted
+        } else {
+            self.rejected += 1;
+            self.consecutive += 1;
+            if self.consecutive < self.settings.recentre_after {
+                return Verdict::Rejected;
+            }
+            self.consecutive = 0;
+            self.recentred += 1;
+            self.filled = [0; MAX_CHANNELS];
+            self.head = [0; MAX_CHANNELS];
+            Verdict::Recentred
+        };
+        for (i, nu) in innovations.iter().enumerate().take(channels) {
+            if let Some(nu) = nu.filter(|nu| nu.is_finite()) {
+                self.push(i, nu);
+            }
+        }
+        verdict
+    }
+
+    /// Forgets every innovation and count.
+    pub fn reset(&mut self) {
+        self.filled = [0; MAX_CHANNELS];
+        self.head = [0; MAX_CHANNELS];
+        self.consecutive = 0;
+        self.rejected = 0;
+        self.recentred = 0;
+    }
+
+    /// Whether the finite innovation `nu` of channel `i` lies beyond the gate.
+    fn is_outlier(&self, i: usize, nu: f64) -> bool {
+        let filled = self.filled[i];
+        if filled < WARM_UP {
+            return false;
+        }
+        let mut scratch = [0.0; MAX_GATE_WINDOW];
+        let values = &mut scratch[..filled];
+        values.copy_from_slice(&self.ring[i][..filled]);
+        let centre = median(values);
+        for v in values.iter_mut() {
+            *v = (*v - centre).abs();
+        }
+        let scale = (MAD_TO_SIGMA * median(values)).max(self.settings.floor);
+        // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
+        (nu - centre).abs() > self.settings.threshold * scale
+    }
+
+    /// Records an accepted innovation: until the ring is full `head == filled`, so the
+    /// valid entries are always `ring[i][..filled]`.
+    fn push(&mut self, i: usize, nu: f64) {
+        let window = self.settings.window;
+        let head = self.head[i];
+        self.ring[i][head] = nu;
+        self.head[i] = if head + 1 == window { 0 } else { head + 1 };
+        self.filled[i] = (self.filled[i] + 1).min(window);
+    }
+}
+
+/// The (upper) median of a non-empty slice of finite values; reorders the slice.
+fn median(values: &mut [f64]) -> f64 {
+    let middle = values.len() / 2;
+    let (_, value, _) = values.select_nth_unstable_by(middle, f64::total_cmp);
+    *value
+}
