@@ -275,7 +275,6 @@ fn umodel_settings(vehicle: Vehicle, adaptive: bool) -> UModelSettings {
         filter,
         solver: SolverSettings::default(),
         gate: umv_control::GateSettings::default(),
-        sample_period_s: H,
     }
 }
 
@@ -284,7 +283,7 @@ fn umodel_settings(vehicle: Vehicle, adaptive: bool) -> UModelSettings {
 fn batch_fit(vehicle: Vehicle) -> Vec<f64> {
     let limits = vehicle.limits();
     let controller =
-        UModelController::new(umodel_settings(vehicle, false), limits.clone()).expect("valid");
+        UModelController::new(umodel_settings(vehicle, false), H, limits.clone()).expect("valid");
     let amplitude = limits.upper().to_vec();
     let signal = ExcitationSignal::RandomSteps {
         amplitude,
@@ -350,7 +349,7 @@ impl Under {
 fn build(vehicle: Vehicle, kind: Kind, fit: &[f64]) -> Under {
     let limits = vehicle.limits();
     let umodel = |adaptive| {
-        let mut c = UModelController::new(umodel_settings(vehicle, adaptive), limits.clone())
+        let mut c = UModelController::new(umodel_settings(vehicle, adaptive), H, limits.clone())
             .expect("valid");
         c.set_initial_parameters(fit).expect("fitted θ");
         Under::UModel(Box::new(c))
