@@ -2,7 +2,7 @@
 //! out. The ROV is driven through its allocator with a shared auto-heading loop.
 
 use nalgebra::{SVector, Vector3, Vector6};
-use umv_control::CommandLimits;
+use umv_control::{CommandLimits, UNLIMITED_BOUND};
 use umv_plant::{
     Allocator, Bilinear, PayloadChange, Plant, Rov, RovParams, RovUncertainty, Usv3Dof, UsvPaper,
 };
@@ -132,9 +132,12 @@ impl Vehicle {
     ///
     /// [`SimError::Control`] if the plant's limits do not form a valid box.
     pub fn command_limits(&self, spec: &PlantSpec) -> Result<CommandLimits, SimError> {
-        let bound = |limit: Option<f64>| limit.unwrap_or(f64::INFINITY);
+        // An unlimited channel (the paper's mode) is bounded at ±UNLIMITED_BOUND, so that
+        // every command stays finite.
+        let bound = |limit: Option<f64>| limit.unwrap_or(UNLIMITED_BOUND);
         let symmetric = |bounds: &[f64]| {
-            CommandLimits::new(bounds.iter().map(|b| -b).collect(), bounds.to_vec())
+            let bounds: Vec<f64> = bounds.iter().map(|b| b.min(UNLIMITED_BOUND)).collect();
+            CommandLimits::new(bounds.iter().map(|b| -b).collect(), bounds)
         };
         Ok(match (self, spec) {
             (Self::Rov(rov), _) => symmetric(&rov_demand_limits(rov.thrust_limit_n))?,
@@ -143,7 +146,7 @@ impl Vehicle {
                 bound(usv.params().thruster_command_limit),
             ])?,
             (Self::Usv3Dof(_), PlantSpec::Usv3Dof(spec)) => {
-                let limits = spec.force_limits.unwrap_or([f64::INFINITY; 2]);
+                let limits = spec.force_limits.unwrap_or([UNLIMITED_BOUND; 2]);
                 symmetric(&limits)?
             }
             (Self::Bilinear(_), PlantSpec::Bilinear(spec)) => {
