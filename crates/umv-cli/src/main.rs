@@ -1,7 +1,7 @@
 //! `umv`: reproduce the U-model marine-robotics paper, and run, compare, tune and sweep
 //! controllers on the ROV and USV models.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
@@ -163,9 +163,9 @@ fn controller_toml(spec: &ControllerSpec) -> Result<String> {
 /// The link prefix from the folder of `file` to `folder`, with a trailing `/`:
 /// `docs/REPRODUCTION.md` and `results` give `../results/`. Relative paths are taken from
 /// the current folder; when no relative link exists, `folder` as given (made absolute).
-fn relative_prefix(file: &std::path::Path, folder: &std::path::Path) -> Result<String> {
+fn relative_prefix(file: &Path, folder: &Path) -> Result<String> {
     let here = std::env::current_dir()?;
-    let from = here.join(file.parent().unwrap_or(std::path::Path::new("")));
+    let from = here.join(file.parent().unwrap_or(Path::new("")));
     let to = here.join(folder);
     let link = pathdiff::diff_paths(&to, &from).unwrap_or(to);
     let link = link.to_string_lossy().replace('\\', "/");
@@ -204,7 +204,7 @@ fn one_line(err: &anyhow::Error) -> String {
 }
 
 /// Reads a scenario file, validates its data and builds its plant and controllers once.
-fn load(path: &std::path::Path) -> Result<Scenario> {
+fn load(path: &Path) -> Result<Scenario> {
     let scenario = Scenario::from_file(path)?;
     umv_sim::check(&scenario, &path.display().to_string())?;
     Ok(scenario)
@@ -242,112 +242,121 @@ fn execute(command: Command) -> Result<()> {
             out,
             no_plots,
             docs,
-        } => {
-            let spinner = indicatif::ProgressBar::new_spinner();
-            spinner.set_message("running the paper's experiments with every controller");
-            spinner.enable_steady_tick(std::time::Duration::from_millis(120));
-            let started = std::time::Instant::now();
-            let reproduction = umv_sim::reproduction::run()?;
-            let ran = started.elapsed();
-            spinner.set_message(format!("writing results to {}", out.display()));
-            let written = umv_report::figures::write(&reproduction, &out, !no_plots)?;
-            if let Some(docs) = docs {
-                let prefix = relative_prefix(&docs, &out)?;
-                let report = umv_report::report::report_markdown(&reproduction, &prefix);
-                umv_report::output::write_atomic(&docs, report.as_bytes())?;
-            }
-            spinner.finish_and_clear();
-            let runs: usize = reproduction
-                .experiments
-                .iter()
-                .map(|e| e.comparison.runs.len())
-                .sum();
-            println!(
-                "{} runs in {:.2} s; {} files written to {} (report: {})",
-                runs,
-                ran.as_secs_f64(),
-                written.len(),
-                out.display(),
-                out.join("REPORT.md").display()
-            );
-            Ok(())
-        }
+        } => reproduce(&out, no_plots, docs.as_deref()),
         Command::Run {
             scenario,
             controller,
             out,
-        } => {
-            let scenario = load(&scenario)?;
-            let names: Vec<String> = match controller {
-                Some(name) => vec![name],
-                None => scenario
-                    .controllers
-                    .iter()
-                    .map(|c| c.name().to_string())
-                    .collect(),
-            };
-            for name in names {
-                let run = umv_sim::run_one(&scenario, &name, &RunOptions::default())?;
-                let path = out.join(format!("{}_{}.csv", scenario.name, name));
-                umv_report::output::write_atomic(
-                    &path,
-                    &umv_report::output::record_csv(&run.record)?,
-                )?;
-                println!(
-                    "{}: {} samples -> {}",
-                    name,
-                    run.record.samples(),
-                    path.display()
-                );
-            }
-            Ok(())
-        }
+        } => run(&scenario, controller, &out),
         Command::Tune {
             scenario,
             controller,
             budget,
-        } => {
-            let scenario = load(&scenario)?;
-            let bar = Bar::new(
-                budget,
-                "{msg} [{bar:30}] {pos}/{len} evaluations",
-                format!("tuning {controller}"),
-            )?;
-            let tuned = umv_sim::tuning::tune(&scenario, &controller, budget, &bar)?;
-            bar.bar.finish_and_clear();
-            let name = tuned.spec.name().to_string();
-            let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
-            eprintln!(
-                "{controller}: objective {:.4e} -> {name}: {objective:.4e}",
-                tuned.start_objective
-            );
-            match scenario.controller(&name) {
-                Ok(stored) if *stored == tuned.spec => {
-                    eprintln!("the scenario's `{name}` is exactly this result (reproduced)");
-                }
-                Ok(_) => eprintln!("the scenario's `{name}` differs from this result"),
-                Err(_) => eprintln!("the scenario has no `{name}` yet"),
-            }
-            println!("{}", controller_toml(&tuned.spec)?);
-            Ok(())
-        }
+        } => tune(&scenario, &controller, budget),
         Command::Sweep(args) => sweep(args),
-        Command::Compare { scenario } => {
-            let scenario = load(&scenario)?;
-            let comparison = umv_sim::compare(&scenario, &RunOptions::default())
-                .context("running the comparison")?;
-            for (t, table) in scenario.tables.iter().enumerate() {
-                println!("{}: {}\n", table.name, table.title);
-                println!("{}\n", mse_table(table, &comparison.runs, t));
-            }
-            for run in &comparison.runs {
-                if let Some(failure) = &run.record.failure {
-                    println!("{} stopped {failure}", run.controller);
-                }
-            }
-            Ok(())
+        Command::Compare { scenario } => compare(&scenario),
+    }
+}
+
+/// `umv reproduce`: every experiment of the paper, its files, and the report.
+fn reproduce(out: &Path, no_plots: bool, docs: Option<&Path>) -> Result<()> {
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message("running the paper's experiments with every controller");
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    let started = std::time::Instant::now();
+    let reproduction = umv_sim::reproduction::run()?;
+    let ran = started.elapsed();
+    spinner.set_message(format!("writing results to {}", out.display()));
+    let written = umv_report::figures::write(&reproduction, &out, !no_plots)?;
+    if let Some(docs) = docs {
+        let prefix = relative_prefix(&docs, &out)?;
+        let report = umv_report::report::report_markdown(&reproduction, &prefix);
+        umv_report::output::write_atomic(&docs, report.as_bytes())?;
+    }
+    spinner.finish_and_clear();
+    let runs: usize = reproduction
+        .experiments
+        .iter()
+        .map(|e| e.comparison.runs.len())
+        .sum();
+    println!(
+        "{} runs in {:.2} s; {} files written to {} (report: {})",
+        runs,
+        ran.as_secs_f64(),
+        written.len(),
+        out.display(),
+        out.join("REPORT.md").display()
+    );
+    Ok(())
+}
+
+/// `umv run`: one controller of a scenario (or all), each run's time series as CSV.
+fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
+    let scenario = load(&scenario)?;
+    let names: Vec<String> = match controller {
+        Some(name) => vec![name],
+        None => scenario
+            .controllers
+            .iter()
+            .map(|c| c.name().to_string())
+            .collect(),
+    };
+    for name in names {
+        let run = umv_sim::run_one(&scenario, &name, &RunOptions::default())?;
+        let path = out.join(format!("{}_{}.csv", scenario.name, name));
+        umv_report::output::write_atomic(&path, &umv_report::output::record_csv(&run.record)?)?;
+        println!(
+            "{}: {} samples -> {}",
+            name,
+            run.record.samples(),
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// `umv tune`: the documented search from one controller, its `[[controllers]]` entry.
+fn tune(scenario: &Path, controller: &str, budget: usize) -> Result<()> {
+    let scenario = load(&scenario)?;
+    let bar = Bar::new(
+        budget,
+        "{msg} [{bar:30}] {pos}/{len} evaluations",
+        format!("tuning {controller}"),
+    )?;
+    let tuned = umv_sim::tuning::tune(&scenario, &controller, budget, &bar)?;
+    bar.bar.finish_and_clear();
+    let name = tuned.spec.name().to_string();
+    let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
+    eprintln!(
+        "{controller}: objective {:.4e} -> {name}: {objective:.4e}",
+        tuned.start_objective
+    );
+    match scenario.controller(&name) {
+        Ok(stored) if *stored == tuned.spec => {
+            eprintln!("the scenario's `{name}` is exactly this result (reproduced)");
+        }
+        Ok(_) => eprintln!("the scenario's `{name}` differs from this result"),
+        Err(_) => eprintln!("the scenario has no `{name}` yet"),
+    }
+    println!("{}", controller_toml(&tuned.spec)?);
+    Ok(())
+}
+
+/// `umv compare`: every controller of a scenario, its tables as Markdown.
+fn compare(scenario: &Path) -> Result<()> {
+    let scenario = load(&scenario)?;
+    let comparison =
+        umv_sim::compare(&scenario, &RunOptions::default()).context("running the comparison")?;
+    for (t, table) in scenario.tables.iter().enumerate() {
+        println!("{}: {}\n", table.name, table.title);
+        println!("{}\n", mse_table(table, &comparison.runs, t));
+    }
+    for run in &comparison.runs {
+        if let Some(failure) = &run.record.failure {
+            println!("{} stopped {failure}", run.controller);
         }
     }
+    Ok(())
 }
 
 /// Table `t` of every run as an aligned Markdown table: a row per controller, a column per
@@ -384,6 +393,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?;
         let merged = report::merge(tables)?;
+        let _held = umv_report::HeldFolder::acquire(&out, &[])?;
         let name = merged
             .rows
             .first()
@@ -416,7 +426,9 @@ fn sweep(args: SweepArgs) -> Result<()> {
         controllers: args.controllers,
         keep_records: args.records,
     };
-    let records = out.join("records");
+    // Writable, ours alone, and clear of an earlier killed sweep's debris, before any run.
+    let held = umv_report::HeldFolder::acquire(&out, &["records"])?;
+    let records = held.path().join("records");
     let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
     let total = options.shard.runs(runs).count() * controllers;
     let bar = Bar::new(
@@ -458,8 +470,8 @@ fn sweep(args: SweepArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::{one_line, relative_prefix};
+    use Path;
     use anyhow::Context;
-    use std::path::Path;
 
     #[test]
     fn an_error_reads_as_one_line_without_repeats() {

@@ -33,6 +33,15 @@ pub enum ReportError {
         /// What is wrong with it.
         reason: String,
     },
+    /// Another process is writing into the folder.
+    #[error(
+        "{path}: another process is writing into this folder (it holds {path}/.umv.lock); \
+         wait for it or choose another folder"
+    )]
+    Busy {
+        /// The folder.
+        path: PathBuf,
+    },
 }
 
 impl ReportError {

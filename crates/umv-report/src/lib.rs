@@ -16,6 +16,7 @@
 
 mod error;
 pub mod figures;
+mod folder;
 mod format;
 pub mod output;
 pub mod plots;
@@ -24,5 +25,6 @@ pub mod report;
 pub mod sweep;
 
 pub use error::ReportError;
+pub use folder::{HeldFolder, LOCK_FILE, TEMP_PREFIX};
 pub use format::format_mse;
 pub use quantile::quantile;

@@ -22,6 +22,8 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(folder).map_err(|err| ReportError::io(folder, err))?;
     let mut builder = tempfile::Builder::new();
+    // Named so that a held folder recognises the debris of an interrupted write.
+    builder.prefix(crate::folder::TEMP_PREFIX);
     // Results are for everyone to read, as a plainly created file would be.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));

@@ -15,7 +15,14 @@ use crate::format::format_mse;
 use crate::quantile::quantile;
 
 /// The leading columns of a sweep CSV, before the parameters.
-const LEADING: [&str; 5] = ["scenario", "sweep_seed", "run", "seed", "controller"];
+const LEADING: [&str; 6] = [
+    "scenario",
+    "sweep_seed",
+    "sweep_runs",
+    "run",
+    "seed",
+    "controller",
+];
 /// The columns between the parameters and the per-channel metrics.
 const MIDDLE: [&str; 7] = [
 "fault",
@@ -71,6 +78,7 @@ pub fn to_csv(table: &SweepTable) -> Result<Vec<u8>, ReportError> {
         record.extend([
             row.scenario.clone(),
             row.sweep_seed.to_string(),
+            row.sweep_runs.to_string(),
             row.run.to_string(),
             row.seed.to_string(),
             row.controller.clone(),
@@ -172,9 +180,10 @@ pub fn from_csv(bytes: &[u8], path: &Path) -> Result<SweepTable, ReportError> {
         rows.push(RunRow {
             scenario: field(0).to_string(),
             sweep_seed: count(1)?,
-            run: count(2)? as usize,
-            seed: count(3)?,
-            controller: field(4).to_string(),
+            sweep_runs: count(2)? as usize,
+            run: count(3)? as usize,
+            seed: count(4)?,
+            controller: field(5).to_string(),
             parameters: numbers(LEADING.len(), p)?,
             fault: field(m).to_string(),
             fault_time_s: number(m + 1)?,
@@ -200,9 +209,10 @@ pub fn from_csv(bytes: &[u8], path: &Path) -> Result<SweepTable, ReportError> {
 ///
 /// # Errors
 ///
-/// [`ReportError::Results`] naming the shard when the shards have different columns,
-/// scenarios or sweep seeds, when a (run, controller) pair appears twice, or when the
-/// merged runs are not 0..n with the same controllers in every run.
+/// [`ReportError::Results`] naming the shard when the shards have different columns, and
+/// both shards when they come from different sweeps (scenario, sweep seed or run count N),
+/// when a (run, controller) pair appears twice, or when the merged runs are not 0..N with
+/// the same controllers in every run.
 pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable, ReportError> {
     let mut shards = shards.into_iter();
     let (first_path, mut merged) = shards.next().ok_or_else(|| ReportError::Results {
@@ -213,31 +223,44 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
         path: path.to_path_buf(),
         reason,
     };
-    let identity = |row: &RunRow| (row.scenario.clone(), row.sweep_seed);
-    let expected = merged.rows.first().map(identity);
+    let sweep_of = |row: &RunRow| {
+        format!(
+            "scenario `{}`, seed {}, {} runs",
+            row.scenario, row.sweep_seed, row.sweep_runs
+        )
+    };
+    let differing = |table: &SweepTable, sweep: &str| {
+        table.rows.iter().map(sweep_of).find(|other| other != sweep)
+    };
+    let expected = merged.rows.first().map(sweep_of).unwrap_or_default();
+    if let Some(other) = differing(&merged, &expected) {
+        return Err(bad(
+            &first_path,
+            format!("its rows come from two sweeps: {expected} and {other}"),
+        ));
+    }
     for (path, shard) in shards {
         if shard.parameter_names != merged.parameter_names
             || shard.channel_names != merged.channel_names
         {
             return Err(bad(
                 &path,
-                "its columns differ from the first shard's".into(),
+                format!(
+                    "its columns differ from those of {}",
+                    first_path.display()
+                ),
+            ));
+        }
+        if let Some(other) = differing(&shard, &expected) {
+            return Err(bad(
+                &path,
+                format!(
+                    "comes from another sweep than {}: {other} against {expected}",
+                    first_path.display()
+                ),
             ));
         }
         merged.rows.extend(shard.rows);
-    }
-    if let Some(row) = merged
-        .rows
-        .iter()
-        .find(|row| Some(identity(row)) != expected)
-    {
-        return Err(bad(
-            &first_path,
-            format!(
-                "the shards come from different sweeps (scenario `{}`, seed {} against {:?})",
-                row.scenario, row.sweep_seed, expected
-            ),
-        ));
     }
     // Stable: each run's rows keep their shard's controller order.
     merged.rows.sort_by_key(|row| row.run);
@@ -245,7 +268,7 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
     for row in merged.rows.iter().take_while(|row| row.run == 0) {
         controllers.push(&row.controller);
     }
-    let runs = merged.rows.len() / controllers.len().max(1);
+    let runs = merged.rows.first().map_or(0, |row| row.sweep_runs);
     let complete = !controllers.is_empty()
         && merged.rows.len() == runs * controllers.len()
         && merged.rows.iter().enumerate().all(|(k, row)| {
@@ -255,9 +278,10 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
     if !complete {
         return Err(bad(
             &first_path,
-            "the merged runs are not 0..n with the same controllers in each (a shard is \
-             missing or repeated?)"
-                .into(),
+            format!(
+                "the merged runs are not 0..{runs} with the same controllers in each (a \
+                 shard is missing or repeated?)"
+            ),
         ));
     }
     Ok(merged)

@@ -38,6 +38,8 @@ pub struct RunRow {
     pub scenario: String,
     /// The sweep seed S.
     pub sweep_seed: u64,
+    /// Runs per controller in the whole sweep N (of which a shard computes some).
+    pub sweep_runs: usize,
     /// The run index i.
     pub run: usize,
     /// The run seed s_i.
@@ -268,7 +270,7 @@ pub fn run(
                 scenario,
                 spec,
                 &reference,
-                options.seed,
+                (options.seed, options.runs),
                 draw,
                 name,
                 controller,
@@ -297,7 +299,7 @@ fn run_draw(
     scenario: &Scenario,
     spec: &SweepSpec,
     reference: &Reference,
-    sweep_seed: u64,
+    (sweep_seed, sweep_runs): (u64, usize),
     draw: &Draw,
     name: &str,
     controller: BoxedController,
@@ -314,6 +316,7 @@ fn run_draw(
     let mut row = RunRow {
         scenario: scenario.name.clone(),
         sweep_seed,
+        sweep_runs,
         run: draw.run,
         seed: draw.seed,
         controller: name.to_string(),

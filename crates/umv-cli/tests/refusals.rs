@@ -1,0 +1,134 @@
+//! The command line refuses nonsense before it computes: the exit code is 1, and the
+//! message names the file, the field, the line and column, or the folder.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs `umv` with `args` in the workspace root.
+fn umv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_umv"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the umv binary runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The exit code and standard error of a refused call.
+fn refused(args: &[&str]) -> String {
+    let output = umv(args);
+    let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+    stderr
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().expect("a UTF-8 path")
+}
+
+#[test]
+fn zero_runs_and_a_controller_named_twice_are_refused() {
+    let out = tempfile::tempdir().expect("a folder");
+    let stderr = refused(&[
+        "sweep",
+        "scenarios/usv_sweep.toml",
+        "--runs",
+        "0",
+        "--out",
+        path_str(out.path()),
+    ]);
+    assert!(stderr.contains("--runs 0"), "{stderr}");
+    let stderr = refused(&[
+        "sweep",
+        "scenarios/usv_sweep.toml",
+        "--runs",
+        "1",
+        "--controllers",
+        "pid,pid",
+        "--out",
+        path_str(out.path()),
+    ]);
+    assert!(stderr.contains("`pid` is named twice"), "{stderr}");
+    assert!(
+        std::fs::read_dir(out.path()).expect("the folder").next().is_none(),
+        "nothing may be written before a refusal"
+    );
+}
+
+#[test]
+fn a_sweep_into_a_folder_another_sweep_holds_is_refused() {
+    let out = tempfile::tempdir().expect("a folder");
+    let _held = umv_report::HeldFolder::acquire(out.path(), &[]).expect("free");
+    let stderr = refused(&[
+        "sweep",
+        "scenarios/usv_sweep.toml",
+        "--runs",
+        "1",
+        "--controllers",
+        "pid",
+        "--out",
+        path_str(out.path()),
+    ]);
+    assert!(stderr.contains("another process is writing"), "{stderr}");
+}
+
+#[test]
+fn a_scenario_error_names_the_file_the_field_the_line_and_the_column() {
+    let dir = tempfile::tempdir().expect("a folder");
+    let text = std::fs::read_to_string(root().join("scenarios/usv_paper.toml"))
+        .expect("the shipped scenario")
+        .replacen("duration_s = 240.0", "duration_s = -1e300", 1);
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("duration_s"))
+        .expect("the line")
+        + 1;
+    let file = dir.path().join("bad.toml");
+    std::fs::write(&file, text).expect("written");
+    let stderr = refused(&["compare", path_str(&file)]);
+    let expected = format!("{}:{line}:14: `duration_s`: -1e300", file.display());
+    assert!(stderr.contains(&expected), "{stderr}\nexpected {expected}");
+}
+
+#[test]
+fn shards_of_different_sweeps_do_not_merge() {
+    let out = tempfile::tempdir().expect("a folder");
+    let shard = |runs: &str, index: &str| {
+        let output = umv(&[
+            "sweep",
+            "scenarios/usv_sweep.toml",
+            "--runs",
+            runs,
+            "--shard",
+            &format!("{index}/2"),
+            "--controllers",
+            "pid",
+            "--out",
+            path_str(out.path()),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        out.path().join(format!("runs-shard-{index}-of-2.csv"))
+    };
+    let first = shard("4", "0");
+    let second = shard("3", "1");
+    let merged = out.path().join("merged");
+    let stderr = refused(&[
+        "sweep",
+        "merge",
+        path_str(&merged),
+        path_str(&first),
+        path_str(&second),
+    ]);
+    assert!(
+        stderr.contains(path_str(&first)) && stderr.contains(path_str(&second)),
+        "{stderr}"
+    );
+    assert!(stderr.contains("4 runs") && stderr.contains("3 runs"), "{stderr}");
+}
