@@ -187,7 +187,9 @@ pub fn run_loop(
         let t = k as f64 * h;
         sensors.apply_due(t, &mut vehicle)?;
         vehicle.measure(&mut truth[..measured]);
-        measurement[..tracked].copy_from_slice(&truth[..tracked]);
+        // Every signal reaches the controller (the ROV's heading frame reads ψ too); noise
+        // and sensor faults act on the tracked outputs.
+        measurement[..measured].copy_from_slice(&truth[..measured]);
         sensors.measure(t, &mut measurement[..tracked])?;
         reference.at(t + preview_s, &mut r[..tracked]);
         let seen = controller.measurement_dim().min(measured);
