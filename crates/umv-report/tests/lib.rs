@@ -1,1 +1,5 @@
-//! Integration tests of umv-report.
+//! Integration tests of umv-report, one module per concept.
+
+mod plots;
+mod reproduction;
+mod sweep;

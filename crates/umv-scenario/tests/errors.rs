@@ -62,7 +62,11 @@ fn an_unknown_key_in_the_second_controller_names_that_controller_and_its_line() 
     let text = BASE.replace("name = \"b\"\n", "name = \"b\"\nkq = 2.0\n");
     let (field, line_column, reason) = refusal(&text);
     assert_eq!(field, "controllers[1].kq", "{reason}");
-    let line = text.lines().position(|l| l.starts_with("kq")).expect("the line") + 1;
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("kq"))
+        .expect("the line")
+        + 1;
     assert_eq!(line_column.map(|(l, _)| l), Some(line), "{field}: {reason}");
 }
 
@@ -78,7 +82,11 @@ fn a_value_out_of_range_names_the_field_its_line_and_value() {
 
 #[test]
 fn a_wrong_channel_count_names_the_controller() {
-    let text = BASE.replacen("channels = [{ kp = 1.0 }, { kp = 1.0 }]", "channels = [{ kp = 1.0 }]", 2);
+    let text = BASE.replacen(
+        "channels = [{ kp = 1.0 }, { kp = 1.0 }]",
+        "channels = [{ kp = 1.0 }]",
+        2,
+    );
     let (field, _, reason) = refusal(&text);
     assert_eq!(field, "controllers[0].channels", "{reason}");
 }
@@ -100,8 +108,114 @@ fn a_syntax_error_has_a_line_and_column() {
 
 #[test]
 fn an_event_outside_the_run_or_for_the_wrong_plant_is_refused() {
-    let event = "\n[[events]]\nkind = \"current\"\ntime_s = 1.0\nspeed_mps = 0.1\ndirection_rad = 0.0\n";
+    let event =
+        "\n[[events]]\nkind = \"current\"\ntime_s = 1.0\nspeed_mps = 0.1\ndirection_rad = 0.0\n";
     let text = BASE.replacen("\n[[controllers]]", &format!("{event}\n[[controllers]]"), 1);
     let (field, _, reason) = refusal(&text);
     assert_eq!(field, "events[0].kind", "{reason}");
+}
+
+#[test]
+fn a_run_has_one_sample_per_sample_period() {
+    let scenario = Scenario::from_toml(BASE, "t.toml").expect("valid");
+    assert_eq!(scenario.samples(), 1000);
+}
+
+#[test]
+fn malformed_files_name_the_file_the_field_and_the_reason() {
+    let cases: [(&str, &str, &str, &str); 9] = [
+        (
+            "duration_s = 10.0",
+            "duration_s = 10.0\nspeed = 3",
+            "speed",
+            "unknown field",
+        ),
+        (
+            "sample_period_s = 0.01",
+            "sample_period_s = -0.01",
+            "sample_period_s",
+            "positive",
+        ),
+        (
+            "duration_s = 10.0",
+            "duration_s = \"long\"",
+            "duration_s",
+            "invalid type",
+        ),
+        (
+            "kind = \"bilinear\"",
+            "kind = \"submarine\"",
+            "plant",
+            "unknown variant",
+        ),
+        (
+            "values = [1.0] },\n    { times_s = [0.0], values = [1.0] },",
+            "values = [1.0] },\n    { times_s = [0.0], values = [1.0, 2.0] },",
+            "reference.channels[1]",
+            "equally long",
+        ),
+        (
+            "{ times_s = [0.0], values = [1.0] },",
+            "{ times_s = [1.0], values = [1.0] },",
+            "reference.channels[0].times_s",
+            "start at 0",
+        ),
+        (
+            "[{ kp = 1.0 }, { kp = 1.0 }]",
+            "[{ kp = 1.0 }]",
+            "controllers[0].channels",
+            "channels",
+        ),
+        (
+            "[{ kp = 1.0 }, { kp = 1.0 }]",
+            "[{ kp = -1.0 }, { kp = 1.0 }]",
+            "controllers[0].channels[0]",
+            "kp",
+        ),
+        (
+            "name = \"a\"",
+            "name = \"a\"\ngain = 1",
+            "controllers[0].gain",
+            "unknown field",
+        ),
+    ];
+    for (from, to, field, reason) in cases {
+        assert!(BASE.contains(from), "fixture lacks {from}");
+        let (got_field, _, got_reason) = refusal(&BASE.replacen(from, to, 1));
+        assert!(
+            got_field.contains(field),
+            "`{to}`: field `{got_field}` should name `{field}` ({got_reason})"
+        );
+        assert!(
+            got_reason.contains(reason),
+            "`{to}`: reason `{got_reason}` should say `{reason}`"
+        );
+    }
+}
+
+#[test]
+fn duplicate_controllers_and_bad_tables_are_refused() {
+    let duplicate = format!(
+        "{BASE}\n[[controllers]]\nkind = \"pid\"\nname = \"a\"\nchannels = [{{ kp = 0.2 }}, {{ kp = 0.2 }}]\n"
+    );
+    let (field, _, reason) = refusal(&duplicate);
+    assert_eq!(field, "controllers[2].name");
+    assert!(reason.contains("unique"), "{reason}");
+
+    let table = BASE.replacen(
+        "[[controllers]]",
+        "[[tables]]\nname = \"T\"\nchannels = [0]\nwindows_s = [[0.0, 20.0]]\n\n[[controllers]]",
+        1,
+    );
+    let (field, _, reason) = refusal(&table);
+    assert!(field.starts_with("tables[0].windows_s"), "{field}");
+    assert!(reason.contains("duration_s"), "{reason}");
+}
+
+#[test]
+fn an_unreadable_file_names_its_path() {
+    let err =
+        Scenario::from_file(std::path::Path::new("/no/such/scenario.toml")).expect_err("missing");
+    assert!(matches!(err, ScenarioError::Io { .. }), "{err:?}");
+    assert!(err.to_string().contains("/no/such/scenario.toml"), "{err}");
 }

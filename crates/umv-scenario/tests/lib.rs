@@ -3,3 +3,5 @@
 
 mod errors;
 mod shipped;
+mod support;
+mod sweep;

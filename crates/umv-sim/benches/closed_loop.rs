@@ -1,4 +1,4 @@
-//! Whole runs (issue 8): the paper USV scenario, 240 s at 100 Hz (24,000 samples) in closed
+//! Whole runs: the paper USV scenario, 240 s at 100 Hz (24,000 samples) in closed
 //! loop with no file output (target ≤ 15 ms for the U-model); `umv reproduce` without files
 //! or plots (target ≤ 0.5 s); and a Monte Carlo sweep batch on one and on two threads, for
 //! runs per second.
@@ -7,12 +7,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use umv_sim::controllers::build_umodel;
-use umv_sim::harness::run_loop;
-use umv_sim::scenario::ControllerSpec;
-use umv_sim::sweep::{Shard, SweepOptions};
-use umv_sim::vehicle::Vehicle;
-use umv_sim::{RunOptions, Scenario, reproduce, simulate, sweep};
+use umv_scenario::{ControllerSpec, Scenario};
+use umv_sim::sweep::{RunRow, Shard, SweepOptions};
+use umv_sim::{Record, RunOptions, Vehicle, build_umodel, reproduction, run_loop, simulate, sweep};
 
 fn scenario(file: &str, text: &str) -> Scenario {
     Scenario::from_toml(text, file).expect("valid scenario")
@@ -27,7 +24,7 @@ fn usv_paper() -> Scenario {
 
 /// `simulate` of the USV paper scenario per controller: building the plant and the controller
 /// (for `u-model`, its 60 s batch-initialisation run and least-squares fit), then the
-/// 24,000-sample loop with its preallocated record.
+/// 24,000-sample loop recording into a preallocated [`Record`].
 fn usv_runs(c: &mut Criterion) {
     let scenario = usv_paper();
     let options = RunOptions::default();
@@ -53,27 +50,30 @@ fn usv_runs(c: &mut Criterion) {
     group.bench_function("closed loop only u-model", |b| {
         b.iter(|| {
             let vehicle = Vehicle::new(&scenario.plant, None).expect("valid plant");
+            let mut record = Record::default();
             run_loop(
                 &scenario,
                 vehicle,
                 Box::new(controller.clone()),
                 &options,
                 scenario.seed,
+                &mut record,
             )
-            .expect("runs")
+            .expect("runs");
+            record
         });
     });
     group.finish();
 }
 
-/// `umv_sim::reproduce::run()`: every run of every paper scenario (in parallel), with
+/// `umv_sim::reproduction::run()`: every run of every paper scenario (in parallel), with
 /// metrics and floors, no files and no plots.
 fn reproduction(c: &mut Criterion) {
     let mut group = c.benchmark_group("sim/reproduce");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(15));
     group.bench_function("run (no files, no plots)", |b| {
-        b.iter(|| reproduce::run().expect("runs"));
+        b.iter(|| reproduction::run().expect("runs"));
     });
     group.finish();
 }
@@ -91,8 +91,10 @@ fn sweep_scaling(c: &mut Criterion) {
         seed: 1,
         shard: Shard::default(),
         controllers: vec!["u-model".to_string()],
-        records: None,
+        keep_records: false,
     };
+    let no_records =
+        |_: &RunRow, _: &Record| -> Result<(), String> { Err("no record was asked for".into()) };
     let mut group = c.benchmark_group("sim/usv_sweep u-model 8 runs");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
@@ -102,7 +104,9 @@ fn sweep_scaling(c: &mut Criterion) {
             .build()
             .expect("thread pool");
         group.bench_function(format!("{threads} threads"), |b| {
-            b.iter(|| pool.install(|| sweep::run(&scenario, &options, &|| {}).expect("runs")));
+            b.iter(|| {
+                pool.install(|| sweep::run(&scenario, &options, &(), &no_records).expect("runs"))
+            });
         });
     }
     group.finish();

@@ -8,25 +8,22 @@
 //! 4. the learning-rate bound of Eq. 58 is monitored at every update and a violation is
 //!    flagged in the diagnostics;
 //! 5. scenario files: arbitrary text and structurally valid TOML with extreme values never
-//!    make parsing and validation panic, and every error is a `SimError::Scenario` naming
-//!    the offending field.
+//!    make parsing and validation panic, and every error is a `ScenarioError::Invalid`
+//!    naming the offending field.
 
-use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 use proptest::prelude::*;
 use umv_control::{CommandLimits, Controller, UModelController};
 use umv_ident::LearningRate;
-use umv_sim::controllers::{self, BoxedController};
-use umv_sim::scenario::{ControllerSpec, EventSpec};
-use umv_sim::vehicle::Vehicle;
-use umv_sim::{RunOptions, Scenario, SimError};
+use umv_scenario::{ControllerSpec, EventSpec, PlantSpec, Scenario, ScenarioError};
+use umv_sim::{BoxedController, RunOptions, Vehicle, build, build_umodel};
 
-use crate::scenario;
+use crate::support;
 
 /// Every scenario shipped in `scenarios/`, parsed.
 fn shipped() -> Vec<Scenario> {
-    scenario::shipped()
+    support::shipped()
         .iter()
         .map(|(file, text)| Scenario::from_toml(text, file).unwrap_or_else(|e| panic!("{e}")))
         .collect()
@@ -42,11 +39,11 @@ struct Built {
 }
 
 /// Every distinct (plant, controller) pair of the shipped scenarios, built once through
-/// `umv_sim::controllers::build` (batch-initialised U-models fit their excitation run).
+/// `umv_sim::build` (batch-initialised U-models fit their excitation run).
 fn built() -> &'static Mutex<Vec<Built>> {
     static BUILT: OnceLock<Mutex<Vec<Built>>> = OnceLock::new();
     BUILT.get_or_init(|| {
-        let mut seen: Vec<(umv_sim::scenario::PlantSpec, ControllerSpec)> = Vec::new();
+        let mut seen: Vec<(PlantSpec, ControllerSpec)> = Vec::new();
         let mut all = Vec::new();
         for scenario in shipped() {
             let vehicle = Vehicle::new(&scenario.plant, None).expect("nominal plant");
@@ -57,7 +54,7 @@ fn built() -> &'static Mutex<Vec<Built>> {
                     continue;
                 }
                 seen.push(key);
-                let controller = controllers::build(&scenario, spec, &vehicle, scenario.seed)
+                let controller = build(&scenario, spec, &vehicle, scenario.seed)
                     .unwrap_or_else(|e| panic!("{} {}: {e}", scenario.name, spec.name()));
                 all.push(Built {
                     label: format!("{}/{}", scenario.name, spec.name()),
@@ -188,18 +185,13 @@ fn adaptive_umodels() -> &'static Vec<(String, UModelController, Vehicle, f64)> 
                     continue;
                 };
                 let key = (scenario.plant.clone(), spec.clone());
-                if !umodel.adaptive || seen.contains(&key) {
+                if !umodel.settings.adaptive || seen.contains(&key) {
                     continue;
                 }
                 seen.push(key);
-                let controller = controllers::build_umodel(
-                    &scenario,
-                    umodel,
-                    &vehicle,
-                    limits.clone(),
-                    scenario.seed,
-                )
-                .expect("builds");
+                let controller =
+                    build_umodel(&scenario, umodel, &vehicle, limits.clone(), scenario.seed)
+                        .expect("builds");
                 all.push((
                     format!("{}/{}", scenario.name, spec.name()),
                     controller,
@@ -353,10 +345,7 @@ fn recovering(file: &str) -> &'static (Scenario, Vec<ControllerSpec>) {
     static USV: OnceLock<(Scenario, Vec<ControllerSpec>)> = OnceLock::new();
     let cell = if file.starts_with("rov") { &ROV } else { &USV };
     cell.get_or_init(|| {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenarios")
-            .join(file);
-        let scenario = Scenario::from_file(&path).expect("valid");
+        let scenario = support::scenario(file);
         let bound = scenario
             .sweep
             .as_ref()
@@ -454,18 +443,15 @@ proptest! {
 /// regressor the learner holds after step k − 1) with learning rate `rate`.
 fn paper_umodel(rate: LearningRate) -> UModelController {
     static SCENARIO: OnceLock<Scenario> = OnceLock::new();
-    let scenario = SCENARIO.get_or_init(|| {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/rov_paper.toml");
-        Scenario::from_file(&path).expect("valid")
-    });
+    let scenario = SCENARIO.get_or_init(|| support::scenario("rov_paper.toml"));
     let ControllerSpec::Umodel(spec) = scenario.controller("u-model-paper").expect("exists") else {
         panic!("a U-model")
     };
     let mut spec = spec.clone();
-    spec.adaptation.learning_rate = rate;
+    spec.settings.adaptation.learning_rate = rate;
     let vehicle = Vehicle::new(&scenario.plant, None).expect("plant");
     let limits = vehicle.command_limits(&scenario.plant).expect("limits");
-    controllers::build_umodel(scenario, &spec, &vehicle, limits, 1).expect("builds")
+    build_umodel(scenario, &spec, &vehicle, limits, 1).expect("builds")
 }
 
 /// Steps the controller through `measurements` (references `references`) and returns, per
@@ -572,11 +558,11 @@ proptest! {
     }
 }
 
-/// The error a scenario text gets, checked to be `SimError::Scenario` when there is one.
+/// The error a scenario text gets, checked to be `ScenarioError::Invalid` when there is one.
 fn scenario_error(text: &str) -> Result<Option<String>, TestCaseError> {
     match Scenario::from_toml(text, "fuzz.toml") {
         Ok(_) => Ok(None),
-        Err(SimError::Scenario { file, field, .. }) => {
+        Err(ScenarioError::Invalid { file, field, .. }) => {
             prop_assert_eq!(file, "fuzz.toml");
             Ok(Some(field))
         }
@@ -586,7 +572,7 @@ fn scenario_error(text: &str) -> Result<Option<String>, TestCaseError> {
     }
 }
 
-/// A leaf of a TOML document: its path (`controllers[3].model.horizon`) and value.
+/// A leaf of a TOML document: its path (`controllers[3].settings.model.horizon`) and value.
 fn leaves(value: &toml::Value, path: &str, out: &mut Vec<String>) {
     match value {
         toml::Value::Table(table) => {
@@ -653,8 +639,8 @@ fn extreme() -> impl Strategy<Value = toml::Value> {
     ]
 }
 
-/// The path of a field with indices and names dropped: `controllers[3] (u-model).model`
-/// and `controllers[3].model` both give `controllers.model`.
+/// The path of a field with indices and names dropped: `controllers[3] (u-model).settings`
+/// and `controllers[3].settings` both give `controllers.settings`.
 fn normalised(path: &str) -> String {
     let mut out = String::new();
     let mut depth = 0;
@@ -681,7 +667,7 @@ fn names(field: &str, path: &str) -> bool {
     let related: &[(&str, &str)] = &[
         ("sample_period_s", "duration_s"),
         ("duration_s", "tables.windows_s"),
-        ("duration_s", "sweep.faults.time_s"),
+        ("duration_s", "sweep.faults.event.time_s"),
     ];
     !field.is_empty()
         && (parent(&field, &path)
@@ -706,7 +692,7 @@ proptest! {
         at in any::<prop::sample::Index>(),
         noise in "[\\[\\]{}=\",.0-9eE+\\-naif# \\n]{1,12}",
     ) {
-        let files = scenario::shipped();
+        let files = support::shipped();
         let text = &files[file.index(files.len())].1;
         let mut cut = at.index(text.len());
         while !text.is_char_boundary(cut) {
@@ -728,7 +714,7 @@ proptest! {
         leaf in any::<prop::sample::Index>(),
         value in extreme(),
     ) {
-        let files = scenario::shipped();
+        let files = support::shipped();
         let text = &files[file.index(files.len())].1;
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
@@ -757,7 +743,7 @@ proptest! {
         leaf in any::<prop::sample::Index>(),
         value in extreme(),
     ) {
-        let files = scenario::shipped();
+        let files = support::shipped();
         let text = &files[file.index(files.len())].1;
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
@@ -780,10 +766,7 @@ proptest! {
 
 #[test]
 fn enormous_durations_and_empty_arrays_are_refused_by_name() {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/rov_paper.toml"),
-    )
-    .expect("readable");
+    let text = support::text("rov_paper.toml");
     for (old, new, field) in [
         ("duration_s = 40.0", "duration_s = 1e300", "duration_s"),
         ("duration_s = 40.0", "duration_s = 1e9", "duration_s"),
@@ -793,15 +776,15 @@ fn enormous_durations_and_empty_arrays_are_refused_by_name() {
             "duration_s",
         ),
         (
-            "name = \"u-model-paper\"\nmodel = { outputs = 3, inputs = 3, degree = 3, horizon = 1,",
-            "name = \"u-model-paper\"\nmodel = { outputs = 3, inputs = 3, degree = 3, horizon = 1000000000,",
-            "controllers[0] (u-model-paper)",
+            "name = \"u-model-paper\"\nsettings.model = { outputs = 3, inputs = 3, degree = 3, horizon = 1,",
+            "name = \"u-model-paper\"\nsettings.model = { outputs = 3, inputs = 3, degree = 3, horizon = 1000000000,",
+            "controllers[0].settings",
         ),
     ] {
         assert!(text.contains(old), "{old}");
         let bad = text.replacen(old, new, 1);
         match Scenario::from_toml(&bad, "bad.toml") {
-            Err(SimError::Scenario { field: got, .. }) => assert_eq!(got, field, "{new}"),
+            Err(ScenarioError::Invalid { field: got, .. }) => assert_eq!(got, field, "{new}"),
             other => panic!("{new}: {other:?}"),
         }
     }

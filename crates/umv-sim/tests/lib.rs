@@ -3,7 +3,6 @@
 mod floor;
 mod fuzz;
 mod metrics;
-mod plots;
-mod reproduce;
-mod scenario;
+mod reproduction;
+mod support;
 mod sweep;

@@ -1,16 +1,22 @@
 //! Metrics against closed forms: windowed and running MSE, overshoot and 2 % settling time.
 
-use umv_sim::Record;
+use umv_scenario::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 use umv_sim::metrics::{running_mse, summarise, window_mse};
-use umv_sim::reference::Reference;
-use umv_sim::scenario::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
+use umv_sim::{Observer, Record, Reference, RunShape};
 
 const H: f64 = 0.001;
 
 /// A one-channel record of output `y(t)` against a unit step at t = 0.
 fn step_record(duration_s: f64, y: impl Fn(f64) -> f64) -> (Record, Reference) {
     let samples = (duration_s / H).round() as usize;
-    let mut record = Record::with_capacity(samples, 1, &["y"], &["u"]);
+    let mut record = Record::default();
+    record.observe_start(&RunShape {
+        samples,
+        tracked: 1,
+        signal_names: &["y"],
+        command_names: &["u"],
+        sample_period_s: H,
+    });
     for k in 0..samples {
         let t = k as f64 * H;
         record.time_s.push(t);

@@ -1,250 +1,19 @@
 //! Monte Carlo sweeps: the draws are a function of (seed, run) only and follow the spec's
-//! intervals and probabilities; the same seed gives the same CSV; shards merged give the
-//! unsharded CSV; the CSV round-trips; the aggregate is what the rows say; the new fault
-//! paths (USV thruster, sensor noise) act as documented. Tiny sweeps only (a few runs).
-
-use std::path::{Path, PathBuf};
+//! intervals and probabilities; the drawn parameters reach the plant; the fault paths (USV
+//! thruster, sensor noise) act as documented; shards split the runs; the success check skips
+//! the settling allowances only. Tiny sweeps only (a few runs). (The CSV, merging, the
+//! aggregate and the files are tested in umv-report.)
 
 use umv_plant::{Plant, RovParams, UsvPaper, UsvPaperParams};
-use umv_sim::scenario::EventSpec;
-use umv_sim::sweep::{
-    self, Draw, FaultEvent, NO_FAULT, RunRow, Shard, SweepOptions, SweepTable, UncertaintySpec,
-};
-use umv_sim::vehicle::Vehicle;
-use umv_sim::{RunOptions, Scenario, SimError};
+use umv_scenario::{EventSpec, IndexInterval, Interval, ScenarioError, UncertaintySpec};
+use umv_sim::sweep::{self, Draw, Shard, SweepOptions};
+use umv_sim::{Observer, Record, Reference, RunOptions, RunShape, SimError, Vehicle};
 
-fn scenario(file: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(file);
-    Scenario::from_file(&path).unwrap_or_else(|err| panic!("{err}"))
-}
+use crate::support::scenario;
 
-/// A tiny sweep of the ROV: a batch-initialised adaptive U-model, a tuned baseline and the
-/// paper's U-model (which fails the criterion), over `runs` runs.
-fn tiny(runs: usize, seed: u64, shard: Shard) -> SweepTable {
-    let options = SweepOptions {
-        runs,
-        seed,
-        shard,
-        controllers: ["u-model-adaptive", "pid-tuned", "u-model-paper"]
-            .map(String::from)
-            .to_vec(),
-        records: None,
-    };
-    sweep::run(&scenario("rov_sweep.toml"), &options, &|| {}).expect("the sweep runs")
-}
-
-fn csv(table: &SweepTable) -> Vec<u8> {
-    table.to_csv().expect("encodes")
-}
-
-#[test]
-fn the_same_seed_gives_the_same_csv_and_another_seed_another() {
-    let first = csv(&tiny(4, 7, Shard::default()));
-    let again = csv(&tiny(4, 7, Shard::default()));
-    assert_eq!(first, again, "same seed, same bytes");
-    let other = csv(&tiny(4, 8, Shard::default()));
-    assert_ne!(first, other, "another seed draws other plants");
-    // 3 controllers × 4 runs, one header line.
-    let text = String::from_utf8(first).expect("utf-8");
-    assert_eq!(text.lines().count(), 1 + 12);
-}
-
-#[test]
-fn merged_shards_give_the_unsharded_csv() {
-    let whole = tiny(5, 3, Shard::default());
-    let shards: Vec<(PathBuf, SweepTable)> = (0..3)
-        .rev()
-        .map(|index| {
-            let shard = Shard { index, count: 3 };
-            let table = tiny(5, 3, shard);
-            let runs: Vec<usize> = table.rows.iter().map(|r| r.run).collect();
-            assert!(
-                runs.iter().all(|run| run % 3 == index),
-                "shard {index}: {runs:?}"
-            );
-            // Through the CSV, as a batch job hands them over.
-            let path = PathBuf::from(format!("runs{}.csv", shard.suffix()));
-            let read = SweepTable::from_csv(&csv(&table), &path).expect("reads back");
-            (path, read)
-        })
-        .collect();
-    let merged = SweepTable::merge(shards).expect("merges");
-    assert_eq!(csv(&merged), csv(&whole));
-    assert_eq!(merged.aggregate(), whole.aggregate());
-}
-
-#[test]
-fn merge_refuses_missing_repeated_and_foreign_shards() {
-    let shard = |index, seed| {
-        let shard = Shard { index, count: 2 };
-        (
-            PathBuf::from(format!("s{index}-{seed}.csv")),
-            tiny(4, seed, shard),
-        )
-    };
-    let results = |error: Result<SweepTable, SimError>| match error {
-        Err(SimError::Results { reason, .. }) => reason,
-        Err(other) => panic!("expected a results error, got {other}"),
-        Ok(_) => panic!("merged"),
-    };
-    let missing = results(SweepTable::merge(vec![shard(1, 1)]));
-    assert!(missing.contains("not 0..n"), "{missing}");
-    let repeated = results(SweepTable::merge(vec![
-        shard(0, 1),
-        shard(1, 1),
-        shard(1, 1),
-    ]));
-    assert!(repeated.contains("not 0..n"), "{repeated}");
-    let foreign = results(SweepTable::merge(vec![shard(0, 1), shard(1, 2)]));
-    assert!(foreign.contains("different sweeps"), "{foreign}");
-    assert!(SweepTable::merge(Vec::new()).is_err());
-}
-
-#[test]
-fn the_csv_round_trips_byte_for_byte_and_has_the_promised_columns() {
-    let table = tiny(3, 11, Shard::default());
-    let bytes = csv(&table);
-    let read = SweepTable::from_csv(&bytes, Path::new("runs.csv")).expect("reads back");
-    assert_eq!(csv(&read), bytes);
-    let header = table.header();
-    for column in [
-        "run",
-        "seed",
-        "controller",
-        "mass_scale",
-        "linear_damping_scale_w",
-        "added_mass_fraction_r",
-        "thruster_gain_scale_4",
-        "fault",
-        "fault_time_s",
-        "fault_event",
-        "completed",
-        "success",
-        "bound_ratio",
-        "table_mse",
-        "mse_x_m",
-        "max_abs_error_z_m",
-        "checked_abs_error_y_m",
-        "saturated_samples",
-        "saturation_time_s",
-        "held_samples",
-    ] {
-        assert!(header.iter().any(|h| h == column), "no column {column}");
-    }
-    // A drawn fault is stored as the event that ran, and parses back.
-    for row in &read.rows {
-        if row.fault == NO_FAULT {
-            assert!(row.fault_event.is_empty() && row.fault_time_s.is_nan());
-        } else {
-            let event: EventSpec = serde_json::from_str(&row.fault_event).expect("event JSON");
-            assert_eq!(event.time_s(), row.fault_time_s);
-        }
-    }
-    let garbage = SweepTable::from_csv(b"a,b\n1,2\n", Path::new("x.csv"));
-    assert!(matches!(garbage, Err(SimError::Results { .. })));
-    let mut broken = String::from_utf8(bytes).expect("utf-8");
-    broken = broken.replacen(",u-model-adaptive,", ",u-model-adaptive,not-a-number-", 1);
-    assert!(SweepTable::from_csv(broken.as_bytes(), Path::new("x.csv")).is_err());
-}
-
-/// The nearest-rank quantile, written out again for the check.
-fn nearest_rank(mut values: Vec<f64>, p: f64) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let rank = ((p * values.len() as f64).ceil() as usize).max(1);
-    values[rank - 1]
-}
-
-#[test]
-fn the_aggregate_is_what_the_rows_say() {
-    let table = tiny(4, 5, Shard::default());
-    let aggregate = table.aggregate();
-    assert_eq!(aggregate.len(), 3);
-    for a in &aggregate {
-        let rows: Vec<&RunRow> = table
-            .rows
-            .iter()
-            .filter(|r| r.controller == a.controller)
-            .collect();
-        assert_eq!(a.runs, 4);
-        assert_eq!(a.successes, rows.iter().filter(|r| r.success).count());
-        assert_eq!(a.completed, rows.iter().filter(|r| r.completed).count());
-        let mse: Vec<f64> = rows
-            .iter()
-            .map(|r| {
-                if r.completed {
-                    r.table_mse
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        assert_eq!(a.mse_p50, nearest_rank(mse.clone(), 0.5));
-        assert_eq!(a.mse_p95, nearest_rank(mse.clone(), 0.95));
-        assert_eq!(
-            a.mse_max,
-            mse.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-        );
-        for c in 0..3 {
-            let worst = rows
-                .iter()
-                .map(|r| r.checked_abs_error[c])
-                .fold(0.0, f64::max);
-            assert_eq!(a.checked_error_max[c], worst);
-        }
-        for row in rows {
-            // Success is exactly the stated criterion.
-            let bounds = [0.5, 0.5, 0.5];
-            let within = row
-                .checked_abs_error
-                .iter()
-                .zip(bounds)
-                .all(|(e, b)| *e <= b);
-            assert_eq!(row.success, row.completed && within, "{row:?}");
-            assert!(
-                row.checked_abs_error
-                    .iter()
-                    .zip(&row.max_abs_error)
-                    .all(|(c, m)| c <= m)
-            );
-        }
-    }
-    // The paper's U-model never meets a 0.5 m bound on this vehicle (docs/REPRODUCTION.md).
-    let paper = aggregate.iter().find(|a| a.controller == "u-model-paper");
-    assert_eq!(paper.map(|a| a.successes), Some(0));
-    let md = sweep::markdown(&table);
-    assert!(
-        md.contains("| u-model-adaptive |") && md.contains("| none |"),
-        "{md}"
-    );
-}
-
-#[test]
-fn the_sweep_writes_its_files_atomically_into_the_folder() {
-    let out = tempfile::tempdir().expect("temporary folder");
-    let table = tiny(2, 1, Shard { index: 1, count: 2 });
-    let written = sweep::write(&table, "rov_sweep", out.path(), "-shard-1-of-2").expect("writes");
-    let names: Vec<String> = written
-        .iter()
-        .map(|p| p.file_name().expect("name").to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(
-        names,
-        [
-            "runs-shard-1-of-2.csv",
-            "aggregate-shard-1-of-2.json",
-            "aggregate-shard-1-of-2.md",
-            "mse-shard-1-of-2.svg",
-            "bound-shard-1-of-2.svg"
-        ]
-    );
-    // Nothing else is left in the folder (no temporary files).
-    assert_eq!(std::fs::read_dir(out.path()).expect("folder").count(), 5);
-    let aggregate: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&written[1]).expect("aggregate exists"))
-            .expect("JSON");
-    assert_eq!(aggregate.as_array().map(Vec::len), Some(3));
+/// A record sink that is never called (no sweep here keeps its records).
+fn no_records(_: &sweep::RunRow, _: &Record) -> Result<(), String> {
+    Err("no record was asked for".into())
 }
 
 #[test]
@@ -262,9 +31,10 @@ fn a_run_depends_on_the_seed_and_its_index_only() {
                 count: 18,
             },
             controllers: vec!["pid-tuned".into()],
-            records: None,
+            keep_records: false,
         },
-        &|| {},
+        &(),
+        &no_records,
     )
     .expect("runs");
     assert_eq!(table.rows.len(), 1);
@@ -320,10 +90,8 @@ fn draws_stay_in_their_intervals_and_faults_follow_their_probabilities() {
             );
             for event in hits {
                 let t = event.time_s();
-                assert!(
-                    (fault.time_s[0]..=fault.time_s[1]).contains(&t),
-                    "{label} at {t}"
-                );
+                let window = fault.event.time();
+                assert!((window[0]..=window[1]).contains(&t), "{label} at {t}");
                 assert!(
                     scenario
                         .events
@@ -348,7 +116,7 @@ fn draws_stay_in_their_intervals_and_faults_follow_their_probabilities() {
 }
 
 /// The interval a named parameter is drawn from.
-fn interval_of(uncertainty: &UncertaintySpec, name: &str) -> [f64; 2] {
+fn interval_of(uncertainty: &UncertaintySpec, name: &str) -> Interval {
     match uncertainty {
         UncertaintySpec::Rov(r) => match name {
             "mass_scale" => r.mass_scale,
@@ -370,34 +138,41 @@ fn interval_of(uncertainty: &UncertaintySpec, name: &str) -> [f64; 2] {
     }
 }
 
-fn inside(interval: [f64; 2], value: f64) -> bool {
+fn inside(interval: Interval, value: f64) -> bool {
     (interval[0]..=interval[1]).contains(&value)
 }
 
-/// A drawn event's magnitudes lie in the fault's intervals.
-fn check_magnitudes(fault: &FaultEvent, event: &EventSpec) {
+/// A drawn event's magnitudes lie in the fault's intervals (its start time is checked by
+/// the caller), and it is of the fault's kind.
+fn check_magnitudes(fault: &EventSpec<Interval, IndexInterval>, event: &EventSpec) {
+    let index = |interval: &IndexInterval, i: &usize| (interval[0]..=interval[1]).contains(i);
     let ok = match (fault, event) {
         (
-            FaultEvent::ThrusterEfficiency {
+            EventSpec::ThrusterEfficiency {
                 thruster,
                 efficiency,
+                ..
             },
             EventSpec::ThrusterEfficiency {
                 thruster: t,
                 efficiency: e,
                 ..
             },
-        ) => (thruster[0]..=thruster[1]).contains(t) && inside(*efficiency, *e),
+        ) => index(thruster, t) && inside(*efficiency, *e),
         (
-            FaultEvent::ThrusterStuck { thruster, force_n },
+            EventSpec::ThrusterStuck {
+                thruster, force_n, ..
+            },
             EventSpec::ThrusterStuck {
                 thruster: t,
                 force_n: f,
                 ..
             },
-        ) => (thruster[0]..=thruster[1]).contains(t) && inside(*force_n, *f),
+        ) => index(thruster, t) && inside(*force_n, *f),
         (
-            FaultEvent::SensorDropout { duration_s, frozen },
+            EventSpec::SensorDropout {
+                duration_s, frozen, ..
+            },
             EventSpec::SensorDropout {
                 duration_s: d,
                 frozen: f,
@@ -405,28 +180,35 @@ fn check_magnitudes(fault: &FaultEvent, event: &EventSpec) {
             },
         ) => inside(*duration_s, *d) && frozen == f,
         (
-            FaultEvent::SensorBias { channel, bias },
+            EventSpec::SensorBias { channel, bias, .. },
             EventSpec::SensorBias {
                 channel: c,
                 bias: b,
                 ..
             },
-        ) => (channel[0]..=channel[1]).contains(c) && inside(*bias, *b),
-        (FaultEvent::SensorNoise { std_dev }, EventSpec::SensorNoise { std_dev: s, .. }) => {
+        ) => index(channel, c) && inside(*bias, *b),
+        (EventSpec::SensorNoise { std_dev, .. }, EventSpec::SensorNoise { std_dev: s, .. }) => {
             std_dev.len() == s.len() && std_dev.iter().zip(s).all(|(i, v)| inside(*i, *v))
         }
         (
-            FaultEvent::Payload {
+            EventSpec::Payload {
                 mass_kg,
                 buoyancy_n,
+                position_m,
                 ..
             },
-            EventSpec::Payload(change),
-        ) => inside(*mass_kg, change.mass_kg) && inside(*buoyancy_n, change.buoyancy_n),
+            EventSpec::Payload {
+                mass_kg: m,
+                buoyancy_n: b,
+                position_m: p,
+                ..
+            },
+        ) => inside(*mass_kg, *m) && inside(*buoyancy_n, *b) && position_m == p,
         (
-            FaultEvent::Current {
+            EventSpec::Current {
                 speed_mps,
                 direction_rad,
+                ..
             },
             EventSpec::Current {
                 speed_mps: s,
@@ -435,13 +217,13 @@ fn check_magnitudes(fault: &FaultEvent, event: &EventSpec) {
             },
         ) => inside(*speed_mps, *s) && inside(*direction_rad, *d),
         (
-            FaultEvent::SwaySpeed { sway_speed_mps },
+            EventSpec::SwaySpeed { sway_speed_mps, .. },
             EventSpec::SwaySpeed {
                 sway_speed_mps: s, ..
             },
         ) => inside(*sway_speed_mps, *s),
-        (FaultEvent::Force { force }, EventSpec::Force { force: f, .. }) => {
-            force.iter().zip(f).all(|(i, v)| inside(*i, *v))
+        (EventSpec::Force { force, .. }, EventSpec::Force { force: f, .. }) => {
+            force.len() == f.len() && force.iter().zip(f).all(|(i, v)| inside(*i, *v))
         }
         _ => false,
     };
@@ -578,7 +360,7 @@ fn a_sensor_noise_event_adds_noise_from_its_start_only() {
         time_s: 10.0,
         std_dev: vec![0.1, 0.0, 0.2],
     });
-    rov.validate("inline").expect("valid");
+    rov.validate().expect("valid");
     let spec = rov.controller("pid-tuned").expect("exists").clone();
     let record = umv_sim::simulate(&rov, &spec, &RunOptions::default()).expect("runs");
     let (mut before, mut after) = (0.0f64, [Vec::new(), Vec::new(), Vec::new()]);
@@ -629,9 +411,15 @@ fn shards_parse_as_i_of_m() {
 #[test]
 fn the_checked_error_skips_the_settling_allowances_only() {
     let rov = scenario("rov_realistic.toml");
-    let reference = umv_sim::reference::Reference::new(&rov.reference);
-    let names: &'static [&'static str] = &["x_m", "y_m", "z_m", "psi_rad"];
-    let mut record = umv_sim::Record::with_capacity(4000, 3, names, &["X_n", "Y_n", "Z_n"]);
+    let reference = Reference::new(&rov.reference);
+    let mut record = Record::default();
+    record.observe_start(&RunShape {
+        samples: 4000,
+        tracked: 3,
+        signal_names: &["x_m", "y_m", "z_m", "psi_rad"],
+        command_names: &["X_n", "Y_n", "Z_n"],
+        sample_period_s: 0.01,
+    });
     for k in 0..4000 {
         let t = k as f64 * 0.01;
         let mut r = [0.0; 3];
@@ -658,119 +446,23 @@ fn the_checked_error_skips_the_settling_allowances_only() {
 }
 
 #[test]
-fn sweep_scenarios_carry_their_base_scenarios_unchanged() {
-    for (sweep_file, base_file) in [
-        ("rov_sweep.toml", "rov_realistic.toml"),
-        ("usv_sweep.toml", "usv_realistic.toml"),
-    ] {
-        let mut swept = scenario(sweep_file);
-        let base = scenario(base_file);
-        assert!(swept.sweep.is_some() && base.sweep.is_none());
-        let extras: Vec<String> = swept
-            .controllers
-            .iter()
-            .map(|c| c.name().to_string())
-            .filter(|name| base.controller(name).is_err())
-            .collect();
-        assert_eq!(
-            extras,
-            ["u-model-adaptive-mu0.3", "u-model-adaptive-kappa0.9"],
-            "{sweep_file}"
-        );
-        // The variants differ from u-model-adaptive in the learning rate only.
-        let reference = base.controller("u-model-adaptive").expect("exists");
-        for extra in &extras {
-            let mut variant = swept.controller(extra).expect("exists").clone();
-            let (
-                umv_sim::ControllerSpec::Umodel(variant_spec),
-                umv_sim::ControllerSpec::Umodel(reference_spec),
-            ) = (&mut variant, reference)
-            else {
-                panic!("U-models")
-            };
-            variant_spec.name = reference_spec.name.clone();
-            variant_spec.adaptation.learning_rate = reference_spec.adaptation.learning_rate;
-            assert_eq!(&variant, reference, "{extra}");
-        }
-        swept
-            .controllers
-            .retain(|c| !extras.iter().any(|e| e == c.name()));
-        swept.name = base.name.clone();
-        swept.description = base.description.clone();
-        swept.sweep = None;
-        assert_eq!(swept, base, "{sweep_file} has drifted from {base_file}");
-    }
-}
-
-#[test]
-fn invalid_sweep_tables_name_the_field() {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/rov_sweep.toml"),
-    )
-    .expect("readable");
-    let cases: [(&str, &str, &str); 8] = [
-        (
-            "error_bound = [0.5, 0.5, 0.5]",
-            "error_bound = [0.5, 0.5]",
-            "sweep.success.error_bound",
-        ),
-        (
-            "settling_allowance_s = 15.0",
-            "settling_allowance_s = -1.0",
-            "sweep.success.settling_allowance_s",
-        ),
-        (
-            "mass_scale = [0.7, 1.3]",
-            "mass_scale = [0.0, 1.3]",
-            "sweep.uncertainty.mass_scale",
-        ),
-        (
-            "inertia_scale = [0.7, 1.3]",
-            "inertia_scale = [1.3, 0.7]",
-            "sweep.uncertainty.inertia_scale",
-        ),
-        (
-            "label = \"thruster_dead\"\nprobability = 0.1",
-            "label = \"thruster_dead\"\nprobability = 1.1",
-            "sweep.faults[0].probability",
-        ),
-        (
-            "thruster = [0, 3], efficiency = [0.0, 0.0]",
-            "thruster = [0, 4], efficiency = [0.0, 0.0]",
-            "sweep.faults[0].event",
-        ),
-        (
-            "label = \"payload\"",
-            "label = \"current\"",
-            "sweep.faults[8].label",
-        ),
-        (
-            "kind = \"rov\"\nmass_scale",
-            "kind = \"usv_paper\"\nmass_scale",
-            "sweep.uncertainty",
-        ),
-    ];
-    for (old, new, field) in cases {
-        assert!(text.contains(old), "{old}");
-        let bad = text.replacen(old, new, 1);
-        match Scenario::from_toml(&bad, "bad.toml") {
-            Err(SimError::Scenario { field: got, .. }) => {
-                assert!(
-                    got.starts_with(field),
-                    "{new}: field `{got}`, expected `{field}`"
-                );
-            }
-            other => panic!("{new}: {other:?}"),
-        }
-    }
-    let heavy = text.replace("probability = 0.1\n", "probability = 0.2\n");
-    match Scenario::from_toml(&heavy, "bad.toml") {
-        Err(SimError::Scenario { field, .. }) => assert_eq!(field, "sweep.faults"),
-        other => panic!("{other:?}"),
-    }
+fn a_scenario_without_a_sweep_table_has_no_sweep_spec() {
     let without = scenario("rov_realistic.toml");
     assert!(matches!(
         sweep::spec_of(&without),
-        Err(SimError::Scenario { field, .. }) if field == "sweep"
+        Err(SimError::Scenario(ScenarioError::Invalid { field, .. })) if field == "sweep"
     ));
+    let run = sweep::run(
+        &without,
+        &SweepOptions {
+            runs: 1,
+            seed: 1,
+            shard: Shard::default(),
+            controllers: Vec::new(),
+            keep_records: false,
+        },
+        &(),
+        &no_records,
+    );
+    assert!(matches!(run, Err(SimError::Scenario(_))), "{run:?}");
 }

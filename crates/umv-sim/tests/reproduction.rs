@@ -1,0 +1,117 @@
+//! The paper's reproduction, run once: the runs are finite; the U-model converges on the
+//! bilinear check plant and does not drift on the USV; our USV U-models track whatever
+//! excitation their batch fit draws. (What it writes is tested in umv-report.)
+
+use std::sync::OnceLock;
+
+use umv_scenario::Scenario;
+use umv_sim::reproduction::{self, Reproduction};
+use umv_sim::{RunOptions, run_one};
+
+use crate::support::scenario;
+
+/// One reproduction shared by the tests of this module.
+fn reproduction() -> &'static Reproduction {
+    static RUN: OnceLock<Reproduction> = OnceLock::new();
+    RUN.get_or_init(|| reproduction::run().expect("the paper's scenarios run"))
+}
+
+#[test]
+fn runs_that_complete_record_finite_signals() {
+    for experiment in &reproduction().experiments {
+        for run in &experiment.comparison.runs {
+            if run.record.failure.is_none() {
+                assert!(
+                    run.record.all_finite(),
+                    "{} / {}: a completed run recorded a non-finite signal",
+                    experiment.scenario.name,
+                    run.controller
+                );
+            }
+            // Whatever the plant did, every command the controller sent was finite.
+            assert!(run.record.command.iter().all(|u| u.is_finite()));
+        }
+    }
+}
+
+/// On the bilinear check plant, where the U-model's structure fits, the U-model learning
+/// online from θ = 0.1 converges: the last window's MSE is below the first's on both outputs.
+#[test]
+fn the_u_model_learning_from_scratch_converges_on_the_bilinear_plant() {
+    let experiment = reproduction()
+        .experiments
+        .iter()
+        .find(|e| e.scenario.name == "bilinear")
+        .expect("bilinear experiment");
+    let run = &experiment.comparison.runs[0];
+    assert_eq!(run.controller, "u-model");
+    let windows = &run.tables[0];
+    let (first_window, last_window) = (&windows[0], &windows[windows.len() - 1]);
+    for (channel, (&first, &last)) in first_window.iter().zip(last_window).enumerate() {
+        assert!(
+            last < first / 10.0,
+            "y{}: {first:e} then {last:e}",
+            channel + 1
+        );
+    }
+}
+
+/// On the USV our U-model (batch-initialised) does not drift: the heading MSE of the last
+/// window stays within a factor of the first's, and small in absolute terms. (No U-model
+/// learning from θ = 0.1 online works on the USV in our runs, so the literal "last window
+/// below the first" holds only where learning happens: the bilinear check above.)
+#[test]
+fn our_u_model_does_not_drift_on_the_usv() {
+    for experiment in reproduction()
+        .experiments
+        .iter()
+        .filter(|e| e.scenario.name.starts_with("usv"))
+    {
+        let heading = experiment
+            .scenario
+            .tables
+            .iter()
+            .position(|t| t.name == "Table 7")
+            .expect("Table 7");
+        for name in ["u-model", "u-model-adaptive", "u-model-tuned"] {
+            let run = experiment
+                .comparison
+                .runs
+                .iter()
+                .find(|run| run.controller == name)
+                .expect("controller present");
+            let windows = &run.tables[heading];
+            let (first, last) = (windows[0][0], windows[windows.len() - 1][0]);
+            assert!(
+                last.is_finite() && last < 10.0 * first.max(1e-6) && last < 1e-3,
+                "{} / {name}: heading MSE {first:e} in the first window, {last:e} in the last",
+                experiment.scenario.name
+            );
+        }
+    }
+}
+
+/// Our USV U-models track whatever excitation run their batch fit draws: over the seeds
+/// 1–12 (the seed draws the excitation and nothing else in these scenarios), the summed MSE
+/// of Tables 7 and 8 stays below 0.05, about 3× the seed-1 run's. With a 1 s surge filter
+/// `u-model` failed it for 6 of these 12 seeds (summed MSE 0.48–2.5), so it checks the
+/// filter choice in the scenario files and the tuning over several draws, not one lucky
+/// draw.
+#[test]
+fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
+    let base = scenario("usv_realistic.toml");
+    for seed in 1..=12 {
+        let scenario = Scenario {
+            seed,
+            ..base.clone()
+        };
+        for name in ["u-model", "u-model-adaptive", "u-model-tuned"] {
+            let run = run_one(&scenario, name, &RunOptions::default()).expect("the run");
+            let total = run.objective();
+            assert!(
+                total < 0.05,
+                "seed {seed}, {name}: summed table MSE {total:e}"
+            );
+        }
+    }
+}
