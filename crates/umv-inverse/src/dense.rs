@@ -62,9 +62,9 @@ pub(crate) fn lu_solve<const D: usize>(
     Some(SVector::from(x))
 }
 
-/// Smallest `|det A| / (64 a³)` (`a = max |A_ij|`) for which [`cramer_solve3`] answers:
-/// then `κ_∞(A) ≤ 18 a³/|det A| ≤ 0.3 · 10⁴`, so Cramer's rule loses at most about four
-/// digits, as LU would.
+/// Smallest `|det A| / (64 a³)` (`a = max |A_ij|`) for which [`cramer_solve3`] answers
+/// (and `|det A| / (4 a²)` for [`cramer_solve2`]): then `κ_∞(A) ≤ 10⁴`, so Cramer's rule
+/// loses at most about four digits, as LU would.
 const CRAMER_MIN_DETERMINANT_RATIO: f64 = 1e-4;
 
 /// Solves the 3 × 3 system `A x = b` by Cramer's rule, `x = adj(A) b / det A`: one division,
@@ -110,6 +110,30 @@ pub(crate) fn cramer_solve3(
         (c00 * b[0] + c10 * b[1] + c20 * b[2]) * inv_det,
         (c01 * b[0] + c11 * b[1] + c21 * b[2]) * inv_det,
         (c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv_det,
+    ]))
+}
+
+/// [`cramer_solve3`] for 2 × 2: `x = [a₁₁ b₀ − a₀₁ b₁, a₀₀ b₁ − a₁₀ b₀] / det A`, answering
+/// when `|det A| ≥ 4 max(min_pivot_ratio, 10⁻⁴) a²` (pivots `|u_kk| ≤ 2a`, so the pivot
+/// ratio is at least `|det A| / (4a²)`, and `κ_∞(A) ≤ 4a²/|det A| ≤ 10⁴`).
+pub(crate) fn cramer_solve2(
+    a: &SMatrix<f64, 2, 2>,
+    b: &SVector<f64, 2>,
+    min_pivot_ratio: f64,
+) -> Option<SVector<f64, 2>> {
+    let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+    let largest = a
+        .iter()
+        .fold(0.0_f64, |largest, v| largest.max(Float::abs(*v)));
+    let threshold = 4.0 * min_pivot_ratio.max(CRAMER_MIN_DETERMINANT_RATIO);
+    let in_range = largest >= 1e-90 && largest <= 1e90;
+    if !(in_range && Float::abs(det) >= threshold * (largest * largest)) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    Some(SVector::from([
+        (a[(1, 1)] * b[0] - a[(0, 1)] * b[1]) * inv_det,
+        (a[(0, 0)] * b[1] - a[(1, 0)] * b[0]) * inv_det,
     ]))
 }
 
@@ -175,7 +199,9 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    use super::{CRAMER_MIN_DETERMINANT_RATIO, cholesky_solve, cramer_solve3, lu_solve};
+    use super::{
+        CRAMER_MIN_DETERMINANT_RATIO, cholesky_solve, cramer_solve2, cramer_solve3, lu_solve,
+    };
 
     fn random_matrix<const D: usize>(rng: &mut ChaCha8Rng) -> SMatrix<f64, D, D> {
         SMatrix::from_fn(|_, _| rng.random_range(-1.0..=1.0))
@@ -240,44 +266,58 @@ mod tests {
         assert!(cholesky_solve(&nan, &b, 0.0).is_none());
     }
 
-    /// A 3 × 3 matrix `U diag(σ) Vᵀ` with random orthogonal `U`, `V` (QR of random
-    /// matrices) and singular values `1, σ₂, σ₃`, then its columns scaled by `scales`: any
-    /// condition number, well or badly scaled.
-    fn conditioned(rng: &mut ChaCha8Rng, sigma: [f64; 3], scales: [f64; 3]) -> SMatrix<f64, 3, 3> {
-        let u = random_matrix::<3>(rng).qr().q();
-        let v = random_matrix::<3>(rng).qr().q();
-        let a = u * SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from(sigma)) * v.transpose();
+    /// A matrix `U diag(σ) Vᵀ` with random orthogonal `U`, `V` (QR of random matrices),
+    /// then its columns scaled by `scales`: any condition number, well or badly scaled.
+    fn conditioned<const D: usize>(
+        rng: &mut ChaCha8Rng,
+        sigma: [f64; D],
+        scales: [f64; D],
+    ) -> SMatrix<f64, D, D> {
+        let mut orthogonal = || {
+            let m = random_matrix::<D>(rng);
+            DMatrix::from_column_slice(D, D, m.as_slice()).qr().q()
+        };
+        let (u, v) = (orthogonal(), orthogonal());
+        let diagonal = DMatrix::from_diagonal(&DVector::from_column_slice(&sigma));
+        let a = u * diagonal * v.transpose();
         SMatrix::from_fn(|i, j| a[(i, j)] * scales[j])
     }
+
+    type Solve<const D: usize> =
+        fn(&SMatrix<f64, D, D>, &SVector<f64, D>, f64) -> Option<SVector<f64, D>>;
 
     /// Cramer's rule against LU over condition numbers from 1 to 10¹⁶ and column scales
     /// over twelve decades: where it answers, LU would not have called the matrix singular
     /// (for the default pivot ratio and stricter ones), and the two solutions agree to
     /// within the forward-error bound `c ε κ(A) ‖x‖` of a backward-stable solve; near
     /// singular matrices are left to LU; and well-conditioned ones do take the fast path.
-    #[test]
-    fn cramer_agrees_with_lu_and_defers_ill_conditioned_systems() {
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
+    fn cramer_agrees_with_lu<const D: usize>(cramer: Solve<D>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(D as u64 + 10);
         let mut answered = 0;
         for case in 0..20_000 {
             let log_kappa = rng.random_range(0.0..16.0);
             let kappa = 10f64.powf(log_kappa);
-            let middle = 10f64.powf(-rng.random_range(0.0..=log_kappa));
-            let scales = if case % 2 == 0 {
-                [1.0; 3]
-            } else {
+            let sigma = core::array::from_fn(|i| match i {
+                0 => 1.0,
+                i if i == D - 1 => 1.0 / kappa,
+                _ => 10f64.powf(-rng.random_range(0.0..=log_kappa)),
+            });
+            let scaled = case % 2 == 1;
+            let scales = if scaled {
                 core::array::from_fn(|_| 10f64.powf(rng.random_range(-6.0..6.0)))
+            } else {
+                [1.0; D]
             };
-            let a = conditioned(&mut rng, [1.0, middle, 1.0 / kappa], scales);
-            let b = SVector::<f64, 3>::from_fn(|_, _| rng.random_range(-1.0..=1.0));
+            let a = conditioned::<D>(&mut rng, sigma, scales);
+            let b = SVector::<f64, D>::from_fn(|_, _| rng.random_range(-1.0..=1.0));
             for ratio in [0.0, 1e-12, 1e-6, 1e-3] {
-                let Some(x) = cramer_solve3(&a, &b, ratio) else {
+                let Some(x) = cramer(&a, &b, ratio) else {
                     continue;
                 };
                 let Some(reference) = lu_solve(&a, &b, ratio) else {
                     panic!("Cramer answered where LU (ratio {ratio}) found {a} singular");
                 };
-                let dynamic = DMatrix::from_column_slice(3, 3, a.as_slice());
+                let dynamic = DMatrix::from_column_slice(D, D, a.as_slice());
                 let singular = dynamic.singular_values();
                 let condition = singular.max() / singular.min();
                 let bound = 64.0 * f64::EPSILON * condition * reference.norm();
@@ -287,18 +327,25 @@ mod tests {
                 );
                 answered += 1;
             }
-            if log_kappa < 1.0 && case % 2 == 0 {
-                assert!(cramer_solve3(&a, &b, 1e-12).is_some(), "κ < 10: {a}");
+            if log_kappa < 1.0 && !scaled {
+                assert!(cramer(&a, &b, 1e-12).is_some(), "κ < 10: {a}");
             }
             // Far beyond the threshold's condition number: always LU's decision.
-            if kappa > 1e8 && case % 2 == 0 {
-                assert!(cramer_solve3(&a, &b, 0.0).is_none(), "κ = {kappa:e}: {a}");
+            if kappa > 1e8 && !scaled {
+                assert!(cramer(&a, &b, 0.0).is_none(), "κ = {kappa:e}: {a}");
             }
         }
+        // About a quarter of the cases are within κ ≤ 10⁴, where it answers.
         assert!(
-            answered > 10_000,
+            answered > 2_000,
             "the fast path answered only {answered} times"
         );
+    }
+
+    #[test]
+    fn cramer_agrees_with_lu_and_defers_ill_conditioned_systems() {
+        cramer_agrees_with_lu::<2>(cramer_solve2);
+        cramer_agrees_with_lu::<3>(cramer_solve3);
         // The threshold is the documented one.
         assert_eq!(CRAMER_MIN_DETERMINANT_RATIO, 1e-4);
     }
@@ -317,6 +364,14 @@ mod tests {
         let tiny = SMatrix::<f64, 3, 3>::identity() * 1e-110;
         assert!(cramer_solve3(&tiny, &b, 0.0).is_none(), "det underflows");
         assert!(lu_solve(&tiny, &b, 0.0).is_some());
+        assert!(cramer_solve2(&SMatrix::repeat(1.0), &SVector::repeat(1.0), 0.0).is_none());
+        assert!(cramer_solve2(&SMatrix::repeat(f64::NAN), &SVector::repeat(1.0), 0.0).is_none());
+        let x = cramer_solve2(
+            &SMatrix::<f64, 2, 2>::new(0.0, 2.0, 4.0, 0.0),
+            &SVector::from([2.0, 4.0]),
+            1e-12,
+        );
+        assert_eq!(x, Some(SVector::from([1.0, 1.0])));
         // Exact on a permuted diagonal.
         let permuted = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 0.0, 0.0, 0.0, 4.0, 8.0, 0.0, 0.0);
         let x = cramer_solve3(&permuted, &SVector::from([2.0, 4.0, 8.0]), 1e-12);

@@ -9,7 +9,7 @@
 use nalgebra::{SMatrix, SVector};
 use num_traits::Float;
 
-use crate::dense::{cholesky_solve, cramer_solve3, lu_solve};
+use crate::dense::{cholesky_solve, cramer_solve2, cramer_solve3, lu_solve};
 use crate::{
     InputModel, InverseError, Limits, Matrix, PolynomialModel, SolveReport, SolverSettings,
     StopReason, Vector,
@@ -220,19 +220,27 @@ fn step<const R: usize, const N: usize>(
         0.0
     };
     let step = if damping == 0.0 && R == N && set.count == N {
-        // Newton (Eq. 17): J Δ = e, by Cramer's rule for a well-conditioned 3 × 3 J (the
-        // test is a compile-time constant), by LU otherwise.
+        // Newton (Eq. 17): J Δ = e, by Cramer's rule for a well-conditioned 2 × 2 or 3 × 3 J
+        // (the size tests are compile-time constants), by LU otherwise.
         let square = SMatrix::<f64, N, N>::from_fn(|i, k| if i < R { j[(i, k)] } else { 0.0 });
         let rhs = SVector::<f64, N>::from_fn(|i, _| if i < R { e[i] } else { 0.0 });
-        let cramer = if N == 3 {
-            let square3 = SMatrix::<f64, 3, 3>::from_fn(|i, k| square[(i, k)]);
-            let rhs3 = SVector::<f64, 3>::from_fn(|i, _| rhs[i]);
-            cramer_solve3(&square3, &rhs3, ratio)
-        } else {
-            None
+        let cramer = match N {
+            2 => cramer_solve2(
+                &SMatrix::from_fn(|i, k| square[(i, k)]),
+                &SVector::from_fn(|i, _| rhs[i]),
+                ratio,
+            )
+            .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
+            3 => cramer_solve3(
+                &SMatrix::from_fn(|i, k| square[(i, k)]),
+                &SVector::from_fn(|i, _| rhs[i]),
+                ratio,
+            )
+            .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
+            _ => None,
         };
         match cramer {
-            Some(x) => SVector::<f64, N>::from_fn(|i, _| x[i]),
+            Some(x) => x,
             None => lu_solve(&square, &rhs, ratio)?,
         }
     } else if R >= set.count {

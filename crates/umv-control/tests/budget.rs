@@ -1,0 +1,76 @@
+//! The U-model inverse's per-sample iteration budget (`SolverSettings::sample_budget`) on
+//! the paper's loop on the ROV axes, where the warm-started solve often cannot reach its
+//! target (every parameter 0.1 at the start: identical rows, a rank-one Jacobian; targets
+//! beyond the thrust limits) and the restart from the box centre follows.
+
+use umv_control::{Controller, UModelController, UModelSettings};
+use umv_ident::{RbfConfig, UModelConfig};
+
+use crate::rov_axes::{H, Plant3, RovAxes, limits, waypoint};
+
+/// The paper's structure on the ROV axes with a given per-sample budget.
+fn paper_with_budget(budget: u32) -> UModelController {
+    let mut settings = UModelSettings::paper(UModelConfig::paper(3, 3, RbfConfig::paper_rov()), H);
+    settings.solver.sample_budget = budget;
+    UModelController::new(settings, limits()).expect("valid")
+}
+
+/// No sample takes more steps than the budget; the flag is raised exactly when a sample
+/// spent all of it without converging, and for small budgets it is raised (so the cap is
+/// exercised, not vacuous).
+#[test]
+fn no_sample_spends_more_than_its_budget() {
+    for budget in [1, 2, 5, 10, 60] {
+        let mut controller = paper_with_budget(budget);
+        let mut plant = RovAxes::default();
+        let mut u = [0.0; 3];
+        let mut exhausted = 0;
+        for k in 0..3000 {
+            let y = plant.output();
+            controller
+                .step(&waypoint(k as f64 * H), &y, &mut u)
+                .expect("three channels");
+            let diagnostics = controller.diagnostics().expect("diagnostics");
+            let iterations = diagnostics.solver_iterations;
+            assert!(
+                iterations <= budget,
+                "sample {k}: {iterations} steps, budget {budget}"
+            );
+            if diagnostics.flags.inverse_budget_exhausted {
+                assert_eq!(iterations, budget, "sample {k}");
+                exhausted += 1;
+            }
+            assert!(u.iter().all(|v| v.is_finite()));
+            plant.step(&u);
+        }
+        if budget <= 10 {
+            assert!(exhausted > 0, "budget {budget} never ran out");
+        }
+    }
+}
+
+/// From the same state (the first sample), a larger budget never leaves a larger residual:
+/// the warm-started solve only accepts steps that reduce it, and the restart is kept only if
+/// it does better.
+#[test]
+fn more_budget_is_never_worse() {
+    let y = [0.0, 0.0, 0.0];
+    let mut previous = f64::INFINITY;
+    for budget in 1..=60 {
+        let mut controller = paper_with_budget(budget);
+        let mut u = [0.0; 3];
+        // The first sample: the same state for every budget.
+        controller
+            .step(&waypoint(0.0), &y, &mut u)
+            .expect("three channels");
+        let residual = controller
+            .diagnostics()
+            .expect("diagnostics")
+            .solver_residual;
+        assert!(
+            residual <= previous,
+            "budget {budget}: residual {residual:e} after {previous:e}"
+        );
+        previous = residual;
+    }
+}
