@@ -16,7 +16,7 @@ fn direct(config: &RbfConfig, z: f64) -> Vec<f64> {
 }
 
 /// Largest subnormal spacing, 2⁻¹⁰⁷⁴.
-const SUBNORMAL_ULP: f64 = 4.940_656_458_412_465_4e-324;
+const SUBNORMAL_ULP: f64 = f64::from_bits(1);
 
 /// Checks the network's activations at `z` against [`direct`]. The allowed error is
 /// relative, for the rounding of both formulas: that of the exponent x = (z − c)²/β² (about

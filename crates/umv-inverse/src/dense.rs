@@ -94,7 +94,7 @@ pub(crate) fn cramer_solve3(
     let threshold = 64.0 * min_pivot_ratio.max(CRAMER_MIN_DETERMINANT_RATIO);
     // Entries far from 1 (their cubes, and the determinant, near the ends of the exponent
     // range) go to LU; the comparisons are false for NaN.
-    let in_range = largest >= 1e-90 && largest <= 1e90;
+    let in_range = (1e-90..=1e90).contains(&largest);
     if !(in_range && Float::abs(det) >= threshold * (largest * largest * largest)) {
         return None;
     }
@@ -126,7 +126,7 @@ pub(crate) fn cramer_solve2(
         .iter()
         .fold(0.0_f64, |largest, v| largest.max(Float::abs(*v)));
     let threshold = 4.0 * min_pivot_ratio.max(CRAMER_MIN_DETERMINANT_RATIO);
-    let in_range = largest >= 1e-90 && largest <= 1e90;
+    let in_range = (1e-90..=1e90).contains(&largest);
     if !(in_range && Float::abs(det) >= threshold * (largest * largest)) {
         return None;
     }
