@@ -1,5 +1,6 @@
 //! Integration tests of umv-control (one binary).
 
+mod budget;
 mod excitation;
 mod fuzzy;
 mod guards;
@@ -7,5 +8,8 @@ mod heading;
 mod pid;
 mod plants;
 mod recovery;
+#[path = "rov_axes.rs"]
+#[allow(dead_code)]
+mod rov_axes;
 mod sliding_mode;
 mod umodel;
