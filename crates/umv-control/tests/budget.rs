@@ -10,9 +10,9 @@ use crate::rov_axes::{H, Plant3, RovAxes, limits, waypoint};
 
 /// The paper's structure on the ROV axes with a given per-sample budget.
 fn paper_with_budget(budget: u32) -> UModelController {
-    let mut settings = UModelSettings::paper(UModelConfig::paper(3, 3, RbfConfig::paper_rov()), H);
+    let mut settings = UModelSettings::paper(UModelConfig::paper(3, 3, RbfConfig::paper_rov()));
     settings.solver.sample_budget = budget;
-    UModelController::new(settings, limits()).expect("valid")
+    UModelController::new(settings, H, limits()).expect("valid")
 }
 
 /// No sample takes more steps than the budget; the flag is raised exactly when a sample
