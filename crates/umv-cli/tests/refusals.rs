@@ -53,7 +53,10 @@ fn zero_runs_and_a_controller_named_twice_are_refused() {
     ]);
     assert!(stderr.contains("`pid` is named twice"), "{stderr}");
     assert!(
-        std::fs::read_dir(out.path()).expect("the folder").next().is_none(),
+        std::fs::read_dir(out.path())
+            .expect("the folder")
+            .next()
+            .is_none(),
         "nothing may be written before a refusal"
     );
 }
@@ -130,5 +133,8 @@ fn shards_of_different_sweeps_do_not_merge() {
         stderr.contains(path_str(&first)) && stderr.contains(path_str(&second)),
         "{stderr}"
     );
-    assert!(stderr.contains("4 runs") && stderr.contains("3 runs"), "{stderr}");
+    assert!(
+        stderr.contains("4 runs") && stderr.contains("3 runs"),
+        "{stderr}"
+    );
 }

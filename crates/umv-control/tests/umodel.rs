@@ -123,8 +123,12 @@ fn true_parameters(model: &UModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
 
 fn controller(settings: UModelSettings, bound: f64) -> UModelController {
     let n = settings.model.inputs;
-    UModelController::new(settings, H, CommandLimits::symmetric(n, bound).expect("valid"))
-        .expect("valid settings")
+    UModelController::new(
+        settings,
+        H,
+        CommandLimits::symmetric(n, bound).expect("valid"),
+    )
+    .expect("valid settings")
 }
 
 /// Runs the loop for `samples` with reference `reference(k)`, returning the measured outputs.

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 use umv_scenario::{Cells, PlantSpec, TuningRecord};
+use umv_sim::RunResult;
 use umv_sim::metrics::RunSummary;
 use umv_sim::reproduction::{Experiment, Reproduction};
-use umv_sim::RunResult;
 
 use crate::ReportError;
 use crate::output::{json, record_csv, write_atomic};

@@ -98,7 +98,10 @@ mod tests {
         let dir = tempfile::tempdir().expect("a temporary folder");
         let first = HeldFolder::acquire(dir.path(), &[]).expect("free");
         let second = HeldFolder::acquire(dir.path(), &[]);
-        assert!(matches!(second, Err(ReportError::Busy { .. })), "{second:?}");
+        assert!(
+            matches!(second, Err(ReportError::Busy { .. })),
+            "{second:?}"
+        );
         drop(first);
         HeldFolder::acquire(dir.path(), &[]).expect("free again");
     }
@@ -129,6 +132,9 @@ mod tests {
         std::fs::write(&file, b"x").expect("a file");
         // A folder cannot be created inside a file.
         let refused = HeldFolder::acquire(&file.join("out"), &[]);
-        assert!(matches!(refused, Err(ReportError::Io { .. })), "{refused:?}");
+        assert!(
+            matches!(refused, Err(ReportError::Io { .. })),
+            "{refused:?}"
+        );
     }
 }

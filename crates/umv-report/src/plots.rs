@@ -239,7 +239,11 @@ pub fn tracking_and_mse(
 /// [`ReportError::Output`] if the plant has
 /// no x, y and z signals or the figure cannot be drawn, [`ReportError::Io`] if it cannot be
 /// written.
-pub fn trajectory_3d(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<(), ReportError> {
+pub fn trajectory_3d(
+    scenario: &Scenario,
+    runs: &[RunResult],
+    path: &Path,
+) -> Result<(), ReportError> {
     let names = signal_names(runs);
     let index = |name: &str| names.iter().position(|n| *n == name);
     let (Some(x), Some(y), Some(z)) = (index("x_m"), index("y_m"), index("z_m")) else {

@@ -374,7 +374,11 @@ pub fn describe(spec: &ControllerSpec) -> String {
             spec.settings.model.horizon,
             spec.settings.model.degree,
             spec.settings.filter,
-            if spec.settings.adaptive { "adaptive" } else { "frozen" }
+            if spec.settings.adaptive {
+                "adaptive"
+            } else {
+                "frozen"
+            }
         ),
         ControllerSpec::Fuzzy(spec) => spec
             .channels

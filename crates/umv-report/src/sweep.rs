@@ -25,26 +25,26 @@ const LEADING: [&str; 6] = [
 ];
 /// The columns between the parameters and the per-channel metrics.
 const MIDDLE: [&str; 7] = [
-"fault",
-"fault_time_s",
-"fault_event",
-"completed",
-"success",
-"bound_ratio",
-"table_mse",
+    "fault",
+    "fault_time_s",
+    "fault_event",
+    "completed",
+    "success",
+    "bound_ratio",
+    "table_mse",
 ];
 /// The per-channel metric prefixes, in CSV order.
 const PER_CHANNEL: [&str; 3] = ["mse_", "max_abs_error_", "checked_abs_error_"];
 /// The trailing columns.
 const TRAILING: [&str; 4] = [
-"saturated_samples",
-"saturation_time_s",
-"held_samples",
-"failure",
+    "saturated_samples",
+    "saturation_time_s",
+    "held_samples",
+    "failure",
 ];
 
 fn flag(value: bool) -> String {
-u8::from(value).to_string()
+    u8::from(value).to_string()
 }
 
 /// The CSV header of `table`.
@@ -245,10 +245,7 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
         {
             return Err(bad(
                 &path,
-                format!(
-                    "its columns differ from those of {}",
-                    first_path.display()
-                ),
+                format!("its columns differ from those of {}", first_path.display()),
             ));
         }
         if let Some(other) = differing(&shard, &expected) {
@@ -272,8 +269,7 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
     let complete = !controllers.is_empty()
         && merged.rows.len() == runs * controllers.len()
         && merged.rows.iter().enumerate().all(|(k, row)| {
-            row.run == k / controllers.len()
-                && row.controller == controllers[k % controllers.len()]
+            row.run == k / controllers.len() && row.controller == controllers[k % controllers.len()]
         });
     if !complete {
         return Err(bad(
@@ -289,11 +285,11 @@ pub fn merge(shards: Vec<(std::path::PathBuf, SweepTable)>) -> Result<SweepTable
 
 /// The aggregate of every controller.
 pub fn aggregate(table: &SweepTable) -> Vec<Aggregate> {
-    table.controllers()
+    table
+        .controllers()
         .into_iter()
         .map(|name| {
-            let rows: Vec<&RunRow> =
-                table.rows.iter().filter(|r| r.controller == name).collect();
+            let rows: Vec<&RunRow> = table.rows.iter().filter(|r| r.controller == name).collect();
             Aggregate::of(name, &rows, table.channel_names.len())
         })
         .collect()
@@ -362,7 +358,6 @@ pub struct Aggregate {
     /// Mean number of held samples per run.
     pub held_samples_mean: f64,
 }
-
 
 impl Aggregate {
     fn of(controller: &str, rows: &[&RunRow], channels: usize) -> Self {

@@ -1,7 +1,9 @@
 //! The controllers a scenario compares, each carrying the library's own settings type.
 
 use serde::{Deserialize, Serialize};
-use umv_control::{ExcitationSignal, FuzzySettings, PidSettings, SlidingModeSettings, UModelSettings};
+use umv_control::{
+    ExcitationSignal, FuzzySettings, PidSettings, SlidingModeSettings, UModelSettings,
+};
 
 use crate::error::short;
 use crate::field::{FieldError, positive, refuse};
@@ -146,7 +148,10 @@ impl<S> BaselineSpec<S> {
         if self.channels.len() != tracked {
             return refuse(
                 "channels",
-                format!("{} channels given, the plant tracks {tracked}", self.channels.len()),
+                format!(
+                    "{} channels given, the plant tracks {tracked}",
+                    self.channels.len()
+                ),
             );
         }
         for (i, channel) in self.channels.iter().enumerate() {

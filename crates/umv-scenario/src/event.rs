@@ -247,7 +247,11 @@ impl EventSpec {
         if !(non_negative(time_s) && time_s <= duration_s) {
             return refuse(
                 "time_s",
-                format!("{} must lie in [0, duration_s = {}]", short(time_s), short(duration_s)),
+                format!(
+                    "{} must lie in [0, duration_s = {}]",
+                    short(time_s),
+                    short(duration_s)
+                ),
             );
         }
         let rov = matches!(plant, PlantSpec::Rov(_));
@@ -283,13 +287,19 @@ impl EventSpec {
                     return refuse("kind", "currents act on the ROV only");
                 }
                 if !non_negative(*speed_mps) {
-                    return refuse("speed_mps", format!("{} must be finite and ≥ 0", short(*speed_mps)));
+                    return refuse(
+                        "speed_mps",
+                        format!("{} must be finite and ≥ 0", short(*speed_mps)),
+                    );
                 }
                 finite("direction_rad", *direction_rad)?;
             }
             Self::Force { force, .. } => {
                 let Some(expected) = plant.force_dim() else {
-                    return refuse("kind", "additive forces act on the ROV and the 3-DOF USV only");
+                    return refuse(
+                        "kind",
+                        "additive forces act on the ROV and the 3-DOF USV only",
+                    );
                 };
                 if force.len() != expected {
                     return refuse(
@@ -319,7 +329,10 @@ impl EventSpec {
             } => {
                 thruster_index(*thruster)?;
                 if !(0.0..=1.0).contains(efficiency) {
-                    return refuse("efficiency", format!("{} must be in [0, 1]", short(*efficiency)));
+                    return refuse(
+                        "efficiency",
+                        format!("{} must be in [0, 1]", short(*efficiency)),
+                    );
                 }
             }
             Self::ThrusterStuck {
@@ -349,7 +362,10 @@ impl EventSpec {
                 if std_dev.len() != tracked {
                     return refuse(
                         "std_dev",
-                        format!("{} entries given, one per tracked output ({tracked}) needed", std_dev.len()),
+                        format!(
+                            "{} entries given, one per tracked output ({tracked}) needed",
+                            std_dev.len()
+                        ),
                     );
                 }
                 if let Some(s) = std_dev.iter().find(|s| !non_negative(**s)) {

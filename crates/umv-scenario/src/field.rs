@@ -33,7 +33,10 @@ impl FieldError {
 }
 
 /// `Err` refusing `field` for `reason`.
-pub(crate) fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, FieldError> {
+pub(crate) fn refuse<T>(
+    field: impl Into<String>,
+    reason: impl Into<String>,
+) -> Result<T, FieldError> {
     Err(FieldError::new(field, reason))
 }
 

@@ -34,8 +34,8 @@ mod sweep;
 mod table;
 
 pub use controller::{
-    BaselineSpec, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS,
-    TuningRecord, UModelSpec,
+    BaselineSpec, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS, TuningRecord,
+    UModelSpec,
 };
 pub use error::{ScenarioError, short};
 pub use event::{EventSpec, IndexInterval, Interval};
@@ -46,6 +46,7 @@ pub use plant::{
 pub use reference::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 pub use scenario::Scenario;
 pub use sweep::{
-    FaultSpec, NO_FAULT, RovUncertaintySpec, SuccessCriterion, SweepSpec, UncertaintySpec, UsvPaperUncertaintySpec,
+    FaultSpec, NO_FAULT, RovUncertaintySpec, SuccessCriterion, SweepSpec, UncertaintySpec,
+    UsvPaperUncertaintySpec,
 };
 pub use table::{Cells, ClaimSpec, TableSpec};

@@ -168,7 +168,10 @@ impl Scenario {
         if !positive(self.sample_period_s) {
             return refuse(
                 "sample_period_s",
-                format!("{} must be finite and positive", short(self.sample_period_s)),
+                format!(
+                    "{} must be finite and positive",
+                    short(self.sample_period_s)
+                ),
             );
         }
         if !positive(self.duration_s) || self.duration_s < self.sample_period_s {
@@ -183,7 +186,10 @@ impl Scenario {
         if self.samples() as f64 > MAX_SAMPLES {
             return refuse(
                 "duration_s",
-                format!("{}: more than 10 million samples in one run", short(self.duration_s)),
+                format!(
+                    "{}: more than 10 million samples in one run",
+                    short(self.duration_s)
+                ),
             );
         }
         Ok(())
@@ -211,7 +217,10 @@ impl Scenario {
         }
         for (i, spec) in self.controllers.iter().enumerate() {
             let field = format!("controllers[{i}]");
-            if self.controllers[..i].iter().any(|b| b.name() == spec.name()) {
+            if self.controllers[..i]
+                .iter()
+                .any(|b| b.name() == spec.name())
+            {
                 return refuse(
                     format!("{field}.name"),
                     format!("`{}`: names must be unique", spec.name()),

@@ -185,7 +185,10 @@ impl SweepSpec {
         if !non_negative(success.settling_allowance_s) {
             return refuse(
                 "success.settling_allowance_s",
-                format!("{} must be finite and ≥ 0", short(success.settling_allowance_s)),
+                format!(
+                    "{} must be finite and ≥ 0",
+                    short(success.settling_allowance_s)
+                ),
             );
         }
         let tracked = plant.tracked();
@@ -198,7 +201,11 @@ impl SweepSpec {
                 ),
             );
         }
-        if let Some(b) = success.error_bound.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
+        if let Some(b) = success
+            .error_bound
+            .iter()
+            .find(|b| !(b.is_finite() && **b > 0.0))
+        {
             return refuse(
                 "success.error_bound",
                 format!("{} must be finite and positive", short(*b)),
@@ -217,7 +224,10 @@ impl SweepSpec {
         if total > 1.0 + 1e-9 {
             return refuse(
                 "faults",
-                format!("the probabilities sum to {}, at most 1 allowed", short(total)),
+                format!(
+                    "the probabilities sum to {}, at most 1 allowed",
+                    short(total)
+                ),
             );
         }
         Ok(())
@@ -231,15 +241,35 @@ impl SweepSpec {
                 ("mass_scale", r.mass_scale, 0.0, true),
                 ("inertia_scale", r.inertia_scale, 0.0, true),
                 ("linear_damping_scale", r.linear_damping_scale, 0.0, false),
-                ("quadratic_damping_scale", r.quadratic_damping_scale, 0.0, false),
+                (
+                    "quadratic_damping_scale",
+                    r.quadratic_damping_scale,
+                    0.0,
+                    false,
+                ),
                 ("added_mass_fraction", r.added_mass_fraction, 0.0, false),
                 ("thruster_gain_scale", r.thruster_gain_scale, 0.0, false),
             ],
             (UncertaintySpec::UsvPaper(u), PlantSpec::UsvPaper(_)) => vec![
-                ("nomoto_gain_scale", u.nomoto_gain_scale, f64::NEG_INFINITY, false),
-                ("nomoto_time_constant_scale", u.nomoto_time_constant_scale, 0.0, true),
+                (
+                    "nomoto_gain_scale",
+                    u.nomoto_gain_scale,
+                    f64::NEG_INFINITY,
+                    false,
+                ),
+                (
+                    "nomoto_time_constant_scale",
+                    u.nomoto_time_constant_scale,
+                    0.0,
+                    true,
+                ),
                 ("thruster_gain_scale", u.thruster_gain_scale, 0.0, false),
-                ("sway_speed_scale", u.sway_speed_scale, f64::NEG_INFINITY, false),
+                (
+                    "sway_speed_scale",
+                    u.sway_speed_scale,
+                    f64::NEG_INFINITY,
+                    false,
+                ),
             ],
             _ => {
                 return refuse(
@@ -254,7 +284,11 @@ impl SweepSpec {
                 return refuse(field, reason);
             }
             if interval[0] < lowest || (open && interval[0] <= lowest) {
-                let bound = if open { "must be positive" } else { "must be ≥ 0" };
+                let bound = if open {
+                    "must be positive"
+                } else {
+                    "must be ≥ 0"
+                };
                 return refuse(field, format!("{}: {bound}", short(interval[0])));
             }
         }
@@ -264,7 +298,12 @@ impl SweepSpec {
 
 impl FaultSpec {
     /// Checks the entry; `earlier` are the labels of the entries before it.
-    fn validate(&self, plant: &PlantSpec, duration_s: f64, earlier: &[String]) -> Result<(), FieldError> {
+    fn validate(
+        &self,
+        plant: &PlantSpec,
+        duration_s: f64,
+        earlier: &[String],
+    ) -> Result<(), FieldError> {
         if !(0.0..=1.0).contains(&self.probability) {
             return refuse(
                 "probability",
@@ -290,7 +329,9 @@ impl FaultSpec {
         if let Some([first, last]) = indices.into_iter().find(|i| i[0] > i[1]) {
             return refuse(
                 "event",
-                format!("[{first}, {last}]: index intervals must be [first, last] with first ≤ last"),
+                format!(
+                    "[{first}, {last}]: index intervals must be [first, last] with first ≤ last"
+                ),
             );
         }
         // Both corners of every interval must make a valid event of this scenario.

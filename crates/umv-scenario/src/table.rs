@@ -148,12 +148,22 @@ impl TableSpec {
             if cells.len() != self.windows_s.len()
                 || cells.iter().any(|row| row.len() != self.channels.len())
             {
-                return refuse(field, "must be [window][channel] like windows_s and channels");
-            }
-            if let Some(mse) = cells.iter().flatten().find(|mse| !(mse.is_finite() && **mse >= 0.0)) {
                 return refuse(
                     field,
-                    format!("{}: the paper's figures are MSEs, finite and ≥ 0", short(*mse)),
+                    "must be [window][channel] like windows_s and channels",
+                );
+            }
+            if let Some(mse) = cells
+                .iter()
+                .flatten()
+                .find(|mse| !(mse.is_finite() && **mse >= 0.0))
+            {
+                return refuse(
+                    field,
+                    format!(
+                        "{}: the paper's figures are MSEs, finite and ≥ 0",
+                        short(*mse)
+                    ),
                 );
             }
         }

@@ -79,9 +79,12 @@ pub fn build_umodel(
     limits: CommandLimits,
     seed: u64,
 ) -> Result<UModelController, SimError> {
-    let mut controller =
-        UModelController::new(spec.settings.clone(), scenario.sample_period_s, limits.clone())?
-            .with_name(spec.name.clone());
+    let mut controller = UModelController::new(
+        spec.settings.clone(),
+        scenario.sample_period_s,
+        limits.clone(),
+    )?
+    .with_name(spec.name.clone());
     if let Initialisation::Batch {
         excitation,
         duration_s,
@@ -117,7 +120,11 @@ pub fn check(
         return build(scenario, spec, vehicle, scenario.seed).map(drop);
     };
     let limits = vehicle.command_limits(&scenario.plant)?;
-    UModelController::new(spec.settings.clone(), scenario.sample_period_s, limits.clone())?;
+    UModelController::new(
+        spec.settings.clone(),
+        scenario.sample_period_s,
+        limits.clone(),
+    )?;
     if let Initialisation::Batch { excitation, .. } = &spec.initialisation {
         Excitation::new(
             excitation.clone(),

@@ -104,10 +104,11 @@ impl<'a> Sensors<'a> {
                 break;
             }
             if let EventSpec::SensorNoise { std_dev, .. } = event {
-                self.event_noise.push(SensorNoise::new(&SensorNoiseSettings {
-                    std_dev: std_dev.clone(),
-                    seed: self.seed.wrapping_add(0x5eed + 1 + self.next_event as u64),
-                })?);
+                self.event_noise
+                    .push(SensorNoise::new(&SensorNoiseSettings {
+                        std_dev: std_dev.clone(),
+                        seed: self.seed.wrapping_add(0x5eed + 1 + self.next_event as u64),
+                    })?);
             }
             vehicle.apply(event)?;
             self.next_event += 1;
@@ -214,4 +215,3 @@ pub fn run_loop(
     observer.observe_end(failure.as_deref());
     Ok(())
 }
-

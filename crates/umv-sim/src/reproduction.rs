@@ -117,4 +117,3 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         floors,
     })
 }
-

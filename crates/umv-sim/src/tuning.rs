@@ -30,9 +30,9 @@ use crate::SimError;
 use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
 use crate::observer::Progress;
-use umv_scenario::{ControllerSpec, Initialisation, Scenario, TuningRecord};
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
+use umv_scenario::{ControllerSpec, Initialisation, Scenario, TuningRecord};
 
 /// The evaluation budget every controller gets.
 pub const DEFAULT_BUDGET: usize = 400;

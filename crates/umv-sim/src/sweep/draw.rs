@@ -172,4 +172,3 @@ fn pick_fault(rng: &mut ChaCha8Rng, faults: &[FaultSpec]) -> Option<(String, Eve
     );
     Some((fault.label(), event))
 }
-

@@ -343,7 +343,14 @@ fn run_draw(
     };
     let mut record = Record::default();
     let ran = Vehicle::new(&draw.plant, draw.uncertainty.as_ref()).and_then(|vehicle| {
-        run_loop(scenario, vehicle, controller, &options, draw.seed, &mut record)
+        run_loop(
+            scenario,
+            vehicle,
+            controller,
+            &options,
+            draw.seed,
+            &mut record,
+        )
     });
     if let Err(err) = ran {
         row.failure = err.to_string();
@@ -370,4 +377,3 @@ fn run_draw(
     row.failure = result.record.failure.clone().unwrap_or_default();
     (row, Some(result.record))
 }
-
