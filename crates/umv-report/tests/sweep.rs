@@ -89,11 +89,24 @@ fn merge_refuses_missing_repeated_and_foreign_shards() {
         Ok(_) => panic!("merged"),
     };
     let missing = results(merge(vec![shard(1, 1)]));
-    assert!(missing.contains("not 0..n"), "{missing}");
+    assert!(missing.contains("not 0..4"), "{missing}");
     let repeated = results(merge(vec![shard(0, 1), shard(1, 1), shard(1, 1)]));
-    assert!(repeated.contains("not 0..n"), "{repeated}");
-    let foreign = results(merge(vec![shard(0, 1), shard(1, 2)]));
-    assert!(foreign.contains("different sweeps"), "{foreign}");
+    assert!(repeated.contains("not 0..4"), "{repeated}");
+    // A shard of another sweep: the error names it, the first shard, and both sweeps.
+    match merge(vec![shard(0, 1), shard(1, 2)]) {
+        Err(ReportError::Results { path, reason }) => {
+            assert_eq!(path, PathBuf::from("s1-2.csv"));
+            assert!(
+                reason.contains("another sweep") && reason.contains("s0-1.csv"),
+                "{reason}"
+            );
+            assert!(
+                reason.contains("seed 2") && reason.contains("seed 1"),
+                "{reason}"
+            );
+        }
+        other => panic!("expected a results error, got {other:?}"),
+    }
     assert!(merge(Vec::new()).is_err());
 }
 
