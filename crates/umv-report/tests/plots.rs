@@ -692,7 +692,7 @@ fn long_runs_are_decimated_and_keep_their_spikes() {
     };
     let smooth = first_order(2.0);
     let chattering = move |i: usize, k: usize, t: f64, r: &[f64]| {
-        smooth(i, k, t, r) + if k % 2 == 0 { 0.05 } else { -0.05 }
+        smooth(i, k, t, r) + if k.is_multiple_of(2) { 0.05 } else { -0.05 }
     };
     let runs = [
         synthetic(&scenario, "alpha", samples, first_order(2.0), no_adaptation),
