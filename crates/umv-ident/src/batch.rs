@@ -46,7 +46,7 @@ pub struct BatchFit {
 /// 1/[`MIN_INVERSE_CONDITION`]) or the fit is not finite.
 pub fn fit_batch(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Result<BatchFit, IdentError> {
     let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
-    if inputs.len() % n != 0 {
+    if !inputs.len().is_multiple_of(n) {
         return Err(IdentError::Dimension {
             what: "input log (whole rows of n)",
             expected: inputs.len() - inputs.len() % n,
