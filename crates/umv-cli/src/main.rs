@@ -470,7 +470,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::{one_line, relative_prefix};
-    use Path;
+    use std::path::Path;
     use anyhow::Context;
 
     #[test]
