@@ -7,6 +7,10 @@
 //! - `docs`: builds the rustdoc and regenerates the documents that come from runs
 //!   (docs/REPRODUCTION.md, the report of `umv reproduce`).
 //! - `bench`: runs every criterion benchmark and prints a table of medians.
+//! - `mutants`: mutation testing with cargo-mutants (`cargo install cargo-mutants
+//!   --locked`) of umv-ident, umv-inverse and the U-model's IMC step, one job at a time.
+//!   Slow (hours on two cores), so not part of `verify`; arguments after `mutants` go to
+//!   cargo-mutants, e.g. `--file crates/umv-inverse/src/limits.rs` to run one file.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -29,6 +33,15 @@ const HIGH_PROPTEST_CASES: &str = "4096";
 /// never-emit-NaN guarantees.
 const ROBUSTNESS_TESTS: &[(&str, &str, &str)] = &[("umv-ident", "lib", "energy::")];
 
+/// The files `mutants` mutates by default: all of umv-ident and umv-inverse, and the IMC
+/// step of umv-control (the controller and the innovation gate it calls).
+const MUTANT_FILES: &[&str] = &[
+    "crates/umv-ident/src/*.rs",
+    "crates/umv-inverse/src/*.rs",
+    "crates/umv-control/src/umodel.rs",
+    "crates/umv-control/src/gate.rs",
+];
+
 /// Crates that must build without the standard library (issue 8: the controller core goes
 /// onto a microcontroller).
 const NO_STD_CRATES: &[&str] = &["umv-ident", "umv-inverse", "umv-control"];
@@ -39,8 +52,9 @@ fn main() -> ExitCode {
         "verify" => verify(),
         "docs" => docs(),
         "bench" => bench(),
+        "mutants" => mutants(),
         _ => {
-            eprintln!("usage: cargo xtask <verify|docs|bench>");
+            eprintln!("usage: cargo xtask <verify|docs|bench|mutants>");
             return ExitCode::from(2);
         }
     };
@@ -201,6 +215,28 @@ fn bench() -> Result<()> {
         println!("| {name:<width$} | {} |", format_duration(*median_ns));
     }
     Ok(())
+}
+
+/// Runs cargo-mutants on [`MUTANT_FILES`] (or on the `--file` globs given after `mutants`),
+/// testing each mutant with its own package's tests, one job at a time (the machine is
+/// shared); its report goes to `mutants.out/` (`caught.txt`, `missed.txt`, …).
+fn mutants() -> Result<()> {
+    let root = workspace_root()?;
+    let extra: Vec<String> = std::env::args().skip(2).collect();
+    let mut args = vec!["mutants", "--jobs", "1"];
+    for package in ["umv-ident", "umv-inverse", "umv-control"] {
+        args.extend(["--package", package]);
+    }
+    let has_files = extra
+        .iter()
+        .any(|a| a == "-f" || a == "--file" || a.starts_with("--file="));
+    if !has_files {
+        for file in MUTANT_FILES {
+            args.extend(["--file", file]);
+        }
+    }
+    args.extend(extra.iter().map(String::as_str));
+    step(&root, "mutation testing", &args, &[])
 }
 
 /// Finds every `new/estimates.json` under `dir` written since `since`, with its benchmark's

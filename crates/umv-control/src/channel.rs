@@ -190,7 +190,7 @@ impl<C: ChannelController> Controller for PerAxis<C> {
                 continue;
             }
             let accepted = self.accepted[i];
-            let innovation = (accepted.is_finite() && y_i != accepted).then(|| y_i - accepted);
+            let innovation = (accepted.is_finite() && y_i != accepted).then_some(y_i - accepted);
             let verdict = self.gates[i].judge(&[innovation]);
             recentred |= verdict == Verdict::Recentred;
             if !verdict.passes() {

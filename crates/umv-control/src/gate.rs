@@ -13,9 +13,12 @@
 //! E_k = y_k − ŷ_{k|k−H} in scaled output units, a per-axis baseline's change of the
 //! measurement since its last accepted sample. While a channel's ring holds fewer than
 //! [`WARM_UP`] innovations every sample passes (there is no scale yet). A persistent
-//! change (a real step of the plant or the sensor) must still get through: after
-//! `recentre_after` consecutive rejections the gate re-centres (forgets its rings, accepts
-//! the sample and warms up again). A rejected sample is counted; it never enters the ring.
+//! change (a real step of the plant or the sensor) must still get through: once
+//! `recentre_after` of the last [`RECENTRE_SPAN`] samples were rejected (in a row, or
+//! scattered: innovations that the recorded scale does not describe, e.g. a loop whose
+//! mismatch alternates between two levels), the gate re-centres (forgets its rings,
+//! accepts the sample and warms up again). A rejected sample is counted; it never enters
+//! the ring.
 //!
 //! Reference: F. R. Hampel (1974), "The influence curve and its role in robust
 //! estimation", *JASA* 69(346), 383–393 (the MAD and the 1.4826 factor); P. J. Huber and
@@ -30,6 +33,9 @@ pub const MAX_GATE_WINDOW: usize = 64;
 
 /// Accepted innovations a channel needs before it is tested (fewer: every sample passes).
 pub const WARM_UP: usize = 8;
+
+/// The samples over which rejections are counted for re-centring.
+pub const RECENTRE_SPAN: u32 = 64;
 
 /// 1/Φ⁻¹(3/4): the MAD times this estimates the standard deviation of a normal sample.
 const MAD_TO_SIGMA: f64 = 1.4826;
@@ -48,20 +54,21 @@ pub struct GateSettings {
     pub floor: f64,
     /// Innovations kept per channel, `WARM_UP..=MAX_GATE_WINDOW`.
     pub window: usize,
-    /// Consecutive rejections after which the gate re-centres, ≥ 1.
+    /// Rejections among the last [`RECENTRE_SPAN`] samples at which the gate re-centres,
+    /// `1..=RECENTRE_SPAN`; bursts of fewer outliers are all rejected.
     pub recentre_after: u32,
 }
 
 impl Default for GateSettings {
-    /// On, 6 robust scales with a floor of 0.1, 32 innovations, re-centring after 50
-    /// consecutive rejections (0.5 s at 100 Hz).
+    /// On, 6 robust scales with a floor of 0.1, 32 innovations, re-centring at 32
+    /// rejections among the last 64 samples (0.32 s of outliers in a row at 100 Hz).
     fn default() -> Self {
         Self {
             enabled: true,
             threshold: 6.0,
             floor: 0.1,
             window: 32,
-            recentre_after: 50,
+            recentre_after: 32,
         }
     }
 }
@@ -90,11 +97,11 @@ impl GateSettings {
                 expected: "between 8 and 64",
             });
         }
-        if self.recentre_after == 0 {
+        if !(1..=RECENTRE_SPAN).contains(&self.recentre_after) {
             return Err(ControlError::OutOfRange {
                 name: "gate.recentre_after",
-                value: 0.0,
-                expected: "at least 1",
+                value: f64::from(self.recentre_after),
+                expected: "between 1 and 64",
             });
         }
         Ok(())
@@ -108,8 +115,8 @@ pub enum Verdict {
     Accepted,
     /// The sample is an outlier: the caller must hold, not learn from it.
     Rejected,
-    /// The sample was an outlier after `recentre_after − 1` others in a row: the gate took
-    /// it as a persistent change, forgot its rings and accepted it.
+    /// The sample was the `recentre_after`-th outlier of the last [`RECENTRE_SPAN`]: the
+    /// gate took it as a persistent change, forgot its rings and accepted it.
     Recentred,
 }
 
@@ -130,6 +137,8 @@ pub struct InnovationGate {
     filled: [usize; MAX_CHANNELS],
     head: [usize; MAX_CHANNELS],
     consecutive: u32,
+    /// Bit j set: the sample j judgements ago was rejected (the last [`RECENTRE_SPAN`]).
+    recent: u64,
     rejected: u64,
     recentred: u64,
 }
@@ -157,6 +166,7 @@ impl InnovationGate {
             filled: [0; MAX_CHANNELS],
             head: [0; MAX_CHANNELS],
             consecutive: 0,
+            recent: 0,
             rejected: 0,
             recentred: 0,
         })
@@ -191,16 +201,18 @@ impl InnovationGate {
         let channels = self.channels.min(innovations.len());
         let outlier = (0..channels)
             .any(|i| innovations[i].is_some_and(|nu| !nu.is_finite() || self.is_outlier(i, nu)));
+        self.recent = (self.recent << 1) | u64::from(outlier);
         let verdict = if !outlier {
             self.consecutive = 0;
             Verdict::Accepted
         } else {
             self.rejected += 1;
             self.consecutive += 1;
-            if self.consecutive < self.settings.recentre_after {
+            if self.recent.count_ones() < self.settings.recentre_after {
                 return Verdict::Rejected;
             }
             self.consecutive = 0;
+            self.recent = 0;
             self.recentred += 1;
             self.filled = [0; MAX_CHANNELS];
             self.head = [0; MAX_CHANNELS];
@@ -219,6 +231,7 @@ impl InnovationGate {
         self.filled = [0; MAX_CHANNELS];
         self.head = [0; MAX_CHANNELS];
         self.consecutive = 0;
+        self.recent = 0;
         self.rejected = 0;
         self.recentred = 0;
     }

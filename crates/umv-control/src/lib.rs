@@ -27,7 +27,7 @@ pub use fuzzy::{
     AndOperator, FUZZY_SETS, FuzzyChannel, FuzzyController, FuzzySettings, RULE_TABLE, SET_PEAKS,
     fuzzy_surface,
 };
-pub use gate::{GateSettings, InnovationGate, MAX_GATE_WINDOW, Verdict, WARM_UP};
+pub use gate::{GateSettings, InnovationGate, MAX_GATE_WINDOW, RECENTRE_SPAN, Verdict, WARM_UP};
 pub use heading::{HeadingFrame, earth_to_body};
 pub use pid::{PidChannel, PidController, PidSettings};
 pub use rate::DerivativeSource;

@@ -223,7 +223,7 @@ impl UModelController {
     fn filter(&mut self, i: usize, v: f64, y: f64, output_scale: f64) -> f64 {
         let a = self.filter_pole[i];
         let mut x = a * self.filter_state[i] + (1.0 - a) * v;
-        if !(Float::abs(x / output_scale) <= STATE_BOUND_SCALED) {
+        if !x.is_finite() || Float::abs(x / output_scale) > STATE_BOUND_SCALED {
             x = y;
         }
         self.filter_state[i] = x;

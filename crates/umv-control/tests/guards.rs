@@ -260,3 +260,40 @@ fn construction_rejects_bad_shapes_and_sample_periods() {
         ));
     }
 }
+
+/// Non-finite bounds are refused with the bound in the error; the unlimited box is finite,
+/// so the most extreme finite candidate still clamps to a finite command.
+#[test]
+fn command_limits_must_be_finite() {
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for (lower, upper) in [(bad, 1.0), (-1.0, bad)] {
+            match CommandLimits::new(vec![0.0, lower], vec![1.0, upper]) {
+                Err(ControlError::OutOfRange { value, .. }) => {
+                    assert!(value.is_nan() == bad.is_nan() && (bad.is_nan() || value == bad));
+                }
+                other => panic!("{lower}, {upper}: expected OutOfRange, got {other:?}"),
+            }
+        }
+        assert!(CommandLimits::symmetric(1, bad).is_err());
+    }
+    assert!(matches!(
+        CommandLimits::new(vec![1.0], vec![-1.0]),
+        Err(ControlError::OutOfRange { value: 1.0, .. })
+    ));
+    let open = CommandLimits::unlimited(2);
+    assert!(
+        open.lower()
+            .iter()
+            .chain(open.upper())
+            .all(|b| b.is_finite())
+    );
+    let mut command = [0.0; 2];
+    open.apply(&[f64::MAX, f64::MIN], &[0.0, 0.0], &mut command);
+    assert_eq!(command, [f64::MAX, f64::MIN]);
+    // A PID on the open box emits a finite command for the most extreme finite inputs.
+    let mut pid = pid(CommandLimits::unlimited(3));
+    let mut u = [0.0; 3];
+    pid.step(&[f64::MAX; 3], &[f64::MIN; 3], &mut u)
+        .expect("three channels");
+    assert!(u.iter().all(|c| c.is_finite()), "{u:?}");
+}

@@ -2,6 +2,7 @@
 
 mod excitation;
 mod fuzzy;
+mod gate;
 mod guards;
 mod heading;
 mod pid;

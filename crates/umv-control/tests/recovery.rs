@@ -11,10 +11,10 @@
 //!
 //! - every command is finite and inside the controller's limits, at every sample;
 //! - an adaptive U-model's θ stays in its projection set ‖θ_ρ − θ₀,ρ‖ ≤ R_ρ;
-//! - the recovery time — the time after the phase ends until the tracking error of every
-//!   channel stays within twice the unharmed run's (plus a stated floor, for the instants
-//!   where the unharmed error crosses zero) for the rest of a 10 s check window — is at
-//!   most 30 s on the USV and 20 s on the ROV.
+//! - the recovery time — the time after the phase ends until the RMS tracking error of
+//!   every channel over every 2 s block stays within twice the unharmed run's over the same
+//!   block (plus a stated floor, for blocks where the unharmed error is near zero) for the
+//!   rest of a 10 s check window — is at most 30 s on the USV and 20 s on the ROV.
 //!
 //! The paper's U-model presets are not included: their unharmed copies do not track in
 //! the realistic mode (docs/REPRODUCTION.md, docs/ROBUSTNESS.md), so there is no tracking
@@ -557,20 +557,33 @@ pub fn run(vehicle: Vehicle, kind: Kind, phase: Option<(&Phase, usize)>) -> Outc
     outcome
 }
 
-/// The recovery time, s, after a phase that ended at sample `end`: from `end` to the last
-/// sample of the check window `[end, end + bound + WINDOW_S]` at which some channel's error
-/// exceeded twice the unharmed one plus the floor (0 when none did).
+/// Length of the blocks the recovery time compares, s: an oscillating loop (the FLC's
+/// limit cycle on the USV) perturbed once comes back with a phase shift, so instants are
+/// compared through the RMS error of a block rather than one by one.
+pub const BLOCK_S: f64 = 2.0;
+
+/// The recovery time, s, after a phase that ended at sample `end`: the check window
+/// `[end, end + bound + WINDOW_S]` is cut into blocks of [`BLOCK_S`]; the recovery time is
+/// the end of the last block in which some channel's RMS error exceeded twice the unharmed
+/// run's RMS error over the same block plus the floor (0 when none did).
 pub fn recovery_time_s(vehicle: Vehicle, harmed: &Outcome, unharmed: &Outcome, end: usize) -> f64 {
     let floor = vehicle.floor();
-    let last = end + ((vehicle.recovery_bound_s() + WINDOW_S) / H).round() as usize;
-    let last = last.min(harmed.errors.len());
-    (end..last)
+    let block = (BLOCK_S / H).round() as usize;
+    let blocks = ((vehicle.recovery_bound_s() + WINDOW_S) / BLOCK_S).round() as usize;
+    let rms = |errors: &[[f64; 3]], i: usize| {
+        (errors.iter().map(|e| e[i] * e[i]).sum::<f64>() / errors.len() as f64).sqrt()
+    };
+    (0..blocks)
         .rev()
-        .find(|&k| {
-            (0..vehicle.tracked())
-                .any(|i| !(harmed.errors[k][i] <= 2.0 * unharmed.errors[k][i] + floor[i]))
+        .find(|&b| {
+            let range = end + b * block..(end + (b + 1) * block).min(harmed.errors.len());
+            !range.is_empty()
+                && (0..vehicle.tracked()).any(|i| {
+                    rms(&harmed.errors[range.clone()], i)
+                        > 2.0 * rms(&unharmed.errors[range.clone()], i) + floor[i]
+                })
         })
-        .map_or(0.0, |k| (k + 1 - end) as f64 * H)
+        .map_or(0.0, |b| (b + 1) as f64 * BLOCK_S)
 }
 
 /// The batch fit of each vehicle, made once per test binary.

@@ -209,6 +209,7 @@ pub fn ours() -> UModelController {
             },
         },
         adaptive: true,
+        gate: umv_control::GateSettings::default(),
         filter: ImcFilter::FirstOrder {
             time_constants_s: vec![0.5; 3],
         },

@@ -320,7 +320,10 @@ fn check_range(field: &'static str, value: f64) -> Result<(), IdentError> {
 
 /// Requires every value to have magnitude at most [`MAX_MAGNITUDE`].
 pub(crate) fn check_magnitude(field: &'static str, values: &[f64]) -> Result<(), IdentError> {
-    match values.iter().find(|v| !(v.abs() <= MAX_MAGNITUDE)) {
+    match values
+        .iter()
+        .find(|v| !v.is_finite() || v.abs() > MAX_MAGNITUDE)
+    {
         Some(&value) => Err(IdentError::OutOfRange {
             field,
             value,

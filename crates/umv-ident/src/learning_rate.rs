@@ -135,7 +135,8 @@ pub struct RobustAdaptation {
     pub leakage: Option<f64>,
     /// Radius R of the projection that keeps ‖θ_ρ − θ₀,ρ‖ ≤ R for every row (`None`: the
     /// default radius of [`RobustAdaptation::radius`], which scales with the model).
-    /// Projection is always on, so no single sample moves θ by more than 2R.
+    /// Projection is always on, so no single sample moves θ by more than 2R; a study of
+    /// the plain update (Section III's energy relations) sets `f64::MAX`, which never binds.
     #[serde(default)]
     pub projection_radius: Option<f64>,
     /// No update while ‖Φ_ρ,k − Φ_ρ,k−1‖² of every row is below this.

@@ -265,4 +265,69 @@ fn saved_models_are_validated_on_load() {
         UModel::try_from(saved),
         Err(IdentError::NonFinite { .. })
     ));
+    let mut saved = SavedModel::from(&model);
+    saved.parameters[3] = 1e300;
+    assert_eq!(out_of_range(UModel::try_from(saved)), ("parameters", 1e300));
+}
+
+/// The field and value of an `OutOfRange` error.
+fn out_of_range<T: std::fmt::Debug>(result: Result<T, IdentError>) -> (&'static str, f64) {
+    match result {
+        Err(IdentError::OutOfRange { field, value, .. }) => (field, value),
+        other => panic!("expected OutOfRange, got {other:?}"),
+    }
+}
+
+/// An edit of a saved model's configuration.
+type Edit = dyn Fn(&mut UModelConfig);
+
+/// Finite but absurd values in a saved model are refused on load, naming the field and
+/// the value; the limits themselves (1e-9 and 1e9) load.
+#[test]
+fn saved_models_with_absurd_ranges_are_refused_naming_the_field() {
+    let model = UModel::new(paper()).expect("valid");
+    let saved = SavedModel::from(&model);
+    let load = |edit: &Edit| {
+        let mut copy = saved.clone();
+        edit(&mut copy.config);
+        UModel::try_from(copy)
+    };
+    let cases: [(&Edit, &str, f64); 6] = [
+        (
+            &|c| c.free_response.rbf.as_mut().expect("rbf").centres[0] = 1e308,
+            "free_response.rbf.centres",
+            1e308,
+        ),
+        (
+            &|c| c.free_response.rbf.as_mut().expect("rbf").width = Some(1e-300),
+            "free_response.rbf.width",
+            1e-300,
+        ),
+        (
+            &|c| c.input_scale = vec![1e-320, 1.0],
+            "input_scale",
+            1e-320,
+        ),
+        (&|c| c.output_scale = vec![1.0, 1e12], "output_scale", 1e12),
+        (&|c| c.initial_parameter = -1e10, "initial_parameter", -1e10),
+        (
+            &|c| {
+                c.free_response.linear = Some(LinearTerms {
+                    lags: 0,
+                    difference_scale: vec![1e-12, 1.0],
+                    coupled: false,
+                })
+            },
+            "free_response.linear.difference_scale",
+            1e-12,
+        ),
+    ];
+    for (edit, field, value) in cases {
+        assert_eq!(out_of_range(load(edit)), (field, value));
+    }
+    let edges = load(&|c| {
+        c.input_scale = vec![1e-9, 1e9];
+        c.free_response.rbf.as_mut().expect("rbf").centres[4] = 1e9;
+    });
+    assert!(edges.is_ok(), "{edges:?}");
 }

@@ -78,7 +78,12 @@ fn run(
             rate: fraction(0),
             epsilon: 0.0,
         },
-        robust: RobustAdaptation::default(),
+        // The plain update of Eqs. 15–16: the projection, always on, is moved out of
+        // reach (a radius of f64::MAX never binds).
+        robust: RobustAdaptation {
+            projection_radius: Some(f64::MAX),
+            ..RobustAdaptation::default()
+        },
     };
     let mut nlms = Nlms::new(adaptation, &case.model).expect("valid adaptation");
     let mut terms = vec![RowEnergy::default(); case.model.outputs()];

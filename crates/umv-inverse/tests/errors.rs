@@ -1,6 +1,7 @@
 //! Bad input gives a typed error: non-finite targets, warm starts and models, mismatched
 //! dimensions, invalid limits and settings.
 
+use proptest::prelude::*;
 use umv_inverse::{
     InputModel, InverseError, Limits, MAX_DIM, Matrix, PolynomialModel, Solver, SolverSettings,
     Vector,
@@ -194,9 +195,27 @@ fn invalid_limits_are_errors() {
         Limits::symmetric(2, -1.0),
         Err(InverseError::InvalidLimits { .. })
     ));
-    // Infinite and equal bounds are valid.
-    let limits = Limits::new(&[f64::NEG_INFINITY, 3.0], &[0.0, 3.0]).expect("valid");
+    // Infinite bounds are refused (an open side is ±f64::MAX); equal bounds are valid.
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(matches!(
+            Limits::new(&[0.0, bad], &[1.0, 1.0]),
+            Err(InverseError::InvalidLimits { index: 1, .. })
+        ));
+        assert!(matches!(
+            Limits::new(&[0.0], &[bad]),
+            Err(InverseError::InvalidLimits { index: 0, .. })
+        ));
+        assert!(Limits::symmetric(1, bad).is_err());
+    }
+    let limits = Limits::new(&[f64::MIN, 3.0], &[0.0, 3.0]).expect("valid");
     assert_eq!(limits.dim(), 2);
+    // The unbounded box still projects every input, however large, onto a finite one.
+    let open = Limits::unbounded(2).expect("valid");
+    let mut u = Vector::zeros();
+    (u[0], u[1]) = (f64::INFINITY, f64::NEG_INFINITY);
+    open.project(&mut u);
+    assert_eq!((u[0], u[1]), (f64::MAX, f64::MIN));
+    assert!(open.contains(&u));
 }
 
 #[test]
@@ -293,4 +312,40 @@ fn settings_round_trip_through_json_with_defaults_and_no_unknown_fields() {
         settings
     );
     assert!(serde_json::from_str::<SolverSettings>(r#"{ "max_iteration": 7 }"#).is_err());
+}
+
+proptest! {
+    /// `polynomial_roots` never returns a NaN or infinite root: for any finite coefficients
+    /// (magnitudes spread over all of f64's range) it gives finite roots, each of which
+    /// makes the polynomial small against its terms, or an error.
+    #[test]
+    fn polynomial_roots_are_finite_or_an_error(
+        coefficients in proptest::collection::vec(
+            (-1.0..1.0f64, -300i32..300).prop_map(|(m, e)| m * 10f64.powi(e)), 2..=6),
+    ) {
+        match umv_inverse::siso::polynomial_roots(&coefficients) {
+            Ok(roots) => {
+                prop_assert!(roots.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+            }
+            Err(err) => {
+                let expected = matches!(
+                    err,
+                    InverseError::NonFiniteRoot { .. }
+                        | InverseError::EigenvaluesDidNotConverge { .. }
+                );
+                prop_assert!(expected, "unexpected error {:?}", err);
+            }
+        }
+    }
+}
+
+/// A companion matrix spanning f64's range: faer's iteration overflows on it, and the
+/// overflow is an error, never a NaN root.
+#[test]
+fn an_overflowing_companion_matrix_is_an_error() {
+    let coefficients = [1e300, -1e-300, 1e-300, 1.0];
+    match umv_inverse::siso::polynomial_roots(&coefficients) {
+        Ok(roots) => assert!(roots.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
+        Err(err) => assert!(matches!(err, InverseError::NonFiniteRoot { degree: 3, .. })),
+    }
 }

@@ -79,7 +79,7 @@ fn degenerate_model(
     model
 }
 
-/// Random limits: per input, open, one-sided, a fixed value, or a box.
+/// Random limits: per input, open (±f64::MAX), one-sided, a fixed value, or a box.
 fn random_limits(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> Limits {
     let mut lower = [0.0; MAX_DIM];
     let mut upper = [0.0; MAX_DIM];
@@ -87,9 +87,9 @@ fn random_limits(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> Limits {
         let a: f64 = rng.random_range(-3.0..=3.0);
         let b: f64 = rng.random_range(-3.0..=3.0);
         (lower[i], upper[i]) = match rng.random_range(0..5) {
-            0 => (f64::NEG_INFINITY, f64::INFINITY),
-            1 => (a, f64::INFINITY),
-            2 => (f64::NEG_INFINITY, a),
+            0 => (f64::MIN, f64::MAX),
+            1 => (a, f64::MAX),
+            2 => (f64::MIN, a),
             3 => (a, a),
             _ => (a.min(b), a.max(b)),
         };

@@ -1,0 +1,326 @@
+//! The innovation gate: outliers against the median and MAD of recent innovations are
+//! rejected and never recorded, a persistent change re-centres it, and a gated sample
+//! reaches no controller state (U-model: exactly as a missing sample; PID: the integrator
+//! and derivative filter are untouched).
+
+use proptest::prelude::*;
+use umv_control::{
+    CommandLimits, Controller, GateSettings, InnovationGate, PidController, PidSettings,
+    RECENTRE_SPAN, UModelController, UModelSettings, Verdict, WARM_UP,
+};
+use umv_ident::{FreeResponse, LinearTerms, UModelConfig};
+
+fn gate() -> InnovationGate {
+    InnovationGate::new(GateSettings::default(), 1).expect("valid settings")
+}
+
+/// Feeds `values` as single-channel innovations and returns the verdicts.
+fn feed(gate: &mut InnovationGate, values: &[f64]) -> Vec<Verdict> {
+    values.iter().map(|&v| gate.judge(&[Some(v)])).collect()
+}
+
+/// The robust scale the module docs define, by the direct formula: the median and the
+/// median absolute deviation of the history, sorted.
+fn direct_bound(history: &[f64], settings: &GateSettings) -> (f64, f64) {
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut values = history.to_vec();
+    let centre = median(&mut values);
+    let mut deviations: Vec<f64> = history.iter().map(|x| (x - centre).abs()).collect();
+    let scale = (1.4826 * median(&mut deviations)).max(settings.floor);
+    (centre, settings.threshold * scale)
+}
+
+proptest! {
+    /// After a full window of accepted innovations, a new one is rejected exactly when it
+    /// lies beyond threshold · max(1.4826 MAD, floor) of the median (direct formula).
+    #[test]
+    fn the_gate_matches_the_median_and_mad_formula(
+        history in prop::collection::vec(-1.0..1.0f64, 32),
+        probe in -10.0..10.0f64,
+    ) {
+        let settings = GateSettings::default();
+        let mut gate = gate();
+        // Feed slowly enough that every value is accepted: sorted, so neighbours are close.
+        let mut sorted = history.clone();
+        sorted.sort_by(f64::total_cmp);
+        let verdicts = feed(&mut gate, &sorted);
+        prop_assume!(verdicts.iter().all(|v| *v == Verdict::Accepted));
+        let (centre, half_width) = direct_bound(&sorted, &settings);
+        let expected = if (probe - centre).abs() > half_width {
+            Verdict::Rejected
+        } else {
+            Verdict::Accepted
+        };
+        prop_assert_eq!(gate.judge(&[Some(probe)]), expected);
+    }
+
+    /// A rejected innovation is never recorded, and the re-centring count forgets it after
+    /// [`RECENTRE_SPAN`] samples: after a burst of outliers shorter than the re-centring
+    /// count and that many sane samples, the gate judges every later sample as a gate that
+    /// never saw the burst.
+    #[test]
+    fn rejected_samples_leave_no_trace(
+        history in prop::collection::vec(-0.05..0.05f64, 8..40),
+        burst in prop::collection::vec((1.0..300.0f64, any::<bool>()), 1..32),
+        after in prop::collection::vec(-3.0..3.0f64, 1..20),
+    ) {
+        let (mut harmed, mut clean) = (gate(), gate());
+        feed(&mut harmed, &history);
+        feed(&mut clean, &history);
+        for (exponent, negative) in &burst {
+            let spike = if *negative { -10f64.powf(*exponent) } else { 10f64.powf(*exponent) };
+            prop_assert_eq!(harmed.judge(&[Some(spike)]), Verdict::Rejected);
+        }
+        prop_assert_eq!(harmed.rejected(), burst.len() as u64);
+        for k in 0..RECENTRE_SPAN as usize {
+            let sane = history[k % history.len()];
+            prop_assert_eq!(harmed.judge(&[Some(sane)]), Verdict::Accepted);
+            prop_assert_eq!(clean.judge(&[Some(sane)]), Verdict::Accepted);
+        }
+        for &v in &after {
+            prop_assert_eq!(harmed.judge(&[Some(v)]), clean.judge(&[Some(v)]));
+        }
+    }
+}
+
+#[test]
+fn a_persistent_change_recentres_the_gate_after_the_stated_count() {
+    let settings = GateSettings::default();
+    let mut gate = gate();
+    feed(&mut gate, &[0.0; 32]);
+    let step = 100.0;
+    for k in 1..settings.recentre_after {
+        assert_eq!(gate.judge(&[Some(step)]), Verdict::Rejected, "sample {k}");
+    }
+    assert_eq!(gate.judge(&[Some(step)]), Verdict::Recentred);
+    assert_eq!(gate.recentred(), 1);
+    assert_eq!(gate.consecutive_rejections(), 0);
+    // At the new level, and after the warm-up, the gate works again around it.
+    assert!(
+        feed(&mut gate, &[step; 40])
+            .iter()
+            .all(|v| *v == Verdict::Accepted)
+    );
+    assert_eq!(gate.judge(&[Some(0.0)]), Verdict::Rejected);
+}
+
+/// Innovations that alternate between two levels (a bimodal loop) do not lock the gate
+/// into rejecting one of them: 32 scattered rejections among 64 samples re-centre it too,
+/// so each level keeps being accepted (the MAD of a ring in which one level holds the
+/// majority is zero, so the other is rejected again after the warm-up).
+#[test]
+fn scattered_rejections_recentre_the_gate_too() {
+    let mut gate = gate();
+    feed(&mut gate, &[0.0; 32]);
+    let level = |k: usize| if k % 2 == 0 { 0.0 } else { 5.0 };
+    let alternating: Vec<f64> = (0..2000).map(level).collect();
+    let verdicts = feed(&mut gate, &alternating);
+    // 32 rejections of the 5.0 level take 63 samples (one in two).
+    assert_eq!(
+        verdicts.iter().position(|v| *v == Verdict::Recentred),
+        Some(63)
+    );
+    let span = 2 * RECENTRE_SPAN as usize;
+    for start in 0..verdicts.len() - span {
+        for parity in 0..2 {
+            let accepted = (start..start + span)
+                .filter(|k| k % 2 == parity)
+                .any(|k| verdicts[k].passes());
+            assert!(
+                accepted,
+                "level {} never accepted in {start}..+{span}",
+                level(parity)
+            );
+        }
+    }
+}
+
+#[test]
+fn warm_up_disabled_gate_non_finite_and_missing_channels() {
+    let mut fresh = gate();
+    // Fewer than WARM_UP innovations: everything passes.
+    let warm: Vec<f64> = (0..WARM_UP).map(|k| 10f64.powi(k as i32 * 40)).collect();
+    assert!(
+        feed(&mut fresh, &warm)
+            .iter()
+            .all(|v| *v == Verdict::Accepted)
+    );
+
+    let mut warmed = gate();
+    feed(&mut warmed, &[0.0; 16]);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(warmed.judge(&[Some(bad)]), Verdict::Rejected);
+    }
+    // A channel without an innovation is neither tested nor recorded.
+    assert_eq!(warmed.judge(&[None]), Verdict::Accepted);
+    // Two channels: one outlier rejects the sample.
+    let mut two = InnovationGate::new(GateSettings::default(), 2).expect("valid");
+    for _ in 0..16 {
+        two.judge(&[Some(0.0), Some(0.0)]);
+    }
+    assert_eq!(two.judge(&[Some(0.0), Some(1e3)]), Verdict::Rejected);
+    assert_eq!(two.judge(&[Some(0.0), None]), Verdict::Accepted);
+
+    let mut off = InnovationGate::new(GateSettings::disabled(), 1).expect("valid");
+    feed(&mut off, &[0.0; 16]);
+    assert_eq!(off.judge(&[Some(f64::NAN)]), Verdict::Accepted);
+    assert_eq!(off.rejected(), 0);
+
+    warmed.reset();
+    assert_eq!(warmed.rejected(), 0);
+    assert_eq!(warmed.judge(&[Some(1e300)]), Verdict::Accepted);
+}
+
+#[test]
+fn gate_settings_are_validated() {
+    let base = GateSettings::default();
+    let bad = [
+        GateSettings {
+            threshold: 0.0,
+            ..base
+        },
+        GateSettings {
+            threshold: f64::NAN,
+            ..base
+        },
+        GateSettings {
+            floor: -1.0,
+            ..base
+        },
+        GateSettings {
+            floor: f64::INFINITY,
+            ..base
+        },
+        GateSettings {
+            window: WARM_UP - 1,
+            ..base
+        },
+        GateSettings { window: 65, ..base },
+        GateSettings {
+            recentre_after: 0,
+            ..base
+        },
+    ];
+    for settings in bad {
+        assert!(settings.validate().is_err(), "{settings:?}");
+        assert!(InnovationGate::new(settings, 1).is_err(), "{settings:?}");
+    }
+    assert!(InnovationGate::new(base, 7).is_err());
+    let parsed: GateSettings = serde_json::from_str(r#"{"floor": 0.5}"#).expect("defaults");
+    assert_eq!(parsed, GateSettings { floor: 0.5, ..base });
+    assert!(serde_json::from_str::<GateSettings>(r#"{"flor": 0.5}"#).is_err());
+}
+
+/// A one-output, one-input linear U-model controller (frozen or adapting).
+fn umodel(adaptive: bool) -> UModelController {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags: 0,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    };
+    let mut settings = UModelSettings::paper(config, 0.01);
+    settings.adaptive = adaptive;
+    let mut c = UModelController::new(settings, CommandLimits::symmetric(1, 5.0).expect("limits"))
+        .expect("valid");
+    c.set_initial_parameters(&[0.9, 0.0, 0.1]).expect("finite");
+    c
+}
+
+/// The measurements of a first-order plant y⁺ = 0.9 y + 0.1 u under `controller`, with
+/// sample `at` replaced by `corrupt`; returns the commands and the final parameters.
+fn closed_loop(controller: &mut UModelController, at: usize, corrupt: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut y, mut u) = (0.0, [0.0]);
+    let mut commands = Vec::new();
+    for k in 0..300 {
+        let reference = if k < 50 { 0.5 } else { 1.0 };
+        let measured = if k == at { corrupt } else { y };
+        controller
+            .step(&[reference], &[measured], &mut u)
+            .expect("one channel");
+        commands.push(u[0]);
+        y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+    }
+    (commands, controller.learner().model().parameters().to_vec())
+}
+
+proptest! {
+    /// A gated spike of any magnitude reaches the U-model exactly as a missing sample: the
+    /// commands and the parameters of the whole run are bit-identical to those of the run
+    /// with a NaN at that sample (the dropout path), frozen or adapting.
+    #[test]
+    fn a_gated_spike_is_handled_exactly_as_a_missing_sample(
+        at in 60usize..250,
+        exponent in 1.0..300.0f64,
+        negative in any::<bool>(),
+        adaptive in any::<bool>(),
+    ) {
+        let spike = if negative { -10f64.powf(exponent) } else { 10f64.powf(exponent) };
+        let mut spiked = umodel(adaptive);
+        let harmed = closed_loop(&mut spiked, at, spike);
+        prop_assert_eq!(spiked.gate().rejected(), 1);
+        let dropout = closed_loop(&mut umodel(adaptive), at, f64::NAN);
+        prop_assert_eq!(harmed, dropout);
+    }
+
+    /// A spike on a PID channel leaves its integrator and derivative filter untouched: the
+    /// rest of the run equals the run with a NaN at that sample.
+    #[test]
+    fn a_gated_spike_never_reaches_the_pid_state(
+        at in 20usize..200,
+        exponent in 1.0..300.0f64,
+        negative in any::<bool>(),
+    ) {
+        let settings = PidSettings { kp: 2.0, ki: 0.5, kd: 0.3, derivative_filter_s: 0.05, ..PidSettings::default() };
+        let run = |corrupt: f64| {
+            let mut pid = PidController::new(&[settings], 0.01, CommandLimits::symmetric(1, 3.0).expect("limits"))
+                .expect("valid");
+            let (mut y, mut u) = (0.0, [0.0]);
+            let mut out = Vec::new();
+            for k in 0..250 {
+                let measured = if k == at { corrupt } else { y };
+                pid.step(&[1.0], &[measured], &mut u).expect("one channel");
+                out.push((u[0], pid.channels()[0].integral()));
+                y += 0.01 * (u[0] - y);
+            }
+            out
+        };
+        let spike = if negative { -10f64.powf(exponent) } else { 10f64.powf(exponent) };
+        prop_assert_eq!(run(spike), run(f64::NAN));
+    }
+
+    /// The PID integrator never leaves the command range, whatever the (finite) signals.
+    #[test]
+    fn the_pid_integrator_stays_inside_the_command_limits(
+        samples in prop::collection::vec((-1e6..1e6f64, -1e6..1e6f64), 1..200),
+        ki in 0.0..1e4f64,
+    ) {
+        let settings = PidSettings { kp: 1.0, ki, ..PidSettings::default() };
+        let limits = CommandLimits::new(vec![-2.0], vec![3.0]).expect("limits");
+        let mut pid = PidController::new(&[settings], 0.01, limits)
+            .expect("valid")
+            .with_gate(GateSettings::disabled())
+            .expect("valid");
+        let mut u = [0.0];
+        for (r, y) in samples {
+            pid.step(&[r], &[y], &mut u).expect("one channel");
+            let integral = pid.channels()[0].integral();
+            prop_assert!((-2.0..=3.0).contains(&integral), "I = {}", integral);
+        }
+    }
+}
