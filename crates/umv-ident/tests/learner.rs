@@ -252,3 +252,49 @@ fn hold_consistent_learning_skips_pairs_whose_input_moved() {
         ]
     );
 }
+
+proptest! {
+    /// `next_prediction` is what the next `observe` reports, bit for bit, sample after
+    /// sample (with dropouts mixed in), for every horizon and structure.
+    #[test]
+    fn next_prediction_is_what_observe_reports(config in config(), seed in any::<u64>()) {
+        let mut rng = rng(seed);
+        let model = UModel::new(config).expect("valid");
+        let truth = stable_truth(&model, &mut rng);
+        let (inputs, outputs) = simulate_truth(&model, &truth, 300, &mut rng);
+        let (r, n) = (model.outputs(), model.inputs());
+        let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+        for (k, (u, y)) in inputs.chunks_exact(n).zip(outputs.chunks_exact(r)).enumerate() {
+            let predicted = learner.next_prediction();
+            if k % 37 == 5 {
+                learner.observe_missing();
+            } else {
+                let observed = learner.observe(y).expect("finite data").prediction;
+                prop_assert_eq!(predicted, observed, "sample {}", k);
+            }
+            learner.commit(u).expect("finite input");
+        }
+    }
+
+    /// Without a configured radius every row stays within the default R_ρ =
+    /// 10 · max(‖θ₀,ρ‖, √P) of θ₀, whatever the data.
+    #[test]
+    fn the_default_projection_radius_scales_with_the_model(config in config(), seed in any::<u64>()) {
+        let mut rng = rng(seed);
+        let mut model = UModel::new(config).expect("valid");
+        let anchor = model.parameters().to_vec();
+        let adaptation = normalised(1.0);
+        let mut nlms = Nlms::new(adaptation, &model).expect("valid");
+        let (len, p) = (model.parameters().len(), model.row_len());
+        for _ in 0..50 {
+            let phi = uniform(&mut rng, len, 1.0);
+            let y = uniform(&mut rng, model.outputs(), 1e6);
+            nlms.update(&mut model, &phi, &y).expect("finite");
+        }
+        for (row, centre) in model.parameters().chunks_exact(p).zip(anchor.chunks_exact(p)) {
+            let size = centre.iter().map(|a| a * a).sum::<f64>().sqrt().max((p as f64).sqrt());
+            let distance = row.iter().zip(centre).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+            prop_assert!(distance <= 10.0 * size * (1.0 + 1e-12), "{distance} > 10 × {size}");
+        }
+    }
+}
