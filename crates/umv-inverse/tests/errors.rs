@@ -349,3 +349,34 @@ fn an_overflowing_companion_matrix_is_an_error() {
         Err(err) => assert!(matches!(err, InverseError::NonFiniteRoot { degree: 3, .. })),
     }
 }
+
+proptest! {
+    /// `contains` is membership of the box: exactly the points that projection leaves
+    /// unchanged, checked entry by entry against the bounds.
+    #[test]
+    fn contains_is_the_fixed_point_set_of_projection(
+        bounds in prop::collection::vec((-3.0..3.0f64, 0.0..2.0f64), 1..=MAX_DIM),
+        point in prop::collection::vec(-5.0..5.0f64, MAX_DIM),
+        on_bound in prop::collection::vec(0usize..3, MAX_DIM),
+    ) {
+        let n = bounds.len();
+        let lower: Vec<f64> = bounds.iter().map(|(lo, _)| *lo).collect();
+        let upper: Vec<f64> = bounds.iter().map(|(lo, width)| lo + width).collect();
+        let limits = Limits::new(&lower, &upper).expect("valid");
+        let mut u = Vector::zeros();
+        for i in 0..n {
+            // Sometimes exactly on a bound (inside, as the closed box says).
+            u[i] = match on_bound[i] {
+                0 => lower[i],
+                1 => upper[i],
+                _ => point[i],
+            };
+        }
+        let inside = (0..n).all(|i| lower[i] <= u[i] && u[i] <= upper[i]);
+        let mut projected = u;
+        limits.project(&mut projected);
+        prop_assert_eq!(limits.contains(&u), inside);
+        prop_assert_eq!(limits.contains(&u), projected == u);
+        prop_assert!(limits.contains(&projected));
+    }
+}
