@@ -363,7 +363,8 @@ proptest! {
         let lower: Vec<f64> = bounds.iter().map(|(lo, _)| *lo).collect();
         let upper: Vec<f64> = bounds.iter().map(|(lo, width)| lo + width).collect();
         let limits = Limits::new(&lower, &upper).expect("valid");
-        let mut u = Vector::zeros();
+        // Entries beyond n are arbitrary: `contains` ignores them, `project` zeroes them.
+        let mut u = Vector::from_column_slice(&point);
         for i in 0..n {
             // Sometimes exactly on a bound (inside, as the closed box says).
             u[i] = match on_bound[i] {
@@ -376,7 +377,17 @@ proptest! {
         let mut projected = u;
         limits.project(&mut projected);
         prop_assert_eq!(limits.contains(&u), inside);
-        prop_assert_eq!(limits.contains(&u), projected == u);
+        prop_assert_eq!(limits.contains(&u), (0..n).all(|i| projected[i] == u[i]));
         prop_assert!(limits.contains(&projected));
+        prop_assert!((n..MAX_DIM).all(|i| projected[i] == 0.0), "{:?}", projected);
     }
+}
+
+/// A leading coefficient so small that dividing by it overflows is dropped (its root would
+/// lie beyond f64's range): u·1e-300 + u + 1e300 has the one root −1e300 of its linear part.
+#[test]
+fn an_overflowing_leading_coefficient_lowers_the_degree() {
+    let roots = umv_inverse::siso::polynomial_roots(&[1e300, 1.0, 1e-300]).expect("finite");
+    assert_eq!(roots.len(), 1, "{roots:?}");
+    assert_eq!((roots[0].re, roots[0].im), (-1e300, 0.0));
 }
