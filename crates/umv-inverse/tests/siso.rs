@@ -391,3 +391,19 @@ fn bad_input_is_an_error() {
         Err(InverseError::NonFiniteVector { index: 1, .. })
     ));
 }
+
+/// Without an admissible root, equal residuals are broken towards the previous control:
+/// G(u) = u⁴ − 2u² + 2 never reaches 0 and has its least residual 1 at u = ±1.
+#[test]
+fn equal_residuals_are_broken_towards_the_previous_control() {
+    let model = scalar_model(2.0, &[0.0, -2.0, 0.0, 1.0]);
+    let limits = Limits::symmetric(1, 3.0).expect("valid");
+    for (previous, expected) in [(0.9, 1.0), (-0.9, -1.0), (2.5, 1.0), (-2.5, -1.0)] {
+        let solution = siso::solve(&model, 0.0, previous, &limits).expect("finite");
+        assert_eq!(solution.choice, SisoChoice::MinimumResidual);
+        assert!(
+            (solution.input - expected).abs() < 1e-9,
+            "{previous}: {solution:?}"
+        );
+    }
+}
