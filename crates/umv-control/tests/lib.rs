@@ -3,6 +3,7 @@
 mod budget;
 mod excitation;
 mod fuzzy;
+mod gate;
 mod guards;
 mod heading;
 mod pid;
