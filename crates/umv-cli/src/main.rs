@@ -470,8 +470,8 @@ fn sweep(args: SweepArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::{one_line, relative_prefix};
-    use std::path::Path;
     use anyhow::Context;
+    use std::path::Path;
 
     #[test]
     fn an_error_reads_as_one_line_without_repeats() {
