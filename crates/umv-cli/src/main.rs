@@ -267,11 +267,11 @@ fn reproduce(out: &Path, no_plots: bool, docs: Option<&Path>) -> Result<()> {
     let reproduction = umv_sim::reproduction::run()?;
     let ran = started.elapsed();
     spinner.set_message(format!("writing results to {}", out.display()));
-    let written = umv_report::figures::write(&reproduction, &out, !no_plots)?;
+    let written = umv_report::figures::write(&reproduction, out, !no_plots)?;
     if let Some(docs) = docs {
-        let prefix = relative_prefix(&docs, &out)?;
+        let prefix = relative_prefix(docs, out)?;
         let report = umv_report::report::report_markdown(&reproduction, &prefix);
-        umv_report::output::write_atomic(&docs, report.as_bytes())?;
+        umv_report::output::write_atomic(docs, report.as_bytes())?;
     }
     spinner.finish_and_clear();
     let runs: usize = reproduction
@@ -292,7 +292,7 @@ fn reproduce(out: &Path, no_plots: bool, docs: Option<&Path>) -> Result<()> {
 
 /// `umv run`: one controller of a scenario (or all), each run's time series as CSV.
 fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
-    let scenario = load(&scenario)?;
+    let scenario = load(scenario)?;
     let names: Vec<String> = match controller {
         Some(name) => vec![name],
         None => scenario
@@ -317,13 +317,13 @@ fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
 
 /// `umv tune`: the documented search from one controller, its `[[controllers]]` entry.
 fn tune(scenario: &Path, controller: &str, budget: usize) -> Result<()> {
-    let scenario = load(&scenario)?;
+    let scenario = load(scenario)?;
     let bar = Bar::new(
         budget,
         "{msg} [{bar:30}] {pos}/{len} evaluations",
         format!("tuning {controller}"),
     )?;
-    let tuned = umv_sim::tuning::tune(&scenario, &controller, budget, &bar)?;
+    let tuned = umv_sim::tuning::tune(&scenario, controller, budget, &bar)?;
     bar.bar.finish_and_clear();
     let name = tuned.spec.name().to_string();
     let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
@@ -344,7 +344,7 @@ fn tune(scenario: &Path, controller: &str, budget: usize) -> Result<()> {
 
 /// `umv compare`: every controller of a scenario, its tables as Markdown.
 fn compare(scenario: &Path) -> Result<()> {
-    let scenario = load(&scenario)?;
+    let scenario = load(scenario)?;
     let comparison =
         umv_sim::compare(&scenario, &RunOptions::default()).context("running the comparison")?;
     for (t, table) in scenario.tables.iter().enumerate() {

@@ -98,8 +98,8 @@
 //! // The paper's structure for one output and one input (H = 1, N = 3, K = 5, θ = 0.1,
 //! // μ̄ = 0.3) at 100 Hz, with the command limited to ±1.
 //! let model = UModelConfig::paper(1, 1, RbfConfig::paper_usv());
-//! let settings = UModelSettings::paper(model, 0.01);
-//! let mut controller = UModelController::new(settings, CommandLimits::symmetric(1, 1.0)?)?;
+//! let settings = UModelSettings::paper(model);
+//! let mut controller = UModelController::new(settings, 0.01, CommandLimits::symmetric(1, 1.0)?)?;
 //! let (mut y, mut u) = (0.0, [0.0]);
 //! for _ in 0..500 {
 //!     controller.step(&[0.5], &[y], &mut u)?;

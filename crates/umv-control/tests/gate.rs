@@ -115,7 +115,7 @@ fn a_persistent_change_recentres_the_gate_after_the_stated_count() {
 fn scattered_rejections_recentre_the_gate_too() {
     let mut gate = gate();
     feed(&mut gate, &[0.0; 32]);
-    let level = |k: usize| if k % 2 == 0 { 0.0 } else { 5.0 };
+    let level = |k: usize| if k.is_multiple_of(2) { 0.0 } else { 5.0 };
     let alternating: Vec<f64> = (0..2000).map(level).collect();
     let verdicts = feed(&mut gate, &alternating);
     // 32 rejections of the 5.0 level take 63 samples (one in two).
@@ -234,10 +234,14 @@ fn umodel(adaptive: bool) -> UModelController {
         output_scale: Vec::new(),
         initial_parameter: 0.1,
     };
-    let mut settings = UModelSettings::paper(config, 0.01);
+    let mut settings = UModelSettings::paper(config);
     settings.adaptive = adaptive;
-    let mut c = UModelController::new(settings, CommandLimits::symmetric(1, 5.0).expect("limits"))
-        .expect("valid");
+    let mut c = UModelController::new(
+        settings,
+        0.01,
+        CommandLimits::symmetric(1, 5.0).expect("limits"),
+    )
+    .expect("valid");
     c.set_initial_parameters(&[0.9, 0.0, 0.1]).expect("finite");
     c
 }

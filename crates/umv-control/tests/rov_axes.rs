@@ -214,7 +214,6 @@ pub fn ours() -> UModelController {
             time_constants_s: vec![0.5; 3],
         },
         solver: Default::default(),
-        gate: Default::default(),
     };
     let mut controller = UModelController::new(settings, H, limits()).expect("valid");
     let signal = ExcitationSignal::RandomSteps {
