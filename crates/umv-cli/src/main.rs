@@ -426,10 +426,10 @@ fn sweep(args: SweepArgs) -> Result<()> {
         controllers: args.controllers,
         keep_records: args.records,
     };
+    let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
     // Writable, ours alone, and clear of an earlier killed sweep's debris, before any run.
     let held = umv_report::HeldFolder::acquire(&out, &["records"])?;
     let records = held.path().join("records");
-    let controllers = sweep::selected_controllers(&scenario, spec, &options)?.len();
     let total = options.shard.runs(runs).count() * controllers;
     let bar = Bar::new(
         total,
