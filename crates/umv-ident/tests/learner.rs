@@ -254,7 +254,7 @@ fn hold_consistent_learning_skips_pairs_whose_input_moved() {
 }
 
 proptest! {
-    /// `next_prediction` is what the next `observe` reports, bit for bit, sample after
+    /// `next_prediction` is what the next `observe` reports (to rounding), sample after
     /// sample (with dropouts mixed in), for every horizon and structure.
     #[test]
     fn next_prediction_is_what_observe_reports(config in config(), seed in any::<u64>()) {
@@ -270,7 +270,17 @@ proptest! {
                 learner.observe_missing();
             } else {
                 let observed = learner.observe(y).expect("finite data").prediction;
-                prop_assert_eq!(predicted, observed, "sample {}", k);
+                // The two paths sum the regressor in different orders (the prediction in
+                // independent lanes): equal to a few ulp, not bit for bit.
+                for (p, o) in predicted.iter().zip(&observed) {
+                    match (p, o) {
+                        (Some(p), Some(o)) => prop_assert!(
+                            (p - o).abs() <= 1e-12 * (1.0 + p.abs().max(o.abs())),
+                            "sample {}: {} against {}", k, p, o
+                        ),
+                        (p, o) => prop_assert_eq!(p, o, "sample {}", k),
+                    }
+                }
             }
             learner.commit(u).expect("finite input");
         }
