@@ -472,7 +472,7 @@ pub fn markdown(table: &SweepTable) -> String {
 }
 
 /// Writes the sweep's files into `out` with `suffix` in their names (see
-/// [`Shard::suffix`]): `runs{suffix}.csv` (one row per run and controller),
+/// [`umv_sim::sweep::Shard::suffix`]): `runs{suffix}.csv` (one row per run and controller),
 /// `aggregate{suffix}.json`, `aggregate{suffix}.md` (the tables of [`markdown`]), and two
 /// box plots, `mse{suffix}.svg` (log₁₀ of the summed table MSE) and `bound{suffix}.svg`
 /// (log₁₀ of `bound_ratio`, ratios below 10⁻⁶ drawn at −6: success needs ≤ 0). Failed runs

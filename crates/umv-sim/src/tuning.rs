@@ -186,7 +186,7 @@ pub fn alternated(scenario: &Scenario) -> Scenario {
 ///
 /// # Errors
 ///
-/// [`SimError::UnknownController`], or a controller that cannot be built at its start.
+/// [`umv_scenario::ScenarioError::UnknownController`] (as [`SimError::Scenario`]), or a controller that cannot be built at its start.
 pub fn tune(
     scenario: &Scenario,
     start: &str,

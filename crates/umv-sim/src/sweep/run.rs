@@ -167,7 +167,7 @@ impl Prototype<'_> {
 ///
 /// # Errors
 ///
-/// [`SimError::UnknownController`] for a name the scenario does not have.
+/// [`umv_scenario::ScenarioError::UnknownController`] (as [`SimError::Scenario`]) for a name the scenario does not have.
 pub fn selected_controllers<'a>(
     scenario: &'a Scenario,
     spec: &SweepSpec,
@@ -218,7 +218,7 @@ pub fn spec_of(scenario: &Scenario) -> Result<&SweepSpec, SimError> {
 /// # Errors
 ///
 /// [`SimError::Observer`] when the record sink refuses a record, [`SimError::Scenario`]
-/// without a `[sweep]` table, [`SimError::UnknownController`],
+/// without a `[sweep]` table, [`umv_scenario::ScenarioError::UnknownController`] (as [`SimError::Scenario`]),
 /// and the errors of building a controller on the nominal plant. A run that fails (its
 /// plant diverges or refuses a drawn value) is a row with `completed = false`, not an error.
 pub fn run(
