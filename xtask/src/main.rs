@@ -15,7 +15,7 @@
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
-use std::time::SystemTime;
+use std::time::{Instant, SystemTime};
 
 use anyhow::{Context, Result, bail};
 
@@ -297,9 +297,11 @@ fn format_duration(ns: f64) -> String {
 /// Runs one cargo step, streaming its output; fails if it fails.
 fn step(root: &Path, name: &str, args: &[&str], envs: &[(&str, &str)]) -> Result<()> {
     println!("==> {name}: cargo {}", args.join(" "));
+    let started = Instant::now();
     let status = cargo(root, args, envs)
         .status()
         .with_context(|| format!("could not start cargo for step `{name}`"))?;
+    report_duration(name, started);
     if !status.success() {
         bail!("step `{name}` failed ({status})");
     }
@@ -315,6 +317,7 @@ fn test_step(
     tally: &mut Tally,
 ) -> Result<()> {
     println!("==> {name}: cargo {}", args.join(" "));
+    let started = Instant::now();
     let mut child = cargo(root, args, envs)
         .stdout(Stdio::piped())
         .spawn()
@@ -329,10 +332,16 @@ fn test_step(
         tally.add_result_line(&line);
     }
     let status = child.wait().context("waiting for cargo test")?;
+    report_duration(name, started);
     if !status.success() {
         bail!("step `{name}` failed ({status})");
     }
     Ok(())
+}
+
+/// Prints how long a step took, so that a CI log shows where its time goes.
+fn report_duration(name: &str, started: Instant) {
+    println!("<== {name}: {:.0} s", started.elapsed().as_secs_f64());
 }
 
 fn cargo(root: &Path, args: &[&str], envs: &[(&str, &str)]) -> Command {
