@@ -136,16 +136,21 @@ fn verify_steps(root: &Path, tally: &mut Tally) -> Result<()> {
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
     )?;
-    let mut no_std = vec!["build", "--no-default-features"];
+    // `check` proves the crates compile without std; building them would also compile
+    // their dependencies a second time with other features, for no extra evidence.
+    let mut no_std = vec!["check", "--no-default-features"];
     for krate in NO_STD_CRATES {
         no_std.extend(["-p", krate]);
     }
-    step(root, "no_std build", &no_std, &[])?;
+    step(root, "no_std check", &no_std, &[])?;
     for (package, target, filter) in ROBUSTNESS_TESTS {
         test_step(
             root,
             &format!("robustness properties ({package}, {HIGH_PROPTEST_CASES} cases)"),
-            &["test", "-p", package, "--test", target, "--", filter],
+            // `--workspace` keeps the feature set of the tests step, so nothing is rebuilt
+            // (`-p` alone would resolve the package's own features and rebuild its
+            // dependencies); the filter selects the package's tests.
+            &["test", "--workspace", "--test", target, "--", filter],
             &[
                 ("PROPTEST_CASES", HIGH_PROPTEST_CASES),
                 ("PROPTEST_RNG_SEED", PROPTEST_SEED),

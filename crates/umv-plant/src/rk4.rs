@@ -10,8 +10,46 @@
 //!
 //! (Kutta 1901; Hairer, Nørsett and Wanner 1993, Section II.1). The local error
 //! is O(Δ⁵), the global error O(Δ⁴). Everything lives on the stack: no heap allocation.
+//!
+//! # How many substeps
+//!
+//! The nonlinear plants choose their substeps each sample from the model itself
+//! ([`substeps_for_rate`]): with λ the fastest local rate of the model at the current state
+//! (1/s; for damping d(ν) and inertia m, λ ≈ ∂(d(ν)ν)/∂ν / m, so it grows with speed and
+//! hence with the command), a sample of h seconds takes
+//!
+//! ```text
+//! n = n₀ · max(1, ⌈h λ / ρ⌉),        ρ = MAX_RATE_STEP = 0.1
+//! ```
+//!
+//! substeps, n₀ the plant's configured `substeps`. Each substep then has Δλ ≤ 0.1, where
+//! RK4's relative local error on ẋ = −λx is below (Δλ)⁵/120 ≈ 1e-7, far inside its
+//! stability limit Δλ < 2.78. Doubling n₀ halves every substep exactly, which is how the
+//! integration-step check of the reproduction halves the step.
 
 use nalgebra::SVector;
+
+/// The largest Δ·λ a substep may have: see the module docs.
+pub const MAX_RATE_STEP: f64 = 0.1;
+
+/// The most substeps a fast rate can add per configured substep (a cap for a plant that is
+/// already running away; its state then turns non-finite and is reported).
+pub const MAX_RATE_SUBSTEPS: usize = 1000;
+
+/// n = `substeps` · max(1, ⌈`step_s` · `rate_per_s` / [`MAX_RATE_STEP`]⌉), the factor capped
+/// at [`MAX_RATE_SUBSTEPS`] (a non-finite rate takes the cap): see the module docs.
+#[must_use]
+pub fn substeps_for_rate(substeps: usize, step_s: f64, rate_per_s: f64) -> usize {
+    let needed = (step_s * rate_per_s / MAX_RATE_STEP).ceil();
+    // In range by the clamp; NaN (a non-finite rate) takes the cap.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let factor = if needed.is_nan() {
+        MAX_RATE_SUBSTEPS
+    } else {
+        needed.clamp(1.0, MAX_RATE_SUBSTEPS as f64) as usize
+    };
+    substeps.max(1) * factor
+}
 
 /// Advances `x` over `step_s` seconds by `substeps` equal RK4 steps of ẋ = `derivative`(x).
 ///

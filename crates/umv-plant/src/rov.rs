@@ -50,7 +50,7 @@ use crate::restoring::{GRAVITY_MPS2, Restoring};
 use crate::rigid_body::{
     check_symmetric, check_symmetric_positive_definite, coriolis_from_momenta,
 };
-use crate::rk4::rk4_step;
+use crate::rk4::{rk4_step, substeps_for_rate};
 use crate::thrusters::paper_rov_configuration;
 
 /// Length of the ROV state vector [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z].
@@ -85,7 +85,8 @@ pub struct RovParams<const M: usize = 4> {
     pub thruster_configuration: SMatrix<f64, 6, M>,
     /// Per-thruster gain (1 = nominal; for parameter uncertainty), ≥ 0.
     pub thruster_gains: SVector<f64, M>,
-    /// RK4 substeps per sample (≥ 1).
+    /// RK4 substeps per sample at rest (≥ 1), multiplied when the state's fastest rate needs
+    /// more ([`substeps_for_rate`]).
     pub substeps: usize,
 }
 
@@ -529,6 +530,23 @@ impl<const M: usize> Rov<M> {
         Ok(())
     }
 
+    /// The fastest local rate of the body dynamics at the current state (1/s), which sets the
+    /// substeps ([`substeps_for_rate`]): per DOF i, the damping's slope over the inertia,
+    /// (Σ_j |D_l,ij| + 2 D_q,i (|ν_i| + ‖v_c‖)) (M⁻¹)_ii, the largest of the six, plus ‖ω‖
+    /// for the Coriolis and kinematic rotation terms.
+    fn fastest_rate_per_s(&self) -> f64 {
+        let damping = &self.params.damping;
+        let current = self.current_ned_mps.norm();
+        let mut fastest: f64 = 0.0;
+        for i in 0..6 {
+            let speed =
+                self.state[ROV_VELOCITY_INDEX + i].abs() + if i < 3 { current } else { 0.0 };
+            let slope = damping.linear.row(i).abs().sum() + 2.0 * damping.quadratic[i] * speed;
+            fastest = fastest.max(slope * self.mass_inverse[(i, i)]);
+        }
+        fastest + self.state.fixed_rows::<3>(ROV_VELOCITY_INDEX + 3).norm()
+    }
+
     /// The state derivative ẋ at the present state for thruster forces `forces_n`, with the
     /// present current and disturbance force (layout as the state).
     #[must_use]
@@ -698,7 +716,11 @@ impl<const M: usize> Plant for Rov<M> {
         check_all_finite(input.iter(), "ROV input (thruster forces)")?;
         let forces = SVector::<f64, M>::from_column_slice(input);
         let tau = self.thrust_map * forces + self.disturbance_force;
-        let substeps = self.params.substeps.max(1);
+        let substeps = substeps_for_rate(
+            self.params.substeps,
+            sample_period_s,
+            self.fastest_rate_per_s(),
+        );
         // usize -> f64 is exact for any realistic substep count.
         #[allow(clippy::cast_precision_loss)]
         let dt = sample_period_s / substeps as f64;

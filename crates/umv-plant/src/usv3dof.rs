@@ -37,7 +37,7 @@ use crate::error::{
     check_positive, check_substeps,
 };
 use crate::plant::Plant;
-use crate::rk4::rk4_step;
+use crate::rk4::{rk4_step, substeps_for_rate};
 
 /// Length of the 3-DOF state vector [x, y, ψ, u, v, r].
 pub const USV3DOF_STATE_DIM: usize = 6;
@@ -72,7 +72,8 @@ pub struct Usv3DofParams {
     pub yaw_abs_v: f64,
     /// See `yaw_linear`.
     pub yaw_abs_r: f64,
-    /// RK4 substeps per sample (≥ 1).
+    /// RK4 substeps per sample at rest (≥ 1), multiplied when the state's fastest rate needs
+    /// more ([`substeps_for_rate`](crate::rk4::substeps_for_rate)).
     pub substeps: usize,
 }
 
@@ -186,6 +187,26 @@ impl Usv3Dof {
         0.5 * (p.m11_kg * u * u + p.m22_kg * v * v + p.m33_kgm2 * r * r)
     }
 
+    /// The fastest local rate at the current state (1/s), which sets the substeps: the
+    /// slopes of the damping forces over their inertia, ∂(d₁₁u)/∂u / m₁₁ =
+    /// (X-linear + 2 X_|u|u |u| + 3 X_uuu u²)/m₁₁ and likewise for v and r, the largest, plus
+    /// |r| + m_max/m_min |r| for the Coriolis coupling.
+    fn fastest_rate_per_s(&self) -> f64 {
+        let p = &self.params;
+        let (u, v, r) = (
+            self.state[3].abs(),
+            self.state[4].abs(),
+            self.state[5].abs(),
+        );
+        let surge =
+            (p.surge_linear + 2.0 * p.surge_abs_u * u + 3.0 * p.surge_u2 * u * u) / p.m11_kg;
+        let sway = (p.sway_linear + 2.0 * p.sway_abs_v * v + p.sway_abs_r * r) / p.m22_kg;
+        let yaw = (p.yaw_linear + p.yaw_abs_v.abs() * v + 2.0 * p.yaw_abs_r * r) / p.m33_kgm2;
+        let coupling = (p.m11_kg.max(p.m22_kg) / p.m11_kg.min(p.m22_kg)) * r
+            + (p.m11_kg - p.m22_kg).abs() / p.m33_kgm2 * (u + v);
+        surge.max(sway).max(yaw) + r + coupling
+    }
+
     fn derivative(
         &self,
         x: &SVector<f64, USV3DOF_STATE_DIM>,
@@ -228,7 +249,12 @@ impl Plant for Usv3Dof {
         check_len(input.len(), 2, "3-DOF USV input [tau_u, tau_r]")?;
         check_all_finite(input.iter(), "3-DOF USV input [tau_u, tau_r]")?;
         let (tau_u, tau_r) = (input[0], input[1]);
-        let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
+        let substeps = substeps_for_rate(
+            self.params.substeps,
+            sample_period_s,
+            self.fastest_rate_per_s(),
+        );
+        let x = rk4_step(&self.state, sample_period_s, substeps, |s| {
             self.derivative(s, tau_u, tau_r)
         });
         self.state = check_not_diverged(x)?;

@@ -21,12 +21,28 @@
 //! The rudder angle is clipped to ±`rudder_limit_rad` (a physical stop) and the thruster
 //! command to ±`thruster_command_limit` when set.
 //!
+//! # Integration
+//!
+//! With the inputs held over a sample, everything but the position is linear: z = [ψ, yaw₁,
+//! yaw₂, surge₁, surge₂] obeys ż = A z + B w, w = [δ, g c], so it advances by its exact
+//! zero-order-hold discretisation (no integration error however fast Eq. 81's pole at
+//! −44.7 /s is):
+//!
+//! ```text
+//! z(t + τ) = Φ(τ) z(t) + Γ(τ) w,      exp([A B; 0 0] τ) = [Φ(τ) Γ(τ); 0 I]
+//! ```
+//!
+//! The position integrates ẋ = u cos ψ − v sin ψ, ẏ = u sin ψ + v cos ψ along that exact
+//! trajectory by composite Simpson quadrature on 2n equal intervals of the sample (n the
+//! `substeps` setting), the nodes z(τ_{j+1}) = Φ(Δ) z(τ_j) + Γ(Δ) w being exact too. Its
+//! error is O(Δ⁴) in a smooth integrand; doubling `substeps` halves Δ.
+//!
 //! State (7): [ψ, yaw₁, yaw₂, surge₁, surge₂, x, y]: for the first-order Nomoto model
 //! yaw₁ = r and yaw₂ = 0; for the second-order model [yaw₁, yaw₂] is the controllable-canonical
 //! state of Eq. 77 with r = C·[yaw₁, yaw₂]; [surge₁, surge₂] is that of Eq. 81 with
 //! u = C·[surge₁, surge₂].
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::{SMatrix, SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
@@ -35,7 +51,6 @@ use crate::error::{
 };
 use crate::lti::{StateSpace, TransferFunction};
 use crate::plant::Plant;
-use crate::rk4::rk4_step;
 
 /// Length of the paper-USV state vector.
 pub const USV_PAPER_STATE_DIM: usize = 7;
@@ -133,7 +148,8 @@ pub struct UsvPaperParams {
     /// transfer function of Eq. 81 and c the limited command (for parameter-uncertainty
     /// studies; the paper's model is g = 1).
     pub thruster_gain: f64,
-    /// RK4 substeps per sample (≥ 1).
+    /// n: the position's Simpson quadrature takes 2n intervals per sample (≥ 1; see the
+    /// module docs); the rest of the state is advanced exactly.
     pub substeps: usize,
 }
 
@@ -215,6 +231,21 @@ pub struct UsvPaper {
     thruster_efficiency: f64,
     /// The command a stuck thruster delivers whatever it is commanded (a fault).
     thruster_stuck: Option<f64>,
+    /// The exact discretisation of the linear part over one quadrature interval, for the
+    /// sample period it was computed for.
+    zoh: Option<Zoh>,
+}
+
+/// The linear part z = [ψ, yaw₁, yaw₂, surge₁, surge₂] with w = [δ, g c].
+const LINEAR_DIM: usize = 5;
+
+/// Φ(Δ), Γ(Δ) of the linear part for one quadrature interval Δ = h/(2n).
+#[derive(Debug, Clone, Copy)]
+struct Zoh {
+    sample_period_s: f64,
+    intervals: usize,
+    phi: SMatrix<f64, LINEAR_DIM, LINEAR_DIM>,
+    gamma: SMatrix<f64, LINEAR_DIM, 2>,
 }
 
 impl UsvPaper {
@@ -243,6 +274,7 @@ impl UsvPaper {
             initial_state: SVector::zeros(),
             thruster_efficiency: 1.0,
             thruster_stuck: None,
+            zoh: None,
         })
     }
 
@@ -328,34 +360,74 @@ impl UsvPaper {
         self.surge.output(&Vector2::new(x[3], x[4]), 0.0)
     }
 
-    fn derivative(
+    /// ż = A z + B w of the linear part (module docs): ψ̇ = r, the Nomoto model, Eq. 81.
+    fn linear_system(
         &self,
-        x: &SVector<f64, USV_PAPER_STATE_DIM>,
-        rudder_rad: f64,
-        command: f64,
-    ) -> SVector<f64, USV_PAPER_STATE_DIM> {
-        let psi = x[0];
-        let r = self.yaw_rate(x);
-        let yaw_rate = match &self.yaw {
+    ) -> (
+        SMatrix<f64, LINEAR_DIM, LINEAR_DIM>,
+        SMatrix<f64, LINEAR_DIM, 2>,
+    ) {
+        let mut a = SMatrix::<f64, LINEAR_DIM, LINEAR_DIM>::zeros();
+        let mut b = SMatrix::<f64, LINEAR_DIM, 2>::zeros();
+        match &self.yaw {
             YawDynamics::FirstOrder {
                 gain_per_s,
                 time_constant_s,
-            } => Vector2::new((gain_per_s * rudder_rad - x[1]) / time_constant_s, 0.0),
-            YawDynamics::SecondOrder(ss) => ss.derivative(&Vector2::new(x[1], x[2]), rudder_rad),
+            } => {
+                a[(0, 1)] = 1.0;
+                a[(1, 1)] = -1.0 / time_constant_s;
+                b[(1, 0)] = gain_per_s / time_constant_s;
+            }
+            YawDynamics::SecondOrder(ss) => {
+                a[(0, 1)] = ss.c[0];
+                a[(0, 2)] = ss.c[1];
+                b[(0, 0)] = ss.d;
+                a.fixed_view_mut::<2, 2>(1, 1).copy_from(&ss.a);
+                b.fixed_view_mut::<2, 1>(1, 0).copy_from(&ss.b);
+            }
+        }
+        a.fixed_view_mut::<2, 2>(3, 3).copy_from(&self.surge.a);
+        b.fixed_view_mut::<2, 1>(3, 1).copy_from(&self.surge.b);
+        (a, b)
+    }
+
+    /// The exact discretisation over Δ = h/(2n) (cached for the last sample period).
+    fn zoh(&mut self, sample_period_s: f64) -> Zoh {
+        let intervals = 2 * self.params.substeps.max(1);
+        if let Some(zoh) = self.zoh
+            && zoh.sample_period_s == sample_period_s
+            && zoh.intervals == intervals
+        {
+            return zoh;
+        }
+        let (a, b) = self.linear_system();
+        // usize -> f64 is exact for any realistic count.
+        #[allow(clippy::cast_precision_loss)]
+        let interval_s = sample_period_s / intervals as f64;
+        let mut augmented = SMatrix::<f64, { LINEAR_DIM + 2 }, { LINEAR_DIM + 2 }>::zeros();
+        augmented
+            .fixed_view_mut::<LINEAR_DIM, LINEAR_DIM>(0, 0)
+            .copy_from(&(a * interval_s));
+        augmented
+            .fixed_view_mut::<LINEAR_DIM, 2>(0, LINEAR_DIM)
+            .copy_from(&(b * interval_s));
+        let e = augmented.exp();
+        let zoh = Zoh {
+            sample_period_s,
+            intervals,
+            phi: e.fixed_view::<LINEAR_DIM, LINEAR_DIM>(0, 0).into_owned(),
+            gamma: e.fixed_view::<LINEAR_DIM, 2>(0, LINEAR_DIM).into_owned(),
         };
-        let surge_rate = self.surge.derivative(&Vector2::new(x[3], x[4]), command);
-        let u = self.surge_speed(x);
+        self.zoh = Some(zoh);
+        zoh
+    }
+
+    /// The position rate [ẋ, ẏ] (Eqs. 71–72) at the linear state z.
+    fn position_rate(&self, z: &SVector<f64, LINEAR_DIM>) -> Vector2<f64> {
+        let u = self.surge.output(&Vector2::new(z[3], z[4]), 0.0);
         let v = self.params.sway_speed_mps;
-        let (s, c) = psi.sin_cos();
-        SVector::<f64, USV_PAPER_STATE_DIM>::from([
-            r,
-            yaw_rate.x,
-            yaw_rate.y,
-            surge_rate.x,
-            surge_rate.y,
-            u * c - v * s,
-            u * s + v * c,
-        ])
+        let (s, c) = z[0].sin_cos();
+        Vector2::new(u * c - v * s, u * s + v * c)
     }
 }
 
@@ -385,9 +457,29 @@ impl Plant for UsvPaper {
         check_all_finite(input.iter(), "USV input [rudder, thruster command]")?;
         let rudder = clip(input[0], self.params.rudder_limit_rad);
         let command = self.params.thruster_gain * self.delivered_command(input[1]);
-        let x = rk4_step(&self.state, sample_period_s, self.params.substeps, |s| {
-            self.derivative(s, rudder, command)
-        });
+        let zoh = self.zoh(sample_period_s);
+        let w = Vector2::new(rudder, command);
+        let mut z = self.state.fixed_rows::<LINEAR_DIM>(0).into_owned();
+        // Composite Simpson on the 2n intervals: weights 1, 4, 2, 4, …, 4, 1 (times Δ/3).
+        let mut sum = self.position_rate(&z);
+        for j in 1..=zoh.intervals {
+            z = zoh.phi * z + zoh.gamma * w;
+            let weight = if j == zoh.intervals {
+                1.0
+            } else if j % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += self.position_rate(&z) * weight;
+        }
+        // usize -> f64 is exact for any realistic count.
+        #[allow(clippy::cast_precision_loss)]
+        let third_interval = sample_period_s / (3.0 * zoh.intervals as f64);
+        let mut x = self.state;
+        x.fixed_rows_mut::<LINEAR_DIM>(0).copy_from(&z);
+        x[5] += third_interval * sum.x;
+        x[6] += third_interval * sum.y;
         self.state = check_not_diverged(x)?;
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! The fixed-size RK4 integrator.
 
 use nalgebra::{SVector, Vector1, Vector2};
+use umv_plant::rk4::{MAX_RATE_SUBSTEPS, substeps_for_rate};
 use umv_plant::rk4_step;
 
 #[test]
@@ -40,4 +41,19 @@ fn substeps_equal_repeated_single_steps() {
     assert_eq!(with_substeps, manual);
     // Zero substeps means one.
     assert_eq!(rk4_step(&x0, 0.1, 0, f), rk4_step(&x0, 0.1, 1, f));
+}
+
+#[test]
+fn substeps_follow_the_fastest_rate() {
+    // n = n₀ · max(1, ⌈h λ / 0.1⌉).
+    assert_eq!(substeps_for_rate(1, 0.01, 5.0), 1);
+    assert_eq!(substeps_for_rate(1, 0.01, 10.0), 1);
+    assert_eq!(substeps_for_rate(1, 0.01, 25.0), 3);
+    assert_eq!(substeps_for_rate(2, 0.01, 25.0), 6);
+    assert_eq!(substeps_for_rate(0, 0.01, 0.0), 1);
+    assert_eq!(substeps_for_rate(1, 0.01, f64::NAN), MAX_RATE_SUBSTEPS);
+    assert_eq!(
+        substeps_for_rate(3, 0.01, f64::INFINITY),
+        3 * MAX_RATE_SUBSTEPS
+    );
 }

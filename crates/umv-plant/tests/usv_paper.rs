@@ -31,13 +31,13 @@ fn first_order_nomoto_step_matches_closed_form() {
         let t = f64::from(n) * H;
         let decay = (-t / t_c).exp();
         let y = out(&usv);
-        // RK4 on a linear first-order system: relative error ≈ (h/T)⁴/120 per unit time.
+        // The exact zero-order hold: rounding only (ψ grows to 3.5 rad, whose ulp is 4e-16).
         assert!(
-            (y[4] - k * delta * (1.0 - decay)).abs() < 1e-10,
+            (y[4] - k * delta * (1.0 - decay)).abs() < 1e-13,
             "r at t = {t}"
         );
         assert!(
-            (y[0] - k * delta * (t - t_c * (1.0 - decay))).abs() < 1e-9,
+            (y[0] - k * delta * (t - t_c * (1.0 - decay))).abs() < 1e-11,
             "ψ at t = {t}"
         );
     }
@@ -62,16 +62,15 @@ fn second_order_nomoto_step_matches_partial_fractions() {
             * (1.0
                 - (t1 - t3) / (t1 - t2) * (-t / t1).exp()
                 - (t2 - t3) / (t2 - t1) * (-t / t2).exp());
-        assert!((out(&usv)[4] - r).abs() < 1e-9, "r at t = {t}");
+        assert!((out(&usv)[4] - r).abs() < 1e-12, "r at t = {t}");
     }
 }
 
 #[test]
 fn surge_channel_is_eq81() {
     // Surge speed from a unit command: the partial-fraction step response of Eq. 81,
-    // y(t) = G(0) + Σᵢ Aᵢ e^{pᵢt}. The model integrates it by RK4, which keeps G(0) and the
-    // Aᵢ and replaces e^{k h pᵢ} by R(h pᵢ)^k (R = RK4's amplification 1 + z + … + z⁴/24), so
-    // its error is predicted exactly: Σᵢ Aᵢ (R(h pᵢ)^k − e^{k h pᵢ}), at most 1.2e-4 here.
+    // y(t) = G(0) + Σᵢ Aᵢ e^{pᵢt}. The model advances Eq. 81 by its exact zero-order hold,
+    // so it matches to rounding at every sample, fast pole (−44.7 /s) included.
     let mut usv = UsvPaper::new(UsvPaperParams::default()).expect("valid");
     let g = TransferFunction::usv_thruster_eq81();
     let poles: Vec<f64> = g.poles().iter().map(|p| p.re).collect();
@@ -81,7 +80,6 @@ fn surge_channel_is_eq81() {
         (p1, n(p1) / (p1 * (p1 - p2))),
         (p2, n(p2) / (p2 * (p2 - p1))),
     ];
-    let rk4 = |z: f64| 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
     let mut first = None;
     // 60 s: the slow pole's mode has decayed to e^{−0.365·60} ≈ 3e-10.
     for k in 1..=6000 {
@@ -90,11 +88,7 @@ fn surge_channel_is_eq81() {
         first.get_or_insert(u);
         let t = f64::from(k) * H;
         let exact: f64 = 16.28 / 16.33 + modes.iter().map(|(p, a)| a * (p * t).exp()).sum::<f64>();
-        let predicted: f64 = modes
-            .iter()
-            .map(|(p, a)| a * (rk4(p * H).powi(k) - (p * t).exp()))
-            .sum();
-        assert!((u - exact - predicted).abs() < 1e-12, "t = {t}");
+        assert!((u - exact).abs() < 1e-12, "t = {t}: {u} against {exact}");
     }
     assert!(
         first.expect("stepped") < 0.0,
@@ -238,4 +232,43 @@ fn bad_usv_input_and_parameters_are_typed_errors() {
         UsvPaper::new(zero_substeps),
         Err(PlantError::OutOfRange { .. })
     ));
+}
+
+#[test]
+fn position_on_a_steady_turn_is_the_circle() {
+    // From a steady turn (r = Kδ, u = G(0) c held), ψ = ψ₀ + r t and Eqs. 71–72 integrate to
+    // x = (u/r)(sin ψ − sin ψ₀) + (v/r)(cos ψ − cos ψ₀),
+    // y = −(u/r)(cos ψ − cos ψ₀) + (v/r)(sin ψ − sin ψ₀).
+    // The model's Simpson quadrature along the exact heading has an O(Δ⁴) error: at the
+    // experiment's 0.01 s it is below rounding, so this runs at 1 s samples, where halving
+    // Δ (twice the intervals) must cut it about 16-fold.
+    let (delta, c, psi0, v) = (0.3, 0.5, 0.2, 0.01);
+    let r = 0.25 * delta;
+    let u = 16.28 / 16.33 * c;
+    let error = |substeps: usize| {
+        let params = UsvPaperParams {
+            rudder_limit_rad: None,
+            substeps,
+            ..UsvPaperParams::default()
+        };
+        let start = [psi0, r, 0.0, c / 16.33, 0.0, 0.0, 0.0];
+        let mut usv = UsvPaper::new(params)
+            .and_then(|usv| usv.with_initial_state(&start))
+            .expect("valid");
+        for _ in 0..20 {
+            usv.step(1.0, &[delta, c]).expect("finite");
+        }
+        let psi = psi0 + r * 20.0;
+        let x = (u / r) * (psi.sin() - psi0.sin()) + (v / r) * (psi.cos() - psi0.cos());
+        let y = -(u / r) * (psi.cos() - psi0.cos()) + (v / r) * (psi.sin() - psi0.sin());
+        let got = out(&usv);
+        assert!((got[0] - psi).abs() < 1e-12, "ψ {} against {psi}", got[0]);
+        (got[2] - x).abs().max((got[3] - y).abs())
+    };
+    let (one, two) = (error(1), error(2));
+    assert!(one < 1e-6, "position error {one:e} m after 20 s");
+    assert!(
+        two < one / 12.0,
+        "twice the intervals: {two:e} against {one:e} (fourth order: 1/16)"
+    );
 }

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use umv_scenario::{Cells, PlantSpec, TuningRecord};
 use umv_sim::RunResult;
-use umv_sim::metrics::RunSummary;
+use umv_sim::metrics::{EffortCells, RunSummary};
 use umv_sim::reproduction::{Experiment, Reproduction};
 
 use crate::ReportError;
@@ -23,6 +23,10 @@ struct RunJson<'a> {
     failure: Option<&'a str>,
     objective: f64,
     tables: &'a [Cells],
+    /// `[table][window][command]`: RMS, peak and ∫u² dt of each command channel.
+    effort: &'a [EffortCells],
+    /// The command channels' names, in the order of `effort`'s last index.
+    commands: &'a [&'a str],
     summary: &'a RunSummary,
     tuning: Option<&'a TuningRecord>,
 }
@@ -103,6 +107,8 @@ pub fn write(
                     failure: run.record.failure.as_deref(),
                     objective: run.objective(),
                     tables: &run.tables,
+                    effort: &run.effort,
+                    commands: run.record.command_names,
                     summary: &run.summary,
                     tuning: scenario
                         .controller(&run.controller)

@@ -23,6 +23,7 @@ pub mod plots;
 mod quantile;
 pub mod report;
 pub mod sweep;
+pub mod verdict;
 
 pub use error::ReportError;
 pub use folder::{HeldFolder, LOCK_FILE, TEMP_PREFIX};

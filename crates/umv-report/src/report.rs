@@ -3,12 +3,16 @@
 
 use std::fmt::Write as _;
 
-use umv_scenario::{ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
+use umv_scenario::{Cells, ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
 use umv_sim::RunResult;
 use umv_sim::reproduction::{Experiment, Reproduction};
+use umv_sim::step_check::{
+    MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
+};
 
 use crate::figures::FigureNames;
 use crate::format::format_mse;
+use crate::verdict::{Outcome, TIE_TOLERANCE, cell_outcome, claim_outcome, margin};
 
 /// The paper's three controllers, as roles.
 pub const ROLES: [&str; 3] = ["u-model", "flc", "smc"];
@@ -92,12 +96,23 @@ draw). The **fair comparison** is between these.
 
 Ranking claims are checked three times: among the paper's controllers as we run them \
 (`u-model-paper`, `flc`, `smc`), with our U-model in place of the paper's (`u-model`, `flc`, \
-`smc`), and in the fair comparison (`u-model-tuned`, `flc-tuned`, `smc-tuned`). A claim \
-holds when the named controller has the lowest MSE of the three in every cell the claim \
-covers.
+`smc`), and in the fair comparison (`u-model-tuned`, `flc-tuned`, `smc-tuned`). In each \
+cell the claimed controller's MSE c is set against the lowest of the other two, b, by the \
+margin m = (b − c)/max(b, c): the cell is a **tie** when |m| ≤ {tie} % or when a floor is \
+known and both lie within {floor} % above it (both at the physical limit); otherwise it \
+**holds** for m > 0 and **does not hold** for m < 0. A claim holds when every cell holds, \
+does not hold when any cell does not, and is a tie otherwise; each verdict lists its cells' \
+margins (umv_report::verdict).
+
+Integration: the plants advance their linear parts by the exact zero-order hold and their \
+nonlinear parts by RK4 with substeps chosen each sample from the model's fastest local rate \
+(umv_plant::rk4). Every experiment is run a second time with every integration step halved; \
+the line `Integration step` under its tables says how far that moved its cells.
 ",
         budget = umv_sim::tuning::DEFAULT_BUDGET,
         draws = umv_sim::tuning::EXCITATION_DRAWS,
+        tie = crate::verdict::TIE_TOLERANCE * 100.0,
+        floor = crate::verdict::FLOOR_MARGIN * 100.0,
     );
 }
 
@@ -197,6 +212,7 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
         write_table(out, experiment, t, table);
     }
     write_failures(out, &experiment.comparison.runs);
+    write_step_check(out, experiment);
     let names = FigureNames::of(&scenario.plant);
     let link = |file: &str, what: &str| format!("[{what}]({prefix}{}/{file}.svg)", scenario.name);
     let mut figures = vec![link(names.tracking, "tracking and running MSE")];
@@ -259,6 +275,7 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
         let _ = writeln!(out, "| {} |", row.join(" | "));
     }
     let _ = writeln!(out);
+    write_effort(out, runs, t, table);
     if floor.is_some() {
         let note = if matches!(experiment.scenario.plant, PlantSpec::Rov(_)) {
             "`floor`: the time-optimal bang-bang response of each axis alone with its full \
@@ -276,9 +293,10 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
         let _ = writeln!(out, "Claims of the paper about {}:\n", table.name);
         for claim in &table.claims {
             let paper = check_paper_claim(table, claim);
-            let presets = check_claim(runs, t, table, claim, Comparison::Presets);
-            let ours = check_claim(runs, t, table, claim, Comparison::Ours);
-            let fair = check_claim(runs, t, table, claim, Comparison::Fair);
+            let at = (t, table, floor);
+            let presets = check_claim(runs, at, claim, Comparison::Presets);
+            let ours = check_claim(runs, at, claim, Comparison::Ours);
+            let fair = check_claim(runs, at, claim, Comparison::Fair);
             let _ = writeln!(
                 out,
                 "- *{}* — in the paper's own table: {paper}; the paper's controllers in our runs: \
@@ -291,59 +309,109 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
     }
 }
 
-/// Checks a claim on a set of values per role; `value(role, window, channel)`.
+/// The command effort of every run in the windows of table `t`: RMS / peak per command
+/// channel, so that every MSE above can be read beside what it cost.
+fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpec) {
+    let Some(names) = runs.first().map(|run| run.record.command_names) else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "Command effort in the same windows, RMS / peak of each command channel \
+         (∫u² dt is in `summary.json`):\n"
+    );
+    let mut header = vec!["Time frame and command".to_string()];
+    header.extend(runs.iter().map(|run| format!("`{}`", run.controller)));
+    let _ = writeln!(out, "| {} |", header.join(" | "));
+    let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
+    for (w, window) in table.windows_s.iter().enumerate() {
+        for (c, name) in names.iter().enumerate() {
+            let mut row = vec![format!("{}–{} s, {name}", window[0], window[1])];
+            row.extend(runs.iter().map(|run| {
+                run.effort[t]
+                    .get(w)
+                    .and_then(|window| window.get(c))
+                    .map_or_else(
+                        || "—".to_string(),
+                        |e| format!("{} / {}", format_mse(e.rms), format_mse(e.peak)),
+                    )
+            }));
+            let _ = writeln!(out, "| {} |", row.join(" | "));
+        }
+    }
+    let _ = writeln!(out);
+}
+
+/// Checks a claim on a set of values per role, `value(role, window, channel)`, with the
+/// table's floor where one is known: the verdict of [`crate::verdict`] and each cell's
+/// margin over its rival.
 fn verdict(
     table: &TableSpec,
     claim: &ClaimSpec,
+    floor: Option<&Cells>,
     value: impl Fn(&str, usize, usize) -> Option<f64>,
 ) -> String {
-    let mut exceptions = Vec::new();
+    let mut outcomes = Vec::new();
+    let mut details = Vec::new();
     for (w, c) in table.claim_cells(claim) {
         let Some(claimed) = value(&claim.role, w, c) else {
             return "not evaluated (a controller is missing)".to_string();
         };
-        let mut best = (claim.role.as_str(), claimed);
-        for role in ROLES {
-            match value(role, w, c) {
-                Some(v) if v < best.1 || (!best.1.is_finite() && v.is_finite()) => best = (role, v),
-                Some(_) => {}
-                None => return "not evaluated (a controller is missing)".to_string(),
+        let mut rival: Option<(&str, f64)> = None;
+        for role in ROLES.iter().filter(|role| **role != claim.role) {
+            let Some(v) = value(role, w, c) else {
+                return "not evaluated (a controller is missing)".to_string();
+            };
+            if rival.is_none_or(|(_, best)| v < best || (!best.is_finite() && v.is_finite())) {
+                rival = Some((role, v));
             }
         }
-        if best.0 != claim.role || !claimed.is_finite() {
-            let window = table.windows_s[w];
-            let channel = table
-                .channel_names
-                .get(c)
-                .cloned()
-                .unwrap_or_else(|| format!("channel {}", table.channels[c]));
-            exceptions.push(format!(
-                "{} lowest at {}–{} s, {channel}",
-                best.0, window[0], window[1]
-            ));
-        }
+        let Some((rival_role, rival_value)) = rival else {
+            continue;
+        };
+        let cell_floor = floor.map(|f| f[w][c]).filter(|f| f.is_finite());
+        let outcome = cell_outcome(claimed, rival_value, cell_floor);
+        outcomes.push(outcome);
+        let window = table.windows_s[w];
+        let channel = table
+            .channel_names
+            .get(c)
+            .cloned()
+            .unwrap_or_else(|| format!("channel {}", table.channels[c]));
+        let at_floor = match (outcome, cell_floor) {
+            (Outcome::Tie, Some(f)) if margin(claimed, rival_value).abs() > TIE_TOLERANCE => {
+                format!(", both at the floor {}", format_mse(f))
+            }
+            _ => String::new(),
+        };
+        details.push(format!(
+            "{channel} {}–{} s: {} vs {rival_role} {}, margin {:+.0} %{at_floor}",
+            window[0],
+            window[1],
+            format_mse(claimed),
+            format_mse(rival_value),
+            100.0 * margin(claimed, rival_value)
+        ));
     }
-    if exceptions.is_empty() {
-        "**holds**".to_string()
-    } else {
-        format!("**does not hold** ({})", exceptions.join("; "))
+    match claim_outcome(outcomes) {
+        Some(outcome) => format!("**{}** ({})", outcome.word(), details.join("; ")),
+        None => "not evaluated (no cell)".to_string(),
     }
 }
 
 fn check_paper_claim(table: &TableSpec, claim: &ClaimSpec) -> String {
-    verdict(table, claim, |role, w, c| {
+    verdict(table, claim, None, |role, w, c| {
         table.paper.get(role).map(|rows| rows[w][c])
     })
 }
 
 fn check_claim(
     runs: &[RunResult],
-    t: usize,
-    table: &TableSpec,
+    (t, table, floor): (usize, &TableSpec, Option<&Cells>),
     claim: &ClaimSpec,
     comparison: Comparison,
 ) -> String {
-    verdict(table, claim, |role, w, c| {
+    verdict(table, claim, floor, |role, w, c| {
         let name = role_controller(role, comparison);
         runs.iter()
             .find(|run| run.controller == name)
@@ -363,6 +431,77 @@ fn write_failures(out: &mut String, runs: &[RunResult]) {
         .collect();
     if !failed.is_empty() {
         let _ = writeln!(out, "Runs that did not complete: {}.\n", failed.join("; "));
+    }
+}
+
+/// The integration-step check of an experiment: how far halving every integration step
+/// moved its cells.
+fn write_step_check(out: &mut String, experiment: &Experiment) {
+    let check = &experiment.step_check;
+    let tolerance = format!(
+        "{} % relative or {:e} absolute",
+        STEP_RELATIVE_TOLERANCE * 100.0,
+        STEP_ABSOLUTE_TOLERANCE
+    );
+    let largest = match &check.largest {
+        Some((at, change, a, b)) => format!(
+            "; the largest change is {:.1e} relative (`{}`, {} window {}, channel {}: {} → {})",
+            change,
+            at.controller,
+            experiment.scenario.tables[at.table].name,
+            at.window + 1,
+            at.channel + 1,
+            format_mse(*a),
+            format_mse(*b)
+        ),
+        None => String::new(),
+    };
+    if check.passed() {
+        let _ = writeln!(
+            out,
+            "Integration step: halving every integration step moves none of the {} cells by \
+             more than {tolerance}{largest}.\n",
+            check.cells
+        );
+    } else {
+        let describe = |run: &MovedRun| {
+            format!(
+                "`{}` ({:.1e} under the halved step, {:.1e} under the bias)",
+                run.controller, run.halved_change, run.perturbed_change
+            )
+        };
+        let (sensitive, dependent): (Vec<&MovedRun>, Vec<&MovedRun>) =
+            check.moved.iter().partition(|run| run.sensitive());
+        let mut parts = vec![format!(
+            "Integration step: halving every integration step moves {} of the {} cells by \
+             more than {tolerance}.",
+            check.failures.len(),
+            check.cells
+        )];
+        if !sensitive.is_empty() {
+            parts.push(format!(
+                "Sensitive runs — a sensor bias of {PERTURBATION:e} moves them as far, so \
+                 their cells are reproducible only to about that change, whatever the \
+                 integrator: {}.",
+                sensitive
+                    .iter()
+                    .map(|run| describe(run))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        if !dependent.is_empty() {
+            parts.push(format!(
+                "**Integration dependent** — these results are the integrator's, not the \
+                 controller's: {}.",
+                dependent
+                    .iter()
+                    .map(|run| describe(run))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        let _ = writeln!(out, "{}\n", parts.join(" "));
     }
 }
 

@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use crate::SimError;
 use crate::harness::{RunOptions, simulate};
-use crate::metrics::{self, RunSummary};
+use crate::metrics::{self, EffortCells, RunSummary};
 use crate::record::Record;
 use crate::reference::Reference;
 use umv_scenario::{Cells, Scenario};
@@ -20,6 +20,8 @@ pub struct RunResult {
     pub summary: RunSummary,
     /// The scenario's tables for this run: `[table][window][channel]` MSE.
     pub tables: Vec<Cells>,
+    /// The command effort in each table's windows: `[table][window][command]`.
+    pub effort: Vec<EffortCells>,
 }
 
 impl RunResult {
@@ -66,11 +68,17 @@ pub fn evaluate(scenario: &Scenario, name: &str, record: Record) -> RunResult {
         .iter()
         .map(|table| metrics::table_mse(&record, table))
         .collect();
+    let effort = scenario
+        .tables
+        .iter()
+        .map(|table| metrics::table_effort(&record, table, scenario.sample_period_s))
+        .collect();
     RunResult {
         controller: name.to_string(),
         record,
         summary,
         tables,
+        effort,
     }
 }
 

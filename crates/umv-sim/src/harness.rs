@@ -2,7 +2,7 @@
 //! controller, plant step, observers. The harness owns time; nothing else does.
 
 use umv_plant::{RovUncertainty, SensorNoise, SensorNoiseSettings};
-use umv_scenario::{ControllerSpec, EventSpec, Scenario};
+use umv_scenario::{ControllerSpec, EventSpec, PlantSpec, Scenario};
 
 use crate::SimError;
 use crate::controllers::{self, BoxedController};
@@ -20,6 +20,23 @@ pub struct RunOptions {
     pub extra_events: Vec<EventSpec>,
     /// Replaces the scenario's seed.
     pub seed: Option<u64>,
+    /// Multiplies the plant's integration substeps: 2 halves every integration step, for
+    /// the check that no result depends on it (0 and 1 keep the scenario's).
+    pub integration_refinement: usize,
+}
+
+/// The plant of `spec` with its integration substeps multiplied by `factor` (≥ 1).
+fn refined_plant(spec: &PlantSpec, factor: usize) -> PlantSpec {
+    let factor = factor.max(1);
+    let mut refined = spec.clone();
+    match &mut refined {
+        PlantSpec::Rov(rov) => rov.substeps *= factor,
+        PlantSpec::UsvPaper(usv) => usv.params.substeps *= factor,
+        PlantSpec::Usv3Dof(usv) => usv.params.substeps *= factor,
+        // Discrete-time: nothing is integrated.
+        PlantSpec::Bilinear(_) => {}
+    }
+    refined
 }
 
 /// Runs controller `spec` on the scenario and records every sample.
@@ -54,7 +71,8 @@ pub fn observe(
     observer: &mut dyn Observer,
 ) -> Result<(), SimError> {
     let seed = options.seed.unwrap_or(scenario.seed);
-    let vehicle = Vehicle::new(&scenario.plant, options.uncertainty.as_ref())?;
+    let plant = refined_plant(&scenario.plant, options.integration_refinement);
+    let vehicle = Vehicle::new(&plant, options.uncertainty.as_ref())?;
     let controller = controllers::build(scenario, spec, &vehicle, seed)?;
     run_loop(scenario, vehicle, controller, options, seed, observer)
 }
@@ -208,7 +226,13 @@ pub fn run_loop(
             actuator_saturated: *stepped.as_ref().unwrap_or(&false),
         });
         if let Err(err) = stepped {
-            failure = Some(format!("at t = {t:.2} s: {err}"));
+            failure = Some(format!(
+                "at t = {t:.2} s: {err} (command [{}])",
+                u.iter()
+                    .map(|c| format!("{c:.3e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
             break;
         }
     }

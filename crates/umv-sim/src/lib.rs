@@ -24,6 +24,7 @@ mod observer;
 mod record;
 mod reference;
 pub mod reproduction;
+pub mod step_check;
 pub mod sweep;
 pub mod tuning;
 mod vehicle;

@@ -43,6 +43,66 @@ pub fn table_mse(record: &Record, table: &TableSpec) -> Cells {
         .collect()
 }
 
+/// The command effort of one command channel over a window: how hard a controller pushed
+/// for its MSE, reported beside it so that a comparison can be read at equal effort.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Effort {
+    /// Root mean square of u over the window's samples.
+    pub rms: f64,
+    /// Largest |u| over the window's samples.
+    pub peak: f64,
+    /// ∫u² dt over the window (the held command over each sample: Σ u_k² h).
+    pub energy: f64,
+}
+
+/// Per window of a table, per command channel: `[window][command]`.
+pub type EffortCells = Vec<Vec<Effort>>;
+
+/// The [`Effort`] of command channel `command` over the samples with t in [start, end);
+/// NaN fields when the window holds no sample.
+pub fn window_effort(
+    record: &Record,
+    command: usize,
+    (start_s, end_s): (f64, f64),
+    sample_period_s: f64,
+) -> Effort {
+    let (sum, peak, count) = record
+        .time_s
+        .iter()
+        .zip(Record::channel(&record.command, record.commands, command))
+        .filter(|(t, _)| **t >= start_s - 1e-9 && **t < end_s - 1e-9)
+        .fold((0.0, 0.0f64, 0usize), |(sum, peak, count), (_, u)| {
+            (sum + u * u, peak.max(u.abs()), count + 1)
+        });
+    if count == 0 {
+        return Effort {
+            rms: f64::NAN,
+            peak: f64::NAN,
+            energy: f64::NAN,
+        };
+    }
+    Effort {
+        rms: (sum / count as f64).sqrt(),
+        peak,
+        energy: sum * sample_period_s,
+    }
+}
+
+/// The effort of every command channel in every window of a table.
+pub fn table_effort(record: &Record, table: &TableSpec, sample_period_s: f64) -> EffortCells {
+    table
+        .windows_s
+        .iter()
+        .map(|window| {
+            (0..record.commands)
+                .map(|command| {
+                    window_effort(record, command, (window[0], window[1]), sample_period_s)
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// The running MSE of tracked channel `channel`: at sample k, the mean of (r − y)² over
 /// samples 0..=k.
 pub fn running_mse(record: &Record, channel: usize) -> Vec<f64> {

@@ -10,6 +10,7 @@ use crate::SimError;
 use crate::compare::{Comparison, compare};
 use crate::floor::{rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
+use crate::step_check::{StepCheck, check_integration_step};
 use crate::vehicle::rov_demand_limits;
 
 /// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
@@ -63,6 +64,8 @@ pub struct Experiment {
     /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
     /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
     pub floors: Vec<Option<Cells>>,
+    /// The same comparison at half the integration step, cell by cell.
+    pub step_check: StepCheck,
 }
 
 /// The whole reproduction.
@@ -88,13 +91,15 @@ pub fn run() -> Result<Reproduction, SimError> {
     Ok(Reproduction { experiments })
 }
 
-/// Runs one scenario's comparison and its floors.
+/// Runs one scenario's comparison, its floors and its integration-step check.
 ///
 /// # Errors
 ///
 /// As [`compare`].
 pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimError> {
-    let comparison = compare(&scenario, &RunOptions::default())?;
+    let options = RunOptions::default();
+    let comparison = compare(&scenario, &options)?;
+    let step_check = check_integration_step(&scenario, &options, &comparison)?;
     let floors = scenario
         .tables
         .iter()
@@ -115,5 +120,6 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         file: file.to_string(),
         comparison,
         floors,
+        step_check,
     })
 }

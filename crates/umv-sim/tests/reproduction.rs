@@ -11,7 +11,7 @@ use umv_sim::{RunOptions, run_one};
 use crate::support::scenario;
 
 /// One reproduction shared by the tests of this module.
-fn reproduction() -> &'static Reproduction {
+pub fn reproduction() -> &'static Reproduction {
     static RUN: OnceLock<Reproduction> = OnceLock::new();
     RUN.get_or_init(|| reproduction::run().expect("the paper's scenarios run"))
 }

@@ -340,6 +340,7 @@ fn run_draw(
         uncertainty: None,
         extra_events: draw.fault.iter().map(|(_, e)| e.clone()).collect(),
         seed: Some(draw.seed),
+        ..RunOptions::default()
     };
     let mut record = Record::default();
     let ran = Vehicle::new(&draw.plant, draw.uncertainty.as_ref()).and_then(|vehicle| {
