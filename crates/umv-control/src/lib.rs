@@ -49,11 +49,15 @@
 //!
 //! - [`FuzzyController`] (Section IV-B, Table 5): a zero-order Sugeno controller with 49
 //!   rules on the normalised error and its rate, seven triangular sets on each input, and
-//!   the rule constants c_ij of Table 5 as printed ([`RULE_TABLE`]):
+//!   the rule constants c_ij of Table 5 as printed ([`RULE_TABLE`]; or as its Toeplitz
+//!   pattern gives them, [`RuleTable::Pattern`]); in the paper's position form, or in the
+//!   incremental (PI-type) form with anti-windup that can hold a steady command
+//!   ([`FuzzyForm`]):
 //!
 //!   ```text
 //!   e_n = clamp(k_e e, −1, 1),   ė_n = clamp(k_ė ė, −1, 1),   e = r − y
-//!   u = k_u Σ_ij w_ij c_ij / Σ_ij w_ij,   w_ij = μ_i(e_n) ∧ μ_j(ė_n)
+//!   f = Σ_ij w_ij c_ij / Σ_ij w_ij,   w_ij = μ_i(e_n) ∧ μ_j(ė_n)
+//!   u_k = k_u f   (position),   u_k = clamp(u_{k−1} + h k_u f, u_min, u_max)   (incremental)
 //!   ```
 //!
 //! - [`SlidingModeController`] (Section IV-C, Eqs. 65–70, Tables 3–4): a sliding variable
@@ -151,8 +155,8 @@ mod validate;
 
 pub use channel::{ChannelController, PerAxis};
 pub use fuzzy::{
-    AndOperator, FUZZY_SETS, FuzzyChannel, FuzzyController, FuzzySettings, RULE_TABLE, SET_PEAKS,
-    fuzzy_surface,
+    AndOperator, FUZZY_SETS, FuzzyChannel, FuzzyController, FuzzyForm, FuzzySettings,
+    PATTERN_TABLE, RULE_TABLE, RuleTable, SET_PEAKS, fuzzy_surface,
 };
 pub use gate::{GateSettings, InnovationGate, MAX_GATE_WINDOW, RECENTRE_SPAN, Verdict, WARM_UP};
 pub use heading::{HeadingFrame, earth_to_body};
