@@ -63,6 +63,10 @@ enum Command {
         /// Objective evaluations allowed.
         #[arg(long, default_value_t = umv_sim::tuning::DEFAULT_BUDGET)]
         budget: usize,
+        /// The tuned entry's name (default: `<controller>-tuned`), e.g. `flc-tuned` for a
+        /// search started from the scenario's `flc-incremental`.
+        #[arg(long)]
+        name: Option<String>,
     },
     /// Run every controller of a scenario and print its tables as Markdown: a row per
     /// controller, the MSE of every (window, channel) cell, the saturated samples.
@@ -252,7 +256,8 @@ fn execute(command: Command) -> Result<()> {
             scenario,
             controller,
             budget,
-        } => tune(&scenario, &controller, budget),
+            name,
+        } => tune(&scenario, &controller, budget, name),
         Command::Sweep(args) => sweep(args),
         Command::Compare { scenario } => compare(&scenario),
     }
@@ -316,15 +321,19 @@ fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
 }
 
 /// `umv tune`: the documented search from one controller, its `[[controllers]]` entry.
-fn tune(scenario: &Path, controller: &str, budget: usize) -> Result<()> {
+fn tune(scenario: &Path, controller: &str, budget: usize, name: Option<String>) -> Result<()> {
     let scenario = load(scenario)?;
     let bar = Bar::new(
         budget,
         "{msg} [{bar:30}] {pos}/{len} evaluations",
         format!("tuning {controller}"),
     )?;
-    let tuned = umv_sim::tuning::tune(&scenario, controller, budget, &bar)?;
+    let mut tuned = umv_sim::tuning::tune(&scenario, controller, budget, &bar)?;
     bar.bar.finish_and_clear();
+    if let Some(name) = name {
+        let record = tuned.spec.tuning().cloned();
+        tuned.spec = tuned.spec.renamed(name, record);
+    }
     let name = tuned.spec.name().to_string();
     let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
     eprintln!(

@@ -1,6 +1,7 @@
 //! The U-model IMC controller allocates nothing per step: 10,000 steady-state closed-loop
 //! steps of the paper's structure and of ours (and the guards: a non-finite measurement or
-//! reference, a frozen sensor), counted by a global allocator.
+//! reference, a frozen sensor), counted by a global allocator. The same for the FLC in both
+//! forms.
 //!
 //! Its own test binary: a global allocator is per binary. stats_alloc counts without unsafe
 //! code of ours.
@@ -8,7 +9,9 @@
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use std::alloc::System;
 
-use umv_control::{Controller, UModelController};
+use umv_control::{
+    Controller, FuzzyController, FuzzyForm, FuzzySettings, RuleTable, UModelController,
+};
 
 #[path = "rov_axes.rs"]
 #[allow(dead_code)]
@@ -127,9 +130,57 @@ fn controller_steps_allocate_nothing() {
     }
 }
 
+/// The FLC on the fixture plant, position and incremental forms, with the guards of [`run`]
+/// (a NaN measurement, then a NaN reference, every 100 steps).
+fn fuzzy_steps_allocate_nothing() {
+    for form in [FuzzyForm::Position, FuzzyForm::Incremental] {
+        let settings = FuzzySettings {
+            error_gain: 0.2,
+            rate_gain: 1.0,
+            output_gain: 133.0,
+            form,
+            rule_table: RuleTable::Pattern,
+            derivative_filter_s: 0.05,
+            ..FuzzySettings::default()
+        };
+        let mut controller =
+            FuzzyController::new(&[settings; 3], H, rov_axes::limits()).expect("valid");
+        let mut plant = RovAxes::default();
+        let mut u = [0.0; 3];
+        let mut step = |k: usize, held: &mut usize| {
+            let mut r = waypoint(k as f64 * H);
+            let mut y = plant.output();
+            match k % 100 {
+                0 => y = [f64::NAN; 3],
+                1 => r[0] = f64::NAN,
+                _ => {}
+            }
+            controller.step(&r, &y, &mut u).expect("three channels");
+            if let Some(diagnostics) = controller.diagnostics() {
+                *held += usize::from(diagnostics.flags.non_finite_input);
+            }
+            assert!(u.iter().all(|v| v.is_finite()));
+            plant.step(&u);
+        };
+        let mut held = 0;
+        for k in 1..500 {
+            step(k, &mut held);
+        }
+        held = 0;
+        let allocations = allocations(|| {
+            for k in 500..10_500 {
+                step(k, &mut held);
+            }
+        });
+        assert_eq!(allocations, 0, "{form:?}: 10,000 steps");
+        assert_eq!(held, 200, "{form:?}: the guards ran");
+    }
+}
+
 /// The binary has no test harness (`harness = false`): its only thread is this one, so the
 /// global counter sees nothing but the code under test.
 fn main() {
     controller_steps_allocate_nothing();
-    println!("test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out");
+    fuzzy_steps_allocate_nothing();
+    println!("test result: ok. 2 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out");
 }

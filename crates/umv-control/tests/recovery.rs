@@ -25,7 +25,8 @@ use std::sync::OnceLock;
 use nalgebra::Vector6;
 use proptest::prelude::*;
 use umv_control::{
-    CommandLimits, Controller, Excitation, ExcitationSignal, FuzzyController, FuzzySettings,
+    CommandLimits, Controller, Excitation, ExcitationSignal, FuzzyController, FuzzyForm,
+    FuzzySettings,
     HeadingFrame, ImcFilter, PidController, PidSettings, SlidingModeController,
     SlidingModeSettings, SlidingSurface, UModelController, UModelSettings,
 };
@@ -59,6 +60,9 @@ pub enum Kind {
     UModelAdaptive,
     /// The fuzzy baseline (`flc`).
     Fuzzy,
+    /// The tuned fuzzy controller with the incremental form on the surge speed
+    /// (`flc-tuned`; USV only).
+    FuzzyIncremental,
     /// The sliding-mode baseline (`smc`).
     SlidingMode,
     /// The PID baseline (`pid`).
@@ -66,15 +70,24 @@ pub enum Kind {
 }
 
 /// Every controller, in table order.
-pub const KINDS: [Kind; 5] = [
+pub const KINDS: [Kind; 6] = [
     Kind::UModelFrozen,
     Kind::UModelAdaptive,
     Kind::Fuzzy,
+    Kind::FuzzyIncremental,
     Kind::SlidingMode,
     Kind::Pid,
 ];
 
 impl Vehicle {
+    /// The controllers tested on the vehicle, in table order.
+    pub fn kinds(self) -> Vec<Kind> {
+        KINDS
+            .into_iter()
+            .filter(|&kind| kind != Kind::FuzzyIncremental || self == Self::Usv)
+            .collect()
+    }
+
     /// Tracked channels.
     fn tracked(self) -> usize {
         match self {
@@ -361,7 +374,17 @@ fn build(vehicle: Vehicle, kind: Kind, fit: &[f64]) -> Under {
             let channels = [(5.0, 10.0, 0.81), (5.0, 1.0, 2.67)].map(fuzzy);
             Box::new(FuzzyController::new(&channels, H, limits).expect("valid"))
         }
-        (Kind::Fuzzy, Vehicle::Rov) => {
+        (Kind::FuzzyIncremental, Vehicle::Usv) => {
+            let channels = [
+                fuzzy(FLC_TUNED_HEADING),
+                FuzzySettings {
+                    form: FuzzyForm::Incremental,
+                    ..fuzzy(FLC_TUNED_SURGE)
+                },
+            ];
+            Box::new(FuzzyController::new(&channels, H, limits).expect("valid"))
+        }
+        (Kind::Fuzzy | Kind::FuzzyIncremental, Vehicle::Rov) => {
             let channels = [(0.2, 1.0, 133.0), (0.2, 1.0, 94.3), (0.2, 1.0, 94.3)].map(fuzzy);
             let c = FuzzyController::new(&channels, H, limits).expect("valid");
             Box::new(HeadingFrame::new(c).expect("3 channels"))
@@ -390,6 +413,11 @@ fn build(vehicle: Vehicle, kind: Kind, fit: &[f64]) -> Under {
     };
     Under::Baseline(baseline)
 }
+
+/// `flc-tuned` of scenarios/usv_realistic.toml: (k_e, k_ė, k_u) of the heading (position
+/// form) and of the surge speed (incremental form).
+const FLC_TUNED_HEADING: (f64, f64, f64) = (5.0, 10.0, 0.81);
+const FLC_TUNED_SURGE: (f64, f64, f64) = (5.0, 1.0, 2.67);
 
 fn fuzzy((error_gain, rate_gain, output_gain): (f64, f64, f64)) -> FuzzySettings {
     FuzzySettings {
@@ -599,8 +627,14 @@ fn fitted(vehicle: Vehicle) -> &'static [f64] {
 pub fn unharmed(vehicle: Vehicle, kind: Kind) -> &'static Outcome {
     static USV: OnceLock<Vec<Outcome>> = OnceLock::new();
     static ROV: OnceLock<Vec<Outcome>> = OnceLock::new();
-    let runs = |vehicle| KINDS.map(|kind| run(vehicle, kind, None)).to_vec();
-    let index = KINDS.iter().position(|&k| k == kind).unwrap_or(0);
+    let runs = |vehicle: Vehicle| {
+        vehicle
+            .kinds()
+            .into_iter()
+            .map(|kind| run(vehicle, kind, None))
+            .collect::<Vec<_>>()
+    };
+    let index = vehicle.kinds().iter().position(|&k| k == kind).unwrap_or(0);
     match vehicle {
         Vehicle::Usv => &USV.get_or_init(|| runs(vehicle))[index],
         Vehicle::Rov => &ROV.get_or_init(|| runs(vehicle))[index],
@@ -673,7 +707,7 @@ fn case(vehicle: Vehicle) -> impl Strategy<Value = (usize, Phase, f64)> {
         Vehicle::Usv => 2,
         Vehicle::Rov => 4,
     };
-    (0..KINDS.len(), phase(channels), earliest..latest)
+    (0..vehicle.kinds().len(), phase(channels), earliest..latest)
 }
 
 proptest! {
@@ -681,12 +715,12 @@ proptest! {
 
     #[test]
     fn usv_controllers_recover_from_any_hostile_phase((kind, phase, start) in case(Vehicle::Usv)) {
-        check(Vehicle::Usv, KINDS[kind], &phase, start)?;
+        check(Vehicle::Usv, Vehicle::Usv.kinds()[kind], &phase, start)?;
     }
 
     #[test]
     fn rov_controllers_recover_from_any_hostile_phase((kind, phase, start) in case(Vehicle::Rov)) {
-        check(Vehicle::Rov, KINDS[kind], &phase, start)?;
+        check(Vehicle::Rov, Vehicle::Rov.kinds()[kind], &phase, start)?;
     }
 }
 
@@ -694,7 +728,7 @@ proptest! {
 #[test]
 fn the_gate_never_rejects_an_unharmed_sample() {
     for vehicle in [Vehicle::Usv, Vehicle::Rov] {
-        for kind in KINDS {
+        for kind in vehicle.kinds() {
             assert_eq!(
                 unharmed(vehicle, kind).rejected,
                 0,
@@ -751,7 +785,7 @@ fn recovery_table() {
             ("frozen 2 s", vec![Phase::Frozen { samples: 200 }]),
         ];
         println!("{vehicle:?}");
-        for kind in KINDS {
+        for kind in vehicle.kinds() {
             let mut row = format!("| {kind:?} |");
             for (_, list) in &phases {
                 let worst = list

@@ -18,7 +18,9 @@
 //! stops when the factor falls below 1.02 or the evaluation budget is spent. Constants that
 //! are zero in the start (e.g. a PID's unused integral gain) stay zero.
 //!
-//! **Free constants**: FLC — error, rate and output gains per channel; SMC — bandwidth γ,
+//! **Free constants**: FLC — error, rate and output gains per channel (the form and the
+//! rule table are the start's: an incremental channel's output gain is a rate, which the
+//! search scales like any other gain); SMC — bandwidth γ,
 //! switching gain K and boundary layer Φ per channel; PID — k_p, k_i, k_d per channel;
 //! U-model — the IMC filter's time constant per channel, the horizon H_ρ per output row
 //! (rounded to an integer) and the RBF width when the model has an RBF term. Every controller gets the
