@@ -63,17 +63,19 @@
 //! # Rule tables
 //!
 //! [`RuleTable::Printed`] (the default) is Table 5 exactly as printed ([`RULE_TABLE`]).
-//! The printed table departs from the Toeplitz pattern its caption announces on one
-//! diagonal: the entries (e, ė) = (Z, PL), (PS, PM), (PM, PS), (PL, Z) read 0.25 where the
-//! pattern gives 0.75, so the surface is not monotone there. [`RuleTable::Pattern`]
-//! ([`PATTERN_TABLE`]) is the table the pattern gives: with rows i = NL…PL and columns
-//! j = PL…NL in the printed order (both indexed 0…6),
+//! With rows i = NL…PL and columns j = PL…NL in the printed order (both indexed 0…6), the
+//! printed table is Toeplitz, as its caption says (c_ij depends on i − j only), but one
+//! diagonal breaks the progression of the others: i − j = 0, 1, 2 read 0, 0.25, 0.5 and
+//! i − j ≥ 4 reads 0.75, while i − j = 3 — the entries (e, ė) = (Z, PL), (PS, PM),
+//! (PM, PS), (PL, Z) — reads 0.25 where the progression gives 0.75, so the surface is not
+//! monotone there (the diagonal i − j = −3 reads −0.75, as the progression gives).
+//! [`RuleTable::Pattern`] ([`PATTERN_TABLE`]) is the table the progression gives,
 //!
 //! ```text
 //! c_ij = clamp(0.25 (i − j), −0.75, 0.75)
 //! ```
 //!
-//! which depends on i − j only and is non-decreasing in e and in ė.
+//! Toeplitz too, and non-decreasing in e and in ė.
 
 //! Reference: Takagi and Sugeno (1985), "Fuzzy identification of systems and its
 //! applications to modeling and control", IEEE Trans. SMC 15(1).
@@ -106,9 +108,9 @@ pub const RULE_TABLE: [[f64; FUZZY_SETS]; FUZZY_SETS] = [
     [0.75, 0.75, 0.75, 0.25, 0.5, 0.25, 0.0],       // e = PL
 ];
 
-/// Table 5 as its Toeplitz pattern gives it (module docs): c_ij = clamp(0.25 (i − j),
-/// −0.75, 0.75) in [`RULE_TABLE`]'s layout, which it matches except on the diagonal
-/// i − j = 3, where the printed table reads 0.25.
+/// Table 5 as the progression of its diagonals gives it (module docs):
+/// c_ij = clamp(0.25 (i − j), −0.75, 0.75) in [`RULE_TABLE`]'s layout, which it matches
+/// except on the diagonal i − j = 3, where the printed table reads 0.25.
 pub const PATTERN_TABLE: [[f64; FUZZY_SETS]; FUZZY_SETS] = [
     // ė:  PL     PM     PS     Z      NS     NM     NL
     [0.0, -0.25, -0.5, -0.75, -0.75, -0.75, -0.75], // e = NL
@@ -127,7 +129,8 @@ pub enum RuleTable {
     /// Table 5 exactly as printed ([`RULE_TABLE`]).
     #[default]
     Printed,
-    /// Table 5 as its Toeplitz pattern gives it ([`PATTERN_TABLE`]): monotone.
+    /// Table 5 as the progression of its diagonals gives it ([`PATTERN_TABLE`]):
+    /// monotone.
     Pattern,
 }
 

@@ -49,8 +49,8 @@
 //!
 //! - [`FuzzyController`] (Section IV-B, Table 5): a zero-order Sugeno controller with 49
 //!   rules on the normalised error and its rate, seven triangular sets on each input, and
-//!   the rule constants c_ij of Table 5 as printed ([`RULE_TABLE`]; or as its Toeplitz
-//!   pattern gives them, [`RuleTable::Pattern`]); in the paper's position form, or in the
+//!   the rule constants c_ij of Table 5 as printed ([`RULE_TABLE`]; or with its one
+//!   non-monotone diagonal corrected, [`RuleTable::Pattern`]); in the paper's position form, or in the
 //!   incremental (PI-type) form with anti-windup that can hold a steady command
 //!   ([`FuzzyForm`]):
 //!

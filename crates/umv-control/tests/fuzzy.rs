@@ -3,8 +3,7 @@
 use proptest::prelude::*;
 use umv_control::{
     AndOperator, ChannelController, CommandLimits, Controller, DerivativeSource, FuzzyChannel,
-    FuzzyController, FuzzyForm, FuzzySettings, PATTERN_TABLE, RULE_TABLE, RuleTable,
-    fuzzy_surface,
+    FuzzyController, FuzzyForm, FuzzySettings, PATTERN_TABLE, RULE_TABLE, RuleTable, fuzzy_surface,
 };
 
 const OPERATORS: [AndOperator; 2] = [AndOperator::Product, AndOperator::Minimum];
@@ -183,18 +182,26 @@ fn channel_scales_and_clamps_error_and_backward_difference_rate() {
     let mut u = [0.0];
     // First sample: no past, ė = 0; e = 2 − 0.5.
     controller.step(&[2.0], &[0.5], &mut u).expect("dims");
-    let expected = settings.output_gain * fuzzy_surface(0.2 * 1.5, 0.0, AndOperator::Minimum, RuleTable::Printed);
+    let expected = settings.output_gain
+        * fuzzy_surface(0.2 * 1.5, 0.0, AndOperator::Minimum, RuleTable::Printed);
     assert!((u[0] - expected).abs() < 1e-12);
     // Second: e = 2 − 0.501, ė = (1.499 − 1.5)/h = −0.1.
     controller.step(&[2.0], &[0.501], &mut u).expect("dims");
     let e = 2.0 - 0.501;
     let edot = (e - 1.5) / h;
-    let expected = settings.output_gain * fuzzy_surface(0.2 * e, 0.5 * edot, AndOperator::Minimum, RuleTable::Printed);
+    let expected = settings.output_gain
+        * fuzzy_surface(
+            0.2 * e,
+            0.5 * edot,
+            AndOperator::Minimum,
+            RuleTable::Printed,
+        );
     assert!((u[0] - expected).abs() < 1e-9, "{} vs {expected}", u[0]);
     // A huge error saturates the normalised input at 1 (full-scale row PL).
     let mut controller = flc(settings, h);
     controller.step(&[1e6], &[0.0], &mut u).expect("dims");
-    let edge = settings.output_gain * fuzzy_surface(1.0, 0.0, AndOperator::Minimum, RuleTable::Printed);
+    let edge =
+        settings.output_gain * fuzzy_surface(1.0, 0.0, AndOperator::Minimum, RuleTable::Printed);
     assert_eq!(u[0], edge);
 }
 
@@ -232,29 +239,30 @@ fn settings_reject_non_positive_gains_and_unknown_fields() {
     assert!(serde_json::from_str::<FuzzySettings>(r#"{"eror_gain": 0.5}"#).is_err());
 }
 
+/// Whether `table` (printed layout) is Toeplitz, and whether it is non-decreasing in e
+/// (down a column) and in ė (right to left along a row).
+fn toeplitz_and_monotone(table: &[[f64; 7]; 7]) -> (bool, bool) {
+    let toeplitz = (0..6).all(|i| (0..6).all(|j| table[i][j] == table[i + 1][j + 1]));
+    let monotone = (0..7).all(|i| {
+        (0..7).all(|j| {
+            (i == 6 || table[i + 1][j] >= table[i][j]) && (j == 6 || table[i][j + 1] <= table[i][j])
+        })
+    });
+    (toeplitz, monotone)
+}
+
 #[test]
 fn pattern_table_is_toeplitz_monotone_and_differs_from_the_printed_one_on_one_diagonal() {
-    for i in 0..7 {
-        for j in 0..7 {
-            // The pattern's formula, in the printed layout (rows NL..PL, columns PL..NL).
+    for (i, row) in PATTERN_TABLE.iter().enumerate() {
+        for (j, &c) in row.iter().enumerate() {
+            // The progression's formula, in the printed layout (rows NL..PL, columns PL..NL).
             let formula = (0.25 * (i as f64 - j as f64)).clamp(-0.75, 0.75);
-            assert_eq!(PATTERN_TABLE[i][j], formula, "cell ({i}, {j})");
-            if i < 6 && j < 6 {
-                assert_eq!(PATTERN_TABLE[i][j], PATTERN_TABLE[i + 1][j + 1]);
-            }
-            // Non-decreasing in e (down a column) and in ė (right to left along a row).
-            if i < 6 {
-                assert!(PATTERN_TABLE[i + 1][j] >= PATTERN_TABLE[i][j]);
-            }
-            if j < 6 {
-                assert!(PATTERN_TABLE[i][j + 1] <= PATTERN_TABLE[i][j]);
-            }
+            assert_eq!(c, formula, "cell ({i}, {j})");
         }
     }
-    // The printed table is not Toeplitz: the check above would fail on it.
-    let printed_is_toeplitz =
-        (0..6).all(|i| (0..6).all(|j| RULE_TABLE[i][j] == RULE_TABLE[i + 1][j + 1]));
-    assert!(!printed_is_toeplitz);
+    assert_eq!(toeplitz_and_monotone(&PATTERN_TABLE), (true, true));
+    // The printed table is Toeplitz as its caption says, but not monotone.
+    assert_eq!(toeplitz_and_monotone(&RULE_TABLE), (true, false));
     // They differ exactly in the four cells the module docs name, 0.25 printed, 0.75 pattern.
     let labels = ["NL", "NM", "NS", "Z", "PS", "PM", "PL"];
     let mut differing = Vec::new();
@@ -337,7 +345,11 @@ fn incremental_form_ramps_linearly_and_does_not_wind_up() {
         for k in 1..=50 {
             flc.step(&[-10.0], &[0.0], &mut u).expect("dims");
             let expected = limit + k as f64 * h * k_u * c_down;
-            assert!((u[0] - expected).abs() < 1e-12, "{table:?}, down {k}: {}", u[0]);
+            assert!(
+                (u[0] - expected).abs() < 1e-12,
+                "{table:?}, down {k}: {}",
+                u[0]
+            );
         }
     }
 }
@@ -360,7 +372,11 @@ fn incremental_form_is_independent_of_the_sample_period() {
         for _ in 0..(seconds / h).round() as usize {
             flc.step(&[e], &[0.0], &mut u).expect("dims");
         }
-        assert!((u[0] - k_u * f * seconds).abs() < 1e-12, "h = {h}: {}", u[0]);
+        assert!(
+            (u[0] - k_u * f * seconds).abs() < 1e-12,
+            "h = {h}: {}",
+            u[0]
+        );
     }
 }
 
@@ -399,13 +415,20 @@ fn first_order_loop(
     corrupt: f64,
 ) -> f64 {
     let h = 0.01;
-    let mut flc =
-        FuzzyController::new(&[settings], h, CommandLimits::symmetric(1, 10.0).expect("limits"))
-            .expect("valid");
+    let mut flc = FuzzyController::new(
+        &[settings],
+        h,
+        CommandLimits::symmetric(1, 10.0).expect("limits"),
+    )
+    .expect("valid");
     let mut plant = FirstOrder::new(h);
     let mut u = [0.0];
     for k in 0..(seconds / h).round() as usize {
-        let y = if hostile.contains(&k) { corrupt } else { plant.y };
+        let y = if hostile.contains(&k) {
+            corrupt
+        } else {
+            plant.y
+        };
         flc.step(&[r], &[y], &mut u).expect("dims");
         assert!(u[0].is_finite() && u[0].abs() <= 10.0);
         plant.step(u[0]);
@@ -425,9 +448,15 @@ fn on_a_first_order_plant_only_the_incremental_form_reaches_zero_error() {
         };
         let k = 0.75 * position.error_gain * position.output_gain * FirstOrder::B / FirstOrder::A;
         let offset = r / (1.0 + k);
-        assert!(position.error_gain * offset <= 2.0 / 3.0, "inside f's linear core");
+        assert!(
+            position.error_gain * offset <= 2.0 / 3.0,
+            "inside f's linear core"
+        );
         let e = first_order_loop(position, r, 120.0, 0..0, 0.0);
-        assert!((e - offset).abs() < 1e-9, "{table:?}: position form error {e}, closed form {offset}");
+        assert!(
+            (e - offset).abs() < 1e-9,
+            "{table:?}: position form error {e}, closed form {offset}"
+        );
         let e = first_order_loop(incremental(1.0, table), r, 120.0, 0..0, 0.0);
         assert!(e.abs() < 1e-9, "{table:?}: incremental form error {e}");
     }
@@ -458,8 +487,12 @@ fn incremental_state_stays_finite_at_overflow() {
         let u = channel.step(1e300, -1e300, f64::NEG_INFINITY, f64::INFINITY);
         assert!(u.is_finite(), "{u}");
     }
-    assert_eq!(channel.step(1e300, -1e300, f64::NEG_INFINITY, f64::INFINITY), f64::MAX);
-    let mut flc = FuzzyController::new(&[settings], 1.0, CommandLimits::unlimited(1)).expect("valid");
+    assert_eq!(
+        channel.step(1e300, -1e300, f64::NEG_INFINITY, f64::INFINITY),
+        f64::MAX
+    );
+    let mut flc =
+        FuzzyController::new(&[settings], 1.0, CommandLimits::unlimited(1)).expect("valid");
     let mut u = [0.0];
     for _ in 0..10 {
         flc.step(&[-1e300], &[1e300], &mut u).expect("dims");
@@ -473,8 +506,8 @@ fn incremental_state_stays_finite_at_overflow() {
 #[test]
 fn incremental_form_resets_to_its_fresh_state() {
     let limits = CommandLimits::symmetric(1, 1.0).expect("limits");
-    let fresh = FuzzyController::new(&[incremental(2.0, RuleTable::Printed)], 0.01, limits)
-        .expect("valid");
+    let fresh =
+        FuzzyController::new(&[incremental(2.0, RuleTable::Printed)], 0.01, limits).expect("valid");
     let run = |flc: &mut FuzzyController| {
         let mut u = [0.0];
         (0..300)
@@ -495,15 +528,22 @@ fn incremental_form_resets_to_its_fresh_state() {
 #[test]
 fn form_and_rule_table_parse_default_to_the_paper_and_refuse_unknown_names() {
     let default = FuzzySettings::default();
-    assert_eq!((default.form, default.rule_table), (FuzzyForm::Position, RuleTable::Printed));
+    assert_eq!(
+        (default.form, default.rule_table),
+        (FuzzyForm::Position, RuleTable::Printed)
+    );
     let parsed: FuzzySettings =
         serde_json::from_str(r#"{"form": "incremental", "rule_table": "pattern"}"#).expect("json");
-    assert_eq!((parsed.form, parsed.rule_table), (FuzzyForm::Incremental, RuleTable::Pattern));
+    assert_eq!(
+        (parsed.form, parsed.rule_table),
+        (FuzzyForm::Incremental, RuleTable::Pattern)
+    );
     for bad in [r#"{"form": "velocity"}"#, r#"{"rule_table": "toeplitz"}"#] {
         let err = serde_json::from_str::<FuzzySettings>(bad).expect_err("unknown variant");
         let message = err.to_string();
         assert!(
-            message.contains("unknown variant") && (message.contains("incremental") || message.contains("pattern")),
+            message.contains("unknown variant")
+                && (message.contains("incremental") || message.contains("pattern")),
             "{message}"
         );
     }

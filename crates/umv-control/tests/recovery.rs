@@ -26,8 +26,7 @@ use nalgebra::Vector6;
 use proptest::prelude::*;
 use umv_control::{
     CommandLimits, Controller, Excitation, ExcitationSignal, FuzzyController, FuzzyForm,
-    FuzzySettings,
-    HeadingFrame, ImcFilter, PidController, PidSettings, SlidingModeController,
+    FuzzySettings, HeadingFrame, ImcFilter, PidController, PidSettings, SlidingModeController,
     SlidingModeSettings, SlidingSurface, UModelController, UModelSettings,
 };
 use umv_ident::{
@@ -417,7 +416,8 @@ fn build(vehicle: Vehicle, kind: Kind, fit: &[f64]) -> Under {
 /// `flc-tuned` of scenarios/usv_realistic.toml: (k_e, k_ė, k_u) of the heading (position
 /// form) and of the surge speed (incremental form).
 const FLC_TUNED_HEADING: (f64, f64, f64) = (23.27449717555155, 5.0, 42.657981993750745);
-const FLC_TUNED_SURGE: (f64, f64, f64) = (0.48928603104385043, 1.0671404006768246, 1.729119406201345);
+const FLC_TUNED_SURGE: (f64, f64, f64) =
+    (0.48928603104385043, 1.0671404006768246, 1.729119406201345);
 
 fn fuzzy((error_gain, rate_gain, output_gain): (f64, f64, f64)) -> FuzzySettings {
     FuzzySettings {
