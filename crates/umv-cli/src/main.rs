@@ -76,6 +76,21 @@ enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Ablate the paper's U-model structure against ours (umv_sim::ablation): run the
+    /// paper's structure with each part of ours and each pair, and ours with each part taken
+    /// back, and print the Markdown tables (the reproduction report carries the same).
+    ///
+    /// Example: `umv ablate scenarios/rov_realistic.toml`
+    Ablate {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// The controller taken as the paper's structure.
+        #[arg(long, default_value = umv_sim::reproduction::ABLATED.0)]
+        paper: String,
+        /// The controller taken as ours.
+        #[arg(long, default_value = umv_sim::reproduction::ABLATED.1)]
+        ours: String,
+    },
     /// Monte Carlo robustness sweep over the parameter uncertainty and faults of a
     /// scenario's `[sweep]` table, on every core; writes per-run CSV, the aggregate per
     /// controller (printed too), the breakdown per fault and box plots.
@@ -260,6 +275,11 @@ fn execute(command: Command) -> Result<()> {
         } => tune(&scenario, &controller, budget, name),
         Command::Sweep(args) => sweep(args),
         Command::Compare { scenario } => compare(&scenario),
+        Command::Ablate {
+            scenario,
+            paper,
+            ours,
+        } => ablate(&scenario, &paper, &ours),
     }
 }
 
@@ -335,10 +355,14 @@ fn tune(scenario: &Path, controller: &str, budget: usize, name: Option<String>) 
         tuned.spec = tuned.spec.renamed(name, record);
     }
     let name = tuned.spec.name().to_string();
-    let objective = tuned.spec.tuning().map_or(f64::NAN, |t| t.objective);
+    let evaluations = tuned.spec.tuning().map_or(0, |t| t.evaluations);
     eprintln!(
-        "{controller}: objective {:.4e} -> {name}: {objective:.4e}",
-        tuned.start_objective
+        "{controller}: objective {:.4e} (effort {:+.1} % over the budget) -> {name}: {:.4e} \
+         ({:+.1} %) after {evaluations} evaluations",
+        tuned.start.objective,
+        100.0 * tuned.start.excess,
+        tuned.best.objective,
+        100.0 * tuned.best.excess,
     );
     match scenario.controller(&name) {
         Ok(stored) if *stored == tuned.spec => {
@@ -348,6 +372,18 @@ fn tune(scenario: &Path, controller: &str, budget: usize, name: Option<String>) 
         Err(_) => eprintln!("the scenario has no `{name}` yet"),
     }
     println!("{}", controller_toml(&tuned.spec)?);
+    Ok(())
+}
+
+/// `umv ablate`: the ablation of the paper's structure against ours, as Markdown.
+fn ablate(scenario: &Path, paper: &str, ours: &str) -> Result<()> {
+    let scenario = load(scenario)?;
+    let ablation = umv_sim::ablation::ablate(&scenario, paper, ours, &RunOptions::default())
+        .context("running the ablation")?;
+    print!(
+        "{}",
+        umv_report::ablation::ablation_markdown(&ablation, None)
+    );
     Ok(())
 }
 

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use umv_scenario::{Cells, PlantSpec, TuningRecord};
 use umv_sim::RunResult;
-use umv_sim::metrics::{EffortCells, RunSummary};
+use umv_sim::metrics::{EffortCells, Reading, RunSummary};
 use umv_sim::reproduction::{Experiment, Reproduction};
 
 use crate::ReportError;
@@ -22,7 +22,10 @@ struct RunJson<'a> {
     completed: bool,
     failure: Option<&'a str>,
     objective: f64,
+    /// `[table][window][channel]` windowed MSE.
     tables: &'a [Cells],
+    /// The same cells read as the running MSE at each window's end.
+    running_tables: &'a [Cells],
     /// `[table][window][command]`: RMS, peak and ∫u² dt of each command channel.
     effort: &'a [EffortCells],
     /// The command channels' names, in the order of `effort`'s last index.
@@ -48,6 +51,8 @@ struct TableJson<'a> {
     windows_s: &'a [[f64; 2]],
     paper: &'a std::collections::BTreeMap<String, Cells>,
     floor: Option<&'a Cells>,
+    /// The floor under the running reading.
+    running_floor: Option<&'a Cells>,
 }
 
 /// Writes everything into `out`: per experiment a folder with one CSV per run and the
@@ -88,13 +93,14 @@ pub fn write(
             tables: scenario
                 .tables
                 .iter()
-                .zip(&experiment.floors)
-                .map(|(table, floor)| TableJson {
+                .enumerate()
+                .map(|(t, table)| TableJson {
                     name: &table.name,
                     channels: &table.channels,
                     windows_s: &table.windows_s,
                     paper: &table.paper,
-                    floor: floor.as_ref(),
+                    floor: experiment.floor(t, Reading::Windowed),
+                    running_floor: experiment.floor(t, Reading::Running),
                 })
                 .collect(),
             runs: experiment
@@ -107,6 +113,7 @@ pub fn write(
                     failure: run.record.failure.as_deref(),
                     objective: run.objective(),
                     tables: &run.tables,
+                    running_tables: &run.running_tables,
                     effort: &run.effort,
                     commands: run.record.command_names,
                     summary: &run.summary,

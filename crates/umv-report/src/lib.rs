@@ -8,12 +8,14 @@
 //!
 //! - [`output`]: a run's time series as CSV, JSON of any result, atomic writes.
 //! - [`figures`]: a reproduction's files: CSVs, figures, `summary.json`, `REPORT.md`.
+//! - [`ablation`]: the ablation of the paper's U-model structure against ours.
 //! - [`report`]: the reproduction report (the paper's Tables 6–8 beside ours, every
 //!   ranking claim checked).
 //! - [`plots`]: the SVG figures.
 //! - [`sweep`]: a sweep's rows as CSV (written and read back), shard merging, the
 //!   aggregate per controller and per fault, its Markdown and box plots.
 
+pub mod ablation;
 mod error;
 pub mod figures;
 mod folder;

@@ -3,16 +3,20 @@
 
 use std::fmt::Write as _;
 
+use umv_control::ImcFilter;
 use umv_scenario::{Cells, ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
 use umv_sim::RunResult;
+use umv_sim::metrics::Reading;
 use umv_sim::reproduction::{Experiment, Reproduction};
 use umv_sim::step_check::{
     MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
 };
 
+use crate::ablation::ablation_markdown;
 use crate::figures::FigureNames;
 use crate::format::format_mse;
 use crate::verdict::{Outcome, TIE_TOLERANCE, cell_outcome, claim_outcome, margin};
+use umv_sim::ablation::{Ablation, Part};
 
 /// The paper's three controllers, as roles.
 pub const ROLES: [&str; 3] = ["u-model", "flc", "smc"];
@@ -27,6 +31,20 @@ pub enum Comparison {
     /// Every controller tuned with the same budget: `u-model-tuned`, `flc-tuned`,
     /// `smc-tuned`.
     Fair,
+}
+
+impl Comparison {
+    /// The three comparisons, in the order the report prints them.
+    pub const ALL: [Comparison; 3] = [Comparison::Presets, Comparison::Ours, Comparison::Fair];
+
+    /// How the report introduces this comparison's verdict.
+    pub fn label(self) -> &'static str {
+        match self {
+            Comparison::Presets => "the paper's controllers in our runs: ",
+            Comparison::Ours => "our U-model against the paper's baselines: ",
+            Comparison::Fair => "fair comparison: ",
+        }
+    }
 }
 
 /// Which of our controllers plays `role` in a comparison.
@@ -57,8 +75,167 @@ pub fn report_markdown(reproduction: &Reproduction, figures: &str) -> String {
     for experiment in &reproduction.experiments {
         write_experiment(&mut out, experiment, figures);
     }
+    write_departures(&mut out, reproduction);
     let _ = writeln!(out, "{}", DIFFERENCES);
     out
+}
+
+/// One place where our presets depart from the paper: what, the paper's choice, ours, why,
+/// and the ablation part that measures it (`None`: not isolated by the ablation).
+struct Departure {
+    what: &'static str,
+    paper: &'static str,
+    ours: &'static str,
+    why: &'static str,
+    part: Option<Part>,
+}
+
+const DEPARTURES: [Departure; 13] = [
+    Departure {
+        what: "prediction horizon",
+        paper: "H = 1 sample (Eq. 12)",
+        ours: "H = 10 samples (ROV); 20 for the heading and 200 for the surge (USV)",
+        why: "the one-step input gain is h²/(2m) ≈ 4·10⁻⁷ m/N on the ROV and has the wrong sign \
+              on Eq. 81's surge",
+        part: Some(Part::Horizon),
+    },
+    Departure {
+        what: "free response",
+        paper: "RBF network of the output (Eqs. 13–14), K = 5",
+        ours: "linear in the output and its velocity, plus a bias",
+        why: "an RBF of the position carries no velocity, so the model cannot predict where a \
+              moving vehicle will be",
+        part: Some(Part::FreeResponse),
+    },
+    Departure {
+        what: "signal scaling",
+        paper: "physical units (N, m, rad)",
+        ours: "inputs and outputs divided by their ranges",
+        why: "with N = 3 and u in newtons, ‖Φ‖² grows like u⁶ and the nLMS step falls to \
+              10⁻¹²…10⁻³⁰",
+        part: Some(Part::Scaling),
+    },
+    Departure {
+        what: "degree",
+        paper: "N = 3",
+        ours: "N = 1",
+        why: "higher degrees extrapolate wildly beyond the excited input range",
+        part: Some(Part::Degree),
+    },
+    Departure {
+        what: "initialisation",
+        paper: "every parameter 0.1",
+        ours: "batch least squares on a 60 s random-step excitation run",
+        why: "equal parameters give equal rows and columns of B (a rank-one Jacobian), and \
+              nLMS keeps that symmetry",
+        part: Some(Part::Initialisation),
+    },
+    Departure {
+        what: "IMC filter",
+        paper: "none (Fig. 2 has F, the paper gives none)",
+        ours: "first order, time constant per channel",
+        why: "the inverse of a model with a long horizon otherwise demands the whole step at once",
+        part: Some(Part::Filter),
+    },
+    Departure {
+        what: "adaptation",
+        paper: "nLMS, μ̄ = 0.3, every sample",
+        ours: "frozen (`u-model`); nLMS μ̄ = 0.05 on hold-consistent pairs (`u-model-adaptive`)",
+        why: "online adaptation without persistent excitation drifts",
+        part: Some(Part::Adaptation),
+    },
+    Departure {
+        what: "measurement guards",
+        paper: "none",
+        ours: "innovation gate on the mismatch, parameter projection",
+        why: "a single outlier must not poison the model (docs/ROBUSTNESS.md)",
+        part: Some(Part::Guards),
+    },
+    Departure {
+        what: "RBF input",
+        paper: "u(t − 1) (Eq. 14)",
+        ours: "y_k (in `u-model-paper` too)",
+        why: "Eq. 14's argument can be read as the input or the output; we read the free \
+              response as the output's own motion",
+        part: None,
+    },
+    Departure {
+        what: "RBF width",
+        paper: "not given",
+        ours: "the centres' spacing",
+        why: "the paper prints centres but no width",
+        part: None,
+    },
+    Departure {
+        what: "ROV model",
+        paper: "4 thrusters, \"thruster allocation for the x-, y- and z-axis\" (Section IV-D.3)",
+        ours: "square 3 × 3 body-force model (X, Y, Z) behind an allocator and a heading loop",
+        why: "the paper's allocation, read literally; a thruster-level model is not built yet",
+        part: None,
+    },
+    Departure {
+        what: "inverse",
+        paper: "Newton–Raphson",
+        ours: "damped, projected Newton with restart and an iteration cap",
+        why: "plain Newton diverges where the Jacobian is near singular",
+        part: None,
+    },
+    Departure {
+        what: "internal model",
+        paper: "parallel (Fig. 2)",
+        ours: "series-parallel: predicted from measured outputs",
+        why: "a parallel model of an unstable or integrating plant drifts without bound",
+        part: None,
+    },
+];
+
+/// The departures of our presets from the paper, each with its measured effect where the
+/// ablation measured one: the summed MSE of `u-model` with that part taken back from the
+/// paper's structure, as a multiple of `u-model`'s own, per experiment.
+fn write_departures(out: &mut String, reproduction: &Reproduction) {
+    let _ = writeln!(out, "## Where our presets depart from the paper\n");
+    let ablated: Vec<(&str, &Ablation)> = reproduction
+        .experiments
+        .iter()
+        .filter_map(|e| e.ablation.as_ref().map(|a| (e.scenario.name.as_str(), a)))
+        .collect();
+    let _ = writeln!(
+        out,
+        "Measured effect: the summed MSE of `u-model` with that part taken back from the \
+         paper's structure, as a multiple of its own (from each experiment's ablation; \
+         `diverged` when that run did not complete; — where the ablation cannot isolate the \
+         part).\n"
+    );
+    let _ = writeln!(out, "| departure | paper | ours | why | measured effect |");
+    let _ = writeln!(out, "|---|---|---|---|---|");
+    for d in &DEPARTURES {
+        let effect = match d.part {
+            None => "—".to_string(),
+            Some(part) => ablated
+                .iter()
+                .filter_map(|(name, ablation)| {
+                    let ours = ablation.reverse[0].objective;
+                    let variant = ablation.reverse.iter().find(|v| v.parts == [part])?;
+                    let ratio = variant.objective / ours;
+                    Some(format!(
+                        "`{name}` {}",
+                        if ratio.is_finite() {
+                            format!("× {}", format_mse(ratio))
+                        } else {
+                            "diverged".to_string()
+                        }
+                    ))
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {effect} |",
+            d.what, d.paper, d.ours, d.why
+        );
+    }
+    let _ = writeln!(out);
 }
 
 /// How to read the report: the modes, the controllers, the tuning procedure (with its
@@ -92,7 +269,12 @@ not give are ours, stated in the scenario files.
 the summed MSE of the tables on the nominal scenario plus a twin whose reference steps \
 alternate in direction, so that no gain profits from knowing the fixed schedule; the \
 batch-initialised U-models over {draws} excitation draws, so that none profits from one lucky \
-draw). The **fair comparison** is between these.
+draw; restarted from its best point while a descent still improves, so that every search can \
+spend the whole budget). In the paper's mode, which limits no command, the search minimises \
+the MSE *subject to a common effort budget* stated in the scenario (the realistic mode's \
+limits as peak bounds): without it the tuned controllers win by commanding 10⁵ N, a gain race \
+rather than a comparison. The **fair comparison** is between these; under each experiment a \
+table gives every tuned controller's start, evaluations, settings and peak command.
 
 Ranking claims are checked three times: among the paper's controllers as we run them \
 (`u-model-paper`, `flc`, `smc`), with our U-model in place of the paper's (`u-model`, `flc`, \
@@ -210,6 +392,20 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
     let _ = writeln!(out, "{}\n", scenario.description.trim());
     for (t, table) in scenario.tables.iter().enumerate() {
         write_table(out, experiment, t, table);
+        write_claims(out, experiment, t, table);
+    }
+    write_tuning(out, experiment);
+    if let Some(ablation) = &experiment.ablation {
+        let _ = writeln!(
+            out,
+            "### Ablation: which part of `{}` makes `{}` track\n",
+            ablation.ours, ablation.paper
+        );
+        let _ = write!(
+            out,
+            "{}",
+            ablation_markdown(ablation, summed_floor(experiment))
+        );
     }
     write_failures(out, &experiment.comparison.runs);
     write_step_check(out, experiment);
@@ -237,10 +433,45 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
     let _ = writeln!(out, "Figures: {}.\n", figures.join(", "));
 }
 
+/// Table `t` under both readings: the windowed MSE with the effort in the same windows, then
+/// the running MSE at each window's end.
 fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &TableSpec) {
-    let runs = &experiment.comparison.runs;
-    let floor = experiment.floors.get(t).and_then(Option::as_ref);
     let _ = writeln!(out, "### {}: {}\n", table.name, table.title);
+    write_cells(out, experiment, t, table, Reading::Windowed);
+    write_effort(out, &experiment.comparison.runs, t, table);
+    if experiment.floor(t, Reading::Windowed).is_some() {
+        let note = if matches!(experiment.scenario.plant, PlantSpec::Rov(_)) {
+            "`floor`: the time-optimal bang-bang response of each axis alone with its full \
+             demand limit, from rest to rest. It is a reference, not a strict bound: sway and \
+             heave share thrusters 3 and 4 (so the joint floor is higher), but a controller may \
+             end a window still moving and start the next one ahead of it."
+        } else {
+            "`floor`: the limit that Eq. 81's right-half-plane zero at s = z = +0.566 sets on any \
+             controller, limited or not: a step of size Δ costs at least ∫e² dt ≥ 2Δ²/z \
+             (umv_sim::floor::right_half_plane_zero_floor)."
+        };
+        let _ = writeln!(out, "{note}\n");
+    }
+    let _ = writeln!(
+        out,
+        "{} read as the running MSE (from t = 0, Figs. 6d–f and 8c–d) at each window's end, \
+         the other reading the paper's captions allow; the floors are the same limits \
+         counted from t = 0:\n",
+        table.name
+    );
+    write_cells(out, experiment, t, table, Reading::Running);
+}
+
+/// The cells of table `t` under `reading`: the paper's figures, the floor, every run.
+fn write_cells(
+    out: &mut String,
+    experiment: &Experiment,
+    t: usize,
+    table: &TableSpec,
+    reading: Reading,
+) {
+    let runs = &experiment.comparison.runs;
+    let floor = experiment.floor(t, reading);
     let mut header = vec!["Time frame and channel".to_string()];
     let paper_roles: Vec<&str> = ROLES
         .iter()
@@ -271,41 +502,55 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
                 format_mse(value)
             });
         }
-        row.extend(runs.iter().map(|run| format_mse(run.tables[t][w][c])));
+        row.extend(
+            runs.iter()
+                .map(|run| format_mse(run.cells(reading)[t][w][c])),
+        );
         let _ = writeln!(out, "| {} |", row.join(" | "));
     }
     let _ = writeln!(out);
-    write_effort(out, runs, t, table);
-    if floor.is_some() {
-        let note = if matches!(experiment.scenario.plant, PlantSpec::Rov(_)) {
-            "`floor`: the time-optimal bang-bang response of each axis alone with its full \
-             demand limit, from rest to rest. It is a reference, not a strict bound: sway and \
-             heave share thrusters 3 and 4 (so the joint floor is higher), but a controller may \
-             end a window still moving and start the next one ahead of it."
-        } else {
-            "`floor`: the limit that Eq. 81's right-half-plane zero at s = z = +0.566 sets on any \
-             controller, limited or not: a step of size Δ costs at least ∫e² dt ≥ 2Δ²/z \
-             (umv_sim::floor::right_half_plane_zero_floor)."
-        };
-        let _ = writeln!(out, "{note}\n");
+}
+
+/// The paper's claims about table `t`: in the paper's own figures, then under each reading
+/// in the three comparisons.
+fn write_claims(out: &mut String, experiment: &Experiment, t: usize, table: &TableSpec) {
+    if table.claims.is_empty() {
+        return;
     }
-    if !table.claims.is_empty() {
-        let _ = writeln!(out, "Claims of the paper about {}:\n", table.name);
-        for claim in &table.claims {
-            let paper = check_paper_claim(table, claim);
-            let at = (t, table, floor);
-            let presets = check_claim(runs, at, claim, Comparison::Presets);
-            let ours = check_claim(runs, at, claim, Comparison::Ours);
-            let fair = check_claim(runs, at, claim, Comparison::Fair);
+    let runs = &experiment.comparison.runs;
+    let _ = writeln!(out, "Claims of the paper about {}:\n", table.name);
+    for claim in &table.claims {
+        let paper = check_paper_claim(table, claim);
+        let _ = writeln!(
+            out,
+            "- *{}* — in the paper's own table: {paper}.",
+            claim.text
+        );
+        for reading in Reading::BOTH {
+            let at = (t, table, experiment.floor(t, reading));
+            let verdicts = Comparison::ALL.map(|comparison| {
+                format!(
+                    "{}{}",
+                    comparison.label(),
+                    check_claim(runs, at, claim, comparison, reading)
+                )
+            });
             let _ = writeln!(
                 out,
-                "- *{}* — in the paper's own table: {paper}; the paper's controllers in our runs: \
-                 {presets}; our U-model against the paper's baselines: {ours}; fair comparison: \
-                 {fair}.",
-                claim.text
+                "  - {}: {}.",
+                reading_label(reading),
+                verdicts.join("; ")
             );
         }
-        let _ = writeln!(out);
+    }
+    let _ = writeln!(out);
+}
+
+/// How each reading is named in the claims' lines.
+pub fn reading_label(reading: Reading) -> &'static str {
+    match reading {
+        Reading::Windowed => "windowed MSE",
+        Reading::Running => "running MSE at the window's end",
     }
 }
 
@@ -338,6 +583,110 @@ fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpe
             }));
             let _ = writeln!(out, "| {} |", row.join(" | "));
         }
+    }
+    let _ = writeln!(out);
+}
+
+/// The sum of every table cell's windowed floor, when every cell has one (the floor of the
+/// summed MSE that tuning and the ablation compare).
+fn summed_floor(experiment: &Experiment) -> Option<f64> {
+    (0..experiment.scenario.tables.len())
+        .map(|t| {
+            let cells = experiment.floor(t, Reading::Windowed)?;
+            let values: Vec<f64> = cells.iter().flatten().copied().collect();
+            values
+                .iter()
+                .all(|v| v.is_finite())
+                .then(|| values.iter().sum::<f64>())
+        })
+        .sum()
+}
+
+/// The tuned controllers of an experiment: where each search started, the evaluations it
+/// used, the settings it found, and the whole run's peak command per channel against the
+/// scenario's effort budget (or the plant's own limits where there is no budget).
+fn write_tuning(out: &mut String, experiment: &Experiment) {
+    let scenario = &experiment.scenario;
+    let tuned: Vec<(&RunResult, &ControllerSpec, &umv_scenario::TuningRecord)> = experiment
+        .comparison
+        .runs
+        .iter()
+        .filter_map(|run| {
+            let spec = scenario.controller(&run.controller).ok()?;
+            Some((run, spec, spec.tuning()?))
+        })
+        .collect();
+    if tuned.is_empty() {
+        return;
+    }
+    let budget = scenario.effort_budget.as_ref();
+    match budget {
+        Some(budget) => {
+            let _ = writeln!(
+                out,
+                "Tuned comparison at equal effort: every tuned controller minimised its MSE \
+                 subject to the effort budget peak |u| ≤ [{}]{} ({}); the peak column gives \
+                 each run's largest |u| per command channel as a share of that bound.\n",
+                budget
+                    .peak
+                    .iter()
+                    .map(|v| format_mse(*v))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if budget.rms.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        ", RMS ≤ [{}]",
+                        budget
+                            .rms
+                            .iter()
+                            .map(|v| format_mse(*v))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                },
+                budget.source
+            );
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "Tuned comparison: the plant's own limits bound every command; the peak column \
+                 gives each run's largest |u| per command channel.\n"
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "| tuned controller | started from | evaluations | settings found | peak |u| |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|");
+    for (run, spec, record) in tuned {
+        let peaks: Vec<String> = (0..run.record.commands)
+            .map(|c| {
+                let peak = umv_sim::metrics::window_effort(
+                    &run.record,
+                    c,
+                    (f64::NEG_INFINITY, f64::INFINITY),
+                    scenario.sample_period_s,
+                )
+                .peak;
+                match budget.and_then(|b| b.peak.get(c)) {
+                    Some(bound) => format!("{:.0} %", 100.0 * peak / bound),
+                    None => format_mse(peak),
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "| `{}` | `{}` | {} | {} | {} |",
+            run.controller,
+            record.start,
+            record.evaluations,
+            describe(spec),
+            peaks.join(", ")
+        );
     }
     let _ = writeln!(out);
 }
@@ -410,12 +759,13 @@ fn check_claim(
     (t, table, floor): (usize, &TableSpec, Option<&Cells>),
     claim: &ClaimSpec,
     comparison: Comparison,
+    reading: Reading,
 ) -> String {
     verdict(table, claim, floor, |role, w, c| {
         let name = role_controller(role, comparison);
         runs.iter()
             .find(|run| run.controller == name)
-            .map(|run| run.tables[t][w][c])
+            .map(|run| run.cells(reading)[t][w][c])
     })
 }
 
@@ -508,17 +858,33 @@ fn write_step_check(out: &mut String, experiment: &Experiment) {
 /// A one-line description of a controller's settings, for tables of tuned gains.
 pub fn describe(spec: &ControllerSpec) -> String {
     match spec {
-        ControllerSpec::Umodel(spec) => format!(
-            "H = {:?}, N = {}, filter {:?}, {}",
-            spec.settings.model.horizon,
-            spec.settings.model.degree,
-            spec.settings.filter,
-            if spec.settings.adaptive {
-                "adaptive"
-            } else {
-                "frozen"
-            }
-        ),
+        ControllerSpec::Umodel(spec) => {
+            let model = &spec.settings.model;
+            let horizons: Vec<String> = (0..model.outputs)
+                .map(|row| model.horizon.of(row).to_string())
+                .collect();
+            let filter = match &spec.settings.filter {
+                ImcFilter::Identity => "no filter".to_string(),
+                ImcFilter::FirstOrder { time_constants_s } => format!(
+                    "filter τ = [{}] s",
+                    time_constants_s
+                        .iter()
+                        .map(|t| format_mse(*t))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            format!(
+                "H = [{}] samples, N = {}, {filter}, {}",
+                horizons.join(", "),
+                model.degree,
+                if spec.settings.adaptive {
+                    "adaptive"
+                } else {
+                    "frozen"
+                }
+            )
+        }
         ControllerSpec::Fuzzy(spec) => spec
             .channels
             .iter()

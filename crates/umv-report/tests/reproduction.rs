@@ -82,7 +82,8 @@ fn the_committed_reproduction_report_is_current() {
 /// every cell holds and does not hold when any cell does not.
 #[test]
 fn every_verdict_is_recomputed_from_the_runs_numbers() {
-    use umv_report::report::{Comparison, ROLES, role_controller};
+    use umv_report::report::{Comparison, ROLES, reading_label, role_controller};
+    use umv_sim::metrics::Reading;
     let report = report_markdown(reproduction(), "../results/");
     let mut checked = 0;
     for experiment in &reproduction().experiments {
@@ -93,83 +94,83 @@ fn every_verdict_is_recomputed_from_the_runs_numbers() {
             .expect("a section per experiment");
         for (t, table) in experiment.scenario.tables.iter().enumerate() {
             for claim in &table.claims {
-                let line = section
+                let mut lines = section
                     .lines()
-                    .find(|l| l.starts_with(&format!("- *{}*", claim.text)))
-                    .expect("a line per claim");
-                for (comparison, label) in [
-                    (Comparison::Presets, "the paper's controllers in our runs: "),
-                    (
-                        Comparison::Ours,
-                        "our U-model against the paper's baselines: ",
-                    ),
-                    (Comparison::Fair, "fair comparison: "),
-                ] {
-                    let value = |role: &str, w: usize, c: usize| {
-                        let name = role_controller(role, comparison);
-                        experiment
-                            .comparison
-                            .runs
-                            .iter()
-                            .find(|run| run.controller == name)
-                            .map(|run| run.tables[t][w][c])
-                    };
-                    let mut any_against = false;
-                    let mut any_tie = false;
-                    let mut evaluated = true;
-                    for (w, c) in table.claim_cells(claim) {
-                        let claimed = value(&claim.role, w, c);
-                        let rival = ROLES
-                            .iter()
-                            .filter(|r| **r != claim.role)
-                            .map(|r| value(r, w, c))
-                            .collect::<Option<Vec<f64>>>()
-                            .map(|v| v.into_iter().fold(f64::INFINITY, f64::min));
-                        let (Some(c_value), Some(b)) = (claimed, rival) else {
-                            evaluated = false;
-                            break;
-                        };
-                        let floor = experiment.floors[t]
-                            .as_ref()
-                            .map(|f| f[w][c])
-                            .filter(|f| f.is_finite());
-                        let relative = if c_value.is_finite() && b.is_finite() {
-                            (b - c_value) / b.max(c_value)
-                        } else if c_value.is_finite() {
-                            1.0
-                        } else if b.is_finite() {
-                            -1.0
-                        } else {
-                            0.0
-                        };
-                        let at_floor = |v: f64| floor.is_some_and(|f| v <= 1.05 * f);
-                        if relative.abs() <= 0.02 || (at_floor(c_value) && at_floor(b)) {
-                            any_tie = true;
-                        } else if relative < 0.0 {
-                            any_against = true;
-                        }
-                    }
-                    if !evaluated {
-                        continue;
-                    }
-                    let word = if any_against {
-                        "does not hold"
-                    } else if any_tie {
-                        "tie"
-                    } else {
-                        "holds"
-                    };
-                    let printed = line
-                        .split(label)
-                        .nth(1)
-                        .expect("each comparison is on the line");
+                    .skip_while(|l| !l.starts_with(&format!("- *{}*", claim.text)))
+                    .skip(1);
+                for (reading, line) in Reading::BOTH.into_iter().zip(lines.by_ref()) {
                     assert!(
-                        printed.starts_with(&format!("**{word}**")),
-                        "{} / {}: expected {word}, printed {printed}",
-                        experiment.scenario.name,
-                        claim.text
+                        line.starts_with(&format!("  - {}: ", reading_label(reading))),
+                        "{line}"
                     );
-                    checked += 1;
+                    for comparison in Comparison::ALL {
+                        let label = comparison.label();
+                        let value = |role: &str, w: usize, c: usize| {
+                            let name = role_controller(role, comparison);
+                            experiment
+                                .comparison
+                                .runs
+                                .iter()
+                                .find(|run| run.controller == name)
+                                .map(|run| run.cells(reading)[t][w][c])
+                        };
+                        let mut any_against = false;
+                        let mut any_tie = false;
+                        let mut evaluated = true;
+                        for (w, c) in table.claim_cells(claim) {
+                            let claimed = value(&claim.role, w, c);
+                            let rival = ROLES
+                                .iter()
+                                .filter(|r| **r != claim.role)
+                                .map(|r| value(r, w, c))
+                                .collect::<Option<Vec<f64>>>()
+                                .map(|v| v.into_iter().fold(f64::INFINITY, f64::min));
+                            let (Some(c_value), Some(b)) = (claimed, rival) else {
+                                evaluated = false;
+                                break;
+                            };
+                            let floor = experiment
+                                .floor(t, reading)
+                                .map(|f| f[w][c])
+                                .filter(|f| f.is_finite());
+                            let relative = if c_value.is_finite() && b.is_finite() {
+                                (b - c_value) / b.max(c_value)
+                            } else if c_value.is_finite() {
+                                1.0
+                            } else if b.is_finite() {
+                                -1.0
+                            } else {
+                                0.0
+                            };
+                            let at_floor = |v: f64| floor.is_some_and(|f| v <= 1.05 * f);
+                            if relative.abs() <= 0.02 || (at_floor(c_value) && at_floor(b)) {
+                                any_tie = true;
+                            } else if relative < 0.0 {
+                                any_against = true;
+                            }
+                        }
+                        if !evaluated {
+                            continue;
+                        }
+                        let word = if any_against {
+                            "does not hold"
+                        } else if any_tie {
+                            "tie"
+                        } else {
+                            "holds"
+                        };
+                        let printed = line
+                            .split(label)
+                            .nth(1)
+                            .expect("each comparison is on the line");
+                        assert!(
+                            printed.starts_with(&format!("**{word}**")),
+                            "{} / {}: expected {word}, printed {printed}",
+                            experiment.scenario.name,
+                            claim.text
+                        );
+                        checked += 1;
+                    }
                 }
             }
         }

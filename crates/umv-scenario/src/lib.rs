@@ -22,6 +22,7 @@
 //! # Ok::<(), umv_scenario::ScenarioError>(())
 //! ```
 
+mod budget;
 mod controller;
 mod error;
 mod event;
@@ -33,6 +34,7 @@ mod scenario;
 mod sweep;
 mod table;
 
+pub use budget::EffortBudget;
 pub use controller::{
     BaselineSpec, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS, TuningRecord,
     UModelSpec,

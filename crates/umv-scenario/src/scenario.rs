@@ -4,6 +4,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::budget::EffortBudget;
 use crate::controller::{ControllerSpec, MAX_SAMPLES};
 use crate::error::{ScenarioError, short};
 use crate::event::EventSpec;
@@ -48,6 +49,10 @@ pub struct Scenario {
     pub tables: Vec<TableSpec>,
     /// The controllers compared.
     pub controllers: Vec<ControllerSpec>,
+    /// The common bound on every tuned controller's commands (`umv tune`), where the plant
+    /// does not limit them itself.
+    #[serde(default)]
+    pub effort_budget: Option<EffortBudget>,
     /// The Monte Carlo sweep of `umv sweep`: uncertainty, faults and the success criterion.
     #[serde(default)]
     pub sweep: Option<SweepSpec>,
@@ -156,6 +161,11 @@ impl Scenario {
                 .map_err(|err| err.within(&format!("tables[{i}]")))?;
         }
         self.validate_controllers(tracked)?;
+        if let Some(budget) = &self.effort_budget {
+            budget
+                .validate()
+                .map_err(|err| err.within("effort_budget"))?;
+        }
         if let Some(sweep) = &self.sweep {
             sweep
                 .validate(&self.plant, &self.controller_names(), self.duration_s)

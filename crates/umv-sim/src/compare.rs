@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use crate::SimError;
 use crate::harness::{RunOptions, simulate};
-use crate::metrics::{self, EffortCells, RunSummary};
+use crate::metrics::{self, EffortCells, Reading, RunSummary};
 use crate::record::Record;
 use crate::reference::Reference;
 use umv_scenario::{Cells, Scenario};
@@ -18,8 +18,10 @@ pub struct RunResult {
     pub record: Record,
     /// Whole-run metrics.
     pub summary: RunSummary,
-    /// The scenario's tables for this run: `[table][window][channel]` MSE.
+    /// The scenario's tables for this run: `[table][window][channel]` windowed MSE.
     pub tables: Vec<Cells>,
+    /// The same cells read as the running MSE at each window's end ([`Reading::Running`]).
+    pub running_tables: Vec<Cells>,
     /// The command effort in each table's windows: `[table][window][command]`.
     pub effort: Vec<EffortCells>,
 }
@@ -33,6 +35,14 @@ impl RunResult {
             total
         } else {
             f64::INFINITY
+        }
+    }
+
+    /// The run's tables under `reading`.
+    pub fn cells(&self, reading: Reading) -> &[Cells] {
+        match reading {
+            Reading::Windowed => &self.tables,
+            Reading::Running => &self.running_tables,
         }
     }
 }
@@ -63,11 +73,15 @@ pub fn run_one(
 pub fn evaluate(scenario: &Scenario, name: &str, record: Record) -> RunResult {
     let reference = Reference::new(&scenario.reference);
     let summary = metrics::summarise(&record, &reference, scenario.sample_period_s);
-    let tables = scenario
-        .tables
-        .iter()
-        .map(|table| metrics::table_mse(&record, table))
-        .collect();
+    let tables_read = |reading| {
+        scenario
+            .tables
+            .iter()
+            .map(|table| metrics::table_mse(&record, table, reading))
+            .collect()
+    };
+    let tables = tables_read(Reading::Windowed);
+    let running_tables = tables_read(Reading::Running);
     let effort = scenario
         .tables
         .iter()
@@ -78,6 +92,7 @@ pub fn evaluate(scenario: &Scenario, name: &str, record: Record) -> RunResult {
         record,
         summary,
         tables,
+        running_tables,
         effort,
     }
 }

@@ -11,7 +11,7 @@
 
 use umv_plant::RovParams;
 
-use crate::metrics;
+use crate::metrics::{self, Reading};
 use crate::observer::{Observer, RunShape};
 use crate::record::Record;
 use crate::reference::Reference;
@@ -128,8 +128,13 @@ impl Axis {
 }
 
 /// The floor of each cell of `table` (`[window][channel]` MSE) for the ROV scenario, the axes
-/// limited to `max_force_n` (per tracked channel).
-pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Cells {
+/// limited to `max_force_n` (per tracked channel), under `reading`.
+pub fn rov_floor(
+    scenario: &Scenario,
+    table: &TableSpec,
+    max_force_n: &[f64],
+    reading: Reading,
+) -> Cells {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
     let reference = Reference::new(&scenario.reference);
@@ -175,7 +180,7 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
             record.output.push(output[k]);
         }
     }
-    metrics::table_mse(&record, table)
+    metrics::table_mse(&record, table, reading)
 }
 
 /// The floor that a right-half-plane zero sets on step tracking, for any controller.
@@ -201,12 +206,13 @@ pub fn right_half_plane_zero_floor(
 }
 
 /// The right-half-plane-zero floor of each cell of `table` whose channel is `channel`
-/// (NaN for other channels), for the reference schedule of the scenario.
+/// (NaN for other channels), for the reference schedule of the scenario, under `reading`
+/// (the running reading counts every step from t = 0 to the window's end).
 pub fn zero_floor_table(
     scenario: &Scenario,
     table: &TableSpec,
-    channel: usize,
-    zero: f64,
+    (channel, zero): (usize, f64),
+    reading: Reading,
 ) -> Cells {
     let reference = Reference::new(&scenario.reference);
     let mut r = vec![0.0; scenario.tracked()];
@@ -223,12 +229,16 @@ pub fn zero_floor_table(
         .windows_s
         .iter()
         .map(|window| {
+            let span = match reading {
+                Reading::Windowed => *window,
+                Reading::Running => [0.0, window[1]],
+            };
             table
                 .channels
                 .iter()
                 .map(|&c| {
                     if c == channel {
-                        right_half_plane_zero_floor(zero, &steps, *window)
+                        right_half_plane_zero_floor(zero, &steps, span)
                     } else {
                         f64::NAN
                     }

@@ -10,9 +10,11 @@
 //! - [`tuning`]: the documented pattern search every controller gets.
 //! - [`sweep`]: the Monte Carlo runner (draws, shards, one row per run).
 //! - [`reproduction`]: the paper's experiments and their floors.
+//! - [`ablation`]: which part of our U-model design makes the paper's structure track.
 //! - [`check`]: what a scenario's data checks cannot see (building its plant and
 //!   controllers).
 
+pub mod ablation;
 mod check;
 mod compare;
 mod controllers;

@@ -28,16 +28,36 @@ pub fn window_mse(record: &Record, channel: usize, start_s: f64, end_s: f64) -> 
     }
 }
 
-/// The cells of a table for a run: `[window][channel]` windowed MSE.
-pub fn table_mse(record: &Record, table: &TableSpec) -> Cells {
+/// How a table cell is read from a run. The paper's captions ("convergence of MSE", "final
+/// steady state square error") and its running-MSE curves (Figs. 6d–f, 8c–d) allow both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reading {
+    /// The MSE over the window's samples alone.
+    Windowed,
+    /// The running MSE (from t = 0) read at the window's end.
+    Running,
+}
+
+impl Reading {
+    /// Both readings, the windowed one first.
+    pub const BOTH: [Reading; 2] = [Reading::Windowed, Reading::Running];
+}
+
+/// The cells of a table for a run, `[window][channel]`, under `reading`.
+pub fn table_mse(record: &Record, table: &TableSpec, reading: Reading) -> Cells {
     table
         .windows_s
         .iter()
         .map(|window| {
+            let start = match reading {
+                Reading::Windowed => window[0],
+                Reading::Running => f64::NEG_INFINITY,
+            };
             table
                 .channels
                 .iter()
-                .map(|&channel| window_mse(record, channel, window[0], window[1]))
+                .map(|&channel| window_mse(record, channel, start, window[1]))
                 .collect()
         })
         .collect()

@@ -7,9 +7,11 @@ use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
+use crate::ablation::{Ablation, ablate};
 use crate::compare::{Comparison, compare};
 use crate::floor::{rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
+use crate::metrics::Reading;
 use crate::step_check::{StepCheck, check_integration_step};
 use crate::vehicle::rov_demand_limits;
 
@@ -64,8 +66,23 @@ pub struct Experiment {
     /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
     /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
     pub floors: Vec<Option<Cells>>,
+    /// The same floors under the running reading ([`Reading::Running`]).
+    pub running_floors: Vec<Option<Cells>>,
     /// The same comparison at half the integration step, cell by cell.
     pub step_check: StepCheck,
+    /// The ablation of `u-model-paper` against `u-model`, where the scenario has both.
+    pub ablation: Option<Ablation>,
+}
+
+impl Experiment {
+    /// The floor of table `t` under `reading`, where one is known.
+    pub fn floor(&self, t: usize, reading: Reading) -> Option<&Cells> {
+        let floors = match reading {
+            Reading::Windowed => &self.floors,
+            Reading::Running => &self.running_floors,
+        };
+        floors.get(t).and_then(Option::as_ref)
+    }
 }
 
 /// The whole reproduction.
@@ -91,7 +108,11 @@ pub fn run() -> Result<Reproduction, SimError> {
     Ok(Reproduction { experiments })
 }
 
-/// Runs one scenario's comparison, its floors and its integration-step check.
+/// The controllers the reproduction ablates: the paper's structure and ours.
+pub const ABLATED: (&str, &str) = ("u-model-paper", "u-model");
+
+/// Runs one scenario's comparison, its floors, its integration-step check and its
+/// ablation.
 ///
 /// # Errors
 ///
@@ -100,26 +121,39 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
     let options = RunOptions::default();
     let comparison = compare(&scenario, &options)?;
     let step_check = check_integration_step(&scenario, &options, &comparison)?;
-    let floors = scenario
-        .tables
-        .iter()
-        .map(|table| match &scenario.plant {
-            // The floor of each axis alone under its demand limit.
-            PlantSpec::Rov(rov) => rov
-                .thrust_limit_n
-                .map(|limit| rov_floor(&scenario, table, &rov_demand_limits(limit))),
-            // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
-            PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => {
-                Some(zero_floor_table(&scenario, table, USV_SURGE, eq81_zero()))
-            }
-            _ => None,
-        })
-        .collect();
+    let floors_read = |reading| {
+        scenario
+            .tables
+            .iter()
+            .map(|table| match &scenario.plant {
+                // The floor of each axis alone under its demand limit.
+                PlantSpec::Rov(rov) => rov
+                    .thrust_limit_n
+                    .map(|limit| rov_floor(&scenario, table, &rov_demand_limits(limit), reading)),
+                // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
+                PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => Some(
+                    zero_floor_table(&scenario, table, (USV_SURGE, eq81_zero()), reading),
+                ),
+                _ => None,
+            })
+            .collect()
+    };
+    let ablation = match (
+        scenario.controller(ABLATED.0),
+        scenario.controller(ABLATED.1),
+    ) {
+        (Ok(_), Ok(_)) => Some(ablate(&scenario, ABLATED.0, ABLATED.1, &options)?),
+        _ => None,
+    };
+    let floors = floors_read(Reading::Windowed);
+    let running_floors = floors_read(Reading::Running);
     Ok(Experiment {
         scenario,
         file: file.to_string(),
         comparison,
         floors,
+        running_floors,
         step_check,
+        ablation,
     })
 }

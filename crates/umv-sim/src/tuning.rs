@@ -4,7 +4,15 @@
 //! reports), on the nominal scenario and on the same scenario with every reference step's
 //! direction alternated (5 → 10 m becomes 5 → 0 m), so that no gain can profit from the
 //! scenario's fixed schedule, e.g. by drifting towards the next waypoint before it is
-//! commanded; a run that fails or leaves a window empty scores +∞. A controller whose
+//! commanded; a run that fails or leaves a window empty scores +∞.
+//!
+//! **Effort budget**: where the scenario states one (`effort_budget`: a peak and optionally
+//! an RMS bound per command channel over a whole run), the search minimises that objective
+//! *subject to* the budget: a [`Score`] is the summed relative excess of the evaluated
+//! runs' peak and RMS commands over their bounds, then the objective, compared in that order. A
+//! controller that starts beyond the budget is first brought within it; within it, only
+//! the MSE counts. In the paper's unlimited mode this makes the tuned comparison one at
+//! equal effort instead of a gain race. A controller whose
 //! initialisation draws an excitation run (a batch-fitted U-model) is scored on both
 //! scenarios with each of [`EXCITATION_DRAWS`] seeds (the scenario's and the next ones), so
 //! that its constants cannot profit from one particular draw either: tuned on the
@@ -16,7 +24,10 @@
 //! divided by a factor (2 at first); the first trial that lowers the objective is kept. When
 //! a full sweep over the constants improves nothing, the factor is square-rooted; the search
 //! stops when the factor falls below 1.02 or the evaluation budget is spent. Constants that
-//! are zero in the start (e.g. a PID's unused integral gain) stay zero.
+//! are zero in the start (e.g. a PID's unused integral gain) stay zero. Once converged the
+//! search restarts from its best point with the initial factor, as long as the last descent
+//! improved anything, so that every controller spends the same budget unless a full descent
+//! finds nothing to improve; the evaluations used are recorded with the result.
 //!
 //! **Free constants**: FLC — error, rate and output gains per channel (the form and the
 //! rule table are the start's: an incremental channel's output gain is a rate, which the
@@ -31,6 +42,7 @@ use rayon::prelude::*;
 use crate::SimError;
 use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
+use crate::metrics::window_effort;
 use crate::observer::Progress;
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
@@ -56,8 +68,10 @@ const DEFAULT_FILTER_TIME_CONSTANT_S: f64 = 0.5;
 pub struct Tuned {
     /// The tuned controller, named `<start>-tuned`, with its [`TuningRecord`].
     pub spec: ControllerSpec,
-    /// The objective of the starting settings.
-    pub start_objective: f64,
+    /// The score of the starting settings.
+    pub start: Score,
+    /// The score reached.
+    pub best: Score,
 }
 
 /// The free constants of a controller, in search order.
@@ -136,14 +150,44 @@ fn with_constants(spec: &ControllerSpec, values: &[f64]) -> ControllerSpec {
     spec
 }
 
-/// The objective of one controller: the summed table MSE on the scenario and on its
+/// What the search compares: how far the commands exceed the scenario's effort budget
+/// (0 within it, and always 0 without a budget), then the objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Score {
+    /// The summed relative excess over the budget of the evaluated runs
+    /// ([`umv_scenario::EffortBudget::excess`]; 0 when every run is within it).
+    pub excess: f64,
+    /// The summed table MSE over the evaluated runs (+∞ for a failed run).
+    pub objective: f64,
+}
+
+impl Score {
+    /// The score of a controller that cannot be built or run.
+    pub const FAILED: Score = Score {
+        excess: f64::INFINITY,
+        objective: f64::INFINITY,
+    };
+
+    /// Whether `self` is better than `other`: a smaller excess over the budget, or the same
+    /// excess (in particular both within the budget) and a lower objective. The search thus
+    /// first brings a controller within the budget, then minimises its MSE subject to it.
+    pub fn better_than(&self, other: &Score) -> bool {
+        if self.excess != other.excess {
+            return self.excess < other.excess;
+        }
+        self.objective < other.objective
+    }
+}
+
+/// The score of one controller: the summed table MSE on the scenario and on its
 /// [`alternated`] twin, for each of [`EXCITATION_DRAWS`] seeds when its initialisation
-/// draws an excitation run (once otherwise).
+/// draws an excitation run (once otherwise), and the largest excess of those runs' peak and
+/// RMS commands over the scenario's effort budget.
 ///
 /// # Errors
 ///
 /// When the controller cannot be built (a run that fails scores +∞ instead).
-pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimError> {
+pub fn score(scenario: &Scenario, spec: &ControllerSpec) -> Result<Score, SimError> {
     let draws = match spec {
         ControllerSpec::Umodel(spec)
             if matches!(spec.initialisation, Initialisation::Batch { .. }) =>
@@ -153,7 +197,10 @@ pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimE
         _ => 1,
     };
     let twins = [scenario.clone(), alternated(scenario)];
-    let mut total = 0.0;
+    let mut total = Score {
+        excess: 0.0,
+        objective: 0.0,
+    };
     for draw in 0..draws {
         for twin in &twins {
             let scenario = Scenario {
@@ -161,7 +208,21 @@ pub fn objective(scenario: &Scenario, spec: &ControllerSpec) -> Result<f64, SimE
                 ..twin.clone()
             };
             let record = simulate(&scenario, spec, &RunOptions::default())?;
-            total += evaluate(&scenario, spec.name(), record).objective();
+            if let Some(budget) = &scenario.effort_budget {
+                let (peak, rms): (Vec<f64>, Vec<f64>) = (0..record.commands)
+                    .map(|command| {
+                        let effort = window_effort(
+                            &record,
+                            command,
+                            (f64::NEG_INFINITY, f64::INFINITY),
+                            scenario.sample_period_s,
+                        );
+                        (effort.peak, effort.rms)
+                    })
+                    .unzip();
+                total.excess += budget.excess(&peak, &rms);
+            }
+            total.objective += evaluate(&scenario, spec.name(), record).objective();
         }
     }
     Ok(total)
@@ -198,19 +259,20 @@ pub fn tune(
     let start_spec = scenario.controller(start)?.clone();
     let mut values = constants(&start_spec, scenario);
     let free: Vec<usize> = (0..values.len()).filter(|&i| values[i] > 0.0).collect();
-    let score = |values: &[f64]| -> f64 {
-        objective(scenario, &with_constants(&start_spec, values)).unwrap_or(f64::INFINITY)
+    let score_of = |values: &[f64]| -> Score {
+        score(scenario, &with_constants(&start_spec, values)).unwrap_or(Score::FAILED)
     };
-    let start_objective = score(&values);
-    let mut best = start_objective;
+    let start_score = score_of(&values);
+    let mut best = start_score;
     let mut evaluations = 1;
     let mut factor = INITIAL_FACTOR;
-    progress.advance(evaluations, budget, Some(best));
-    'search: while factor >= FINAL_FACTOR {
+    let mut improved_since_restart = false;
+    progress.advance(evaluations, budget, Some(best.objective));
+    while evaluations + 2 <= budget {
         let mut improved = false;
         for &i in &free {
             if evaluations + 2 > budget {
-                break 'search;
+                break;
             }
             let trials: Vec<Vec<f64>> = [factor, 1.0 / factor]
                 .iter()
@@ -220,31 +282,43 @@ pub fn tune(
                     trial
                 })
                 .collect();
-            let scores: Vec<f64> = trials.par_iter().map(|trial| score(trial)).collect();
+            let scores: Vec<Score> = trials.par_iter().map(|trial| score_of(trial)).collect();
             evaluations += 2;
-            if let Some((trial, &value)) = trials
+            if let Some((trial, &found)) = trials
                 .into_iter()
                 .zip(&scores)
-                .find(|(_, value)| **value < best)
+                .find(|(_, found)| found.better_than(&best))
             {
                 values = trial;
-                best = value;
+                best = found;
                 improved = true;
             }
-            progress.advance(evaluations, budget, Some(best));
+            progress.advance(evaluations, budget, Some(best.objective));
         }
+        improved_since_restart |= improved;
         if !improved {
             factor = factor.sqrt();
+        }
+        if factor < FINAL_FACTOR {
+            // Converged at this scale: restart from the best point with the initial factor
+            // while the last descent found anything, so that every controller can use the
+            // same budget; a descent that found nothing would repeat itself.
+            if !improved_since_restart || free.is_empty() {
+                break;
+            }
+            factor = INITIAL_FACTOR;
+            improved_since_restart = false;
         }
     }
     let record = TuningRecord {
         start: start.to_string(),
         evaluations,
-        objective: best,
+        objective: best.objective,
     };
     let spec = with_constants(&start_spec, &values).renamed(format!("{start}-tuned"), Some(record));
     Ok(Tuned {
         spec,
-        start_objective,
+        start: start_score,
+        best,
     })
 }

@@ -32,7 +32,7 @@ pub enum Vehicle {
     /// The ROV with allocator and heading hold.
     Rov(Box<RovVehicle>),
     /// The paper's USV model.
-    UsvPaper(UsvPaper),
+    UsvPaper(Box<UsvPaper>),
     /// The 3-DOF surface vessel.
     Usv3Dof(Usv3Dof),
     /// The bilinear check plant.
@@ -61,7 +61,7 @@ impl Vehicle {
     pub fn new(spec: &PlantSpec, uncertainty: Option<&RovUncertainty>) -> Result<Self, SimError> {
         Ok(match spec {
             PlantSpec::Rov(rov) => Self::Rov(Box::new(RovVehicle::new(rov, uncertainty)?)),
-            PlantSpec::UsvPaper(usv) => Self::UsvPaper(UsvPaper::new(usv.params)?),
+            PlantSpec::UsvPaper(usv) => Self::UsvPaper(Box::new(UsvPaper::new(usv.params)?)),
             PlantSpec::Usv3Dof(usv) => Self::Usv3Dof(Usv3Dof::new(usv.params)?),
             PlantSpec::Bilinear(_) => Self::Bilinear(Bilinear::default()),
         })

@@ -115,3 +115,54 @@ fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
         }
     }
 }
+
+/// In the paper's unlimited mode the tuned comparison is one at equal effort: every tuned
+/// controller of a scenario with an effort budget keeps its peak command within the budget
+/// on every channel, on the scenario and on the alternated twin it was also tuned on, and
+/// the budget binds it (on some channel of one of the two its peak is within 15 % of the
+/// bound: the bound, not the search, stopped its gains).
+#[test]
+fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
+    let mut checked = 0;
+    for experiment in &reproduction().experiments {
+        let scenario = &experiment.scenario;
+        let Some(budget) = &scenario.effort_budget else {
+            continue;
+        };
+        let twin = umv_sim::tuning::alternated(scenario);
+        for run in &experiment.comparison.runs {
+            if !run.controller.ends_with("-tuned") {
+                continue;
+            }
+            let twin_run = run_one(&twin, &run.controller, &RunOptions::default())
+                .expect("the tuned controller runs on the twin");
+            let usage: Vec<f64> = [&run.record, &twin_run.record]
+                .iter()
+                .flat_map(|record| {
+                    budget.peak.iter().enumerate().map(|(c, bound)| {
+                        let whole_run = (f64::NEG_INFINITY, f64::INFINITY);
+                        umv_sim::metrics::window_effort(
+                            record,
+                            c,
+                            whole_run,
+                            scenario.sample_period_s,
+                        )
+                        .peak
+                            / bound
+                    })
+                })
+                .collect();
+            let name = format!("{} / {}", scenario.name, run.controller);
+            assert!(
+                usage.iter().all(|u| *u <= 1.0 + 1e-12),
+                "{name}: peak over the budget {usage:?}"
+            );
+            assert!(
+                usage.iter().any(|u| *u >= 0.85),
+                "{name}: the budget does not bind {usage:?}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 8, "only {checked} tuned runs under a budget");
+}
