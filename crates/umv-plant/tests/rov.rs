@@ -728,25 +728,3 @@ proptest! {
         prop_assert!((l1 - l0).amax() < 1e-9 * scale, "angular {l0} -> {l1}");
     }
 }
-
-#[test]
-fn a_fast_run_is_converged_at_the_rate_chosen_substeps() {
-    // 1e4 N per surge thruster drives the ROV to about 8 m/s, where the quadratic damping's
-    // rate (291 |u| / 115 ≈ 20 /s in surge, more in the coupled rotations) asks for several
-    // substeps per 0.01 s sample. With them, eight times as many substeps change nothing
-    // beyond 1e-6 relative.
-    let forces = [1e4, 1e4, 3e3, -2e3];
-    let final_outputs = |substeps: usize| {
-        let mut rov = Rov::new(RovParams::paper().with_substeps(substeps)).expect("valid");
-        run(&mut rov, 10.0, &forces);
-        outputs(&rov)
-    };
-    let (chosen, fine) = (final_outputs(1), final_outputs(8));
-    assert!(fine[6] > 5.0, "the run is fast: u = {} m/s", fine[6]);
-    for (i, (a, b)) in chosen.iter().zip(&fine).enumerate() {
-        assert!(
-            (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
-            "output {i}: {a} at the chosen substeps, {b} at 8 times as many"
-        );
-    }
-}

@@ -321,8 +321,12 @@ Eq. 81 as printed for that window. Our controllers come within a few per cent of
 - **Gains the paper does not print** (FLC scaling gains, the SMC sliding-surface bandwidth, \
 the Nomoto K and T, thrust limits, the RBF width) are ours and stated in the scenario files; \
 the tuned comparison removes the arbitrariness of our choices for every controller alike.
-- **Table 5 is used exactly as printed**, although four of its entries break the Toeplitz \
-pattern its caption describes; **the SMC output equations** of Tables 3–4 are read as \
+- **Table 5 is used exactly as printed** (`rule_table = \"printed\"`): it is Toeplitz as its \
+caption says, but its diagonal i − j = 3 ((Z, PL), (PS, PM), (PM, PS), (PL, Z)) reads 0.25 \
+where the progression of the others gives 0.75, so the rule surface is not monotone there; \
+`rule_table = \"pattern\"` offers the corrected table (umv_control::fuzzy). On the USV, \
+`flc-incremental` (and `flc-tuned`, which starts from it) drive the surge speed in the \
+incremental (PI-type) form, since the paper's position form cannot hold a non-zero speed; **the SMC output equations** of Tables 3–4 are read as \
 switching gains relative to the channel's command limit (umv_control::sliding_mode docs); \
 the USV's surge SMC uses an integral sliding surface, since the paper's rate surface \
 limit-cycles on the non-minimum-phase Eq. 81.
