@@ -398,6 +398,13 @@ impl Controller for UModelController {
             self.hold(false, command);
             return Ok(());
         }
+        if verdict == Verdict::Recentred {
+            // The measurement jumped and stayed: nothing built on the samples before the
+            // jump (the output history, the regressors, the filter state) describes the
+            // new level. Restart from it as at the first sample, keeping θ.
+            self.learner.clear_signals();
+            self.filter_started = false;
+        }
         self.previous_measurement[..r].copy_from_slice(measurement);
         self.measurement_seen = true;
         self.diagnostics.flags.stale_input = stale;

@@ -6,7 +6,8 @@
 //!
 //! A run tracks a step reference; at a drawn time the measurement goes hostile for one
 //! phase — a single finite spike of magnitude 10^1…10^300 on any measured channel, a burst
-//! of such spikes, a stretch of NaN or ±∞, a frozen stretch — and is sane afterwards. The
+//! of such spikes, the same spike held for 33–200 samples (past the gate's re-centring), a
+//! stretch of NaN or ±∞, a frozen stretch — and is sane afterwards. The
 //! unharmed run of the same controller is the yardstick. The properties:
 //!
 //! - every command is finite and inside the controller's limits, at every sample;
@@ -14,7 +15,10 @@
 //! - the recovery time — the time after the phase ends until the RMS tracking error of
 //!   every channel over every 2 s block stays within twice the unharmed run's over the same
 //!   block (plus a stated floor, for blocks where the unharmed error is near zero) for the
-//!   rest of a 10 s check window — is at most 30 s on the USV and 20 s on the ROV.
+//!   rest of a 10 s check window — is at most 30 s on the USV and 20 s on the ROV; after a
+//!   stretch of outliers longer than the gate's re-centring count (which the gate lets
+//!   through by design) this is required of the frozen U-model, FLC and SMC only
+//!   ([`Phase::recovery_required`]).
 //!
 //! The paper's U-model presets are not included: their unharmed copies do not track in
 //! the realistic mode (docs/REPRODUCTION.md, docs/ROBUSTNESS.md), so there is no tracking
@@ -448,6 +452,15 @@ pub enum Phase {
         /// Length, samples.
         samples: usize,
     },
+    /// Consecutive samples with the same spike (channel, exponent, negative), more than
+    /// the gate's re-centring count (32): the gate takes the outliers for a real change
+    /// and lets them through, so the controllers' own sanitised state must contain them.
+    Stretch {
+        /// The spike added at every sample of the stretch.
+        spike: (usize, f64, bool),
+        /// Length, samples.
+        samples: usize,
+    },
     /// Samples that repeat the last sane measurement.
     Frozen {
         /// Length, samples.
@@ -461,8 +474,21 @@ impl Phase {
         match self {
             Self::Spike { .. } => 1,
             Self::Burst(spikes) => spikes.len(),
-            Self::NonFinite { samples, .. } | Self::Frozen { samples } => *samples,
+            Self::NonFinite { samples, .. }
+            | Self::Stretch { samples, .. }
+            | Self::Frozen { samples } => *samples,
         }
+    }
+
+    /// Whether `kind` must recover within the bound after this phase. Every phase but a
+    /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
+    /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s: the
+    /// adaptive U-model learns from them and the PID's integrator winds up (k_i = 0.01 on
+    /// the USV heading), and both are measured (the recovery table of docs/ROBUSTNESS.md)
+    /// but not held to the bound; for them only the finite, in-limit commands and the
+    /// projection set are properties.
+    fn recovery_required(&self, kind: Kind) -> bool {
+        !matches!(self, Self::Stretch { .. }) || !matches!(kind, Kind::UModelAdaptive | Kind::Pid)
     }
 
     /// Corrupts `y` at sample `j` of the phase (`frozen`: the last sane measurement).
@@ -478,6 +504,7 @@ impl Phase {
                 negative,
             } => spike(y, (*channel, *exponent, *negative)),
             Self::Burst(spikes) => spike(y, spikes[j]),
+            Self::Stretch { spike: s, .. } => spike(y, *s),
             Self::NonFinite { channel, value, .. } => match channel {
                 Some(c) => y[*c] = *value,
                 None => y.fill(*value),
@@ -631,6 +658,8 @@ fn phase(channels: usize) -> impl Strategy<Value = Phase> {
                 value,
                 samples
             }),
+        (spike(channels), 33..=200usize)
+            .prop_map(|(spike, samples)| Phase::Stretch { spike, samples }),
         (10..=200usize).prop_map(|samples| Phase::Frozen { samples }),
     ]
 }
@@ -653,6 +682,9 @@ fn check(vehicle: Vehicle, kind: Kind, phase: &Phase, start_s: f64) -> Result<()
         "{:?}: θ left its projection set",
         kind
     );
+    if !phase.recovery_required(kind) {
+        return Ok(());
+    }
     let end = start + phase.samples();
     let recovery = recovery_time_s(vehicle, &harmed, reference, end);
     prop_assert!(
@@ -747,6 +779,17 @@ fn recovery_table() {
                         samples: 200,
                     })
                     .to_vec(),
+            ),
+            (
+                "stretch 2 s",
+                (0..channels)
+                    .flat_map(|channel| {
+                        [1.0, 3.0, 6.0, 20.0, 100.0, 300.0].map(move |exponent| Phase::Stretch {
+                            spike: (channel, exponent, false),
+                            samples: 200,
+                        })
+                    })
+                    .collect(),
             ),
             ("frozen 2 s", vec![Phase::Frozen { samples: 200 }]),
         ];
