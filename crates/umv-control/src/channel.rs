@@ -40,6 +40,12 @@ pub trait ChannelController: Sized {
 
     /// Returns the channel to its freshly built state.
     fn reset(&mut self);
+
+    /// Forgets the rate estimator's memory (the next sample has zero rate, as after
+    /// [`reset`](Self::reset)) and keeps every other state, the integrators included.
+    /// [`PerAxis`] calls it when the channel's gate re-centres: the measurement jumped,
+    /// and a rate taken across the jump would only kick the command.
+    fn restart_rates(&mut self);
 }
 
 /// r independent [`ChannelController`]s behind the [`Controller`] trait:
@@ -52,7 +58,12 @@ pub trait ChannelController: Sized {
 /// channel whose measurement the channel's [`InnovationGate`] rejects does the same and
 /// sets [`crate::StepFlags::gated`]; the innovation is the change of the measurement since
 /// the channel's last accepted one, in output units (an exact repeat, a frozen sensor, is
-/// not judged). So a spike never enters a derivative filter or an integrator.
+/// not judged). So a spike never enters a derivative filter or an integrator. When the
+/// gate re-centres (a jump that persisted), or lets a jump through because it is still
+/// warming up ([`InnovationGate::is_unjudged_jump`]: e.g. the measurement's return after a
+/// re-centring), the channel's rate estimator restarts at the new level
+/// ([`ChannelController::restart_rates`]), so the jump does not enter the derivative
+/// either.
 /// Every command passes through [`CommandLimits::apply`], so it is finite and inside the
 /// limits; [`crate::StepFlags::saturated`] reports a clip.
 #[derive(Debug, Clone)]
@@ -191,11 +202,15 @@ impl<C: ChannelController> Controller for PerAxis<C> {
             }
             let accepted = self.accepted[i];
             let innovation = (accepted.is_finite() && y_i != accepted).then_some(y_i - accepted);
+            let unjudged_jump = innovation.is_some_and(|nu| self.gates[i].is_unjudged_jump(0, nu));
             let verdict = self.gates[i].judge(&[innovation]);
             recentred |= verdict == Verdict::Recentred;
             if !verdict.passes() {
                 gated = true;
                 continue;
+            }
+            if verdict == Verdict::Recentred || unjudged_jump {
+                self.channels[i].restart_rates();
             }
             self.accepted[i] = y_i;
             let (lower, upper) = (self.limits.lower()[i], self.limits.upper()[i]);

@@ -222,4 +222,8 @@ impl ChannelController for FuzzyChannel {
     fn reset(&mut self) {
         self.rate.reset();
     }
+
+    fn restart_rates(&mut self) {
+        self.rate.reset();
+    }
 }

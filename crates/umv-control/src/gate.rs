@@ -24,6 +24,7 @@
 //! estimation", *JASA* 69(346), 383–393 (the MAD and the 1.4826 factor); P. J. Huber and
 //! E. M. Ronchetti (2009), *Robust Statistics*, 2nd ed., Wiley, Sec. 5.
 
+use num_traits::Float;
 use serde::{Deserialize, Serialize};
 
 use crate::{ControlError, MAX_CHANNELS, validate};
@@ -185,6 +186,16 @@ impl InnovationGate {
     /// Times the gate re-centred since construction or [`reset`](Self::reset).
     pub fn recentred(&self) -> u64 {
         self.recentred
+    }
+
+    /// Whether the finite innovation `nu` of channel `i` is a jump the gate cannot judge
+    /// yet: the channel is warming up (fewer than [`WARM_UP`] innovations, e.g. just after
+    /// a re-centring), so `nu` will pass, although it lies beyond `threshold · floor`, the
+    /// narrowest gate the channel can have. Always `false` for a disabled gate.
+    pub fn is_unjudged_jump(&self, i: usize, nu: f64) -> bool {
+        self.settings.enabled
+            && self.filled.get(i).is_some_and(|&filled| filled < WARM_UP)
+            && Float::abs(nu) > self.settings.threshold * self.settings.floor
     }
 
     /// Rejections in a row up to now.

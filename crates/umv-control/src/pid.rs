@@ -174,4 +174,8 @@ impl ChannelController for PidChannel {
         self.integral = 0.0;
         self.rate.reset();
     }
+
+    fn restart_rates(&mut self) {
+        self.rate.reset();
+    }
 }

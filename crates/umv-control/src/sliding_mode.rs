@@ -383,4 +383,8 @@ impl ChannelController for SlidingModeChannel {
         self.error_integral = 0.0;
         self.rate.reset();
     }
+
+    fn restart_rates(&mut self) {
+        self.rate.reset();
+    }
 }

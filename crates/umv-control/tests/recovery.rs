@@ -482,11 +482,10 @@ impl Phase {
 
     /// Whether `kind` must recover within the bound after this phase. Every phase but a
     /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
-    /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s: the
-    /// adaptive U-model learns from them and the PID's integrator winds up (k_i = 0.01 on
-    /// the USV heading), and both are measured (the recovery table of docs/ROBUSTNESS.md)
-    /// but not held to the bound; for them only the finite, in-limit commands and the
-    /// projection set are properties.
+    /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s. The
+    /// adaptive U-model (USV) and the PID (ROV) do not always recover from that within the
+    /// bound (the recovery table of docs/ROBUSTNESS.md measures it): for them only the
+    /// finite, in-limit commands and the projection set are properties after a stretch.
     fn recovery_required(&self, kind: Kind) -> bool {
         !matches!(self, Self::Stretch { .. }) || !matches!(kind, Kind::UModelAdaptive | Kind::Pid)
     }
