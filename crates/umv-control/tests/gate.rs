@@ -174,6 +174,22 @@ fn warm_up_disabled_gate_non_finite_and_missing_channels() {
     assert_eq!(warmed.judge(&[Some(1e300)]), Verdict::Accepted);
 }
 
+/// A jump is unjudged exactly while the channel holds fewer than WARM_UP innovations and
+/// the jump exceeds threshold · floor (0.6 with the defaults); never on a disabled gate.
+#[test]
+fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
+    let mut g = gate();
+    for recorded in 0..=WARM_UP {
+        let warming = recorded < WARM_UP;
+        assert_eq!(g.is_unjudged_jump(0, 0.61), warming, "{recorded} recorded");
+        assert_eq!(g.is_unjudged_jump(0, -0.61), warming, "{recorded} recorded");
+        assert!(!g.is_unjudged_jump(0, 0.59));
+        assert_eq!(g.judge(&[Some(0.0)]), Verdict::Accepted);
+    }
+    let off = InnovationGate::new(GateSettings::disabled(), 1).expect("valid");
+    assert!(!off.is_unjudged_jump(0, 1e300));
+}
+
 #[test]
 fn gate_settings_are_validated() {
     let base = GateSettings::default();
@@ -306,6 +322,30 @@ proptest! {
         };
         let spike = if negative { -10f64.powf(exponent) } else { 10f64.powf(exponent) };
         prop_assert_eq!(run(spike), run(f64::NAN));
+    }
+
+    /// A measurement step that persists (an offset of 10^1…10^12 or 10^20…10^300 held for
+    /// 40–300 samples, then removed) never kicks a pure-derivative PID (k_d = 1): the gate
+    /// holds the first 31 samples of each jump, and the re-centring sample, or a jump the
+    /// gate lets through while it warms up, restarts the rate estimator. With the signal's
+    /// own increments |Δy| ≤ 10⁻³ (plus rounding) the filtered derivative of Eq. D_k stays
+    /// below 10⁻³/h = 0.1 in magnitude; a jump of d inside it would give d/(T_f + h) ≥ 166.
+    #[test]
+    fn a_persistent_jump_never_kicks_the_derivative(
+        exponent in prop_oneof![1.0..12.0f64, 20.0..300.0f64],
+        negative in any::<bool>(),
+        at in 20usize..100,
+        length in 40usize..300,
+    ) {
+        let settings = PidSettings { kp: 0.0, ki: 0.0, kd: 1.0, derivative_filter_s: 0.05, ..PidSettings::default() };
+        let mut pid = PidController::new(&[settings], 0.01, CommandLimits::unlimited(1)).expect("valid");
+        let offset = if negative { -10f64.powf(exponent) } else { 10f64.powf(exponent) };
+        let mut u = [0.0];
+        for k in 0..at + length + 200 {
+            let y = 1e-3 * (k as f64).sin() + if (at..at + length).contains(&k) { offset } else { 0.0 };
+            pid.step(&[0.0], &[y], &mut u).expect("one channel");
+            prop_assert!(u[0].abs() <= 1.0, "u = {} at sample {}", u[0], k);
+        }
     }
 
     /// The PID integrator never leaves the command range, whatever the (finite) signals.
