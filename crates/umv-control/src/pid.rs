@@ -53,6 +53,7 @@
 //! Reference: Åström and Hägglund (2006), *Advanced PID Control*, ISA, ch. 3 (filtering,
 //! windup, bumpless transfer); Åström and Murray (2008), *Feedback Systems*, Sec. 10.4–10.5.
 
+use num_traits::Float;
 use serde::{Deserialize, Serialize};
 
 use crate::channel::ChannelController;
@@ -159,9 +160,11 @@ impl ChannelController for PidChannel {
         let integral = self.integral + increment;
         let command = proportional_derivative + integral;
         // Conditional integration; NaN fails every comparison and freezes the integrator.
+        // With I inside [lower, upper], I can move the clipped command only while
+        // |P + D| ≤ upper − lower: beyond that it is frozen too.
         let integrate = (lower..=upper).contains(&command)
-            || (command > upper && increment < 0.0)
-            || (command < lower && increment > 0.0);
+            || (Float::abs(proportional_derivative) <= upper - lower
+                && ((command > upper && increment < 0.0) || (command < lower && increment > 0.0)));
         if integrate && integral.is_finite() {
             // I alone never leaves the command range: beyond it, it could not move the
             // clipped command, only delay its return (unwinding takes bounded time).

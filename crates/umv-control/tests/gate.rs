@@ -348,6 +348,30 @@ proptest! {
         }
     }
 
+    /// While |P + D| exceeds the width of the command range, no I inside the range can move
+    /// the clipped command, and the integrator stays exactly where it was (k_d = 0, so
+    /// P + D = k_p e).
+    #[test]
+    fn the_pid_integrator_is_frozen_while_it_cannot_move_the_command(
+        samples in prop::collection::vec(prop_oneof![-1.0..1.0f64, -1e6..1e6f64], 1..200),
+        ki in 0.0..1e3f64,
+    ) {
+        let settings = PidSettings { kp: 1.0, ki, kd: 0.0, ..PidSettings::default() };
+        let limits = CommandLimits::new(vec![-2.0], vec![3.0]).expect("limits");
+        let mut pid = PidController::new(&[settings], 0.01, limits)
+            .expect("valid")
+            .with_gate(GateSettings::disabled())
+            .expect("valid");
+        let mut u = [0.0];
+        for y in samples {
+            let before = pid.channels()[0].integral();
+            pid.step(&[0.0], &[y], &mut u).expect("one channel");
+            if y.abs() > 5.0 {
+                prop_assert_eq!(pid.channels()[0].integral(), before, "y = {}", y);
+            }
+        }
+    }
+
     /// The PID integrator never leaves the command range, whatever the (finite) signals.
     #[test]
     fn the_pid_integrator_stays_inside_the_command_limits(

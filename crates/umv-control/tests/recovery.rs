@@ -484,8 +484,8 @@ impl Phase {
     /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
     /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s. The
     /// adaptive U-model (USV) and the PID (ROV) do not always recover from that within the
-    /// bound (the recovery table of docs/ROBUSTNESS.md measures it): for them only the
-    /// finite, in-limit commands and the projection set are properties after a stretch.
+    /// bound (docs/ROBUSTNESS.md, below the recovery table): for them only the finite,
+    /// in-limit commands and the projection set are properties after a stretch.
     fn recovery_required(&self, kind: Kind) -> bool {
         !matches!(self, Self::Stretch { .. }) || !matches!(kind, Kind::UModelAdaptive | Kind::Pid)
     }
