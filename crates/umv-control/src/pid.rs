@@ -19,7 +19,10 @@
 //!
 //! **Anti-windup by conditional integration** (integrator clamping): the integrator takes
 //! the step k_i h e_k only if the resulting command lies inside the limits, or if the
-//! step drives a command that is beyond a limit back towards it. Otherwise I is frozen,
+//! step drives a command that is beyond a limit back towards it while |k_p e + k_d D|
+//! is at most the width of the command range (beyond that no I inside the range could
+//! move the clipped command, and a huge error would swing I across it in one step).
+//! Otherwise I is frozen,
 //! so a long saturation does not wind it up and the loop recovers without the overshoot of
 //! a wound-up integrator. This needs no extra tuning constant (back-calculation needs a
 //! tracking time). $I$ itself is clamped to the command limits: a larger $I$ could not move
