@@ -127,6 +127,8 @@ pub struct UModelController {
     previous_measurement: [f64; MAX_CHANNELS],
     measurement_seen: bool,
     gate: InnovationGate,
+    /// Samples left before learning resumes after a re-centring (0: not suspended).
+    learning_suspended: usize,
     last_command: Vec<f64>,
     candidate: Vec<f64>,
     diagnostics: Diagnostics,
@@ -191,6 +193,7 @@ impl UModelController {
             previous_measurement: [0.0; MAX_CHANNELS],
             measurement_seen: false,
             gate,
+            learning_suspended: 0,
             diagnostics: Diagnostics::default(),
         })
     }
@@ -404,7 +407,17 @@ impl Controller for UModelController {
             // new level. Restart from it as at the first sample, keeping θ.
             self.learner.clear_signals();
             self.filter_started = false;
+            // Learn again only from pairs (Φ_{k−H}, y_k) whose regressor was formed after the
+            // gate was judging again: H samples to refill the history (no prediction, so no
+            // judgement, before), WARM_UP to warm the gate, H for the pair. Otherwise a
+            // return of the jump in that time is learned from unjudged.
+            let horizon = self.learner.model().max_horizon();
+            self.learning_suspended = 2 * horizon + crate::gate::WARM_UP;
         }
+        if self.settings.adaptive {
+            self.learner.set_adapting(self.learning_suspended == 0);
+        }
+        self.learning_suspended = self.learning_suspended.saturating_sub(1);
         self.previous_measurement[..r].copy_from_slice(measurement);
         self.measurement_seen = true;
         self.diagnostics.flags.stale_input = stale;
@@ -501,6 +514,8 @@ impl Controller for UModelController {
         self.filter_state = [0.0; MAX_CHANNELS];
         self.measurement_seen = false;
         self.gate.reset();
+        self.learning_suspended = 0;
+        self.learner.set_adapting(self.settings.adaptive);
         self.diagnostics = Diagnostics::default();
     }
 

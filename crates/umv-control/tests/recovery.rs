@@ -17,8 +17,7 @@
 //!   block (plus a stated floor, for blocks where the unharmed error is near zero) for the
 //!   rest of a 10 s check window — is at most 30 s on the USV and 20 s on the ROV; after a
 //!   stretch of outliers longer than the gate's re-centring count (which the gate lets
-//!   through by design) this is required of the frozen U-model, FLC and SMC only
-//!   ([`Phase::recovery_required`]).
+//!   through by design) this is not required of the PID ([`Phase::recovery_required`]).
 //!
 //! The paper's U-model presets are not included: their unharmed copies do not track in
 //! the realistic mode (docs/REPRODUCTION.md, docs/ROBUSTNESS.md), so there is no tracking
@@ -483,11 +482,11 @@ impl Phase {
     /// Whether `kind` must recover within the bound after this phase. Every phase but a
     /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
     /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s. The
-    /// adaptive U-model (USV) and the PID (ROV) do not always recover from that within the
-    /// bound (docs/ROBUSTNESS.md, below the recovery table): for them only the finite,
-    /// in-limit commands and the projection set are properties after a stretch.
+    /// PID on the ROV does not always recover from that within the bound
+    /// (docs/ROBUSTNESS.md, below the recovery table): for it only the finite, in-limit
+    /// commands are properties after a stretch.
     fn recovery_required(&self, kind: Kind) -> bool {
-        !matches!(self, Self::Stretch { .. }) || !matches!(kind, Kind::UModelAdaptive | Kind::Pid)
+        !matches!(self, Self::Stretch { .. }) || kind != Kind::Pid
     }
 
     /// Corrupts `y` at sample `j` of the phase (`frozen`: the last sane measurement).
