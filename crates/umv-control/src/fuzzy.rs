@@ -358,4 +358,8 @@ impl ChannelController for FuzzyChannel {
         self.command = 0.0;
         self.rate.reset();
     }
+
+    fn restart_rates(&mut self) {
+        self.rate.reset();
+    }
 }

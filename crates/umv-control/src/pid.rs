@@ -19,7 +19,10 @@
 //!
 //! **Anti-windup by conditional integration** (integrator clamping): the integrator takes
 //! the step k_i h e_k only if the resulting command lies inside the limits, or if the
-//! step drives a command that is beyond a limit back towards it. Otherwise I is frozen,
+//! step drives a command that is beyond a limit back towards it while |k_p e + k_d D|
+//! is at most the width of the command range (beyond that no I inside the range could
+//! move the clipped command, and a huge error would swing I across it in one step).
+//! Otherwise I is frozen,
 //! so a long saturation does not wind it up and the loop recovers without the overshoot of
 //! a wound-up integrator. This needs no extra tuning constant (back-calculation needs a
 //! tracking time). $I$ itself is clamped to the command limits: a larger $I$ could not move
@@ -53,6 +56,7 @@
 //! Reference: Åström and Hägglund (2006), *Advanced PID Control*, ISA, ch. 3 (filtering,
 //! windup, bumpless transfer); Åström and Murray (2008), *Feedback Systems*, Sec. 10.4–10.5.
 
+use num_traits::Float;
 use serde::{Deserialize, Serialize};
 
 use crate::channel::ChannelController;
@@ -159,9 +163,11 @@ impl ChannelController for PidChannel {
         let integral = self.integral + increment;
         let command = proportional_derivative + integral;
         // Conditional integration; NaN fails every comparison and freezes the integrator.
+        // With I inside [lower, upper], I can move the clipped command only while
+        // |P + D| ≤ upper − lower: beyond that it is frozen too.
         let integrate = (lower..=upper).contains(&command)
-            || (command > upper && increment < 0.0)
-            || (command < lower && increment > 0.0);
+            || (Float::abs(proportional_derivative) <= upper - lower
+                && ((command > upper && increment < 0.0) || (command < lower && increment > 0.0)));
         if integrate && integral.is_finite() {
             // I alone never leaves the command range: beyond it, it could not move the
             // clipped command, only delay its return (unwinding takes bounded time).
@@ -172,6 +178,10 @@ impl ChannelController for PidChannel {
 
     fn reset(&mut self) {
         self.integral = 0.0;
+        self.rate.reset();
+    }
+
+    fn restart_rates(&mut self) {
         self.rate.reset();
     }
 }
