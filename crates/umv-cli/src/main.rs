@@ -1,5 +1,5 @@
-//! `umv`: reproduce the U-model marine-robotics paper, and run, compare, tune and sweep
-//! controllers on the ROV and USV models.
+//! `umv`: reproduce the U-model marine-robotics paper, run, compare, tune and sweep
+//! controllers on the ROV and USV models, and identify a U-model from a log.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -8,7 +8,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use comfy_table::{CellAlignment, Table};
 use umv_report::format_mse;
-use umv_scenario::{ControllerSpec, Scenario, TableSpec};
+use umv_ident::{SavedModel, UModel};
+use umv_scenario::{ControllerSpec, IdentifySpec, Scenario, TableSpec};
 use umv_sim::{Progress, RunOptions, RunResult};
 
 /// U-model adaptive control of unmanned marine vehicles.
@@ -49,7 +50,20 @@ enum Command {
         /// Folder the CSV files are written to.
         #[arg(long, default_value = "runs")]
         out: PathBuf,
+        /// Also write each run's identification log (time, commands, measured outputs) to
+        /// `<out>/<scenario>_<controller>_log.csv`, the format `umv identify` reads.
+        #[arg(long)]
+        log_csv: bool,
     },
+    /// Fit a U-model to a CSV log (time, commands, measured outputs) by batch least
+    /// squares, score its predictions at the model's horizon on the held-out end of the log
+    /// beside a linear ARX baseline of the same orders, and write the model file that a
+    /// scenario's `initialisation = { kind = "file", path = ... }` reads.
+    ///
+    /// Example: `umv identify runs/usv_realistic_pid_log.csv --scenario
+    /// scenarios/usv_realistic.toml --controller u-model --commands rudder_rad,thruster_cmd
+    /// --outputs psi_rad,u_mps --out models/usv.json` (docs/IDENTIFY.md)
+    Identify(IdentifyArgs),
     /// Tune a controller of a scenario by the documented pattern search (umv_sim::tuning)
     /// and print the tuned `[[controllers]]` entry; says whether it matches the one stored.
     ///
@@ -78,6 +92,39 @@ enum Command {
     ///
     /// Example: `umv sweep scenarios/rov_sweep.toml --runs 1000` (docs/ROBUSTNESS.md)
     Sweep(SweepArgs),
+}
+
+/// `umv identify LOG ...`: where the columns and the model structure come from.
+#[derive(Debug, clap::Args)]
+struct IdentifyArgs {
+    /// The CSV log, with a header naming its columns.
+    log: PathBuf,
+    /// An identification file (TOML: `[columns]`, `held_out_fraction`, `[model]`;
+    /// docs/IDENTIFY.md); the options below override it.
+    #[arg(long)]
+    spec: Option<PathBuf>,
+    /// The time column (default `t_s`).
+    #[arg(long)]
+    time: Option<String>,
+    /// The command columns, comma-separated, in the model's input order.
+    #[arg(long, value_delimiter = ',')]
+    commands: Vec<String>,
+    /// The measured output columns, comma-separated, in the model's output order.
+    #[arg(long, value_delimiter = ',')]
+    outputs: Vec<String>,
+    /// Fraction of the rows, at the end of the log, held out from the fit and scored.
+    #[arg(long)]
+    held_out: Option<f64>,
+    /// Take the model structure from this scenario's U-model controller (with
+    /// `--controller`), instead of the identification file's `[model]`.
+    #[arg(long, requires = "controller")]
+    scenario: Option<PathBuf>,
+    /// The U-model controller of `--scenario`.
+    #[arg(long, requires = "scenario")]
+    controller: Option<String>,
+    /// The model file written (JSON).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 /// How to spread a sweep over machines, for `umv sweep --help`.
@@ -247,7 +294,9 @@ fn execute(command: Command) -> Result<()> {
             scenario,
             controller,
             out,
-        } => run(&scenario, controller, &out),
+            log_csv,
+        } => run(&scenario, controller, &out, log_csv),
+        Command::Identify(args) => identify(args),
         Command::Tune {
             scenario,
             controller,
@@ -290,8 +339,9 @@ fn reproduce(out: &Path, no_plots: bool, docs: Option<&Path>) -> Result<()> {
     Ok(())
 }
 
-/// `umv run`: one controller of a scenario (or all), each run's time series as CSV.
-fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
+/// `umv run`: one controller of a scenario (or all), each run's time series as CSV, and its
+/// identification log if asked.
+fn run(scenario: &Path, controller: Option<String>, out: &Path, log_csv: bool) -> Result<()> {
     let scenario = load(scenario)?;
     let names: Vec<String> = match controller {
         Some(name) => vec![name],
@@ -311,7 +361,100 @@ fn run(scenario: &Path, controller: Option<String>, out: &Path) -> Result<()> {
             run.record.samples(),
             path.display()
         );
+        if log_csv {
+            let record = &run.record;
+            let path = out.join(format!("{}_{}_log.csv", scenario.name, name));
+            umv_report::output::write_atomic(&path, &umv_report::log::log_csv(record)?)?;
+            println!(
+                "{name}: identification log -> {} (time t_s, commands {}, outputs {})",
+                path.display(),
+                record.command_names.join(","),
+                record.signal_names[..record.tracked].join(",")
+            );
+        }
     }
+    Ok(())
+}
+
+/// `umv identify`: a batch fit of a log, scored on its held-out end beside an ARX
+/// baseline, written as a model file.
+fn identify(args: IdentifyArgs) -> Result<()> {
+    let mut spec = match &args.spec {
+        Some(file) => IdentifySpec::from_file(file)?,
+        None => IdentifySpec::default(),
+    };
+    if let Some(time) = args.time {
+        spec.columns.time = time;
+    }
+    if !args.commands.is_empty() {
+        spec.columns.commands = args.commands;
+    }
+    if !args.outputs.is_empty() {
+        spec.columns.outputs = args.outputs;
+    }
+    if let Some(fraction) = args.held_out {
+        spec.held_out_fraction = fraction;
+    }
+    if let (Some(file), Some(name)) = (&args.scenario, &args.controller) {
+        let scenario = load(file)?;
+        let ControllerSpec::Umodel(controller) = scenario.controller(name)? else {
+            anyhow::bail!("{}: `{name}` is not a U-model controller", file.display());
+        };
+        if spec.model.is_some() {
+            anyhow::bail!("the model structure is given twice: by --spec's [model] and by --scenario");
+        }
+        spec.model = Some(controller.settings.model.clone());
+    }
+    let named = args.spec.as_ref().map_or_else(String::new, |f| format!("{}: ", f.display()));
+    spec.validate()
+        .map_err(|err| anyhow::anyhow!("{named}`{}`: {}", err.field, err.reason))?;
+    let Some(config) = spec.model else {
+        anyhow::bail!("no model structure: give --spec with a [model] or --scenario and --controller");
+    };
+    let bytes = std::fs::read(&args.log).with_context(|| args.log.display().to_string())?;
+    let log = umv_report::log::read_log(&bytes, &args.log, &spec.columns)?;
+    let model = UModel::new(config.clone())?;
+    let result = umv_ident::identify(&model, &log.commands, &log.outputs, spec.held_out_fraction)?;
+    let saved = SavedModel {
+        config,
+        parameters: result.fit.parameters.clone(),
+        sample_period_s: Some(log.sample_period_s),
+    };
+    umv_report::output::write_atomic(&args.out, &umv_report::output::json(&saved)?)?;
+    println!(
+        "{}: {} rows at h = {} s; fitted on the first {}, scored on the last {}\n",
+        args.log.display(),
+        log.rows(),
+        log.sample_period_s,
+        result.training_rows,
+        result.held_out_rows
+    );
+    let mut table = Table::new();
+    table.load_preset(comfy_table::presets::ASCII_MARKDOWN);
+    table.set_header([
+        "output",
+        "horizon",
+        "U-model RMS (held out)",
+        "ARX RMS (held out)",
+        "U-model / ARX",
+        "condition",
+    ]);
+    for (row, name) in spec.columns.outputs.iter().enumerate() {
+        let (umodel, arx) = (result.prediction_rms[row], result.arx_prediction_rms[row]);
+        let horizon = model.horizon(row);
+        table.add_row([
+            name.clone(),
+            format!("{horizon} ({} s)", horizon as f64 * log.sample_period_s),
+            format!("{umodel:.4e}"),
+            format!("{arx:.4e}"),
+            format!("{:.3}", umodel / arx),
+            format!("{:.2e}", result.fit.condition[row]),
+        ]);
+    }
+    for column in table.column_iter_mut().skip(1) {
+        column.set_cell_alignment(CellAlignment::Right);
+    }
+    println!("{table}\n\nmodel -> {}", args.out.display());
     Ok(())
 }
 

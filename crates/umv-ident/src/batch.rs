@@ -46,17 +46,7 @@ pub struct BatchFit {
 /// 1/[`MIN_INVERSE_CONDITION`]) or the fit is not finite.
 pub fn fit_batch(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Result<BatchFit, IdentError> {
     let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
-    if !inputs.len().is_multiple_of(n) {
-        return Err(IdentError::Dimension {
-            what: "input log (whole rows of n)",
-            expected: inputs.len() - inputs.len() % n,
-            got: inputs.len(),
-        });
-    }
-    let length = inputs.len() / n;
-    check_len("output log (T rows of r)", outputs, length * r)?;
-    check_finite("input log", inputs)?;
-    check_finite("output log", outputs)?;
+    let length = log_length(n, r, inputs, outputs)?;
     let samples = length.saturating_sub(model.max_horizon());
     let refuse = |reason| IdentError::Batch {
         reason,
@@ -134,4 +124,79 @@ pub fn fit_batch(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Result<Batc
         condition,
         samples,
     })
+}
+
+/// The number of rows T of a log of `inputs` (T × n) and `outputs` (T × r), checked.
+///
+/// # Errors
+///
+/// [`IdentError::Dimension`] when the logs do not have whole rows or have different lengths,
+/// [`IdentError::NonFinite`] for non-finite samples.
+pub(crate) fn log_length(
+    n: usize,
+    r: usize,
+    inputs: &[f64],
+    outputs: &[f64],
+) -> Result<usize, IdentError> {
+    if !inputs.len().is_multiple_of(n) {
+        return Err(IdentError::Dimension {
+            what: "input log (whole rows of n)",
+            expected: inputs.len() - inputs.len() % n,
+            got: inputs.len(),
+        });
+    }
+    let length = inputs.len() / n;
+    check_len("output log (T rows of r)", outputs, length * r)?;
+    check_finite("input log", inputs)?;
+    check_finite("output log", outputs)?;
+    Ok(length)
+}
+
+/// The root-mean-square error, per output and in the output's units, of `model`'s
+/// predictions ŷ_{k+H_ρ,ρ} = s_ρ θ_ρ Φ_{k,ρ} (Eq. 12 at the horizon) against the logged
+/// y_{k+H_ρ,ρ}, over k = `start`, …, T − 1 − max H (the same pairs for every row).
+///
+/// The log is replayed from its first row, so the free response of sample `start` sees the
+/// measurements before it, as online; only the pairs from `start` on are scored. With
+/// `start` at the end of the part a model was fitted on, this is its error on data it has
+/// not seen.
+///
+/// # Errors
+///
+/// As [`fit_batch`] for the log's shape and values, and [`IdentError::Batch`] when no pair
+/// is left from `start` on.
+pub fn prediction_rms(
+    model: &UModel,
+    inputs: &[f64],
+    outputs: &[f64],
+    start: usize,
+) -> Result<Vec<f64>, IdentError> {
+    let (r, n) = (model.outputs(), model.inputs());
+    let length = log_length(n, r, inputs, outputs)?;
+    let end = length.saturating_sub(model.max_horizon());
+    if end <= start {
+        return Err(IdentError::Batch {
+            reason: "no prediction to score: the scored part is not longer than the horizon",
+            samples: end.saturating_sub(start),
+            parameters: model.row_len(),
+        });
+    }
+    let mut history = model.new_history();
+    let mut phi = model.new_regressor();
+    let mut squares = vec![0.0; r];
+    for k in 0..end {
+        history.push(&outputs[k * r..(k + 1) * r]);
+        if k < start {
+            continue;
+        }
+        model.write_free_regressor(&history, &mut phi)?;
+        model.write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)?;
+        for (row, square) in squares.iter_mut().enumerate() {
+            let predicted = model.predict_row_scaled(row, &phi) * model.output_scale()[row];
+            let later = k + model.horizon(row);
+            *square += (outputs[later * r + row] - predicted).powi(2);
+        }
+    }
+    let scored = (end - start) as f64;
+    Ok(squares.iter().map(|s| (s / scored).sqrt()).collect())
 }

@@ -29,7 +29,9 @@
 //! - [`OnlineLearner`]: the update paired with a horizon H (a preallocated ring of past
 //!   regressors).
 //! - [`energy`]: the energy relations of Section III, for studies with a known θ*.
-//! - [`fit_batch`] (feature `std`): least squares from a logged run, to initialise the model.
+//! - [`fit_batch`] (feature `std`): least squares from a logged run, to initialise the model;
+//!   [`identify`] fits it on part of a log and scores its [`prediction_rms`] on the rest
+//!   beside a linear ARX baseline ([`fit_arx`]).
 //! - [`SavedModel`]: save and load with serde.
 //!
 //! # Example
@@ -61,11 +63,15 @@
 extern crate alloc;
 
 #[cfg(feature = "std")]
+mod arx;
+#[cfg(feature = "std")]
 mod batch;
 mod config;
 pub mod energy;
 mod error;
 mod history;
+#[cfg(feature = "std")]
+mod identify;
 mod learner;
 mod learning_rate;
 mod model;
@@ -74,13 +80,17 @@ mod persist;
 mod rbf;
 
 #[cfg(feature = "std")]
-pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch};
+pub use arx::{ARX_MIN_PIVOT_RATIO, ArxFit, ArxOrders, fit_arx};
+#[cfg(feature = "std")]
+pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch, prediction_rms};
 pub use config::{
     FreeResponse, Horizon, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, MAX_HORIZON, MAX_LAGS,
     MAX_MAGNITUDE, MAX_NEURONS, MIN_SCALE, RbfConfig, UModelConfig,
 };
 pub use error::IdentError;
 pub use history::OutputHistory;
+#[cfg(feature = "std")]
+pub use identify::{Identification, identify};
 pub use learner::{Observation, OnlineLearner};
 pub use learning_rate::{Adaptation, DEFAULT_PROJECTION_FACTOR, LearningRate, RobustAdaptation};
 pub use model::UModel;

@@ -16,6 +16,10 @@ pub struct SavedModel {
     pub config: UModelConfig,
     /// θ, r·P entries.
     pub parameters: Vec<f64>,
+    /// The sample period of the log the parameters were fitted on, s, when known: the
+    /// horizon and the lags are in samples, so the model holds only at this period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_period_s: Option<f64>,
 }
 
 impl From<&UModel> for SavedModel {
@@ -23,6 +27,7 @@ impl From<&UModel> for SavedModel {
         Self {
             config: model.config().clone(),
             parameters: model.parameters().to_vec(),
+            sample_period_s: None,
         }
     }
 }
@@ -31,9 +36,16 @@ impl TryFrom<SavedModel> for UModel {
     type Error = IdentError;
 
     /// Rebuilds the model, validating the configuration (every range of
-    /// [`UModelConfig::validate`]) and the parameters (finite, magnitude at most
-    /// [`crate::MAX_MAGNITUDE`]).
+    /// [`UModelConfig::validate`]), the parameters (finite, magnitude at most
+    /// [`crate::MAX_MAGNITUDE`]) and the sample period (finite and positive, if given).
     fn try_from(saved: SavedModel) -> Result<Self, IdentError> {
+        if let Some(h) = saved.sample_period_s.filter(|h| !(h.is_finite() && *h > 0.0)) {
+            return Err(IdentError::OutOfRange {
+                field: "sample_period_s",
+                value: h,
+                expected: "finite and positive",
+            });
+        }
         let mut model = UModel::new(saved.config)?;
         model.set_parameters(&saved.parameters)?;
         check_magnitude("parameters", &saved.parameters)?;

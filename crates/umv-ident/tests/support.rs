@@ -117,6 +117,20 @@ pub fn simulate_truth(
     length: usize,
     rng: &mut ChaCha8Rng,
 ) -> (Vec<f64>, Vec<f64>) {
+    simulate_noisy_truth(model, truth, length, 0.0, rng)
+}
+
+/// [`simulate_truth`] with an equation error: y_{k+H_ρ,ρ} = θ*_ρ Φ_k + e, e uniform in
+/// [−`noise`, `noise`] and independent per sample and output (standard deviation
+/// `noise`/√3), so the regressor Φ_k (built from y_k and older) is independent of the error
+/// of its target and least squares is unbiased.
+pub fn simulate_noisy_truth(
+    model: &UModel,
+    truth: &[f64],
+    length: usize,
+    noise: f64,
+    rng: &mut ChaCha8Rng,
+) -> (Vec<f64>, Vec<f64>) {
     let (r, n) = (model.outputs(), model.inputs());
     let mut true_model = model.clone();
     true_model.set_parameters(truth).expect("valid truth");
@@ -137,7 +151,13 @@ pub fn simulate_truth(
         for (row, &value) in y.iter().enumerate() {
             let later = k + model.horizon(row);
             if later < length {
-                outputs[later * r + row] = value;
+                // No draw without noise: the noise-free logs stay those of earlier seeds.
+                let error = if noise > 0.0 {
+                    noise * rng.random_range(-1.0..=1.0)
+                } else {
+                    0.0
+                };
+                outputs[later * r + row] = value + error;
             }
         }
     }

@@ -33,6 +33,18 @@ pub enum ReportError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A log read for identification is malformed.
+    #[error("{path}:{line}: {}{reason}", in_column(column.as_deref()))]
+    Log {
+        /// The file.
+        path: PathBuf,
+        /// The offending line, 1-based (the header is line 1).
+        line: u64,
+        /// The offending column, when one is.
+        column: Option<String>,
+        /// What is wrong, with the offending value.
+        reason: String,
+    },
     /// Another process is writing into the folder.
     #[error(
         "{path}: another process is writing into this folder (it holds {path}/.umv.lock); \
@@ -52,4 +64,9 @@ impl ReportError {
             source,
         }
     }
+}
+
+/// "column `name`: " when a column is known.
+fn in_column(column: Option<&str>) -> String {
+    column.map_or_else(String::new, |name| format!("column `{name}`: "))
 }

@@ -7,6 +7,8 @@
 //! compile plotters or csv.
 //!
 //! - [`output`]: a run's time series as CSV, JSON of any result, atomic writes.
+//! - [`log`]: identification logs (time, commands, measured outputs) written and read back,
+//!   every malformed row refused with its line and column.
 //! - [`figures`]: a reproduction's files: CSVs, figures, `summary.json`, `REPORT.md`.
 //! - [`report`]: the reproduction report (the paper's Tables 6–8 beside ours, every
 //!   ranking claim checked).
@@ -18,6 +20,7 @@ mod error;
 pub mod figures;
 mod folder;
 mod format;
+pub mod log;
 pub mod output;
 pub mod plots;
 mod quantile;

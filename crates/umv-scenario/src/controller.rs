@@ -1,5 +1,7 @@
 //! The controllers a scenario compares, each carrying the library's own settings type.
 
+use std::path::PathBuf;
+
 use serde::{Deserialize, Serialize};
 use umv_control::{
     ExcitationSignal, FuzzySettings, PidSettings, SlidingModeSettings, UModelSettings,
@@ -71,6 +73,15 @@ pub enum Initialisation {
         excitation: ExcitationSignal,
         /// Length of the excitation run, s.
         duration_s: f64,
+    },
+    /// The parameters of a model file written by `umv identify` (a
+    /// [`umv_ident::SavedModel`] as JSON), whose structure must be `settings.model` and
+    /// whose sample period, if it records one, the scenario's. A relative path is relative
+    /// to the scenario file: [`crate::Scenario::from_file`] resolves it
+    /// ([`crate::Scenario::resolve_paths`]).
+    File {
+        /// The model file.
+        path: PathBuf,
     },
 }
 
@@ -184,6 +195,11 @@ impl UModelSpec {
                     self.settings.solver.max_iterations
                 ),
             );
+        }
+        if let Initialisation::File { path } = &self.initialisation
+            && path.as_os_str().is_empty()
+        {
+            return refuse("initialisation.path", "must name a model file");
         }
         if let Initialisation::Batch { duration_s, .. } = &self.initialisation {
             if !positive(*duration_s) {

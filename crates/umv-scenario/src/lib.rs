@@ -1,6 +1,6 @@
 //! Scenario files for umv studies: the plant, the reference, the events, the metrics
 //! tables, the controllers to compare and the Monte Carlo sweep, as TOML (unknown fields
-//! rejected).
+//! rejected), and what `umv identify` fits from a log ([`IdentifySpec`]).
 //!
 //! A scenario is plain data: it carries the library's own settings types
 //! (`umv_control::UModelSettings`, `FuzzySettings`, `umv_plant::UsvPaperParams`, …) and
@@ -26,6 +26,7 @@ mod controller;
 mod error;
 mod event;
 mod field;
+mod identify;
 mod parse;
 mod plant;
 mod reference;
@@ -40,6 +41,7 @@ pub use controller::{
 pub use error::{ScenarioError, short};
 pub use event::{EventSpec, IndexInterval, Interval};
 pub use field::FieldError;
+pub use identify::{DEFAULT_HELD_OUT_FRACTION, IdentifySpec, LogColumns};
 pub use plant::{
     BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec, UsvPaperSpec,
 };

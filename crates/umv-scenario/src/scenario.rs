@@ -4,7 +4,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{ControllerSpec, MAX_SAMPLES};
+use crate::controller::{ControllerSpec, Initialisation, MAX_SAMPLES};
 use crate::error::{ScenarioError, short};
 use crate::event::EventSpec;
 use crate::field::{FieldError, non_negative, positive, refuse};
@@ -70,7 +70,24 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let mut scenario = Self::from_toml(&text, &path.display().to_string())?;
+        scenario.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Ok(scenario)
+    }
+
+    /// Makes every relative path the scenario names (the model files of
+    /// [`Initialisation::File`]) relative to `folder`, the scenario file's: what
+    /// [`Scenario::from_file`] does. A scenario parsed with [`Scenario::from_toml`] keeps its
+    /// paths as written (relative to the current folder) unless this is called.
+    pub fn resolve_paths(&mut self, folder: &Path) {
+        for spec in &mut self.controllers {
+            if let ControllerSpec::Umodel(spec) = spec
+                && let Initialisation::File { path } = &mut spec.initialisation
+                && path.is_relative()
+            {
+                *path = folder.join(&*path);
+            }
+        }
     }
 
     /// Parses and validates a scenario; `file` names it in errors.

@@ -1,11 +1,13 @@
-//! Building a scenario's controllers, including the batch initialisation of a U-model from
-//! an excitation run.
+//! Building a scenario's controllers, including the initialisation of a U-model by a batch
+//! fit of an excitation run or from a model file.
 
 use umv_control::{
     CommandLimits, Controller, Excitation, FuzzyController, HeadingFrame, PidController,
     SlidingModeController, UModelController,
 };
-use umv_ident::fit_batch;
+use std::path::Path;
+
+use umv_ident::{SavedModel, UModel, UModelConfig, fit_batch};
 use umv_scenario::{ControllerSpec, Initialisation, PlantSpec, Scenario, UModelSpec};
 
 use crate::SimError;
@@ -23,7 +25,8 @@ pub type BoxedController = Box<dyn Controller + Send>;
 /// # Errors
 ///
 /// [`SimError::Control`] for invalid settings, [`SimError::Ident`] when a batch fit fails,
-/// [`SimError::Plant`] when the excitation run fails.
+/// [`SimError::Plant`] when the excitation run fails, [`SimError::Invalid`] for a model file
+/// that cannot be read or does not fit ([`model_file`]).
 pub fn build(
     scenario: &Scenario,
     spec: &ControllerSpec,
@@ -101,12 +104,64 @@ pub fn build_umodel(
         let fit = fit_batch(controller.learner().model(), &inputs, &outputs)?;
         controller.set_initial_parameters(&fit.parameters)?;
     }
+    if let Initialisation::File { path } = &spec.initialisation {
+        controller.set_initial_parameters(&model_file(scenario, spec, path)?.parameters)?;
+    }
     Ok(controller)
 }
 
+/// Largest relative difference between the sample period a model file records and the
+/// scenario's: the spacing tolerance of the logs `umv identify` reads (1 %).
+pub const MODEL_PERIOD_TOLERANCE: f64 = 0.01;
+
+/// Reads the model file of a [`Initialisation::File`] and checks it against `spec`: a
+/// valid saved model ([`SavedModel`] as JSON) whose structure is `spec.settings.model` and
+/// whose sample period, if recorded, is the scenario's within [`MODEL_PERIOD_TOLERANCE`].
+///
+/// # Errors
+///
+/// [`SimError::Invalid`] naming the controller and the file, with why it was refused.
+pub fn model_file(
+    scenario: &Scenario,
+    spec: &UModelSpec,
+    path: &Path,
+) -> Result<SavedModel, SimError> {
+    let refuse = |reason: String| SimError::Invalid {
+        what: format!(
+            "controller `{}`: initialisation.path {}",
+            spec.name,
+            path.display()
+        ),
+        reason,
+    };
+    let text = std::fs::read_to_string(path).map_err(|err| refuse(err.to_string()))?;
+    let saved: SavedModel = serde_json::from_str(&text)
+        .map_err(|err| refuse(format!("not a saved U-model: {err}")))?;
+    UModel::try_from(saved.clone()).map_err(|err| refuse(err.to_string()))?;
+    if saved.config != spec.settings.model {
+        let json = |config: &UModelConfig| serde_json::to_string(config).unwrap_or_default();
+        return Err(refuse(format!(
+            "its structure differs from `settings.model`: the file has {}, the scenario {}",
+            json(&saved.config),
+            json(&spec.settings.model)
+        )));
+    }
+    let h = scenario.sample_period_s;
+    if let Some(logged) = saved.sample_period_s
+        && (logged - h).abs() > MODEL_PERIOD_TOLERANCE * h
+    {
+        return Err(refuse(format!(
+            "fitted at a sample period of {logged} s, the scenario's is {h} s (its horizon \
+             and lags count samples)"
+        )));
+    }
+    Ok(saved)
+}
+
 /// Runs the checks of building controller `spec` for `vehicle` (the controller's own
-/// validation, and the excitation generator of a batch initialisation) without running the
-/// excitation or fitting: for validating scenario files.
+/// validation, the excitation generator of a batch initialisation, the model file of a file
+/// initialisation) without running the excitation or fitting: for validating scenario
+/// files.
 ///
 /// # Errors
 ///
@@ -125,13 +180,19 @@ pub fn check(
         scenario.sample_period_s,
         limits.clone(),
     )?;
-    if let Initialisation::Batch { excitation, .. } = &spec.initialisation {
-        Excitation::new(
-            excitation.clone(),
-            limits,
-            scenario.sample_period_s,
-            scenario.seed,
-        )?;
+    match &spec.initialisation {
+        Initialisation::Configured => {}
+        Initialisation::Batch { excitation, .. } => {
+            Excitation::new(
+                excitation.clone(),
+                limits,
+                scenario.sample_period_s,
+                scenario.seed,
+            )?;
+        }
+        Initialisation::File { path } => {
+            model_file(scenario, spec, path)?;
+        }
     }
     Ok(())
 }

@@ -30,7 +30,9 @@ mod vehicle;
 
 pub use check::check;
 pub use compare::{Comparison, RunResult, compare, evaluate, run_one};
-pub use controllers::{BoxedController, build, build_umodel, excite};
+pub use controllers::{
+    BoxedController, MODEL_PERIOD_TOLERANCE, build, build_umodel, excite, model_file,
+};
 pub use error::SimError;
 pub use harness::{RunOptions, observe, run_loop, simulate};
 pub use observer::{Observer, Progress, RunShape, Sample};

@@ -1,0 +1,190 @@
+//! Identification from a noisy log: the fit recovers a known U-model within the noise's
+//! standard errors, its held-out prediction error is the noise level, and the ARX baseline
+//! agrees with the U-model where their regressors span the same space.
+
+use nalgebra::DMatrix;
+use umv_ident::{
+    ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel, UModelConfig,
+    fit_arx, fit_batch, identify,
+};
+
+use crate::support::{rng, simulate_noisy_truth, stable_truth};
+
+/// Amplitude of the uniform equation error; its standard deviation is this / √3.
+const NOISE: f64 = 0.05;
+
+/// Two outputs, two inputs, N = 2, three RBF neurons, one lag of each row's own output, a
+/// bias and a horizon per row: 10 parameters per row.
+fn nonlinear_config() -> UModelConfig {
+    UModelConfig {
+        outputs: 2,
+        inputs: 2,
+        degree: 2,
+        free_response: FreeResponse {
+            rbf: Some(RbfConfig {
+                centres: vec![-0.5, 0.0, 0.5],
+                width: Some(0.5),
+                lag: 0,
+            }),
+            linear: Some(LinearTerms {
+                lags: 1,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: Horizon::PerRow(vec![1, 3]),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.0,
+    }
+}
+
+/// The least-squares standard error σ √[(ΦᵀΦ)⁻¹]_jj of every parameter of every row, for an
+/// equation error of standard deviation `sigma` (the textbook covariance σ²(ΦᵀΦ)⁻¹ of the
+/// estimate, computed directly from the regressors of the log).
+fn standard_errors(model: &UModel, inputs: &[f64], outputs: &[f64], sigma: f64) -> Vec<f64> {
+    let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
+    let samples = inputs.len() / n - model.max_horizon();
+    let mut history = model.new_history();
+    let mut phi = model.new_regressor();
+    let mut gram = vec![DMatrix::<f64>::zeros(p, p); r];
+    for k in 0..samples {
+        history.push(&outputs[k * r..(k + 1) * r]);
+        model
+            .write_free_regressor(&history, &mut phi)
+            .expect("sizes");
+        model
+            .write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)
+            .expect("sizes");
+        for (row, g) in gram.iter_mut().enumerate() {
+            let v = nalgebra::DVector::from_column_slice(&phi[row * p..(row + 1) * p]);
+            *g += &v * v.transpose();
+        }
+    }
+    gram.into_iter()
+        .flat_map(|g| {
+            let inverse = g.try_inverse().expect("an exciting log");
+            (0..p)
+                .map(|j| sigma * inverse[(j, j)].sqrt())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn the_fit_recovers_a_known_model_within_five_standard_errors() {
+    let sigma = NOISE / 3f64.sqrt();
+    for seed in 0..4 {
+        let mut rng = rng(seed);
+        let model = UModel::new(nonlinear_config()).expect("valid");
+        let truth = stable_truth(&model, &mut rng);
+        let (inputs, outputs) = simulate_noisy_truth(&model, &truth, 4_000, NOISE, &mut rng);
+        let fit = fit_batch(&model, &inputs, &outputs).expect("an exciting log");
+        let errors = standard_errors(&model, &inputs, &outputs, sigma);
+        for (j, ((fitted, true_value), se)) in fit.parameters.iter().zip(&truth).zip(&errors).enumerate()
+        {
+            assert!(
+                (fitted - true_value).abs() <= 5.0 * se,
+                "seed {seed}, θ[{j}]: fitted {fitted}, true {true_value}, standard error {se:e}"
+            );
+        }
+        // The model is exact: what is left is the noise (±5 % on 4 000 samples, where the
+        // sample RMS of the noise itself varies by about 1 %).
+        for rms in &fit.residual_rms {
+            assert!(
+                (rms / sigma - 1.0).abs() < 0.05,
+                "seed {seed}: residual RMS {rms} against the noise's {sigma}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_held_out_error_of_an_exact_structure_is_the_noise_level() {
+    let sigma = NOISE / 3f64.sqrt();
+    let mut rng = rng(11);
+    let model = UModel::new(nonlinear_config()).expect("valid");
+    let truth = stable_truth(&model, &mut rng);
+    let (inputs, outputs) = simulate_noisy_truth(&model, &truth, 4_000, NOISE, &mut rng);
+    let result = identify(&model, &inputs, &outputs, 0.25).expect("an exciting log");
+    assert_eq!((result.training_rows, result.held_out_rows), (3_000, 1_000));
+    // No predictor of y_{k+H} from data up to k can beat the independent error of y_{k+H};
+    // the exact structure fitted on 3 000 rows adds only its parameter error (p/N ≈ 0.3 %).
+    for rms in &result.prediction_rms {
+        assert!(
+            (rms / sigma - 1.0).abs() < 0.1,
+            "held-out RMS {rms} against the noise's {sigma}"
+        );
+    }
+    // The ARX baseline lacks the u² and RBF terms of the truth: it cannot do better than the
+    // noise either, and here does worse.
+    for (arx, umodel) in result.arx_prediction_rms.iter().zip(&result.prediction_rms) {
+        assert!(arx > umodel, "ARX {arx} against the U-model's {umodel}");
+    }
+}
+
+/// A linear U-model whose regressor spans what the ARX baseline of its orders reads:
+/// every output's y_k and y_{k−1} (as lags, or as y_k and a velocity), u_k and a bias.
+fn arx_like(velocity: bool) -> UModelConfig {
+    UModelConfig {
+        outputs: 2,
+        inputs: 2,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags: usize::from(!velocity),
+                difference_scale: if velocity { vec![0.01, 0.02] } else { Vec::new() },
+                coupled: true,
+            }),
+            bias: true,
+        },
+        horizon: Horizon::PerRow(vec![2, 5]),
+        input_scale: vec![2.0, 0.5],
+        output_scale: vec![0.3, 3.0],
+        initial_parameter: 0.0,
+    }
+}
+
+#[test]
+fn the_arx_baseline_matches_a_u_model_of_the_same_span() {
+    let mut rng = rng(3);
+    let truth_model = UModel::new(nonlinear_config()).expect("valid");
+    let truth = stable_truth(&truth_model, &mut rng);
+    let (inputs, outputs) = simulate_noisy_truth(&truth_model, &truth, 3_000, NOISE, &mut rng);
+    for velocity in [false, true] {
+        let model = UModel::new(arx_like(velocity)).expect("valid");
+        assert_eq!(ArxOrders::of(&model).output_lags, 1);
+        let result = identify(&model, &inputs, &outputs, 0.3).expect("an exciting log");
+        // Two independent implementations (OutputHistory and scaled columns against raw
+        // lags) of the same least-squares problem.
+        for (arx, umodel) in result.arx_prediction_rms.iter().zip(&result.prediction_rms) {
+            assert!(
+                (arx / umodel - 1.0).abs() < 1e-8,
+                "velocity {velocity}: ARX {arx}, U-model {umodel}"
+            );
+        }
+    }
+}
+
+#[test]
+fn identification_refuses_a_bad_split_and_an_unexciting_log() {
+    let model = UModel::new(arx_like(false)).expect("valid");
+    let mut rng = rng(5);
+    let (inputs, outputs) = simulate_noisy_truth(&model, &model.new_regressor(), 200, NOISE, &mut rng);
+    for fraction in [0.0, 1.0, f64::NAN, -0.5] {
+        let err = identify(&model, &inputs, &outputs, fraction).expect_err("a bad fraction");
+        assert!(
+            matches!(err, IdentError::OutOfRange { field: "held_out_fraction", .. }),
+            "{fraction}: {err:?}"
+        );
+    }
+    // 200 rows with 1 % held out: two rows, fewer than the horizon of 5.
+    let err = identify(&model, &inputs, &outputs, 0.01).expect_err("nothing to score");
+    assert!(err.to_string().contains("no prediction to score"), "{err}");
+    let constant = vec![0.5; inputs.len()];
+    let orders = ArxOrders::of(&model);
+    let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
+    assert!(err.to_string().contains("does not excite"), "{err}");
+}
