@@ -82,7 +82,8 @@ impl ArxOrders {
                 }
             }
         }
-        for (slot, &u) in slots.by_ref().zip(&inputs[k * n..(k + 1) * n]) {
+        // Inputs first in the zip: it stops on them without taking the bias slot.
+        for (&u, slot) in inputs[k * n..(k + 1) * n].iter().zip(slots.by_ref()) {
             *slot = u;
         }
         if let Some(slot) = slots.next() {

@@ -196,8 +196,10 @@ impl UModel {
                             *slot = history.get(lag, source) / scale;
                         }
                     }
-                    if let (Some(&difference_scale), Some(slot)) =
-                        (linear.difference_scale.get(source), out.next())
+                    // The slot is taken only when there is a velocity feature: without
+                    // one, the next slot is the next output's y_k.
+                    if let Some(&difference_scale) = linear.difference_scale.get(source)
+                        && let Some(slot) = out.next()
                     {
                         *slot =
                             (history.get(0, source) - history.get(1, source)) / difference_scale;

@@ -188,3 +188,4 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
     assert!(err.to_string().contains("does not excite"), "{err}");
 }
+

@@ -123,6 +123,40 @@ fn coupled_linear_terms_see_every_output() {
     assert_eq!(&phi[p + 2..p + 6], &phi[2..6]);
 }
 
+#[test]
+fn coupled_lags_without_a_velocity_fill_every_feature() {
+    let config = UModelConfig {
+        outputs: 2,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags: 1,
+                difference_scale: Vec::new(),
+                coupled: true,
+            }),
+            bias: false,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: vec![1.0, 2.0],
+        initial_parameter: 0.0,
+    };
+    let model = UModel::new(config).expect("valid");
+    assert_eq!(model.layout().features, 4);
+    let mut history = model.new_history();
+    history.push(&[3.0, -1.0]);
+    history.push(&[4.0, -2.0]);
+    let mut phi = model.new_regressor();
+    model
+        .write_free_regressor(&history, &mut phi)
+        .expect("sizes");
+    // [y1_k, y1_{k−1}, y2_k, y2_{k−1}] scaled, for each row.
+    assert_eq!(&phi[..4], &[4.0, 3.0, -1.0, -0.5]);
+    assert_eq!(&phi[5..9], &phi[..4]);
+}
+
 proptest! {
     /// ŷ = Σ θΦ in physical units, the free response plus the input polynomial equals the
     /// prediction, and the Jacobian matches central finite differences of the prediction.

@@ -178,7 +178,8 @@ fn check_spacing(
     sorted.sort_by(f64::total_cmp);
     let h = sorted[sorted.len() / 2];
     for (k, &dt) in spacings.iter().enumerate() {
-        let (before, now, line) = (times[k], times[k + 1], lines[k + 1]);
+        let line = lines[k + 1];
+        let (before, now) = (seconds(times[k]), seconds(times[k + 1]));
         if dt <= 0.0 {
             return Err(refuse(
                 line,
@@ -194,18 +195,26 @@ fn check_spacing(
         }
         let reason = if dt > 1.5 * h {
             format!(
-                "a gap: time {now} s follows {before} s, {:.1} sample periods of h = {h} s \
+                "a gap: time {now} s follows {before} s, {:.1} sample periods of h = {} s \
                  (rows missing?); the log must be sampled at one constant period",
-                dt / h
+                dt / h,
+                seconds(h)
             )
         } else {
             format!(
-                "time {now} s follows {before} s: a spacing of {dt} s, not the sample period \
-                 h = {h} s (the median spacing) within the tolerance of {} %",
+                "time {now} s follows {before} s: a spacing of {} s, not the sample period \
+                 h = {} s (the median spacing) within the tolerance of {} %",
+                seconds(dt),
+                seconds(h),
                 SPACING_TOLERANCE * 100.0
             )
         };
         return Err(refuse(line, reason));
     }
     Ok(h)
+}
+
+/// A time in seconds for messages, to the nanosecond: `0.3`, not `0.30000000000000004`.
+fn seconds(value: f64) -> String {
+    format!("{}", (value * 1e9).round() / 1e9)
 }

@@ -1,5 +1,6 @@
 //! Integration tests of umv-report, one module per concept.
 
+mod log;
 mod plots;
 mod reproduction;
 mod sweep;
