@@ -379,6 +379,7 @@ fn run(scenario: &Path, controller: Option<String>, out: &Path, log_csv: bool) -
 /// `umv identify`: a batch fit of a log, scored on its held-out end beside an ARX
 /// baseline, written as a model file.
 fn identify(args: IdentifyArgs) -> Result<()> {
+    use umv_report::log::seconds;
     let mut spec = match &args.spec {
         Some(file) => IdentifySpec::from_file(file)?,
         None => IdentifySpec::default(),
@@ -425,7 +426,7 @@ fn identify(args: IdentifyArgs) -> Result<()> {
         "{}: {} rows at h = {} s; fitted on the first {}, scored on the last {}\n",
         args.log.display(),
         log.rows(),
-        log.sample_period_s,
+        seconds(log.sample_period_s),
         result.training_rows,
         result.held_out_rows
     );
@@ -444,7 +445,7 @@ fn identify(args: IdentifyArgs) -> Result<()> {
         let horizon = model.horizon(row);
         table.add_row([
             name.clone(),
-            format!("{horizon} ({} s)", horizon as f64 * log.sample_period_s),
+            format!("{horizon} ({} s)", seconds(horizon as f64 * log.sample_period_s)),
             format!("{umodel:.4e}"),
             format!("{arx:.4e}"),
             format!("{:.3}", umodel / arx),

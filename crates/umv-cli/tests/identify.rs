@@ -147,16 +147,50 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     ]);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("u-model: 12000 samples"), "{stdout}");
-    let record = std::fs::read_to_string(runs.join("usv_identify_u-model.csv")).expect("a record");
-    let rows: Vec<&str> = record.lines().skip(1).collect();
-    assert_eq!(rows.len(), 12_000);
-    // The run went to its end with every signal finite (the model output included).
+    let from_file = tracking_mse(&runs.join("usv_identify_u-model.csv"));
+
+    // The same structure batch-fitted on 60 s of open-loop excitation of the true plant
+    // (the scenario's own initialisation): the model identified from the noisy closed-loop
+    // log must control about as well, within half again its summed MSE.
+    let batch = dir.path().join("batch");
+    umv(&["run", path_str(&first), "--controller", "u-model", "--out", path_str(&batch)]);
+    let from_excitation = tracking_mse(&batch.join("usv_identify_u-model.csv"));
     assert!(
-        rows.iter()
-            .flat_map(|row| row.split(','))
-            .all(|cell| cell.parse::<f64>().is_ok_and(f64::is_finite)),
-        "a cell that is not a finite number"
+        from_file <= 1.5 * from_excitation,
+        "summed tracking MSE {from_file} from the log's model, {from_excitation} from the excitation's"
     );
+}
+
+/// The summed tracking MSE of ψ and u of a record CSV, after checking that the run went to
+/// its end with every signal finite (the model outputs, NaN until the first prediction at
+/// the horizon, aside).
+fn tracking_mse(path: &Path) -> f64 {
+    let text = std::fs::read_to_string(path).expect("a record");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|line| {
+            line.split(',')
+                .map(|cell| cell.parse().expect("a number"))
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 12_000, "{}", path.display());
+    for (name, column) in header.iter().zip(0..) {
+        assert!(
+            name.starts_with("model_") || rows.iter().all(|row| row[column].is_finite()),
+            "{}: `{name}` is not finite",
+            path.display()
+        );
+    }
+    let column = |name: &str| header.iter().position(|h| *h == name).expect("a column");
+    ["psi_rad", "u_mps"]
+        .iter()
+        .map(|channel| {
+            let (r, y) = (column(&format!("ref_{channel}")), column(channel));
+            rows.iter().map(|row| (row[r] - row[y]).powi(2)).sum::<f64>() / rows.len() as f64
+        })
+        .sum()
 }
 
 #[test]

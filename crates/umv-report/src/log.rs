@@ -215,6 +215,6 @@ fn check_spacing(
 }
 
 /// A time in seconds for messages, to the nanosecond: `0.3`, not `0.30000000000000004`.
-fn seconds(value: f64) -> String {
+pub fn seconds(value: f64) -> String {
     format!("{}", (value * 1e9).round() / 1e9)
 }
