@@ -7,9 +7,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use comfy_table::{CellAlignment, Table};
-use umv_report::format_mse;
 use umv_ident::{SavedModel, UModel};
-use umv_scenario::{ControllerSpec, IdentifySpec, Scenario, TableSpec};
+use umv_report::format_mse;
+use umv_scenario::{ControllerSpec, IdentifySpec, Initialisation, Scenario, TableSpec};
 use umv_sim::{Progress, RunOptions, RunResult};
 
 /// U-model adaptive control of unmanned marine vehicles.
@@ -54,6 +54,11 @@ enum Command {
         /// `<out>/<scenario>_<controller>_log.csv`, the format `umv identify` reads.
         #[arg(long)]
         log_csv: bool,
+        /// Start the U-model controller named by `--controller` from this model file
+        /// (written by `umv identify`), as if its entry said `initialisation = { kind =
+        /// "file", path = ... }`; the path is relative to the working folder.
+        #[arg(long, requires = "controller")]
+        model_file: Option<PathBuf>,
     },
     /// Fit a U-model to a CSV log (time, commands, measured outputs) by batch least
     /// squares, score its predictions at the model's horizon on the held-out end of the log
@@ -295,7 +300,8 @@ fn execute(command: Command) -> Result<()> {
             controller,
             out,
             log_csv,
-        } => run(&scenario, controller, &out, log_csv),
+            model_file,
+        } => run(&scenario, controller, &out, log_csv, model_file),
         Command::Identify(args) => identify(args),
         Command::Tune {
             scenario,
@@ -340,9 +346,27 @@ fn reproduce(out: &Path, no_plots: bool, docs: Option<&Path>) -> Result<()> {
 }
 
 /// `umv run`: one controller of a scenario (or all), each run's time series as CSV, and its
-/// identification log if asked.
-fn run(scenario: &Path, controller: Option<String>, out: &Path, log_csv: bool) -> Result<()> {
-    let scenario = load(scenario)?;
+/// identification log if asked; a U-model started from a model file if asked.
+fn run(
+    file: &Path,
+    controller: Option<String>,
+    out: &Path,
+    log_csv: bool,
+    model_file: Option<PathBuf>,
+) -> Result<()> {
+    let mut scenario = load(file)?;
+    if let (Some(path), Some(name)) = (model_file, &controller) {
+        scenario.controller(name)?;
+        let Some(ControllerSpec::Umodel(spec)) =
+            scenario.controllers.iter_mut().find(|c| c.name() == name)
+        else {
+            anyhow::bail!(
+                "{}: --model-file: `{name}` is not a U-model controller",
+                file.display()
+            );
+        };
+        spec.initialisation = Initialisation::File { path };
+    }
     let names: Vec<String> = match controller {
         Some(name) => vec![name],
         None => scenario
@@ -355,10 +379,17 @@ fn run(scenario: &Path, controller: Option<String>, out: &Path, log_csv: bool) -
         let run = umv_sim::run_one(&scenario, &name, &RunOptions::default())?;
         let path = out.join(format!("{}_{}.csv", scenario.name, name));
         umv_report::output::write_atomic(&path, &umv_report::output::record_csv(&run.record)?)?;
+        let mse: Vec<String> = run
+            .summary
+            .channels
+            .iter()
+            .zip(run.record.signal_names)
+            .map(|(channel, signal)| format!("{signal} {}", format_mse(channel.mse)))
+            .collect();
         println!(
-            "{}: {} samples -> {}",
-            name,
+            "{name}: {} samples, tracking MSE {} -> {}",
             run.record.samples(),
+            mse.join(", "),
             path.display()
         );
         if log_csv {
@@ -402,15 +433,22 @@ fn identify(args: IdentifyArgs) -> Result<()> {
             anyhow::bail!("{}: `{name}` is not a U-model controller", file.display());
         };
         if spec.model.is_some() {
-            anyhow::bail!("the model structure is given twice: by --spec's [model] and by --scenario");
+            anyhow::bail!(
+                "the model structure is given twice: by --spec's [model] and by --scenario"
+            );
         }
         spec.model = Some(controller.settings.model.clone());
     }
-    let named = args.spec.as_ref().map_or_else(String::new, |f| format!("{}: ", f.display()));
+    let named = args
+        .spec
+        .as_ref()
+        .map_or_else(String::new, |f| format!("{}: ", f.display()));
     spec.validate()
         .map_err(|err| anyhow::anyhow!("{named}`{}`: {}", err.field, err.reason))?;
     let Some(config) = spec.model else {
-        anyhow::bail!("no model structure: give --spec with a [model] or --scenario and --controller");
+        anyhow::bail!(
+            "no model structure: give --spec with a [model] or --scenario and --controller"
+        );
     };
     let bytes = std::fs::read(&args.log).with_context(|| args.log.display().to_string())?;
     let log = umv_report::log::read_log(&bytes, &args.log, &spec.columns)?;
@@ -445,7 +483,10 @@ fn identify(args: IdentifyArgs) -> Result<()> {
         let horizon = model.horizon(row);
         table.add_row([
             name.clone(),
-            format!("{horizon} ({} s)", seconds(horizon as f64 * log.sample_period_s)),
+            format!(
+                "{horizon} ({} s)",
+                seconds(horizon as f64 * log.sample_period_s)
+            ),
             format!("{umodel:.4e}"),
             format!("{arx:.4e}"),
             format!("{:.3}", umodel / arx),

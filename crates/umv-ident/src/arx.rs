@@ -61,7 +61,12 @@ impl ArxOrders {
     }
 
     fn validate(&self) -> Result<(), IdentError> {
-        let bad = |reason| Err(IdentError::InvalidConfig { field: "arx", reason });
+        let bad = |reason| {
+            Err(IdentError::InvalidConfig {
+                field: "arx",
+                reason,
+            })
+        };
         if self.outputs == 0 || self.inputs == 0 {
             return bad("needs at least one output and one input");
         }

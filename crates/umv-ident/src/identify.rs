@@ -56,7 +56,8 @@ pub fn identify(
     let length = log_length(n, r, inputs, outputs)?;
     let held_out_rows = (length as f64 * held_out_fraction).round() as usize;
     let training_rows = length - held_out_rows;
-    let (train_inputs, train_outputs) = (&inputs[..training_rows * n], &outputs[..training_rows * r]);
+    let (train_inputs, train_outputs) =
+        (&inputs[..training_rows * n], &outputs[..training_rows * r]);
     let fit = fit_batch(model, train_inputs, train_outputs)?;
     let arx = fit_arx(&ArxOrders::of(model), train_inputs, train_outputs)?;
     let mut fitted = model.clone();

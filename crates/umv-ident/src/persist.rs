@@ -39,7 +39,10 @@ impl TryFrom<SavedModel> for UModel {
     /// [`UModelConfig::validate`]), the parameters (finite, magnitude at most
     /// [`crate::MAX_MAGNITUDE`]) and the sample period (finite and positive, if given).
     fn try_from(saved: SavedModel) -> Result<Self, IdentError> {
-        if let Some(h) = saved.sample_period_s.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        if let Some(h) = saved
+            .sample_period_s
+            .filter(|h| !(h.is_finite() && *h > 0.0))
+        {
             return Err(IdentError::OutOfRange {
                 field: "sample_period_s",
                 value: h,

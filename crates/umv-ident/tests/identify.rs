@@ -82,7 +82,8 @@ fn the_fit_recovers_a_known_model_within_five_standard_errors() {
         let (inputs, outputs) = simulate_noisy_truth(&model, &truth, 4_000, NOISE, &mut rng);
         let fit = fit_batch(&model, &inputs, &outputs).expect("an exciting log");
         let errors = standard_errors(&model, &inputs, &outputs, sigma);
-        for (j, ((fitted, true_value), se)) in fit.parameters.iter().zip(&truth).zip(&errors).enumerate()
+        for (j, ((fitted, true_value), se)) in
+            fit.parameters.iter().zip(&truth).zip(&errors).enumerate()
         {
             assert!(
                 (fitted - true_value).abs() <= 5.0 * se,
@@ -135,7 +136,11 @@ fn arx_like(velocity: bool) -> UModelConfig {
             rbf: None,
             linear: Some(LinearTerms {
                 lags: usize::from(!velocity),
-                difference_scale: if velocity { vec![0.01, 0.02] } else { Vec::new() },
+                difference_scale: if velocity {
+                    vec![0.01, 0.02]
+                } else {
+                    Vec::new()
+                },
                 coupled: true,
             }),
             bias: true,
@@ -172,11 +177,18 @@ fn the_arx_baseline_matches_a_u_model_of_the_same_span() {
 fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let model = UModel::new(arx_like(false)).expect("valid");
     let mut rng = rng(5);
-    let (inputs, outputs) = simulate_noisy_truth(&model, &model.new_regressor(), 200, NOISE, &mut rng);
+    let (inputs, outputs) =
+        simulate_noisy_truth(&model, &model.new_regressor(), 200, NOISE, &mut rng);
     for fraction in [0.0, 1.0, f64::NAN, -0.5] {
         let err = identify(&model, &inputs, &outputs, fraction).expect_err("a bad fraction");
         assert!(
-            matches!(err, IdentError::OutOfRange { field: "held_out_fraction", .. }),
+            matches!(
+                err,
+                IdentError::OutOfRange {
+                    field: "held_out_fraction",
+                    ..
+                }
+            ),
             "{fraction}: {err:?}"
         );
     }
@@ -188,4 +200,3 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
     assert!(err.to_string().contains("does not excite"), "{err}");
 }
-

@@ -141,7 +141,11 @@ pub fn read_log(bytes: &[u8], path: &Path, columns: &LogColumns) -> Result<Log, 
                     return Err(refuse(line, Some(name), "empty".into()));
                 }
                 Err(_) => {
-                    return Err(refuse(line, Some(name), format!("`{text}` is not a number")));
+                    return Err(refuse(
+                        line,
+                        Some(name),
+                        format!("`{text}` is not a number"),
+                    ));
                 }
             };
             match slot {

@@ -39,7 +39,9 @@ fn with_line(text: &str, line: usize, replacement: &str) -> String {
 fn refused(text: &str, line: u64, column: Option<&str>) -> String {
     let err = read_log(text.as_bytes(), Path::new("log.csv"), &columns()).expect_err("refused");
     let ReportError::Log {
-        line: at, column: named, ..
+        line: at,
+        column: named,
+        ..
     } = &err
     else {
         panic!("not a log error: {err:?}");
@@ -79,7 +81,10 @@ fn what_run_writes_reads_back_exactly() {
     };
     let bytes = log_csv(&record).expect("encoded");
     let text = String::from_utf8(bytes.clone()).expect("UTF-8");
-    assert!(text.starts_with("t_s,rudder_rad,thruster_cmd,psi_rad,u_mps\n"), "{text}");
+    assert!(
+        text.starts_with("t_s,rudder_rad,thruster_cmd,psi_rad,u_mps\n"),
+        "{text}"
+    );
     let columns = LogColumns {
         time: "t_s".into(),
         commands: vec!["rudder_rad".into(), "thruster_cmd".into()],
@@ -95,7 +100,10 @@ fn what_run_writes_reads_back_exactly() {
 fn a_missing_or_repeated_column_is_named_on_the_header_line() {
     let text = good_log(4).replace("y1", "why");
     let message = refused(&text, 1, Some("y1"));
-    assert!(message.contains("not in the header (it has: t_s, y2, u, why, extra)"), "{message}");
+    assert!(
+        message.contains("not in the header (it has: t_s, y2, u, why, extra)"),
+        "{message}"
+    );
     let text = good_log(4).replace("extra", "u");
     let message = refused(&text, 1, Some("u"));
     assert!(message.contains("named twice"), "{message}");
@@ -124,7 +132,10 @@ fn a_short_row_is_named_by_line() {
 fn time_that_does_not_increase_is_refused() {
     let text = with_line(&good_log(6), 5, "0.1,-3,3,6,x");
     let message = refused(&text, 5, Some("t_s"));
-    assert!(message.contains("time 0.1 s does not increase (the row before has 0.2 s)"), "{message}");
+    assert!(
+        message.contains("time 0.1 s does not increase (the row before has 0.2 s)"),
+        "{message}"
+    );
     let text = with_line(&good_log(6), 3, "0,-1,1,2,x");
     assert!(refused(&text, 3, Some("t_s")).contains("does not increase"));
 }
@@ -139,7 +150,10 @@ fn a_gap_is_refused_as_missing_rows() {
         .map(|(_, l)| format!("{l}\n"))
         .collect();
     let message = refused(&text, 5, Some("t_s"));
-    assert!(message.contains("a gap") && message.contains("2.0 sample periods"), "{message}");
+    assert!(
+        message.contains("a gap") && message.contains("2.0 sample periods"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -148,7 +162,10 @@ fn unequal_spacing_beyond_the_tolerance_is_refused_and_within_it_accepted() {
     let beyond = 0.3 + 2.0 * SPACING_TOLERANCE * h;
     let text = with_line(&good_log(8), 5, &format!("{beyond},-3,3,6,x"));
     let message = refused(&text, 5, Some("t_s"));
-    assert!(message.contains("not the sample period h = 0.1"), "{message}");
+    assert!(
+        message.contains("not the sample period h = 0.1"),
+        "{message}"
+    );
     assert!(message.contains("tolerance of 1 %"), "{message}");
     let within = 0.3 + 0.5 * SPACING_TOLERANCE * h;
     let text = with_line(&good_log(8), 5, &format!("{within},-3,3,6,x"));

@@ -147,8 +147,18 @@ impl IdentifySpec {
             .validate()
             .or_else(|err| refuse("model", err.to_string()))?;
         for (field, given, expected, what) in [
-            ("columns.commands", columns.commands.len(), model.inputs, "inputs"),
-            ("columns.outputs", columns.outputs.len(), model.outputs, "outputs"),
+            (
+                "columns.commands",
+                columns.commands.len(),
+                model.inputs,
+                "inputs",
+            ),
+            (
+                "columns.outputs",
+                columns.outputs.len(),
+                model.outputs,
+                "outputs",
+            ),
         ] {
             if given != expected {
                 return refuse(

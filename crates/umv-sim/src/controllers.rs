@@ -1,11 +1,11 @@
 //! Building a scenario's controllers, including the initialisation of a U-model by a batch
 //! fit of an excitation run or from a model file.
 
+use std::path::Path;
 use umv_control::{
     CommandLimits, Controller, Excitation, FuzzyController, HeadingFrame, PidController,
     SlidingModeController, UModelController,
 };
-use std::path::Path;
 
 use umv_ident::{SavedModel, UModel, UModelConfig, fit_batch};
 use umv_scenario::{ControllerSpec, Initialisation, PlantSpec, Scenario, UModelSpec};
@@ -135,8 +135,8 @@ pub fn model_file(
         reason,
     };
     let text = std::fs::read_to_string(path).map_err(|err| refuse(err.to_string()))?;
-    let saved: SavedModel = serde_json::from_str(&text)
-        .map_err(|err| refuse(format!("not a saved U-model: {err}")))?;
+    let saved: SavedModel =
+        serde_json::from_str(&text).map_err(|err| refuse(format!("not a saved U-model: {err}")))?;
     UModel::try_from(saved.clone()).map_err(|err| refuse(err.to_string()))?;
     if saved.config != spec.settings.model {
         let json = |config: &UModelConfig| serde_json::to_string(config).unwrap_or_default();
