@@ -2,7 +2,8 @@
 //! every column, written by `umv run --log-csv` and read back, validated row by row, by
 //! `umv identify`.
 //!
-//! A log is refused, never repaired: a row that cannot be read, a value that is not a
+//! A log is refused, never repaired: a row that cannot be read or has not as many fields as
+//! the header, a value that is not a
 //! finite number, a time that does not increase, a gap (missing rows) or a spacing that
 //! differs from the sample period h by more than [`SPACING_TOLERANCE`] of h. The error
 //! names the file, the 1-based line and the column. h is the median spacing of the log's
@@ -88,6 +89,7 @@ pub fn read_log(bytes: &[u8], path: &Path, columns: &LogColumns) -> Result<Log, 
     };
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
+        .flexible(true)
         .from_reader(bytes);
     let header = reader
         .headers()
@@ -123,15 +125,19 @@ pub fn read_log(bytes: &[u8], path: &Path, columns: &LogColumns) -> Result<Log, 
     for row in reader.records() {
         let row = row.map_err(|err| {
             let line = err.position().map_or(0, csv::Position::line);
-            let reason = match err.kind() {
-                csv::ErrorKind::UnequalLengths {
-                    expected_len, len, ..
-                } => format!("{len} fields, the header has {expected_len}"),
-                _ => err.to_string(),
-            };
-            refuse(line, None, reason)
+            refuse(line, None, err.to_string())
         })?;
         let line = row.position().map_or(0, csv::Position::line);
+        if row.len() != header.len() {
+            // A short row names the first named column it lacks; a long one, none.
+            let missing = indices
+                .iter()
+                .zip(&names)
+                .find(|(index, _)| **index >= row.len())
+                .map(|(_, name)| *name);
+            let reason = format!("{} fields, the header has {}", row.len(), header.len());
+            return Err(refuse(line, missing, reason));
+        }
         for (slot, (&index, name)) in indices.iter().zip(&names).enumerate() {
             let text = row.get(index).unwrap_or("");
             let value = match text.parse::<f64>() {

@@ -122,10 +122,15 @@ fn a_nan_an_empty_or_a_non_numeric_value_is_named_by_line_and_column() {
 }
 
 #[test]
-fn a_short_row_is_named_by_line() {
+fn a_short_row_names_the_first_column_it_lacks_and_a_long_row_its_line() {
     let text = with_line(&good_log(6), 5, "0.3,-3,3");
-    let message = refused(&text, 5, None);
+    let message = refused(&text, 5, Some("y1"));
     assert!(message.contains("3 fields, the header has 5"), "{message}");
+    // Only the unread `extra` is missing: still refused, the row is not the header's.
+    let text = with_line(&good_log(6), 3, "0.1,-1,1,2");
+    assert!(refused(&text, 3, None).contains("4 fields, the header has 5"));
+    let text = with_line(&good_log(6), 4, "0.2,-2,2,4,x,y");
+    assert!(refused(&text, 4, None).contains("6 fields, the header has 5"));
 }
 
 #[test]

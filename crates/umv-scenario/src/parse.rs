@@ -26,12 +26,15 @@ pub(crate) fn from_toml<T: DeserializeOwned>(text: &str, file: &str) -> Result<T
         let path = if path == "." { String::new() } else { path };
         let inner = err.into_inner();
         let message = inner.message().to_string();
-        // A missing or unknown key is the field itself, not the table that holds it.
+        // A missing or unknown key is the field itself, not the table that holds it. The
+        // path of an unknown key already ends with it (it was read before it was refused).
         let key = ["missing field `", "unknown field `"]
             .iter()
             .find_map(|prefix| message.strip_prefix(prefix))
             .and_then(|rest| rest.split('`').next());
+        let named = |key: &str| path == key || path.ends_with(&format!(".{key}"));
         let field = match key {
+            Some(key) if message.starts_with("unknown field") && named(key) => path,
             Some(key) if path.is_empty() => key.to_string(),
             Some(key) => format!("{path}.{key}"),
             None => path,
