@@ -65,25 +65,19 @@ fn rms_of(table: &str, name: &str) -> (f64, f64) {
 
 #[test]
 fn a_logged_run_identifies_a_model_that_runs_again() {
+    // The commands of docs/IDENTIFY.md, in a temporary folder laid out as the workspace.
     let dir = tempfile::tempdir().expect("a folder");
-    let runs = dir.path().join("runs");
-    let output = umv(&[
-        "run",
-        SCENARIO,
-        "--controller",
-        "pid",
-        "--out",
-        path_str(&runs),
-        "--log-csv",
-    ]);
-    let stdout = String::from_utf8_lossy(&output.stdout);
+    let runs = dir.path().join("results/identify");
+    let output = umv(&["run", SCENARIO, "--out", path_str(&runs), "--log-csv"]);
+    let mut printed = vec![String::from_utf8_lossy(&output.stdout).to_string()];
     assert!(
-        stdout.contains("commands rudder_rad,thruster_cmd, outputs psi_rad,u_mps"),
-        "{stdout}"
+        printed[0].contains("commands rudder_rad,thruster_cmd, outputs psi_rad,u_mps"),
+        "{}",
+        printed[0]
     );
     let log: PathBuf = runs.join("usv_identify_pid_log.csv");
 
-    let model = dir.path().join("model.json");
+    let model = runs.join("usv_identify_model.json");
     let output = umv(&[
         "identify",
         path_str(&log),
@@ -99,6 +93,7 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
         path_str(&model),
     ]);
     let table = String::from_utf8_lossy(&output.stdout).to_string();
+    printed.push(table.clone());
     assert!(table.contains("12000 rows at h = 0.01 s"), "{table}");
     let noise = noise_std();
     for name in ["psi_rad", "u_mps"] {
@@ -121,10 +116,10 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
 
     // The scenario with the U-model starting from the file, named in the scenario (relative
     // to it) ...
-    let second = dir.path().join("second.toml");
+    let second = runs.join("second.toml");
     std::fs::write(
         &second,
-        scenario(r#"{ kind = "file", path = "model.json" }"#),
+        scenario(r#"{ kind = "file", path = "usv_identify_model.json" }"#),
     )
     .expect("written");
     let from_scenario = dir.path().join("from-scenario");
@@ -142,8 +137,8 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     let from_file = tracking_mse(&record);
 
     // ... or on the command line: the same run, to the byte.
-    let from_option = dir.path().join("from-option");
-    umv(&[
+    let from_option = runs.join("from-file");
+    let output = umv(&[
         "run",
         SCENARIO,
         "--controller",
@@ -158,25 +153,38 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
         again == record,
         "--model-file and the scenario's file differ"
     );
+    printed.push(String::from_utf8_lossy(&output.stdout).to_string());
+    assert_documented(&printed, dir.path());
 
     // The same structure batch-fitted on 60 s of open-loop excitation of the true plant
-    // (the scenario's own initialisation): the model identified from the noisy closed-loop
-    // log must control about as well, within half again its summed MSE.
-    let batch = dir.path().join("batch");
-    umv(&[
-        "run",
-        SCENARIO,
-        "--controller",
-        "u-model",
-        "--out",
-        path_str(&batch),
-    ]);
-    let record = std::fs::read(batch.join("usv_identify_u-model.csv")).expect("a record");
+    // (the scenario's own initialisation, run by the first command): the model identified
+    // from the noisy closed-loop log must control about as well, within half again its
+    // summed MSE.
+    let record = std::fs::read(runs.join("usv_identify_u-model.csv")).expect("a record");
     let from_excitation = tracking_mse(&record);
     assert!(
         from_file <= 1.5 * from_excitation,
         "summed tracking MSE {from_file} from the log's model, {from_excitation} from the excitation's"
     );
+}
+
+/// Checks that docs/IDENTIFY.md shows what the workflow's commands `printed` (run in
+/// `folder` as `cargo xtask docs identify` runs them in the workspace): every line, with the
+/// folder's path taken out.
+fn assert_documented(printed: &[String], folder: &Path) {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/IDENTIFY.md"
+    ))
+    .expect("docs/IDENTIFY.md");
+    let prefix = format!("{}/", folder.display());
+    for line in printed.iter().flat_map(|text| text.lines()) {
+        let line = line.replace(&prefix, "");
+        assert!(
+            doc.lines().any(|documented| documented == line),
+            "docs/IDENTIFY.md is stale (run `cargo xtask docs identify`): it lacks\n{line}"
+        );
+    }
 }
 
 /// The summed tracking MSE of ψ and u of a record CSV, after checking that the run went to
