@@ -138,36 +138,57 @@ impl ThrustCurve {
     }
 
     /// The command V on the rising branch with F(V) = `force_n` (the force clipped to
-    /// [`ThrustCurve::force_range`] first); Newton's method safeguarded by bisection, to
-    /// machine precision. Allocates nothing.
+    /// [`ThrustCurve::force_range`] first), to the last bit of V. Allocates nothing.
+    ///
+    /// ```text
+    /// bracket  [lo, hi] with F(lo) ≤ target ≤ F(hi), from [V₋, V₊]
+    /// step     Newton from the last point if it lands inside the bracket and the bracket
+    ///          has at least halved over the last two steps; the bracket's midpoint otherwise
+    /// stop     F(V) = target, or lo and hi adjacent floats (the closer end is returned)
+    /// ```
+    ///
+    /// F is continuous, so a root stays inside the bracket at every step, and a step that
+    /// follows two steps without halving is a bisection: the bracket shrinks geometrically
+    /// whatever Newton does, and the search ends after finitely many steps (a handful near
+    /// a simple root, where Newton converges quadratically).
     #[must_use]
     pub fn command_for_force(&self, force_n: f64) -> f64 {
         let (f_lo, f_hi) = self.force_range();
         let target = force_n.clamp(f_lo, f_hi);
         let (mut lo, mut hi) = (self.command_min, self.command_max);
+        let (mut r_lo, mut r_hi) = (f_lo - target, f_hi - target);
+        if r_lo >= 0.0 {
+            return lo;
+        }
+        if r_hi <= 0.0 {
+            return hi;
+        }
         let mut v = 0.0_f64.clamp(lo, hi);
-        for _ in 0..100 {
+        // Bracket widths one and two steps back.
+        let mut widths = [hi - lo; 2];
+        loop {
             let residual = self.force(v) - target;
             if residual == 0.0 {
                 return v;
             }
             if residual > 0.0 {
-                hi = v;
+                (hi, r_hi) = (v, residual);
             } else {
-                lo = v;
+                (lo, r_lo) = (v, residual);
             }
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                return if r_hi < -r_lo { hi } else { lo };
+            }
+            let width = hi - lo;
             let newton = v - residual / self.slope(v);
-            let next = if newton > lo && newton < hi {
+            v = if newton > lo && newton < hi && width <= 0.5 * widths[1] {
                 newton
             } else {
-                0.5 * (lo + hi)
+                mid
             };
-            if (next - v).abs() <= 4.0 * f64::EPSILON * v.abs().max(f64::MIN_POSITIVE) {
-                return next;
-            }
-            v = next;
+            widths = [width, widths[0]];
         }
-        v
     }
 }
 

@@ -32,19 +32,57 @@ fn t200_curve_values_and_rising_branch() {
 }
 
 proptest! {
-    /// command_for_force inverts the curve on its rising branch.
-    ///
-    /// Known failure, not yet fixed: with the CI seed, F⁻¹(6.5978 N) returns 0.00284
-    /// (F = 0.0253 N); the safeguarded Newton–bisection loses the bracket on the T200 curve.
-    /// No shipped scenario uses a thrust curve yet; run with `--ignored` when fixing it.
+    /// command_for_force inverts the curve on its rising branch (the committed regression
+    /// case, 6.5978 N, made an unguarded Newton step alternate between the two ends of the
+    /// bracket).
     #[test]
-    #[ignore = "known failure of the thrust-curve inverse, see the doc comment"]
     fn command_for_force_inverts_the_curve(force in -30.6..30.6f64) {
         let curve = t200();
         let v = curve.command_for_force(force);
         let (v_lo, v_hi) = curve.command_range();
         prop_assert!(v >= v_lo && v <= v_hi);
         prop_assert!((curve.force(v) - force).abs() < 1e-10, "F({v}) = {} ≠ {force}", curve.force(v));
+    }
+
+    /// A quadratic curve F(V) = a V + b V² (a > 0, b ≠ 0): its rising branch through V = 0
+    /// ends at V* = −a/(2b) (or ±1 first), and its inverse is the root of b V² + a V − f
+    /// closer to 0, V = 2f / (a + √(a² + 4bf)) (the cancellation-free form).
+    #[test]
+    fn quadratic_curve_inverse_matches_the_closed_form(
+        a in 0.5..20.0f64,
+        b in prop_oneof![-10.0..-0.1f64, 0.1..10.0f64],
+        s in 0.0..1.0f64,
+    ) {
+        let curve = ThrustCurve::new(&[0.0, a, b]).expect("valid");
+        // F′(V) = a + 2bV vanishes at V* = −a/(2b).
+        let peak = -a / (2.0 * b);
+        let expected = if b > 0.0 { (peak.max(-1.0), 1.0) } else { (-1.0, peak.min(1.0)) };
+        let (v_lo, v_hi) = curve.command_range();
+        prop_assert!((v_lo - expected.0).abs() < 1e-9, "V₋ = {v_lo}, expected {}", expected.0);
+        prop_assert!((v_hi - expected.1).abs() < 1e-9, "V₊ = {v_hi}, expected {}", expected.1);
+        // A force a fraction s of the way across the reachable span.
+        let (f_lo, f_hi) = curve.force_range();
+        let f = f_lo + s * (f_hi - f_lo);
+        let v = curve.command_for_force(f);
+        let root = 2.0 * f / (a + (a * a + 4.0 * b * f).max(0.0).sqrt());
+        prop_assert!((curve.force(v) - f).abs() < 1e-12 * (a + b.abs()), "F({v}) = {} ≠ {f}", curve.force(v));
+        // V is well-conditioned away from the peak (δV ≈ δF / F′).
+        if curve.slope(root) > 1e-3 * a {
+            prop_assert!((v - root).abs() < 1e-9, "V = {v}, closed form {root} for f = {f}");
+        }
+    }
+
+    /// A linear curve F(V) = c₀ + c₁ V with c₀ ∈ (−c₁, c₁): the branch is [−1, 1] and the
+    /// inverse is V = (f − c₀)/c₁ exactly (to rounding).
+    #[test]
+    fn linear_curve_inverse_is_exact(c1 in 0.1..50.0f64, shift in -0.9..0.9f64, s in 0.0..1.0f64) {
+        let c0 = shift * c1;
+        let curve = ThrustCurve::new(&[c0, c1]).expect("valid");
+        prop_assert_eq!(curve.command_range(), (-1.0, 1.0));
+        let f = (c0 - c1) + s * 2.0 * c1;
+        let v = curve.command_for_force(f);
+        let exact = (f - c0) / c1;
+        prop_assert!((v - exact).abs() <= 4.0 * f64::EPSILON, "V = {v}, exact {exact}");
     }
 
     /// Without lag, forces → commands → actuators gives the forces back.
