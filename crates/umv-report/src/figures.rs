@@ -144,7 +144,7 @@ fn figures(experiment: &Experiment, folder: &Path) -> Result<Vec<PathBuf>, Repor
             .track
             .map(|track| folder.join(format!("{track}{suffix}.svg")));
         match (&scenario.plant, track) {
-            (PlantSpec::Rov(_), Some(track)) => {
+            (PlantSpec::Rov(_) | PlantSpec::Vehicle(_), Some(track)) => {
                 plots::trajectory_3d(scenario, runs, &track)?;
                 written.push(track);
             }
@@ -173,11 +173,11 @@ pub struct FigureNames {
 }
 
 impl FigureNames {
-    /// The names for a plant: ROV figures 6, 7, 10; USV figures 8, 9, 11; the bilinear check
-    /// plant has no track.
+    /// The names for a plant: ROV (and described vehicle) figures 6, 7, 10; USV figures 8,
+    /// 9, 11; the bilinear check plant has no track.
     pub fn of(plant: &PlantSpec) -> Self {
         match plant {
-            PlantSpec::Rov(_) => Self {
+            PlantSpec::Rov(_) | PlantSpec::Vehicle(_) => Self {
                 tracking: "fig6_tracking_mse",
                 track: Some("fig7_trajectory_3d"),
                 learning_rate: "fig10_learning_rate",

@@ -1246,6 +1246,7 @@ fn panel_letter(index: usize) -> char {
 fn paper_figure(scenario: &Scenario, rov: &str, usv: &str) -> String {
     let figure = match scenario.plant {
         PlantSpec::Rov(_) => rov,
+        PlantSpec::Vehicle(_) => "",
         PlantSpec::UsvPaper(_) | PlantSpec::Usv3Dof(_) => usv,
         PlantSpec::Bilinear(_) => "",
     };

@@ -19,7 +19,8 @@ use crate::plant::PlantSpec;
     deserialize = "T: Deserialize<'de>, I: Deserialize<'de>"
 ))]
 pub enum EventSpec<T = f64, I = usize> {
-    /// A constant ocean current from `time_s` on (ROV: NED, horizontal).
+    /// A constant ocean current from `time_s` on (ROV and described vehicles: NED,
+    /// horizontal).
     Current {
         /// Start, s.
         time_s: T,
@@ -36,8 +37,8 @@ pub enum EventSpec<T = f64, I = usize> {
         /// The force.
         force: Vec<T>,
     },
-    /// A payload change (mass and buoyancy step), ROV only: the paper's "payload
-    /// variation" (`umv_plant::PayloadChange`).
+    /// A payload change (mass and buoyancy step), ROV and described vehicles only: the
+    /// paper's "payload variation" (`umv_plant::PayloadChange`).
     Payload {
         /// Start, s.
         time_s: T,
@@ -50,8 +51,8 @@ pub enum EventSpec<T = f64, I = usize> {
         position_m: [f64; 3],
     },
     /// Thruster `thruster` (0-based) runs at `efficiency` of its thrust from `time_s` on
-    /// (0 = dead): the ROV's thrusters 0..=3, or the paper USV's thruster 0 (its Eq. 81
-    /// command is scaled).
+    /// (0 = dead): the ROV's thrusters 0..=3, a described vehicle's (its allocator is told),
+    /// or the paper USV's thruster 0 (its Eq. 81 command is scaled).
     ThrusterEfficiency {
         /// Start, s.
         time_s: T,
@@ -61,7 +62,8 @@ pub enum EventSpec<T = f64, I = usize> {
         efficiency: T,
     },
     /// Thruster `thruster` is stuck at `force_n` from `time_s` on: the ROV's thrusters
-    /// 0..=3 (N), or the paper USV's thruster 0 (`force_n` is then its Eq. 81 command).
+    /// 0..=3 or a described vehicle's (N), or the paper USV's thruster 0 (`force_n` is then
+    /// its Eq. 81 command).
     ThrusterStuck {
         /// Start, s.
         time_s: T,
@@ -254,7 +256,7 @@ impl EventSpec {
                 ),
             );
         }
-        let rov = matches!(plant, PlantSpec::Rov(_));
+        let rov = plant.is_underwater();
         let thrusters = plant.thrusters();
         let tracked = plant.tracked();
         let finite = |field: &str, v: f64| {
@@ -272,7 +274,7 @@ impl EventSpec {
                     "thruster",
                     format!(
                         "{thruster}: this plant has {thrusters} thrusters a fault can name \
-                         (the ROV's 0..=3, the paper USV's 0)"
+                         (0..{thrusters})"
                     ),
                 )
             }
@@ -284,7 +286,10 @@ impl EventSpec {
                 ..
             } => {
                 if !rov {
-                    return refuse("kind", "currents act on the ROV only");
+                    return refuse(
+                        "kind",
+                        "currents act on the ROV and described vehicles only",
+                    );
                 }
                 if !non_negative(*speed_mps) {
                     return refuse(
@@ -317,7 +322,10 @@ impl EventSpec {
                 ..
             } => {
                 if !rov {
-                    return refuse("kind", "payload changes apply to the ROV only");
+                    return refuse(
+                        "kind",
+                        "payload changes apply to the ROV and described vehicles only",
+                    );
                 }
                 finite("mass_kg", *mass_kg)?;
                 finite("buoyancy_n", *buoyancy_n)?;

@@ -42,6 +42,7 @@ pub use event::{EventSpec, IndexInterval, Interval};
 pub use field::FieldError;
 pub use plant::{
     BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec, UsvPaperSpec,
+    VehicleSpec,
 };
 pub use reference::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 pub use scenario::Scenario;

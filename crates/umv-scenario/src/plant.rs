@@ -1,9 +1,11 @@
 //! The vehicle of a scenario and how controllers command it.
 
-use serde::{Deserialize, Serialize};
-use umv_plant::{Usv3DofParams, UsvPaperParams};
+use std::path::Path;
 
-use crate::error::short;
+use serde::{Deserialize, Serialize};
+use umv_plant::{Dof, PlantError, Usv3DofParams, UsvPaperParams, VehicleDescription};
+
+use crate::error::{ScenarioError, short};
 use crate::field::{FieldError, non_negative, positive, refuse};
 
 /// Largest RK4 substep count a scenario may ask for.
@@ -17,6 +19,11 @@ pub enum PlantSpec {
     /// (X, Y, Z) in N, tracked outputs the NED position (x, y, z) in m; a shared auto-heading
     /// loop holds ψ = 0.
     Rov(RovSpec),
+    /// A 6-DOF vehicle described as data (`umv_plant::VehicleDescription`, from a vehicle
+    /// file or inline) through its allocator and thruster actuators, commanded as the ROV
+    /// is: body-frame demand (X, Y, Z) in N, tracked NED position (x, y, z) in m, the shared
+    /// auto-heading loop holding ψ = 0.
+    Vehicle(VehicleSpec),
     /// The paper's USV experiment model: commands (rudder δ in rad, thruster command),
     /// tracked outputs (ψ in rad, surge speed u in m/s).
     UsvPaper(UsvPaperSpec),
@@ -51,6 +58,193 @@ pub struct RovSpec {
 
 fn default_substeps() -> usize {
     1
+}
+
+/// A vehicle described as data: exactly one of `file` and `description`.
+///
+/// A scenario read by [`Scenario::from_toml`](crate::Scenario::from_toml) or
+/// [`Scenario::from_file`](crate::Scenario::from_file) has its vehicle file read, checked
+/// (errors name the vehicle file, its field and line) and put in `description`, with `file`
+/// cleared: a loaded scenario holds its vehicle inline, so that
+/// [`Scenario::to_toml`](crate::Scenario::to_toml) writes a self-contained file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// A vehicle file (TOML of a `VehicleDescription`, e.g. `vehicles/bluerov2_heavy.toml`),
+    /// relative to the scenario file's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The vehicle inline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<VehicleDescription>,
+    /// Replaces every thruster's limits by ±this, N (e.g. the realistic mode of a vehicle
+    /// written with unlimited thrusters); the description's own limits if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust_limit_n: Option<f64>,
+    /// The controllers' command limits on the body demand (X, Y, Z), N; if absent, the
+    /// largest demand the allocator meets on each axis alone (`umv_sim::axis_reach_n`),
+    /// which leaves no thrust for the heading loop at full demand.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demand_limits_n: Option<[f64; 3]>,
+    /// The shared auto-heading loop.
+    #[serde(default)]
+    pub heading: HeadingHold,
+}
+
+/// The DOFs a described vehicle must allocate: the controllers' demands X, Y, Z and the
+/// heading loop's N.
+const COMMANDED_DOFS: [Dof; 4] = [Dof::Surge, Dof::Sway, Dof::Heave, Dof::Yaw];
+
+impl VehicleSpec {
+    /// The vehicle as simulated: the description with `thrust_limit_n` applied.
+    ///
+    /// # Errors
+    ///
+    /// A [`FieldError`] naming `file` for a scenario whose vehicle file was never read
+    /// (one built in code, not loaded), or the spec itself if neither is given.
+    pub fn vehicle(&self) -> Result<VehicleDescription, FieldError> {
+        let Some(description) = &self.description else {
+            return match &self.file {
+                Some(file) => refuse(
+                    "file",
+                    format!(
+                        "`{file}` was not read: load the scenario with Scenario::from_file or from_toml"
+                    ),
+                ),
+                None => refuse("", "give a vehicle `file` or an inline `description`"),
+            };
+        };
+        let mut vehicle = description.clone();
+        if let Some(limit) = self.thrust_limit_n {
+            for thruster in &mut vehicle.thrusters {
+                thruster.min_force_n = -limit;
+                thruster.max_force_n = limit;
+            }
+        }
+        Ok(vehicle)
+    }
+
+    /// Reads the vehicle file, if one is named, into `description` (see the type's docs).
+    /// `scenario_file` is the scenario's path (the file's folder is where `file` is looked
+    /// up).
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Invalid`] naming `plant.file` of the scenario if both `file` and
+    /// `description` are given or the file cannot be read; naming the vehicle file, the field
+    /// and its line if the vehicle file is malformed or its vehicle invalid.
+    pub(crate) fn load(&mut self, scenario_file: &str) -> Result<(), ScenarioError> {
+        let Some(file) = &self.file else {
+            return Ok(());
+        };
+        if self.description.is_some() {
+            return Err(ScenarioError::invalid(
+                scenario_file,
+                "plant.file",
+                "give either a vehicle `file` or an inline `description`, not both",
+            ));
+        }
+        let folder = Path::new(scenario_file).parent().unwrap_or(Path::new(""));
+        let path = folder.join(file);
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|err| {
+            ScenarioError::invalid(scenario_file, "plant.file", format!("`{shown}`: {err}"))
+        })?;
+        let description: VehicleDescription = crate::parse::from_toml(&text, &shown)?;
+        check_description(&description).map_err(|err| ScenarioError::Invalid {
+            file: shown.clone(),
+            line_column: crate::parse::line_column_of(&text, &err.field),
+            field: err.field,
+            reason: err.reason,
+        })?;
+        self.description = Some(description);
+        self.file = None;
+        Ok(())
+    }
+
+    fn validate(&self) -> Result<(), FieldError> {
+        if self.file.is_some() && self.description.is_some() {
+            return refuse(
+                "file",
+                "give either a vehicle `file` or an inline `description`, not both",
+            );
+        }
+        let vehicle = self.vehicle()?;
+        if let Some(description) = &self.description {
+            check_description(description).map_err(|err| err.within("description"))?;
+        }
+        if let Some(limit) = self.thrust_limit_n {
+            if !positive(limit) {
+                return refuse(
+                    "thrust_limit_n",
+                    format!(
+                        "{} must be positive (omit it for the vehicle's own limits)",
+                        short(limit)
+                    ),
+                );
+            }
+            vehicle.validate().or_else(|err| {
+                refuse(
+                    "thrust_limit_n",
+                    format!("{}: {}", short(limit), reason(&err)),
+                )
+            })?;
+        }
+        if let Some(limits) = self.demand_limits_n {
+            for (i, l) in limits.iter().enumerate() {
+                if !positive(*l) {
+                    return refuse(
+                        format!("demand_limits_n[{i}]"),
+                        format!("{} must be finite and positive", short(*l)),
+                    );
+                }
+            }
+        }
+        check_heading(&self.heading)
+    }
+}
+
+/// Checks a description (`umv_plant::VehicleDescription::validate`) and that it allocates
+/// the DOFs the controllers and the heading loop command; fields are relative to it.
+fn check_description(description: &VehicleDescription) -> Result<(), FieldError> {
+    description.validate().map_err(|err| match err {
+        PlantError::InField { field, source } => FieldError::new(field, source.to_string()),
+        other => FieldError::new("", other.to_string()),
+    })?;
+    if let Some(dof) = COMMANDED_DOFS
+        .iter()
+        .find(|dof| !description.allocated_dofs.contains(dof))
+    {
+        return refuse(
+            "allocated_dofs",
+            format!(
+                "`{}` is not allocated: the controllers demand X, Y, Z and the heading \
+                 loop N, so surge, sway, heave and yaw must be",
+                format!("{dof:?}").to_lowercase()
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// A plant error's reason, without the field wrapper.
+fn reason(err: &PlantError) -> String {
+    match err {
+        PlantError::InField { field, source } => format!("`{field}`: {source}"),
+        other => other.to_string(),
+    }
+}
+
+fn check_heading(heading: &HeadingHold) -> Result<(), FieldError> {
+    for (name, gain) in [("kp", heading.kp), ("kd", heading.kd)] {
+        if !non_negative(gain) {
+            return refuse(
+                format!("heading.{name}"),
+                format!("{} must be finite and ≥ 0", short(gain)),
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The auto-heading PD loop every ROV controller shares: N = −k_p ψ − k_d ψ̇ (ψ_ref = 0).
@@ -105,17 +299,36 @@ impl PlantSpec {
     /// Number of tracked outputs (= number of commands).
     pub fn tracked(&self) -> usize {
         match self {
-            Self::Rov(_) => 3,
+            Self::Rov(_) | Self::Vehicle(_) => 3,
             Self::UsvPaper(_) | Self::Usv3Dof(_) | Self::Bilinear(_) => 2,
         }
     }
 
-    /// Number of thrusters a fault event may name: the ROV's four, the paper USV's one.
+    /// Whether the plant is a 6-DOF vehicle in water (the paper's ROV or a described
+    /// vehicle): what currents and payload changes act on.
+    pub fn is_underwater(&self) -> bool {
+        matches!(self, Self::Rov(_) | Self::Vehicle(_))
+    }
+
+    /// Number of thrusters a fault event may name: the ROV's four, a described vehicle's
+    /// (0 before its file is read), the paper USV's one.
     pub fn thrusters(&self) -> usize {
         match self {
             Self::Rov(_) => 4,
+            Self::Vehicle(vehicle) => vehicle
+                .description
+                .as_ref()
+                .map_or(0, |description| description.thrusters.len()),
             Self::UsvPaper(_) => 1,
             Self::Usv3Dof(_) | Self::Bilinear(_) => 0,
+        }
+    }
+
+    /// Reads a described vehicle's file (see [`VehicleSpec`]); other plants have none.
+    pub(crate) fn load(&mut self, scenario_file: &str) -> Result<(), ScenarioError> {
+        match self {
+            Self::Vehicle(vehicle) => vehicle.load(scenario_file),
+            _ => Ok(()),
         }
     }
 
@@ -123,7 +336,7 @@ impl PlantSpec {
     /// it takes one.
     pub fn force_dim(&self) -> Option<usize> {
         match self {
-            Self::Rov(_) => Some(6),
+            Self::Rov(_) | Self::Vehicle(_) => Some(6),
             Self::Usv3Dof(_) => Some(3),
             Self::UsvPaper(_) | Self::Bilinear(_) => None,
         }
@@ -145,14 +358,7 @@ impl PlantSpec {
         match self {
             Self::Rov(rov) => {
                 limit("thrust_limit_n", rov.thrust_limit_n)?;
-                for (name, gain) in [("kp", rov.heading.kp), ("kd", rov.heading.kd)] {
-                    if !non_negative(gain) {
-                        return refuse(
-                            format!("heading.{name}"),
-                            format!("{} must be finite and ≥ 0", short(gain)),
-                        );
-                    }
-                }
+                check_heading(&rov.heading)?;
                 check_substeps("substeps", rov.substeps)?;
                 if let Some(d) = rov.quadratic_yaw_damping.filter(|d| !non_negative(*d)) {
                     return refuse(
@@ -169,6 +375,7 @@ impl PlantSpec {
                     );
                 }
             }
+            Self::Vehicle(vehicle) => vehicle.validate()?,
             Self::UsvPaper(usv) => {
                 check_substeps("params.substeps", usv.params.substeps)?;
                 usv.params

@@ -73,13 +73,16 @@ impl Scenario {
         Self::from_toml(&text, &path.display().to_string())
     }
 
-    /// Parses and validates a scenario; `file` names it in errors.
+    /// Parses and validates a scenario; `file` names it in errors, and its folder is where
+    /// a vehicle file named by the plant is looked up (see [`VehicleSpec`](crate::VehicleSpec)).
     ///
     /// # Errors
     ///
-    /// [`ScenarioError::Invalid`] naming the file, the field and the reason.
+    /// [`ScenarioError::Invalid`] naming the file (the scenario's or the vehicle file's), the
+    /// field and the reason.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let scenario: Self = crate::parse::from_toml(text, file)?;
+        let mut scenario: Self = crate::parse::from_toml(text, file)?;
+        scenario.plant.load(file)?;
         scenario.validate().map_err(|err| ScenarioError::Invalid {
             file: file.to_string(),
             line_column: crate::parse::line_column_of(text, &err.field),

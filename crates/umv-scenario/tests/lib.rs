@@ -5,3 +5,4 @@ mod errors;
 mod shipped;
 mod support;
 mod sweep;
+mod vehicle;

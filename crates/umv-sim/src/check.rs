@@ -18,7 +18,7 @@ use crate::vehicle::Vehicle;
 pub fn check(scenario: &Scenario, file: &str) -> Result<(), SimError> {
     let vehicle = Vehicle::new(&scenario.plant, None).map_err(|err| {
         let field = match scenario.plant {
-            PlantSpec::Rov(_) => "plant",
+            PlantSpec::Rov(_) | PlantSpec::Vehicle(_) => "plant",
             _ => "plant.params",
         };
         ScenarioError::invalid(file, field, err.to_string())

@@ -6,7 +6,7 @@ use umv_control::{
     SlidingModeController, UModelController,
 };
 use umv_ident::fit_batch;
-use umv_scenario::{ControllerSpec, Initialisation, PlantSpec, Scenario, UModelSpec};
+use umv_scenario::{ControllerSpec, Initialisation, Scenario, UModelSpec};
 
 use crate::SimError;
 use crate::vehicle::Vehicle;
@@ -32,7 +32,7 @@ pub fn build(
 ) -> Result<BoxedController, SimError> {
     let h = scenario.sample_period_s;
     let limits = vehicle.command_limits(&scenario.plant)?;
-    let rov = matches!(scenario.plant, PlantSpec::Rov(_));
+    let rov = scenario.plant.is_underwater();
     Ok(match spec {
         ControllerSpec::Umodel(spec) => {
             Box::new(build_umodel(scenario, spec, vehicle, limits, seed)?)

@@ -36,7 +36,9 @@ pub use harness::{RunOptions, observe, run_loop, simulate};
 pub use observer::{Observer, Progress, RunShape, Sample};
 pub use record::Record;
 pub use reference::Reference;
-pub use vehicle::{MAX_MEASURED, RovVehicle, Vehicle, rov_demand_limits};
+pub use vehicle::{
+    MAX_MEASURED, RovVehicle, SUPPORTED_THRUSTER_COUNTS, Vehicle, axis_reach_n, rov_demand_limits,
+};
 
 /// The README's example, compiled and run as a doctest so it cannot rot.
 #[doc = include_str!("../../../README.md")]

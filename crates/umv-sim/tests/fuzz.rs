@@ -558,12 +558,14 @@ proptest! {
     }
 }
 
-/// The error a scenario text gets, checked to be `ScenarioError::Invalid` when there is one.
-fn scenario_error(text: &str) -> Result<Option<String>, TestCaseError> {
-    match Scenario::from_toml(text, "fuzz.toml") {
+/// The error a scenario text read as `file` gets (a shipped file's own path, so that a
+/// vehicle file it names is found), checked to be `ScenarioError::Invalid` naming `file`
+/// when there is one.
+fn scenario_error(text: &str, file: &str) -> Result<Option<String>, TestCaseError> {
+    match Scenario::from_toml(text, file) {
         Ok(_) => Ok(None),
-        Err(ScenarioError::Invalid { file, field, .. }) => {
-            prop_assert_eq!(file, "fuzz.toml");
+        Err(ScenarioError::Invalid { file: named, field, .. }) => {
+            prop_assert_eq!(named, file);
             Ok(Some(field))
         }
         Err(other) => Err(TestCaseError::fail(format!(
@@ -682,7 +684,7 @@ proptest! {
     /// Hostile files 1: any text.
     #[test]
     fn arbitrary_text_never_panics_and_gets_a_scenario_error(text in ".{0,600}") {
-        scenario_error(&text)?;
+        scenario_error(&text, "fuzz.toml")?;
     }
 
     /// Hostile files 2: a shipped file with a stretch of it overwritten by TOML-ish noise.
@@ -693,7 +695,7 @@ proptest! {
         noise in "[\\[\\]{}=\",.0-9eE+\\-naif# \\n]{1,12}",
     ) {
         let files = support::shipped();
-        let text = &files[file.index(files.len())].1;
+        let (path, text) = &files[file.index(files.len())];
         let mut cut = at.index(text.len());
         while !text.is_char_boundary(cut) {
             cut -= 1;
@@ -703,7 +705,7 @@ proptest! {
             end -= 1;
         }
         let corrupted = format!("{}{noise}{}", &text[..cut], &text[end..]);
-        scenario_error(&corrupted)?;
+        scenario_error(&corrupted, path)?;
     }
 
     /// Hostile files 3: structurally valid TOML, one value replaced by an extreme one; the
@@ -715,14 +717,14 @@ proptest! {
         value in extreme(),
     ) {
         let files = support::shipped();
-        let text = &files[file.index(files.len())].1;
+        let (file, text) = &files[file.index(files.len())];
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
         leaves(&document, "", &mut paths);
         let path = paths[leaf.index(paths.len())].clone();
         *at(&mut document, &path) = value.clone();
         let mutated = toml::to_string(&document).expect("serialises");
-        if let Some(field) = scenario_error(&mutated)? {
+        if let Some(field) = scenario_error(&mutated, file)? {
             prop_assert!(
                 names(&field, &path),
                 "{path} = {value:?}: the error names `{field}`"
@@ -744,14 +746,14 @@ proptest! {
         value in extreme(),
     ) {
         let files = support::shipped();
-        let text = &files[file.index(files.len())].1;
+        let (file, text) = &files[file.index(files.len())];
         let mut document: toml::Value = toml::from_str(text).expect("shipped TOML");
         let mut paths = Vec::new();
         leaves(&document, "", &mut paths);
         let path = paths[leaf.index(paths.len())].clone();
         *at(&mut document, &path) = value;
         let mutated = toml::to_string(&document).expect("serialises");
-        let Ok(mut scenario) = Scenario::from_toml(&mutated, "fuzz.toml") else {
+        let Ok(mut scenario) = Scenario::from_toml(&mutated, file) else {
             return Ok(());
         };
         scenario.duration_s = scenario.duration_s.min(1.0).max(scenario.sample_period_s);

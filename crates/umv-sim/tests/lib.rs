@@ -6,3 +6,4 @@ mod metrics;
 mod reproduction;
 mod support;
 mod sweep;
+mod vehicle;
