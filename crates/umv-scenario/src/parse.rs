@@ -33,6 +33,8 @@ pub(crate) fn from_toml<T: DeserializeOwned>(text: &str, file: &str) -> Result<T
             .and_then(|rest| rest.split('`').next());
         let field = match key {
             Some(key) if path.is_empty() => key.to_string(),
+            // The path may already end with the key (an unknown key of a vehicle file).
+            Some(key) if path == key || path.ends_with(&format!(".{key}")) => path,
             Some(key) => format!("{path}.{key}"),
             None => path,
         };

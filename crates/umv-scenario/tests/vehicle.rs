@@ -199,10 +199,14 @@ fn overrides_and_faults_are_checked_against_the_vehicle() {
         "{BLUEROV2}\ndemand_limits_n = [40.0, 0.0, 80.0]"
     )));
     assert_eq!(field, "plant.demand_limits_n[1]");
-    let (_, field, _) = refusal(&with_plant(&format!(
-        "{BLUEROV2}\ndescription = {{ name = \"x\" }}"
-    )));
+    let both = inline_bluerov2(|text| text).replacen(
+        "kind = \"vehicle\"",
+        &format!("kind = \"vehicle\"\n{BLUEROV2}"),
+        1,
+    );
+    let (_, field, reason) = refusal(&both);
     assert_eq!(field, "plant.file");
+    assert!(reason.contains("not both"), "{reason}");
     // Thruster 7 exists, 8 does not.
     let fault = |thruster: usize| {
         with_plant(BLUEROV2).replacen(
