@@ -8,21 +8,17 @@ use umv_sim::{Record, RunOptions, Vehicle, axis_reach_n, rov_demand_limits, simu
 
 use crate::support::text;
 
-/// The shipped scenario `file` shortened to `duration_s`, with its `[plant]` table replaced
-/// by `plant` (TOML lines), parsed as if it lay in `scenarios/`.
+/// The shipped scenario `file` with its `[plant]` table replaced by `plant` (TOML lines),
+/// parsed as if it lay in `scenarios/`, and its runs cut to `duration_s`.
 fn variant(file: &str, plant: &str, duration_s: f64) -> Scenario {
     let original = text(file);
     let start = original.find("[plant]\n").expect("a [plant] table");
     let end = start + original[start..].find("\n\n").expect("the table ends");
-    let mut replaced = format!("{}[plant]\n{plant}{}", &original[..start], &original[end..]);
-    let duration = replaced
-        .lines()
-        .find(|line| line.starts_with("duration_s = "))
-        .expect("a duration")
-        .to_string();
-    replaced = replaced.replacen(&duration, &format!("duration_s = {duration_s:?}"), 1);
+    let replaced = format!("{}[plant]\n{plant}{}", &original[..start], &original[end..]);
     let path = format!("{}/../../scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
-    Scenario::from_toml(&replaced, &path).unwrap_or_else(|err| panic!("{err}"))
+    let mut scenario = Scenario::from_toml(&replaced, &path).unwrap_or_else(|err| panic!("{err}"));
+    scenario.duration_s = duration_s;
+    scenario
 }
 
 /// The built-in ROV form and the described form of scenario `file` (with `limit`, N).
