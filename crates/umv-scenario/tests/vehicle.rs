@@ -77,8 +77,8 @@ fn inline_bluerov2(edit: impl Fn(String) -> String) -> String {
 
 #[test]
 fn a_vehicle_file_is_read_relative_to_the_scenario_and_held_inline() {
-    let scenario =
-        Scenario::from_toml(&with_plant(BLUEROV2), &scenario_path()).unwrap_or_else(|e| panic!("{e}"));
+    let scenario = Scenario::from_toml(&with_plant(BLUEROV2), &scenario_path())
+        .unwrap_or_else(|e| panic!("{e}"));
     let PlantSpec::Vehicle(spec) = &scenario.plant else {
         panic!("a vehicle")
     };
@@ -138,9 +138,19 @@ fn a_bad_vehicle_file_names_the_vehicle_file_its_field_and_line() {
             "-141",
         ),
         // A mass matrix that is not positive definite.
-        ("mass_kg = 13.5", "mass_kg = -13.5", "rigid_body.mass_kg", "-13.5"),
+        (
+            "mass_kg = 13.5",
+            "mass_kg = -13.5",
+            "rigid_body.mass_kg",
+            "-13.5",
+        ),
         // An unknown key, with its line.
-        ("substeps = 1", "substeps = 1\nspin = 2", "spin", "unknown field"),
+        (
+            "substeps = 1",
+            "substeps = 1\nspin = 2",
+            "spin",
+            "unknown field",
+        ),
     ];
     for (i, (from, to, expected_field, expected_reason)) in cases.into_iter().enumerate() {
         assert!(original.contains(from), "{from}");
@@ -170,7 +180,10 @@ fn a_bad_vehicle_file_names_the_vehicle_file_its_field_and_line() {
 fn an_inline_vehicle_is_checked_under_plant_description() {
     // The vertical thrusters turned horizontal: nothing produces heave.
     let text = inline_bluerov2(|text| {
-        text.replace("direction = [0.0, 0.0, -1.0]", "direction = [1.0, 0.0, 0.0]")
+        text.replace(
+            "direction = [0.0, 0.0, -1.0]",
+            "direction = [1.0, 0.0, 0.0]",
+        )
     });
     let (_, field, reason) = refusal(&text);
     assert_eq!(field, "plant.description.allocated_dofs", "{reason}");

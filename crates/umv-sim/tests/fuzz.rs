@@ -564,7 +564,9 @@ proptest! {
 fn scenario_error(text: &str, file: &str) -> Result<Option<String>, TestCaseError> {
     match Scenario::from_toml(text, file) {
         Ok(_) => Ok(None),
-        Err(ScenarioError::Invalid { file: named, field, .. }) => {
+        Err(ScenarioError::Invalid {
+            file: named, field, ..
+        }) => {
             prop_assert_eq!(named, file);
             Ok(Some(field))
         }

@@ -185,7 +185,11 @@ fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
                 sign(3) * 5.0,
             );
             let allocation = rov.allocator().allocate(&demand).expect("finite");
-            assert!(allocation.is_met(), "{file}: {demand:?}: {:?}", allocation.unmet);
+            assert!(
+                allocation.is_met(),
+                "{file}: {demand:?}: {:?}",
+                allocation.unmet
+            );
             assert!(allocation.forces_n.amax() <= 30.0);
         }
         let beyond = rov
