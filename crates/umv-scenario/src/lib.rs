@@ -41,8 +41,8 @@ pub use error::{ScenarioError, short};
 pub use event::{EventSpec, IndexInterval, Interval};
 pub use field::FieldError;
 pub use plant::{
-    BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec, UsvPaperSpec,
-    VehicleSpec,
+    AttitudeHold, BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec,
+    UsvPaperSpec, VehicleSpec,
 };
 pub use reference::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 pub use scenario::Scenario;

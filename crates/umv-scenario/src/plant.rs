@@ -89,6 +89,22 @@ pub struct VehicleSpec {
     /// The shared auto-heading loop.
     #[serde(default)]
     pub heading: HeadingHold,
+    /// A loop holding roll and pitch at zero, for a vehicle that allocates them (none if
+    /// absent: the thrusters then only cancel their own roll and pitch moments, and the
+    /// hydrodynamic ones are left to the restoring moment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeHold>,
+}
+
+/// The roll and pitch PD loop of a described vehicle: K = −k_p φ − k_d p,
+/// M = −k_p θ − k_d q (φ_ref = θ_ref = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeHold {
+    /// k_p, N·m/rad.
+    pub kp: f64,
+    /// k_d, N·m·s/rad.
+    pub kd: f64,
 }
 
 /// The DOFs a described vehicle must allocate: the controllers' demands X, Y, Z and the
@@ -200,7 +216,10 @@ impl VehicleSpec {
                 }
             }
         }
-        check_heading(&self.heading)
+        if let Some(attitude) = &self.attitude {
+            check_gains("attitude", attitude.kp, attitude.kd)?;
+        }
+        check_gains("heading", self.heading.kp, self.heading.kd)
     }
 }
 
@@ -235,11 +254,12 @@ fn reason(err: &PlantError) -> String {
     }
 }
 
-fn check_heading(heading: &HeadingHold) -> Result<(), FieldError> {
-    for (name, gain) in [("kp", heading.kp), ("kd", heading.kd)] {
+/// PD gains k_p, k_d of the loop `prefix`: finite and ≥ 0.
+fn check_gains(prefix: &str, kp: f64, kd: f64) -> Result<(), FieldError> {
+    for (name, gain) in [("kp", kp), ("kd", kd)] {
         if !non_negative(gain) {
             return refuse(
-                format!("heading.{name}"),
+                format!("{prefix}.{name}"),
                 format!("{} must be finite and ≥ 0", short(gain)),
             );
         }
@@ -358,7 +378,7 @@ impl PlantSpec {
         match self {
             Self::Rov(rov) => {
                 limit("thrust_limit_n", rov.thrust_limit_n)?;
-                check_heading(&rov.heading)?;
+                check_gains("heading", rov.heading.kp, rov.heading.kd)?;
                 check_substeps("substeps", rov.substeps)?;
                 if let Some(d) = rov.quadratic_yaw_damping.filter(|d| !non_negative(*d)) {
                     return refuse(

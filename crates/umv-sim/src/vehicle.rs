@@ -8,7 +8,7 @@ use umv_plant::{
     ActuatorParams, Allocator, Bilinear, PayloadChange, Plant, Rov, RovParams, RovUncertainty,
     ThrusterActuators, Usv3Dof, UsvPaper, VehicleDescription,
 };
-use umv_scenario::{EventSpec, HeadingHold, PlantSpec, RovSpec, VehicleSpec};
+use umv_scenario::{AttitudeHold, EventSpec, HeadingHold, PlantSpec, RovSpec, VehicleSpec};
 
 use crate::SimError;
 
@@ -52,9 +52,9 @@ pub enum Vehicle {
 /// A 6-DOF vehicle with `M` thrusters: the model, its allocator, its thruster actuators,
 /// the auto-heading loop and the thruster faults.
 ///
-/// At each sample the body demand (X, Y, Z) of the controller and the heading loop's
-/// N = −k_p ψ − k_d r (with zero roll and pitch moments where those are allocated) go to
-/// the allocator, whose forces the actuators turn into their inputs (through each thrust
+/// At each sample the body demand (X, Y, Z) of the controller, the heading loop's
+/// N = −k_p ψ − k_d r and the attitude loop's roll and pitch moments (zero without one) go
+/// to the allocator, whose forces the actuators turn into their inputs (through each thrust
 /// curve's inverse) and deliver (lag, limits); a stuck thruster delivers its stuck force.
 #[derive(Debug, Clone)]
 pub struct RovVehicle<const M: usize = 4> {
@@ -62,6 +62,8 @@ pub struct RovVehicle<const M: usize = 4> {
     allocator: Allocator<M>,
     actuators: ThrusterActuators<M>,
     heading: HeadingHold,
+    /// The roll and pitch loop, if any.
+    attitude: Option<AttitudeHold>,
     /// The controllers' command limits on (X, Y, Z), N.
     demand_limits_n: [f64; 3],
     /// Whether declared thruster faults are told to the allocator (described vehicles) or
@@ -335,6 +337,7 @@ impl RovVehicle {
             allocator: Allocator::paper_rov(thrust_limit_n)?,
             actuators: ThrusterActuators::new([ActuatorParams::ideal(thrust_limit_n); 4])?,
             heading: spec.heading,
+            attitude: None,
             demand_limits_n: rov_demand_limits(thrust_limit_n),
             declare_faults: false,
             stuck: [None; 4],
@@ -368,6 +371,7 @@ impl<const M: usize> RovVehicle<M> {
             actuators: description.actuators::<M>()?,
             allocator,
             heading: spec.heading,
+            attitude: spec.attitude,
             demand_limits_n,
             declare_faults: true,
             stuck: [None; M],
@@ -402,7 +406,19 @@ impl<const M: usize> Underwater for RovVehicle<M> {
         // Auto-heading: N = −k_p ψ − k_d r, ψ wrapped to (−π, π].
         let psi = y[5];
         let yaw_moment = -self.heading.kp * psi - self.heading.kd * y[11];
-        let mut demand = Vector6::new(command[0], command[1], command[2], 0.0, 0.0, yaw_moment);
+        // Roll and pitch hold: K = −k_p φ − k_d p, M = −k_p θ − k_d q (ignored by an
+        // allocator that does not allocate them).
+        let (roll_moment, pitch_moment) = self.attitude.map_or((0.0, 0.0), |a| {
+            (-a.kp * y[3] - a.kd * y[9], -a.kp * y[4] - a.kd * y[10])
+        });
+        let mut demand = Vector6::new(
+            command[0],
+            command[1],
+            command[2],
+            roll_moment,
+            pitch_moment,
+            yaw_moment,
+        );
         if self.declare_faults {
             // The stuck thrusters' known forces are part of what the vehicle gets: the
             // others make up the rest.

@@ -162,8 +162,12 @@ fn declared_thruster_faults_reach_the_allocator() {
 }
 
 /// The BlueROV2 scenarios' command box: every corner, with a yaw moment of ±5 N·m for the
-/// heading loop on top, is met by the allocator within the T200 limits; well beyond the
-/// box it is not.
+/// heading loop and roll and pitch moments of ±1 N·m for the attitude loop on top, is met by
+/// the allocator within the T200 limits; well beyond the box it is not.
+///
+/// The attitude margin is what the vertical thrusters leave at Z = ±80 N: with
+/// Σf = ∓80 N and every |f| ≤ 30 N the pair at x = ±0.12 m gives at most 0.12 · 40 = 4.8 N·m
+/// of pitch, of which 0.085 m · 40 N = 3.4 N·m cancels the horizontal thrusters' own moment.
 #[test]
 fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
     for file in ["bluerov2_mission.toml", "bluerov2_current.toml"] {
@@ -174,14 +178,14 @@ fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
         let Vehicle::Rov8(rov) = &vehicle else {
             panic!("eight thrusters")
         };
-        for corner in 0..16 {
+        for corner in 0..64 {
             let sign = |bit: usize| if corner & (1 << bit) == 0 { 1.0 } else { -1.0 };
             let demand = Vector6::new(
                 sign(0) * 40.0,
                 sign(1) * 40.0,
                 sign(2) * 80.0,
-                0.0,
-                0.0,
+                sign(4) * 1.0,
+                sign(5) * 1.0,
                 sign(3) * 5.0,
             );
             let allocation = rov.allocator().allocate(&demand).expect("finite");
@@ -197,5 +201,43 @@ fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
             .allocate(&Vector6::new(60.0, 60.0, 0.0, 0.0, 0.0, 0.0))
             .expect("finite");
         assert!(!beyond.is_met());
+    }
+}
+
+/// The whole thruster chain of the simulated BlueROV2 Heavy (allocator, T200 curve inverse,
+/// T200 curve, plant) under a constant surge demand X with the net weight W − B cancelled
+/// and the heading held: the surge speed settles at the root of the damping law
+/// X = d_l u + d_q u|u| (d_l = 13.7 N·s/m, d_q = 141 N·s²/m²), with no other motion.
+#[test]
+fn bluerov2_steady_surge_speed_through_the_thrusters() {
+    let scenario = crate::support::scenario("bluerov2_mission.toml");
+    let umv_scenario::PlantSpec::Vehicle(spec) = &scenario.plant else {
+        panic!("a described vehicle")
+    };
+    let description = spec.description.as_ref().expect("read");
+    let net_weight = description.weight_n - description.buoyancy_n;
+    for surge in [15.0, -30.0] {
+        let mut vehicle = Vehicle::new(&scenario.plant, None).expect("builds");
+        for _ in 0..3000 {
+            let saturated = vehicle
+                .step(0.01, &[surge, 0.0, -net_weight])
+                .expect("finite");
+            assert!(!saturated);
+        }
+        let (d_l, d_q) = (13.7, 141.0);
+        let x: f64 = surge;
+        let expected = x.signum() * (-d_l + (d_l * d_l + 4.0 * d_q * x.abs()).sqrt()) / (2.0 * d_q);
+        let Vehicle::Rov8(rov) = &vehicle else {
+            panic!("eight thrusters")
+        };
+        let nu = rov.rov().velocity_body();
+        assert!(
+            (nu[0] - expected).abs() < 1e-8,
+            "u = {} vs {expected}",
+            nu[0]
+        );
+        for (i, v) in nu.iter().enumerate().skip(1) {
+            assert!(v.abs() < 1e-8, "ν[{i}] = {v}");
+        }
     }
 }
