@@ -23,7 +23,7 @@ pub enum PlantSpec {
     /// file or inline) through its allocator and thruster actuators, commanded as the ROV
     /// is: body-frame demand (X, Y, Z) in N, tracked NED position (x, y, z) in m, the shared
     /// auto-heading loop holding ψ = 0.
-    Vehicle(VehicleSpec),
+    Vehicle(Box<VehicleSpec>),
     /// The paper's USV experiment model: commands (rudder δ in rad, thruster command),
     /// tracked outputs (ψ in rad, surge speed u in m/s).
     UsvPaper(UsvPaperSpec),

@@ -102,7 +102,10 @@ fn default_command_limits_are_the_allocators_reach() {
     let Vehicle::Rov(rov) = &vehicle else {
         panic!("four thrusters")
     };
-    let expected = [100.0, 2.0 * 0.7071 * 50.0, 2.0 * 0.7071 * 50.0];
+    // Table 2 prints 0.7071, not 1/√2: the described paper ROV keeps the paper's number.
+    #[allow(clippy::approx_constant)]
+    let cos_45 = 0.7071;
+    let expected = [100.0, 2.0 * cos_45 * 50.0, 2.0 * cos_45 * 50.0];
     for (axis, e) in expected.iter().enumerate() {
         let reach = axis_reach_n(rov.allocator(), axis);
         assert!((reach - e).abs() < 1e-6 * e, "axis {axis}: {reach} vs {e}");
