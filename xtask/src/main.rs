@@ -5,7 +5,8 @@
 //!   property tests again at a high case count. Stops at the first failing step and ends
 //!   with one summary line counting test passes and failures.
 //! - `docs`: builds the rustdoc and regenerates the documents that come from runs
-//!   (docs/REPRODUCTION.md, the report of `umv reproduce`).
+//!   (docs/REPRODUCTION.md, the report of `umv reproduce`; docs/BLUEROV2.md, that of
+//!   `umv report` on the BlueROV2 scenarios).
 //! - `bench`: runs every criterion benchmark and prints a table of medians.
 //! - `mutants`: mutation testing with cargo-mutants (`cargo install cargo-mutants
 //!   --locked`) of umv-ident, umv-inverse and the U-model's IMC step, one job at a time.
@@ -178,6 +179,27 @@ fn docs() -> Result<()> {
             "results",
             "--docs",
             "docs/REPRODUCTION.md",
+        ],
+        &[],
+    )?;
+    step(
+        &root,
+        "BlueROV2 report (docs/BLUEROV2.md)",
+        &[
+            "run",
+            "--release",
+            "-p",
+            "umv-cli",
+            "--",
+            "report",
+            "scenarios/bluerov2_mission.toml",
+            "scenarios/bluerov2_current.toml",
+            "--title",
+            "BlueROV2 Heavy missions",
+            "--out",
+            "results/bluerov2",
+            "--docs",
+            "docs/BLUEROV2.md",
         ],
         &[],
     )

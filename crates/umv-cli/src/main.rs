@@ -72,6 +72,30 @@ enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Run every controller of the given scenarios with their floors, and write their time
+    /// series, figures and a report of their tables and commands (as `reproduce` does for
+    /// the paper's experiments).
+    ///
+    /// Example: `umv report scenarios/bluerov2_mission.toml scenarios/bluerov2_current.toml
+    /// --title "BlueROV2 Heavy missions" --out results/bluerov2 --docs docs/BLUEROV2.md`
+    Report {
+        /// The scenario files.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// The report's title.
+        #[arg(long, default_value = "Scenario report")]
+        title: String,
+        /// Folder the results are written to (the report as REPORT.md).
+        #[arg(long)]
+        out: PathBuf,
+        /// Skip the SVG figures.
+        #[arg(long)]
+        no_plots: bool,
+        /// Also write the report to this file with its figure links pointing into the
+        /// results folder.
+        #[arg(long)]
+        docs: Option<PathBuf>,
+    },
     /// Monte Carlo robustness sweep over the parameter uncertainty and faults of a
     /// scenario's `[sweep]` table, on every core; writes per-run CSV, the aggregate per
     /// controller (printed too), the breakdown per fault and box plots.
@@ -255,7 +279,70 @@ fn execute(command: Command) -> Result<()> {
         } => tune(&scenario, &controller, budget),
         Command::Sweep(args) => sweep(args),
         Command::Compare { scenario } => compare(&scenario),
+        Command::Report {
+            scenarios,
+            title,
+            out,
+            no_plots,
+            docs,
+        } => report(&scenarios, &title, &out, no_plots, docs.as_deref()),
     }
+}
+
+/// `umv report`: every controller of each scenario with its floor, the files and the report.
+fn report(
+    scenarios: &[PathBuf],
+    title: &str,
+    out: &Path,
+    no_plots: bool,
+    docs: Option<&Path>,
+) -> Result<()> {
+    // Every file is loaded and checked before anything runs.
+    let loaded = scenarios
+        .iter()
+        .map(|path| Ok((load(path)?, path.display().to_string().replace('\\', "/"))))
+        .collect::<Result<Vec<_>>>()?;
+    let experiments = loaded
+        .into_iter()
+        .map(|(scenario, file)| {
+            umv_sim::reproduction::run_experiment(scenario, &file)
+                .with_context(|| format!("running {file}"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let reproduction = umv_sim::reproduction::Reproduction { experiments };
+    let mut written = umv_report::figures::write_runs(&reproduction, out, !no_plots)?;
+    let files: Vec<String> = scenarios
+        .iter()
+        .map(|p| p.display().to_string().replace('\\', "/"))
+        .collect();
+    let command = |docs: Option<&Path>| {
+        let mut command = format!(
+            "cargo run --release -- report {} --title \"{title}\" --out {}",
+            files.join(" "),
+            out.display()
+        );
+        if let Some(docs) = docs {
+            command.push_str(&format!(" --docs {}", docs.display()));
+        }
+        command
+    };
+    let markdown = |prefix: &str| {
+        umv_report::report::scenarios_markdown(title, &command(docs), &reproduction, prefix)
+    };
+    let main = out.join("REPORT.md");
+    umv_report::output::write_atomic(&main, markdown("").as_bytes())?;
+    written.push(main);
+    if let Some(docs) = docs {
+        let prefix = relative_prefix(docs, out)?;
+        umv_report::output::write_atomic(docs, markdown(&prefix).as_bytes())?;
+    }
+    println!(
+        "{} scenarios; {} files written to {}",
+        scenarios.len(),
+        written.len(),
+        out.display()
+    );
+    Ok(())
 }
 
 /// `umv reproduce`: every experiment of the paper, its files, and the report.

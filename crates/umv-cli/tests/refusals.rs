@@ -138,3 +138,20 @@ fn shards_of_different_sweeps_do_not_merge() {
         "{stderr}"
     );
 }
+
+/// `umv report` loads every scenario before it runs any: a missing second file is named and
+/// nothing is written.
+#[test]
+fn a_report_with_a_missing_scenario_is_refused_before_running() {
+    let out = tempfile::tempdir().expect("a folder");
+    let folder = out.path().join("report");
+    let stderr = refused(&[
+        "report",
+        "scenarios/bluerov2_mission.toml",
+        "scenarios/no_such_scenario.toml",
+        "--out",
+        path_str(&folder),
+    ]);
+    assert!(stderr.contains("no_such_scenario.toml"), "{stderr}");
+    assert!(!folder.exists());
+}

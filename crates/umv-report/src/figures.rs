@@ -47,13 +47,31 @@ struct TableJson<'a> {
 }
 
 /// Writes everything into `out`: per experiment a folder with one CSV per run and the
-/// figures (when `plots`), plus `summary.json` and `REPORT.md` at the top. Returns the
-/// files written.
+/// figures (when `plots`), plus `summary.json` and `REPORT.md` (the reproduction report) at
+/// the top. Returns the files written.
 ///
 /// # Errors
 ///
 /// [`ReportError::Io`] or [`ReportError::Output`] naming the file.
 pub fn write(
+    reproduction: &Reproduction,
+    out: &Path,
+    with_plots: bool,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut written = write_runs(reproduction, out, with_plots)?;
+    let report = out.join("REPORT.md");
+    write_atomic(&report, report_markdown(reproduction, "").as_bytes())?;
+    written.push(report);
+    Ok(written)
+}
+
+/// Writes per experiment a folder with one CSV per run and the figures (when `plots`), and
+/// `summary.json` at the top of `out`. Returns the files written.
+///
+/// # Errors
+///
+/// [`ReportError::Io`] or [`ReportError::Output`] naming the file.
+pub fn write_runs(
     reproduction: &Reproduction,
     out: &Path,
     with_plots: bool,
@@ -115,9 +133,6 @@ pub fn write(
     let summary = out.join("summary.json");
     write_atomic(&summary, &json(&summaries)?)?;
     written.push(summary);
-    let report = out.join("REPORT.md");
-    write_atomic(&report, report_markdown(reproduction, "").as_bytes())?;
-    written.push(report);
     Ok(written)
 }
 

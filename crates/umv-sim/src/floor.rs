@@ -9,7 +9,8 @@
 //! vehicle stops exactly on the target. The floor is optimistic for the 3-D run: each axis
 //! is given its full demand limit on its own, while sway and heave share thrusters 3 and 4.
 
-use umv_plant::RovParams;
+use nalgebra::Matrix6;
+use umv_plant::{Damping, PlantError, RovParams, VehicleDescription};
 
 use crate::metrics;
 use crate::observer::{Observer, RunShape};
@@ -34,10 +35,46 @@ impl Axis {
     /// Axis `index` (0 surge, 1 sway, 2 heave) of the paper's ROV with the given force limit.
     pub fn paper_rov(index: usize, max_force_n: f64) -> Self {
         let params = RovParams::paper();
+        Self::of(
+            &params.rigid_body_mass,
+            &params.added_mass,
+            &params.damping,
+            index,
+            max_force_n,
+        )
+    }
+
+    /// Axis `index` (0 surge, 1 sway, 2 heave) of a described vehicle with the given force
+    /// limit: the diagonal entries of its M_RB, M_A and damping.
+    ///
+    /// # Errors
+    ///
+    /// [`PlantError`] when the description's mass or damping is invalid.
+    pub fn described(
+        description: &VehicleDescription,
+        index: usize,
+        max_force_n: f64,
+    ) -> Result<Self, PlantError> {
+        Ok(Self::of(
+            &description.rigid_body_mass()?,
+            &description.added_mass()?,
+            &description.damping()?,
+            index,
+            max_force_n,
+        ))
+    }
+
+    fn of(
+        rigid_body_mass: &Matrix6<f64>,
+        added_mass: &Matrix6<f64>,
+        damping: &Damping,
+        index: usize,
+        max_force_n: f64,
+    ) -> Self {
         Self {
-            mass_kg: params.rigid_body_mass[(index, index)] + params.added_mass[(index, index)],
-            linear_damping: params.damping.linear[(index, index)],
-            quadratic_damping: params.damping.quadratic[index],
+            mass_kg: rigid_body_mass[(index, index)] + added_mass[(index, index)],
+            linear_damping: damping.linear[(index, index)],
+            quadratic_damping: damping.quadratic[index],
             max_force_n,
         }
     }
@@ -127,9 +164,9 @@ impl Axis {
     }
 }
 
-/// The floor of each cell of `table` (`[window][channel]` MSE) for the ROV scenario, the axes
-/// limited to `max_force_n` (per tracked channel).
-pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) -> Cells {
+/// The floor of each cell of `table` (`[window][channel]` MSE) for a 6-DOF vehicle scenario,
+/// tracked channel i moving as `axes[i]` alone.
+pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis]) -> Cells {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
     let reference = Reference::new(&scenario.reference);
@@ -151,7 +188,7 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, max_force_n: &[f64]) ->
     }
     let mut outputs = vec![vec![0.0; samples]; tracked];
     for (i, output) in outputs.iter_mut().enumerate() {
-        let axis = Axis::paper_rov(i, max_force_n[i]);
+        let axis = axes[i];
         let mut previous = 0.0;
         let mut starts: Vec<f64> = vec![0.0];
         starts.extend_from_slice(reference.step_times(i));

@@ -8,9 +8,10 @@ use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
 use crate::compare::{Comparison, compare};
-use crate::floor::{rov_floor, zero_floor_table};
+use crate::floor::{Axis, rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
-use crate::vehicle::rov_demand_limits;
+use crate::vehicle::{Vehicle, description_of, rov_demand_limits};
+use umv_control::UNLIMITED_BOUND;
 
 /// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
 /// (file name, contents). The paper's two experiments in its mode and the realistic one,
@@ -49,6 +50,39 @@ fn eq81_zero() -> f64 {
         .iter()
         .map(|z| z.re)
         .fold(f64::NAN, f64::max)
+}
+
+/// The axes of a thrust-limited 6-DOF vehicle's floor, each with its command limit (None
+/// for another plant, or for unlimited thrusters): Table 2's for the paper's ROV; a described
+/// vehicle's own mass and damping, heave with |W − B| added to its limit (the net weight
+/// helps one way: the floor stays below what either direction allows).
+///
+/// # Errors
+///
+/// As [`Vehicle::new`] and [`Vehicle::command_limits`].
+fn floor_axes(scenario: &Scenario) -> Result<Option<Vec<Axis>>, SimError> {
+    match &scenario.plant {
+        PlantSpec::Rov(rov) => Ok(rov.thrust_limit_n.map(|limit| {
+            let limits = rov_demand_limits(limit);
+            (0..3).map(|i| Axis::paper_rov(i, limits[i])).collect()
+        })),
+        PlantSpec::Vehicle(spec) => {
+            let limits = Vehicle::new(&scenario.plant, None)?.command_limits(&scenario.plant)?;
+            if limits.upper().iter().any(|l| *l >= UNLIMITED_BOUND) {
+                return Ok(None);
+            }
+            let description = description_of(spec)?;
+            let net_weight = (description.weight_n - description.buoyancy_n).abs();
+            (0..3)
+                .map(|i| {
+                    let extra = if i == 2 { net_weight } else { 0.0 };
+                    Ok(Axis::described(&description, i, limits.upper()[i] + extra)?)
+                })
+                .collect::<Result<Vec<_>, SimError>>()
+                .map(Some)
+        }
+        _ => Ok(None),
+    }
 }
 
 /// One scenario of the reproduction with its runs.
@@ -95,14 +129,15 @@ pub fn run() -> Result<Reproduction, SimError> {
 /// As [`compare`].
 pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimError> {
     let comparison = compare(&scenario, &RunOptions::default())?;
+    let axes = floor_axes(&scenario)?;
     let floors = scenario
         .tables
         .iter()
         .map(|table| match &scenario.plant {
             // The floor of each axis alone under its demand limit.
-            PlantSpec::Rov(rov) => rov
-                .thrust_limit_n
-                .map(|limit| rov_floor(&scenario, table, &rov_demand_limits(limit))),
+            PlantSpec::Rov(_) | PlantSpec::Vehicle(_) => {
+                axes.as_ref().map(|axes| rov_floor(&scenario, table, axes))
+            }
             // The surge speed (channel 1) goes through Eq. 81, with its zero at s = +0.566.
             PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => {
                 Some(zero_floor_table(&scenario, table, USV_SURGE, eq81_zero()))

@@ -86,12 +86,7 @@ impl Vehicle {
         Ok(match spec {
             PlantSpec::Rov(rov) => Self::Rov(Box::new(RovVehicle::paper(rov, uncertainty)?)),
             PlantSpec::Vehicle(spec) => {
-                let description = spec.vehicle().map_err(|err| SimError::Invalid {
-                    what: format!("plant.{}", err.field)
-                        .trim_end_matches('.')
-                        .to_string(),
-                    reason: err.reason,
-                })?;
+                let description = description_of(spec)?;
                 match description.thrusters.len() {
                     4 => Self::Rov(Box::new(RovVehicle::described(
                         spec,
@@ -299,6 +294,20 @@ impl Vehicle {
         }
         Ok(())
     }
+}
+
+/// The vehicle of a described-vehicle spec, with its overrides.
+///
+/// # Errors
+///
+/// [`SimError::Invalid`] naming the `plant.` field when the vehicle file was not read.
+pub(crate) fn description_of(spec: &VehicleSpec) -> Result<VehicleDescription, SimError> {
+    spec.vehicle().map_err(|err| SimError::Invalid {
+        what: format!("plant.{}", err.field)
+            .trim_end_matches('.')
+            .to_string(),
+        reason: err.reason,
+    })
 }
 
 /// A 6-DOF vehicle whatever its thruster count: what [`Vehicle`] asks of it.

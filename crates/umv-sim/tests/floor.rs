@@ -46,3 +46,29 @@ fn a_damped_move_stops_on_the_target_and_never_passes_it() {
         );
     }
 }
+
+/// A described vehicle's floor axes are its own surge, sway and heave: the paper's ROV as a
+/// description gives Table 2's axes, and the BlueROV2 Heavy von Benzon et al.'s Table A1
+/// (m = 13.5 kg; −X_u̇ = 6.36, −Y_v̇ = 7.12, −Z_ẇ = 18.68 kg; −X_u = 13.7, −Y_v = 0,
+/// −Z_w = 33 N·s/m; −X_u|u| = 141, −Y_v|v| = 217, −Z_w|w| = 190 N·s²/m²).
+#[test]
+fn described_axes_are_the_vehicles_own() {
+    let paper = umv_plant::VehicleDescription::paper_rov(50.0);
+    for index in 0..3 {
+        let described = Axis::described(&paper, index, 70.0).expect("valid");
+        assert_eq!(described, Axis::paper_rov(index, 70.0));
+    }
+    let bluerov = umv_plant::VehicleDescription::bluerov2_heavy();
+    let published = [
+        (13.5 + 6.36, 13.7, 141.0),
+        (13.5 + 7.12, 0.0, 217.0),
+        (13.5 + 18.68, 33.0, 190.0),
+    ];
+    for (index, (mass_kg, linear_damping, quadratic_damping)) in published.into_iter().enumerate() {
+        let axis = Axis::described(&bluerov, index, 40.0).expect("valid");
+        assert!((axis.mass_kg - mass_kg).abs() < 1e-12, "{index}: {axis:?}");
+        assert!((axis.linear_damping - linear_damping).abs() < 1e-12);
+        assert!((axis.quadratic_damping - quadratic_damping).abs() < 1e-12);
+        assert_eq!(axis.max_force_n, 40.0);
+    }
+}

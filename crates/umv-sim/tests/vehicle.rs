@@ -165,19 +165,20 @@ fn declared_thruster_faults_reach_the_allocator() {
 }
 
 /// The BlueROV2 scenarios' command box: every corner, with a yaw moment of ±5 N·m for the
-/// heading loop and roll and pitch moments of ±1 N·m for the attitude loop on top, is met by
+/// heading loop and roll and pitch moments of ±2 N·m for the attitude loop on top, is met by
 /// the allocator within the T200 limits; well beyond the box it is not.
 ///
-/// The attitude margin is what the vertical thrusters leave at Z = ±80 N: with
-/// Σf = ∓80 N and every |f| ≤ 30 N the pair at x = ±0.12 m gives at most 0.12 · 40 = 4.8 N·m
-/// of pitch, of which 0.085 m · 40 N = 3.4 N·m cancels the horizontal thrusters' own moment.
+/// The attitude margin is what the vertical thrusters leave at Z = ±70 N: with
+/// Σf = ∓70 N and every |f| ≤ 30 N the pair at x = ±0.12 m gives at most 0.12 · 50 = 6 N·m
+/// of pitch, of which 0.085 m · 40 N = 3.4 N·m cancels the horizontal thrusters' own moment,
+/// leaving 2.6 N·m.
 #[test]
 fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
     for file in ["bluerov2_mission.toml", "bluerov2_current.toml"] {
         let scenario = crate::support::scenario(file);
         let vehicle = Vehicle::new(&scenario.plant, None).expect("builds");
         let limits = vehicle.command_limits(&scenario.plant).expect("a box");
-        assert_eq!(limits.upper(), [40.0, 40.0, 80.0]);
+        assert_eq!(limits.upper(), [40.0, 40.0, 70.0]);
         let Vehicle::Rov8(rov) = &vehicle else {
             panic!("eight thrusters")
         };
@@ -186,9 +187,9 @@ fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
             let demand = Vector6::new(
                 sign(0) * 40.0,
                 sign(1) * 40.0,
-                sign(2) * 80.0,
-                sign(4) * 1.0,
-                sign(5) * 1.0,
+                sign(2) * 70.0,
+                sign(4) * 2.0,
+                sign(5) * 2.0,
                 sign(3) * 5.0,
             );
             let allocation = rov.allocator().allocate(&demand).expect("finite");
