@@ -60,7 +60,7 @@ fn eq81_zero() -> f64 {
 /// # Errors
 ///
 /// As [`Vehicle::new`] and [`Vehicle::command_limits`].
-fn floor_axes(scenario: &Scenario) -> Result<Option<Vec<Axis>>, SimError> {
+pub fn floor_axes(scenario: &Scenario) -> Result<Option<Vec<Axis>>, SimError> {
     match &scenario.plant {
         PlantSpec::Rov(rov) => Ok(rov.thrust_limit_n.map(|limit| {
             let limits = rov_demand_limits(limit);
