@@ -262,10 +262,10 @@ fn the_umodel_flies_the_bluerov2_mission_near_the_floor() {
     for (t, table) in scenario.tables.iter().enumerate() {
         let floor = umv_sim::floor::rov_floor(&scenario, table, &axes);
         for (w, window) in table.windows_s.iter().enumerate() {
-            for c in 0..table.channels.len() {
-                let (mse, bound) = (run.tables[t][w][c], 2.0 * floor[w][c]);
+            for (c, (mse, floor)) in run.tables[t][w].iter().zip(&floor[w]).enumerate() {
+                let bound = 2.0 * floor;
                 assert!(
-                    mse <= bound,
+                    *mse <= bound,
                     "{window:?}, channel {c}: {mse} vs 2 × floor {bound}"
                 );
             }
