@@ -56,13 +56,31 @@ struct TableJson<'a> {
 }
 
 /// Writes everything into `out`: per experiment a folder with one CSV per run and the
-/// figures (when `plots`), plus `summary.json` and `REPORT.md` at the top. Returns the
-/// files written.
+/// figures (when `plots`), plus `summary.json` and `REPORT.md` (the reproduction report) at
+/// the top. Returns the files written.
 ///
 /// # Errors
 ///
 /// [`ReportError::Io`] or [`ReportError::Output`] naming the file.
 pub fn write(
+    reproduction: &Reproduction,
+    out: &Path,
+    with_plots: bool,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut written = write_runs(reproduction, out, with_plots)?;
+    let report = out.join("REPORT.md");
+    write_atomic(&report, report_markdown(reproduction, "").as_bytes())?;
+    written.push(report);
+    Ok(written)
+}
+
+/// Writes per experiment a folder with one CSV per run and the figures (when `plots`), and
+/// `summary.json` at the top of `out`. Returns the files written.
+///
+/// # Errors
+///
+/// [`ReportError::Io`] or [`ReportError::Output`] naming the file.
+pub fn write_runs(
     reproduction: &Reproduction,
     out: &Path,
     with_plots: bool,
@@ -128,9 +146,6 @@ pub fn write(
     let summary = out.join("summary.json");
     write_atomic(&summary, &json(&summaries)?)?;
     written.push(summary);
-    let report = out.join("REPORT.md");
-    write_atomic(&report, report_markdown(reproduction, "").as_bytes())?;
-    written.push(report);
     Ok(written)
 }
 
@@ -157,7 +172,7 @@ fn figures(experiment: &Experiment, folder: &Path) -> Result<Vec<PathBuf>, Repor
             .track
             .map(|track| folder.join(format!("{track}{suffix}.svg")));
         match (&scenario.plant, track) {
-            (PlantSpec::Rov(_), Some(track)) => {
+            (PlantSpec::Rov(_) | PlantSpec::Vehicle(_), Some(track)) => {
                 plots::trajectory_3d(scenario, runs, &track)?;
                 written.push(track);
             }
@@ -186,11 +201,11 @@ pub struct FigureNames {
 }
 
 impl FigureNames {
-    /// The names for a plant: ROV figures 6, 7, 10; USV figures 8, 9, 11; the bilinear check
-    /// plant has no track.
+    /// The names for a plant: ROV (and described vehicle) figures 6, 7, 10; USV figures 8,
+    /// 9, 11; the bilinear check plant has no track.
     pub fn of(plant: &PlantSpec) -> Self {
         match plant {
-            PlantSpec::Rov(_) => Self {
+            PlantSpec::Rov(_) | PlantSpec::Vehicle(_) => Self {
                 tracking: "fig6_tracking_mse",
                 track: Some("fig7_trajectory_3d"),
                 learning_rate: "fig10_learning_rate",

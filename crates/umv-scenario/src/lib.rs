@@ -45,7 +45,8 @@ pub use event::{EventSpec, IndexInterval, Interval};
 pub use field::FieldError;
 pub use identify::{DEFAULT_HELD_OUT_FRACTION, IdentifySpec, LogColumns};
 pub use plant::{
-    BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec, UsvPaperSpec,
+    AttitudeHold, BilinearSpec, HeadingHold, MAX_SUBSTEPS, PlantSpec, RovSpec, Usv3DofSpec,
+    UsvPaperSpec, VehicleSpec,
 };
 pub use reference::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
 pub use scenario::Scenario;

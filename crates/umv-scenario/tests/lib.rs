@@ -7,3 +7,4 @@ mod identify;
 mod shipped;
 mod support;
 mod sweep;
+mod vehicle;

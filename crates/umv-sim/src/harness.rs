@@ -33,6 +33,12 @@ fn refined_plant(spec: &PlantSpec, factor: usize) -> PlantSpec {
         PlantSpec::Rov(rov) => rov.substeps *= factor,
         PlantSpec::UsvPaper(usv) => usv.params.substeps *= factor,
         PlantSpec::Usv3Dof(usv) => usv.params.substeps *= factor,
+        // A described vehicle's file is read into `description` when the scenario loads.
+        PlantSpec::Vehicle(vehicle) => {
+            if let Some(description) = vehicle.description.as_mut() {
+                description.substeps *= factor;
+            }
+        }
         // Discrete-time: nothing is integrated.
         PlantSpec::Bilinear(_) => {}
     }

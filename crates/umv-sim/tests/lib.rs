@@ -7,3 +7,4 @@ mod metrics;
 mod reproduction;
 mod support;
 mod sweep;
+mod vehicle;
