@@ -4,6 +4,7 @@
 
 use nalgebra::Vector6;
 use umv_scenario::{EventSpec, Scenario};
+use umv_sim::metrics::Reading;
 use umv_sim::{Record, RunOptions, Vehicle, axis_reach_n, rov_demand_limits, simulate};
 
 use crate::support::text;
@@ -260,7 +261,7 @@ fn the_umodel_flies_the_bluerov2_mission_near_the_floor() {
         .expect("valid")
         .expect("thrust-limited");
     for (t, table) in scenario.tables.iter().enumerate() {
-        let floor = umv_sim::floor::rov_floor(&scenario, table, &axes);
+        let floor = umv_sim::floor::rov_floor(&scenario, table, &axes, Reading::Windowed);
         for (w, window) in table.windows_s.iter().enumerate() {
             for (c, (mse, floor)) in run.tables[t][w].iter().zip(&floor[w]).enumerate() {
                 let bound = 2.0 * floor;
