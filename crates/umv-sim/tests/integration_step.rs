@@ -54,6 +54,10 @@ fn the_other_shipped_scenarios_do_not_depend_on_the_integration_step() {
             continue;
         }
         let scenario = Scenario::from_toml(&text, &path).unwrap_or_else(|err| panic!("{err}"));
+        if scenario.tables.is_empty() {
+            // No table, no cell to move (e.g. the identification scenario).
+            continue;
+        }
         let options = RunOptions::default();
         let baseline = compare(&scenario, &options).expect("runs");
         let check = check_integration_step(&scenario, &options, &baseline).expect("runs");
