@@ -73,7 +73,7 @@ pub struct Usv3DofParams {
     /// See `yaw_linear`.
     pub yaw_abs_r: f64,
     /// RK4 substeps per sample at rest (≥ 1), multiplied when the state's fastest rate needs
-    /// more ([`substeps_for_rate`](crate::rk4::substeps_for_rate)).
+    /// more ([`substeps_for_rate`]).
     pub substeps: usize,
 }
 
