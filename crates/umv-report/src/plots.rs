@@ -61,6 +61,9 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(0xba, 0xb0, 0xac),
 ];
 
+/// A run's command is drawn clipped when its peak exceeds this multiple of the median run's.
+const RUNAWAY_FACTOR: f64 = 10.0;
+
 /// Panel size of the multi-panel figures, px.
 const PANEL: (u32, u32) = (460, 330);
 /// Size of the single-panel figures, px.
@@ -139,8 +142,10 @@ struct Panel<'a> {
 }
 
 /// Fig. 6 (ROV) / Fig. 8 (USV): the top row has one panel per tracked channel with the
-/// reference r(t) of the scenario and every run's output y(t); the bottom row has one panel
-/// per tracked channel with every run's running MSE ([`metrics::running_mse`]) on a log axis.
+/// reference r(t) of the scenario and every run's output y(t); the second row has one panel
+/// per tracked channel with every run's running MSE ([`metrics::running_mse`]) on a log axis;
+/// the bottom row has one panel per command channel with every run's command u(t) (runaway
+/// commands clipped, and the caption says so).
 /// Panels are lettered row by row as in the paper ((a)–(c) tracking and (d)–(f) MSE for the
 /// ROV; (a)–(b) and (c)–(d) for the USV).
 ///
@@ -160,7 +165,8 @@ pub fn tracking_and_mse(
     let mut tracking = Vec::with_capacity(tracked);
     let mut mse = Vec::with_capacity(tracked);
     for channel in 0..tracked {
-        let reference = Record::channel(&grid.values, tracked, channel);
+        let scale = display_scale(names.get(channel).copied().unwrap_or_default());
+        let reference = Record::channel(&grid.values, tracked, channel).map(|v| v * scale);
         let mut outputs = vec![time_series(
             Ink::Reference,
             &grid.times_s,
@@ -171,16 +177,21 @@ pub fn tracking_and_mse(
         for (run, &ink) in runs.iter().zip(&inks) {
             let record = &run.record;
             if channel < record.tracked {
-                let output = Record::channel(&record.output, record.measured, channel);
+                let output =
+                    Record::channel(&record.output, record.measured, channel).map(|v| v * scale);
                 outputs.push(time_series(ink, &record.time_s, output, plottable));
-                let running = metrics::running_mse(record, channel).into_iter();
+                let running = metrics::running_mse(record, channel)
+                    .into_iter()
+                    .map(|v| v * scale * scale);
                 errors.push(time_series(ink, &record.time_s, running, log_plottable));
             }
         }
         tracking.push(outputs);
         mse.push(errors);
     }
-    let mut panels = Vec::with_capacity(2 * tracked);
+    let commands = command_series(runs, &inks);
+    let cols = tracked.max(commands.len());
+    let mut panels = Vec::with_capacity(3 * cols);
     for (row, data) in [&tracking, &mse].into_iter().enumerate() {
         for (channel, series) in data.iter().enumerate() {
             let name = names.get(channel).copied().unwrap_or_default();
@@ -216,17 +227,79 @@ pub fn tracking_and_mse(
             };
             panels.push(panel);
         }
+        // Rows are `cols` wide: an empty panel pads a row with fewer channels.
+        panels.extend((data.len()..cols).map(|_| time_panel(scenario, &[])));
+    }
+    let command_names = runs.first().map_or(&[][..], |run| run.record.command_names);
+    for (c, (series, core)) in commands.iter().enumerate() {
+        let name = command_names.get(c).copied().unwrap_or_default();
+        let (symbol, unit) = symbol_and_unit(name, c);
+        let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+        let (y_range, clipped) = focused_range(values, core.iter().copied());
+        panels.push(Panel {
+            caption: format!(
+                "({}) {symbol}: command{}",
+                panel_letter(2 * cols + c),
+                clip_note(clipped)
+            ),
+            y_label: with_unit(&symbol, unit.as_deref()),
+            y_range,
+            y_log: false,
+            ..time_panel(scenario, series)
+        });
     }
     let title = format!(
-        "{}: tracking and running MSE{}",
+        "{}: tracking, running MSE and commands{}",
         scenario.name,
         paper_figure(scenario, "Fig. 6", "Fig. 8")
     );
     let legend = legend(Some("reference"), runs.iter().zip(inks));
-    let size = grid_size(2, tracked, &legend);
+    let rows = if commands.is_empty() { 2 } else { 3 };
+    let size = grid_size(rows, cols, &legend);
     render(path, size, &title, &legend, |area| {
-        draw_panels(area, 2, tracked, &panels)
+        draw_panels(area, rows, cols, &panels)
     })
+}
+
+/// Per command channel: every run's command u(t), and the values the panel's range focuses
+/// on — those of the runs whose peak |u| is at most [`RUNAWAY_FACTOR`] times the median
+/// run's, so that a runaway command does not set the scale of the others (it is clipped,
+/// and the caption says so).
+fn command_series(runs: &[RunResult], inks: &[Ink]) -> Vec<(Vec<Series<2>>, Vec<f64>)> {
+    let commands = runs.first().map_or(0, |run| run.record.commands);
+    (0..commands)
+        .map(|c| {
+            let channel = |run: &RunResult| {
+                let name = run.record.command_names.get(c).copied().unwrap_or_default();
+                let scale = display_scale(name);
+                Record::channel(&run.record.command, run.record.commands, c)
+                    .map(|u| u * scale)
+                    .collect::<Vec<_>>()
+            };
+            let series: Vec<Series<2>> = runs
+                .iter()
+                .zip(inks)
+                .map(|(run, &ink)| {
+                    time_series(ink, &run.record.time_s, channel(run).into_iter(), plottable)
+                })
+                .collect();
+            let peak = |run: &RunResult| {
+                channel(run)
+                    .iter()
+                    .filter(|u| u.is_finite())
+                    .fold(0.0_f64, |m, u| m.max(u.abs()))
+            };
+            let mut peaks: Vec<f64> = runs.iter().map(peak).collect();
+            peaks.sort_by(f64::total_cmp);
+            let median = peaks.get(peaks.len() / 2).copied().unwrap_or(0.0);
+            let core = runs
+                .iter()
+                .filter(|run| peak(run) <= RUNAWAY_FACTOR * median)
+                .flat_map(channel)
+                .collect();
+            (series, core)
+        })
+        .collect()
 }
 
 /// Fig. 7: the ROV's 3-D trajectory (x north, y east, z down: NED) of every run, with the
@@ -304,8 +377,9 @@ pub fn trajectory_3d(
     })
 }
 
-/// Fig. 9: the x–y track of every run (x north, y east, equal scales on both axes), with
-/// the reference track: the reference (x, y) for a plant that tracks them (the ROV), or the
+/// Fig. 9: the x–y track of every run as a plan view, north up (y east across the page, x
+/// north up it; equal scales on both axes), with the reference track: the reference (x, y)
+/// for a plant that tracks them (the ROV), or the
 /// dead reckoning of the reference heading and surge speed (ẋ = u_r cos ψ_r,
 /// ẏ = u_r sin ψ_r, no sway) from the first run's start for the USVs.
 ///
@@ -325,7 +399,8 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
         .iter()
         .zip(&inks)
         .map(|(run, &ink)| {
-            let points = measured_points(&run.record, [x, y]).collect();
+            // Plan view, north up: east across, north up the page.
+            let points = measured_points(&run.record, [y, x]).collect();
             Series::new(ink, points, by_index)
         })
         .collect();
@@ -340,7 +415,7 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
         .zip(index("u_mps"))
         .filter(|(psi, u)| (*psi).max(*u) < tracked);
     let reference: Vec<[f64; 2]> = if x.max(y) < tracked {
-        rows.map(|r| [r[x], r[y]]).collect()
+        rows.map(|r| [r[y], r[x]]).collect()
     } else if let Some((psi, u)) = heading_and_speed {
         let mut position = starts.first().copied().unwrap_or([0.0; 2]);
         let mut previous_t = 0.0;
@@ -350,8 +425,8 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
             .map(|(&t, r)| {
                 let dt = t - previous_t;
                 previous_t = t;
-                position[0] += dt * r[u] * r[psi].cos();
-                position[1] += dt * r[u] * r[psi].sin();
+                position[0] += dt * r[u] * r[psi].sin();
+                position[1] += dt * r[u] * r[psi].cos();
                 position
             })
             .collect()
@@ -391,8 +466,8 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
     );
     let panel = Panel {
         caption: String::new(),
-        x_label: "x, north (m)".into(),
-        y_label: "y, east (m)".into(),
+        x_label: "y, east (m)".into(),
+        y_label: "x, north (m)".into(),
         x_range,
         y_range,
         y_log: false,
@@ -1201,7 +1276,8 @@ fn signal_names(runs: &[RunResult]) -> &'static [&'static str] {
     runs.first().map_or(&[], |run| run.record.signal_names)
 }
 
-/// The symbol and unit of a signal name like `psi_rad` (ψ, rad) or `u_mps` (u, m/s); a
+/// The symbol and unit of a signal name like `psi_rad` (ψ, deg: drawn in degrees) or
+/// `u_mps` (u, m/s); a
 /// name without a unit suffix is dimensionless; a missing name is "output i".
 fn symbol_and_unit(name: &str, index: usize) -> (String, Option<String>) {
     if name.is_empty() {
@@ -1214,9 +1290,20 @@ fn symbol_and_unit(name: &str, index: usize) -> (String, Option<String>) {
     let symbol = if base == "psi" { "ψ" } else { base };
     let unit = unit.map(|unit| match unit {
         "mps" => "m/s".to_string(),
+        // Angles are drawn in degrees (values scaled by [`display_scale`]).
+        "rad" => "deg".to_string(),
         other => other.to_string(),
     });
     (symbol.to_string(), unit)
+}
+
+/// The factor a signal is multiplied by for drawing: angles (`…_rad`) in degrees.
+fn display_scale(name: &str) -> f64 {
+    if name.ends_with("_rad") {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    }
 }
 
 fn with_unit(text: &str, unit: Option<&str>) -> String {

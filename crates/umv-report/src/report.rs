@@ -486,7 +486,7 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
     write_step_check(out, experiment);
     let names = FigureNames::of(&scenario.plant);
     let link = |file: &str, what: &str| format!("[{what}]({prefix}{}/{file}.svg)", scenario.name);
-    let mut figures = vec![link(names.tracking, "tracking and running MSE")];
+    let mut figures = vec![link(names.tracking, "tracking, running MSE and commands")];
     if let Some(track) = names.track {
         figures.push(link(track, "track"));
     }

@@ -330,9 +330,26 @@ fn tracking_and_mse_draws_the_reference_and_every_run_in_every_panel() {
         let runs = three_runs(&scenario);
         plots::tracking_and_mse(&scenario, &runs, &path).expect("the figure renders");
         let svg = Svg::read(&path);
-        assert!(svg.has_text_containing(&format!("{}: tracking and running MSE", scenario.name)));
+        assert!(svg.has_text_containing(&format!(
+            "{}: tracking, running MSE and commands",
+            scenario.name
+        )));
         assert!(svg.has_text("reference"));
-        let panels = 2 * symbols.len();
+        let commands = runs[0].record.command_names;
+        assert_eq!(
+            commands.len(),
+            symbols.len(),
+            "one command per tracked channel here"
+        );
+        let panels = 2 * symbols.len() + commands.len();
+        for (c, name) in commands.iter().enumerate() {
+            let letter = (b'a' + (2 * symbols.len() + c) as u8) as char;
+            let symbol = name.split('_').next().unwrap_or(name);
+            assert!(
+                svg.has_text_containing(&format!("({letter}) {symbol}: command")),
+                "command panel of {name}"
+            );
+        }
         for (i, symbol) in symbols.iter().enumerate() {
             let letters = (b'a' + i as u8) as char;
             let mse_letter = (b'a' + (symbols.len() + i) as u8) as char;
@@ -340,7 +357,7 @@ fn tracking_and_mse_draws_the_reference_and_every_run_in_every_panel() {
             assert!(svg.has_text(&format!("({mse_letter}) {symbol}: running MSE")));
         }
         assert!(svg.has_text("t (s)"));
-        assert!(svg.has_text("x (m)") || svg.has_text("ψ (rad)"));
+        assert!(svg.has_text("x (m)") || svg.has_text("ψ (deg)"));
         assert!(svg.has_text("MSE of z (m²)") || svg.has_text("MSE of u ((m/s)²)"));
         let mut colours = Vec::new();
         for run in &runs {
@@ -488,8 +505,21 @@ fn track_xy_draws_every_run_and_the_dead_reckoned_reference() {
         assert!(lines[1].points.len() > 10);
     }
     // The dead-reckoned reference (heading 5° to 30°, 0.2 to 0.8 m/s) runs about 115 m north
-    // and 45 m east: it is drawn, dashed.
-    assert!(svg.lines_in("#000000").len() > 50);
+    // and 45 m east: it is drawn, dashed, and in the plan view (north up, equal scales) it
+    // ends well above where the runs start and less far to the right. The reference is drawn
+    // last, so the last black line is its last dash.
+    let black = svg.lines_in("#000000");
+    assert!(black.len() > 50);
+    let start = svg.lines_in(&svg.legend_colour(&runs[0].controller))[1].points[0];
+    let end = *black
+        .last()
+        .and_then(|dash| dash.points.last())
+        .expect("a dash");
+    let (up, across) = (start.1 - end.1, (end.0 - start.0).abs());
+    assert!(
+        up > 1.5 * across,
+        "north up: {up} px up, {across} px across"
+    );
 
     let err = plots::track_xy(&bilinear(), &[], &path).expect_err("refused");
     assert!(matches!(err, ReportError::Output { .. }), "{err}");
