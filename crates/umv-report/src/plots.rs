@@ -47,8 +47,10 @@ const PLOT_LIMIT: f64 = 1e100;
 /// those: a run has to leave that neighbourhood by twice the reference's span to be cut.
 const FOCUS_SPANS: f64 = 2.0;
 
-/// Tableau 10: distinguishable, and readable by most colour-blind readers.
-const PALETTE: [RGBColor; 10] = [
+/// Tableau 10, then six more of Tableau 20: distinguishable, and readable by most
+/// colour-blind readers; 16 colours, so that every controller of a shipped scenario (at most
+/// 14) keeps a colour of its own.
+const PALETTE: [RGBColor; 16] = [
     RGBColor(0x4e, 0x79, 0xa7),
     RGBColor(0xf2, 0x8e, 0x2b),
     RGBColor(0xe1, 0x57, 0x59),
@@ -59,6 +61,12 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(0xff, 0x9d, 0xa7),
     RGBColor(0x9c, 0x75, 0x5f),
     RGBColor(0xba, 0xb0, 0xac),
+    RGBColor(0xa0, 0xcb, 0xe8),
+    RGBColor(0xff, 0xbe, 0x7d),
+    RGBColor(0x8c, 0xd1, 0x7d),
+    RGBColor(0x49, 0x98, 0x94),
+    RGBColor(0xd3, 0x72, 0x95),
+    RGBColor(0x79, 0x70, 0x6e),
 ];
 
 /// A run's command is drawn clipped when its peak exceeds this multiple of the median run's.

@@ -787,3 +787,40 @@ fn real_runs_plot_and_bad_inputs_get_typed_errors() {
         Err(err) => assert!(matches!(err, ReportError::Output { .. }), "{err}"),
     }
 }
+
+/// Every controller of the shipped scenario with the most lines in one figure (the paper's
+/// USV: twelve) keeps a colour of its own: the palette does not wrap around.
+#[test]
+fn every_controller_of_a_shipped_scenario_has_its_own_colour() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/usv_paper.toml"
+    );
+    let mut scenario = Scenario::from_file(std::path::Path::new(path)).expect("shipped");
+    scenario.duration_s = 20.0;
+    let runs: Vec<RunResult> = scenario
+        .controllers
+        .iter()
+        .map(|spec| {
+            synthetic(
+                &scenario,
+                spec.name(),
+                scenario.samples(),
+                first_order(0.5),
+                no_adaptation,
+            )
+        })
+        .collect();
+    assert_eq!(runs.len(), 12);
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let figure = dir.path().join("tracking.svg");
+    plots::tracking_and_mse(&scenario, &runs, &figure).expect("the figure renders");
+    let svg = Svg::read(&figure);
+    let mut colours: Vec<String> = runs
+        .iter()
+        .map(|run| svg.legend_colour(&run.controller))
+        .collect();
+    colours.sort();
+    colours.dedup();
+    assert_eq!(colours.len(), runs.len(), "a colour is shared: {colours:?}");
+}
