@@ -147,11 +147,60 @@ struct Panel<'a> {
     y_range: Range<f64>,
     y_log: bool,
     series: &'a [Series<2>],
+    /// Points drawn as markers over the series (the paper's cells), in chart values.
+    markers: Vec<([f64; 2], Mark)>,
+}
+
+/// How a marker is drawn: one shape per paper controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mark {
+    /// The paper's U-model: an open circle.
+    Circle,
+    /// The paper's FLC: a triangle.
+    Triangle,
+    /// The paper's SMC: a cross.
+    Cross,
+}
+
+impl Mark {
+    /// The mark of a paper role (`u-model`, `flc`, `smc`).
+    fn of_role(role: &str) -> Option<Self> {
+        match role {
+            "u-model" => Some(Self::Circle),
+            "flc" => Some(Self::Triangle),
+            "smc" => Some(Self::Cross),
+            _ => None,
+        }
+    }
+}
+
+/// The paper's cells of tracked channel `channel` as markers on its running-MSE panel: each
+/// printed value at its window's end (the running reading of a cell), scaled by `scale²`.
+fn paper_markers(scenario: &Scenario, channel: usize, scale: f64) -> Vec<([f64; 2], Mark)> {
+    let mut markers = Vec::new();
+    for table in &scenario.tables {
+        let Some(c) = table.channels.iter().position(|&ch| ch == channel) else {
+            continue;
+        };
+        for (role, cells) in &table.paper {
+            let Some(mark) = Mark::of_role(role) else {
+                continue;
+            };
+            for (window, row) in table.windows_s.iter().zip(cells) {
+                if let Some(value) = row.get(c) {
+                    markers.push(([window[1], value * scale * scale], mark));
+                }
+            }
+        }
+    }
+    markers
 }
 
 /// Fig. 6 (ROV) / Fig. 8 (USV): the top row has one panel per tracked channel with the
 /// reference r(t) of the scenario and every run's output y(t); the second row has one panel
-/// per tracked channel with every run's running MSE ([`metrics::running_mse`]) on a log axis;
+/// per tracked channel with every run's running MSE ([`metrics::running_mse`]) on a log axis,
+/// and the paper's printed cells as markers at their windows' ends (○ U-model, △ FLC,
+/// × SMC: a cell read as the running MSE at the window's end);
 /// the bottom row has one panel per command channel with every run's command u(t) (runaway
 /// commands clipped, and the caption says so).
 /// Panels are lettered row by row as in the paper ((a)–(c) tracking and (d)–(f) MSE for the
@@ -225,11 +274,20 @@ pub fn tracking_and_mse(
                     ..time_panel(scenario, series)
                 }
             } else {
+                let scale = display_scale(name);
+                let markers = paper_markers(scenario, channel, scale);
+                let note = if markers.is_empty() {
+                    ""
+                } else {
+                    "; ○ △ × the paper's U-model, FLC, SMC"
+                };
+                let values = values.chain(markers.iter().map(|(p, _)| p[1]));
                 Panel {
-                    caption: format!("({letter}) {symbol}: running MSE"),
+                    caption: format!("({letter}) {symbol}: running MSE{note}"),
                     y_label: with_unit(&format!("MSE of {symbol}"), squared(unit).as_deref()),
                     y_range: log_range(values),
                     y_log: true,
+                    markers,
                     ..time_panel(scenario, series)
                 }
             };
@@ -480,6 +538,7 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
         y_range,
         y_log: false,
         series: &series,
+        markers: Vec::new(),
     };
     render(path, SINGLE, &title, &legend, |area| {
         draw_panel(area, &panel)
@@ -760,6 +819,7 @@ fn time_panel<'a>(scenario: &Scenario, series: &'a [Series<2>]) -> Panel<'a> {
         y_range: 0.0..1.0,
         y_log: false,
         series,
+        markers: Vec::new(),
     }
 }
 
@@ -812,7 +872,23 @@ fn draw_panel(area: &Area<'_>, panel: &Panel<'_>) -> Drawn {
     }
     mesh.draw()?;
     let bounds = [panel.x_range.clone(), panel.y_range.clone()];
-    draw_lines(&mut chart, series, &bounds, |[x, y]| (x, y))
+    draw_lines(&mut chart, series, &bounds, |[x, y]| (x, y))?;
+    let style = BLACK.stroke_width(2);
+    for &([x, value], mark) in &panel.markers {
+        let y = if panel.y_log { value.log10() } else { value };
+        let inside = |v: f64, range: &Range<f64>| v >= range.start && v <= range.end;
+        if !(inside(x, &bounds[0]) && inside(y, &bounds[1])) {
+            continue;
+        }
+        match mark {
+            Mark::Circle => chart.draw_series(std::iter::once(Circle::new((x, y), 5, style)))?,
+            Mark::Triangle => {
+                chart.draw_series(std::iter::once(TriangleMarker::new((x, y), 6, style)))?
+            }
+            Mark::Cross => chart.draw_series(std::iter::once(Cross::new((x, y), 5, style)))?,
+        };
+    }
+    Ok(())
 }
 
 /// Draws every series clipped to `bounds` and thinned to whole pixels ([`thin`]): the runs

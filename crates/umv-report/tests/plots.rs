@@ -796,8 +796,7 @@ fn every_controller_of_a_shipped_scenario_has_its_own_colour() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../scenarios/usv_paper.toml"
     );
-    let mut scenario = Scenario::from_file(std::path::Path::new(path)).expect("shipped");
-    scenario.duration_s = 20.0;
+    let scenario = Scenario::from_file(std::path::Path::new(path)).expect("shipped");
     let runs: Vec<RunResult> = scenario
         .controllers
         .iter()
@@ -823,4 +822,9 @@ fn every_controller_of_a_shipped_scenario_has_its_own_colour() {
     colours.sort();
     colours.dedup();
     assert_eq!(colours.len(), runs.len(), "a colour is shared: {colours:?}");
+    // The paper's cells are markers at the window ends of the running-MSE panels: Table 7's
+    // eight heading windows and Table 8's three surge windows, one open circle each for the
+    // paper's U-model (and a triangle and a cross for its FLC and SMC).
+    assert_eq!(svg.text.matches("<circle").count(), 8 + 3);
+    assert!(svg.has_text_containing("running MSE; ○ △ × the paper's U-model, FLC, SMC"));
 }
