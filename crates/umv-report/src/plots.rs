@@ -1376,6 +1376,8 @@ fn symbol_and_unit(name: &str, index: usize) -> (String, Option<String>) {
         "mps" => "m/s".to_string(),
         // Angles are drawn in degrees (values scaled by [`display_scale`]).
         "rad" => "deg".to_string(),
+        "n" => "N".to_string(),
+        "nm" => "N·m".to_string(),
         other => other.to_string(),
     });
     (symbol.to_string(), unit)
