@@ -3,4 +3,5 @@
 mod log;
 mod plots;
 mod reproduction;
+mod scenario_report;
 mod sweep;
