@@ -190,7 +190,8 @@ impl Usv3Dof {
     /// The fastest local rate at the current state (1/s), which sets the substeps: the
     /// slopes of the damping forces over their inertia, ∂(d₁₁u)/∂u / m₁₁ =
     /// (X-linear + 2 X_|u|u |u| + 3 X_uuu u²)/m₁₁ and likewise for v and r, the largest, plus
-    /// |r| + m_max/m_min |r| for the Coriolis coupling.
+    /// |r| for the rotation of the position kinematics and the Coriolis coupling of Eqs. 74–76,
+    /// (m_max/m_min) |r| + |m₁₁ − m₂₂|/m₃₃ (|u| + |v|).
     fn fastest_rate_per_s(&self) -> f64 {
         let p = &self.params;
         let (u, v, r) = (

@@ -5,12 +5,12 @@ use std::fmt::Write as _;
 
 use umv_control::ImcFilter;
 use umv_scenario::{Cells, ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
-use umv_sim::metrics::Reading;
+use umv_sim::RunResult;
+use umv_sim::metrics::{Reading, run_effort};
 use umv_sim::reproduction::{Experiment, Reproduction};
 use umv_sim::step_check::{
     MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
 };
-use umv_sim::{Record, RunResult};
 
 use crate::ablation::ablation_markdown;
 use crate::figures::FigureNames;
@@ -288,14 +288,10 @@ fn write_saturation(out: &mut String, experiment: &Experiment) {
         header.join(" | ")
     );
     let _ = writeln!(out, "|---|---|---|{}", "---|".repeat(header.len()));
+    let sample_period_s = experiment.scenario.sample_period_s;
     for run in &experiment.comparison.runs {
-        let commands = names.len().max(1);
         let peaks: Vec<String> = (0..names.len())
-            .map(|i| {
-                let peak = Record::channel(&run.record.command, commands, i)
-                    .fold(0.0_f64, |m, v| m.max(v.abs()));
-                format!("{peak:.1}")
-            })
+            .map(|i| format!("{:.1}", run_effort(&run.record, i, sample_period_s).peak))
             .collect();
         let _ = writeln!(
             out,
@@ -748,13 +744,7 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
     for (run, spec, record) in tuned {
         let peaks: Vec<String> = (0..run.record.commands)
             .map(|c| {
-                let peak = umv_sim::metrics::window_effort(
-                    &run.record,
-                    c,
-                    (f64::NEG_INFINITY, f64::INFINITY),
-                    scenario.sample_period_s,
-                )
-                .peak;
+                let peak = run_effort(&run.record, c, scenario.sample_period_s).peak;
                 match budget.and_then(|b| b.peak.get(c)) {
                     Some(bound) => format!("{:.0} %", 100.0 * peak / bound),
                     None => format_mse(peak),

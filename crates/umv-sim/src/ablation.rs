@@ -13,7 +13,7 @@
 //! on the same scenario: the bar the paper sets its U-model against.
 
 use rayon::prelude::*;
-use umv_scenario::{Cells, ControllerSpec, Scenario, UModelSpec};
+use umv_scenario::{ControllerSpec, Scenario, UModelSpec};
 
 use crate::SimError;
 use crate::compare::run_one;
@@ -110,8 +110,6 @@ pub struct Variant {
     /// The parts changed from the variant's base (the paper's structure going forward, ours
     /// in reverse).
     pub parts: Vec<Part>,
-    /// Its tables, `[table][window][channel]` windowed MSE.
-    pub tables: Vec<Cells>,
     /// Summed table MSE (+∞ when the run failed).
     pub objective: f64,
     /// Why the run stopped early, if it did.
@@ -219,7 +217,6 @@ pub fn ablate(
         Ok(Variant {
             parts,
             objective: result.objective(),
-            tables: result.tables,
             failure,
         })
     };

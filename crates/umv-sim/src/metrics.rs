@@ -108,6 +108,17 @@ pub fn window_effort(
     }
 }
 
+/// The [`Effort`] of command channel `command` over the whole run (what an effort budget
+/// bounds).
+pub fn run_effort(record: &Record, command: usize, sample_period_s: f64) -> Effort {
+    window_effort(
+        record,
+        command,
+        (f64::NEG_INFINITY, f64::INFINITY),
+        sample_period_s,
+    )
+}
+
 /// The effort of every command channel in every window of a table.
 pub fn table_effort(record: &Record, table: &TableSpec, sample_period_s: f64) -> EffortCells {
     table

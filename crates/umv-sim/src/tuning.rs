@@ -42,7 +42,7 @@ use rayon::prelude::*;
 use crate::SimError;
 use crate::compare::evaluate;
 use crate::harness::{RunOptions, simulate};
-use crate::metrics::window_effort;
+use crate::metrics::run_effort;
 use crate::observer::Progress;
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
@@ -211,12 +211,7 @@ pub fn score(scenario: &Scenario, spec: &ControllerSpec) -> Result<Score, SimErr
             if let Some(budget) = &scenario.effort_budget {
                 let (peak, rms): (Vec<f64>, Vec<f64>) = (0..record.commands)
                     .map(|command| {
-                        let effort = window_effort(
-                            &record,
-                            command,
-                            (f64::NEG_INFINITY, f64::INFINITY),
-                            scenario.sample_period_s,
-                        );
+                        let effort = run_effort(&record, command, scenario.sample_period_s);
                         (effort.peak, effort.rms)
                     })
                     .unzip();

@@ -140,14 +140,7 @@ fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
                 .iter()
                 .flat_map(|record| {
                     budget.peak.iter().enumerate().map(|(c, bound)| {
-                        let whole_run = (f64::NEG_INFINITY, f64::INFINITY);
-                        umv_sim::metrics::window_effort(
-                            record,
-                            c,
-                            whole_run,
-                            scenario.sample_period_s,
-                        )
-                        .peak
+                        umv_sim::metrics::run_effort(record, c, scenario.sample_period_s).peak
                             / bound
                     })
                 })
