@@ -492,6 +492,7 @@ fn run(
         let path = out.join(format!("{}_{}.csv", scenario.name, name));
         umv_report::output::write_atomic(&path, &umv_report::output::record_csv(&run.record)?)?;
         let mse: Vec<String> = run
+            .scores
             .summary
             .channels
             .iter()
@@ -687,8 +688,13 @@ fn mse_table(table: &TableSpec, runs: &[RunResult], t: usize) -> Table {
     text.set_header(header);
     for run in runs {
         let mut row = vec![run.controller.clone()];
-        row.extend(run.tables[t].iter().flatten().map(|&mse| format_mse(mse)));
-        row.push(run.summary.saturated_samples.to_string());
+        row.extend(
+            run.scores.tables[t]
+                .iter()
+                .flatten()
+                .map(|&mse| format_mse(mse)),
+        );
+        row.push(run.scores.summary.saturated_samples.to_string());
         text.add_row(row);
     }
     for column in text.column_iter_mut().skip(1) {

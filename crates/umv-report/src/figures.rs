@@ -127,14 +127,14 @@ pub fn write_runs(
                 .iter()
                 .map(|run| RunJson {
                     controller: &run.controller,
-                    completed: run.summary.completed,
+                    completed: run.scores.summary.completed,
                     failure: run.record.failure.as_deref(),
-                    objective: run.objective(),
-                    tables: &run.tables,
-                    running_tables: &run.running_tables,
-                    effort: &run.effort,
+                    objective: run.scores.objective(),
+                    tables: &run.scores.tables,
+                    running_tables: &run.scores.running_tables,
+                    effort: &run.scores.effort,
                     commands: run.record.command_names,
-                    summary: &run.summary,
+                    summary: &run.scores.summary,
                     tuning: scenario
                         .controller(&run.controller)
                         .ok()

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use umv_control::ImcFilter;
 use umv_scenario::{Cells, ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
 use umv_sim::RunResult;
-use umv_sim::metrics::{Reading, run_effort};
+use umv_sim::metrics::Reading;
 use umv_sim::reproduction::{Experiment, Reproduction};
 use umv_sim::step_check::{
     MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
@@ -288,16 +288,18 @@ fn write_saturation(out: &mut String, experiment: &Experiment) {
         header.join(" | ")
     );
     let _ = writeln!(out, "|---|---|---|{}", "---|".repeat(header.len()));
-    let sample_period_s = experiment.scenario.sample_period_s;
     for run in &experiment.comparison.runs {
         let peaks: Vec<String> = (0..names.len())
-            .map(|i| format!("{:.1}", run_effort(&run.record, i, sample_period_s).peak))
+            .map(|i| {
+                let peak = run.scores.run_effort.get(i).map_or(f64::NAN, |e| e.peak);
+                format!("{peak:.1}")
+            })
             .collect();
         let _ = writeln!(
             out,
             "| `{}` | {} | {} | {} |",
             run.controller,
-            run.summary.saturated_samples,
+            run.scores.summary.saturated_samples,
             run.record.actuator_saturated.iter().filter(|s| **s).count(),
             peaks.join(" | ")
         );
@@ -431,7 +433,7 @@ fn write_summary(out: &mut String, reproduction: &Reproduction) {
                 .runs
                 .iter()
                 .find(|run| run.controller == name)
-                .map(|run| run.objective())
+                .map(|run| run.scores.objective())
         };
         let best = SUMMARY_CONTROLLERS
             .iter()
@@ -583,7 +585,7 @@ fn write_cells(
         }
         row.extend(
             runs.iter()
-                .map(|run| format_mse(run.cells(reading)[t][w][c])),
+                .map(|run| format_mse(run.scores.cells(reading)[t][w][c])),
         );
         let _ = writeln!(out, "| {} |", row.join(" | "));
     }
@@ -652,7 +654,7 @@ fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpe
         for (c, name) in names.iter().enumerate() {
             let mut row = vec![format!("{}–{} s, {name}", window[0], window[1])];
             row.extend(runs.iter().map(|run| {
-                run.effort[t]
+                run.scores.effort[t]
                     .get(w)
                     .and_then(|window| window.get(c))
                     .map_or_else(
@@ -742,9 +744,9 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
     );
     let _ = writeln!(out, "|---|---|---|---|---|");
     for (run, spec, record) in tuned {
-        let peaks: Vec<String> = (0..run.record.commands)
-            .map(|c| {
-                let peak = run_effort(&run.record, c, scenario.sample_period_s).peak;
+        let peaks: Vec<String> = (run.scores.run_effort.iter().enumerate())
+            .map(|(c, effort)| {
+                let peak = effort.peak;
                 match budget.and_then(|b| b.peak.get(c)) {
                     Some(bound) => format!("{:.0} %", 100.0 * peak / bound),
                     None => format_mse(peak),
@@ -838,7 +840,7 @@ fn check_claim(
         let name = role_controller(role, comparison);
         runs.iter()
             .find(|run| run.controller == name)
-            .map(|run| run.cells(reading)[t][w][c])
+            .map(|run| run.scores.cells(reading)[t][w][c])
     })
 }
 

@@ -112,7 +112,7 @@ fn every_verdict_is_recomputed_from_the_runs_numbers() {
                                 .runs
                                 .iter()
                                 .find(|run| run.controller == name)
-                                .map(|run| run.cells(reading)[t][w][c])
+                                .map(|run| run.scores.cells(reading)[t][w][c])
                         };
                         let mut any_against = false;
                         let mut any_tie = false;

@@ -16,9 +16,8 @@ use rayon::prelude::*;
 use umv_scenario::{ControllerSpec, Scenario, UModelSpec};
 
 use crate::SimError;
-use crate::compare::run_one;
+use crate::compare::score;
 use crate::harness::RunOptions;
-use crate::{evaluate, simulate};
 
 /// A variant tracks when its summed table MSE is at most this multiple of the better paper
 /// baseline's.
@@ -189,7 +188,10 @@ pub fn ablate(
     let baseline = BASELINES
         .iter()
         .filter(|name| scenario.controller(name).is_ok())
-        .map(|name| run_one(scenario, name, options).map(|run| (name.to_string(), run.objective())))
+        .map(|name| {
+            let spec = scenario.controller(name)?;
+            score(scenario, spec, options).map(|scores| (name.to_string(), scores.objective()))
+        })
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .min_by(|a, b| a.1.total_cmp(&b.1))
@@ -211,13 +213,11 @@ pub fn ablate(
         }
         spec.name = format!("{} with {:?}", base.name, parts);
         let spec = ControllerSpec::Umodel(Box::new(spec));
-        let record = simulate(scenario, &spec, options)?;
-        let failure = record.failure.clone();
-        let result = evaluate(scenario, spec.name(), record);
+        let scores = score(scenario, &spec, options)?;
         Ok(Variant {
             parts,
-            objective: result.objective(),
-            failure,
+            objective: scores.objective(),
+            failure: scores.failure,
         })
     };
     let forward = forward_parts

@@ -12,10 +12,10 @@
 use nalgebra::Matrix6;
 use umv_plant::{Damping, PlantError, RovParams, VehicleDescription};
 
-use crate::metrics::{self, Reading};
-use crate::observer::{Observer, RunShape};
-use crate::record::Record;
+use crate::metrics::{Reading, Scorer};
+use crate::observer::{Observer, RunShape, Sample};
 use crate::reference::Reference;
+use umv_control::Diagnostics;
 use umv_scenario::{Cells, Scenario, TableSpec};
 
 /// One translational axis of the ROV.
@@ -171,24 +171,13 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
     let samples = scenario.samples();
     let reference = Reference::new(&scenario.reference);
     let tracked = scenario.tracked();
-    // Build a record of the optimal trajectories so the table uses the same MSE as runs.
-    let mut record = Record::default();
-    record.observe_start(&RunShape {
-        samples,
-        tracked,
-        signal_names: &["x", "y", "z"],
-        command_names: &["X", "Y", "Z"],
-        sample_period_s: h,
-    });
-    let mut r = vec![0.0; tracked];
-    for k in 0..samples {
-        reference.at(k as f64 * h, &mut r);
-        record.time_s.push(k as f64 * h);
-        record.reference.extend_from_slice(&r);
+    // Score the optimal trajectories as a run is scored, so the table uses the same MSE.
+    let mut references = vec![0.0; samples * tracked];
+    for (k, r) in references.chunks_exact_mut(tracked.max(1)).enumerate() {
+        reference.at(k as f64 * h, r);
     }
-    let mut outputs = vec![vec![0.0; samples]; tracked];
-    for (i, output) in outputs.iter_mut().enumerate() {
-        let axis = axes[i];
+    let mut outputs = vec![0.0; samples * tracked];
+    for (i, axis) in axes.iter().enumerate().take(tracked) {
         let mut previous = 0.0;
         let mut starts: Vec<f64> = vec![0.0];
         starts.extend_from_slice(reference.step_times(i));
@@ -197,22 +186,41 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
             let last = starts
                 .get(j + 1)
                 .map_or(samples, |t| (t / h).round() as usize);
-            let target = Record::channel(&record.reference, tracked, i)
-                .nth(first)
+            let target = references
+                .get(first * tracked + i)
+                .copied()
                 .unwrap_or(previous);
             let path = axis.optimal_move(target - previous, h, last - first);
-            for (slot, p) in output[first..last].iter_mut().zip(path) {
-                *slot = previous + p;
+            for (k, p) in (first..last).zip(path) {
+                outputs[k * tracked + i] = previous + p;
             }
             previous = target;
         }
     }
+    let mut scorer = Scorer::new(std::slice::from_ref(table), &reference, h);
+    scorer.observe_start(&RunShape {
+        samples,
+        tracked,
+        signal_names: &["x", "y", "z"],
+        command_names: &[],
+        sample_period_s: h,
+    });
+    let diagnostics = Diagnostics::default();
     for k in 0..samples {
-        for output in &outputs {
-            record.output.push(output[k]);
-        }
+        let rows = k * tracked..(k + 1) * tracked;
+        scorer.observe_sample(&Sample {
+            index: k,
+            time_s: k as f64 * h,
+            reference: &references[rows.clone()],
+            output: &outputs[rows.clone()],
+            measurement: &outputs[rows],
+            command: &[],
+            diagnostics: &diagnostics,
+            actuator_saturated: false,
+        });
     }
-    metrics::table_mse(&record, table, reading)
+    scorer.observe_end(None);
+    scorer.finish().cells(reading)[0].clone()
 }
 
 /// The floor that a right-half-plane zero sets on step tracking, for any controller.

@@ -32,7 +32,7 @@ pub mod tuning;
 mod vehicle;
 
 pub use check::check;
-pub use compare::{Comparison, RunResult, compare, evaluate, run_one};
+pub use compare::{Comparison, RunResult, compare, evaluate, run_one, score};
 pub use controllers::{
     BoxedController, MODEL_PERIOD_TOLERANCE, build, build_umodel, excite, model_file,
 };

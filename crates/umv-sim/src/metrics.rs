@@ -1,32 +1,24 @@
 //! Tracking metrics: windowed MSE (the paper's Tables 6–8), the running MSE curve
 //! (Figs. 6d–f, 8c–d), IAE, ISE, control effort, overshoot, settling time, saturation.
+//!
+//! Every metric of a run is computed as the run goes by one observer, [`Scorer`], so that its
+//! memory does not grow with the run's length: a sweep or a tuning search keeps no time
+//! series unless asked. A recorded run is scored by replaying its record
+//! ([`Record::replay`]) through the same observer, so each metric has one definition.
 
 use serde::{Deserialize, Serialize};
 
+use crate::observer::{Observer, RunShape, Sample};
 use crate::record::Record;
 use crate::reference::Reference;
-use umv_scenario::{Cells, TableSpec};
+use umv_scenario::{Cells, Scenario, TableSpec};
+
+/// Half-open window membership tolerance: a sample at t is in [start, end) when
+/// t ≥ start − ε and t < end − ε (sample times are k·h, rounded).
+const WINDOW_EPS_S: f64 = 1e-9;
 
 /// Band of the 2 % settling time, as a fraction of the step size.
 pub const SETTLING_BAND: f64 = 0.02;
-
-/// Mean of (r − y)² of tracked channel `channel` over the samples with t in [start, end).
-/// NaN when the window holds no sample (e.g. a run that ended early).
-pub fn window_mse(record: &Record, channel: usize, start_s: f64, end_s: f64) -> f64 {
-    let (sum, count) = record
-        .time_s
-        .iter()
-        .zip(record.error(channel))
-        .filter(|(t, _)| **t >= start_s - 1e-9 && **t < end_s - 1e-9)
-        .fold((0.0, 0usize), |(sum, count), (_, e)| {
-            (sum + e * e, count + 1)
-        });
-    if count == 0 {
-        f64::NAN
-    } else {
-        sum / count as f64
-    }
-}
 
 /// How a table cell is read from a run. The paper's captions ("convergence of MSE", "final
 /// steady state square error") and its running-MSE curves (Figs. 6d–f, 8c–d) allow both.
@@ -44,25 +36,6 @@ impl Reading {
     pub const BOTH: [Reading; 2] = [Reading::Windowed, Reading::Running];
 }
 
-/// The cells of a table for a run, `[window][channel]`, under `reading`.
-pub fn table_mse(record: &Record, table: &TableSpec, reading: Reading) -> Cells {
-    table
-        .windows_s
-        .iter()
-        .map(|window| {
-            let start = match reading {
-                Reading::Windowed => window[0],
-                Reading::Running => f64::NEG_INFINITY,
-            };
-            table
-                .channels
-                .iter()
-                .map(|&channel| window_mse(record, channel, start, window[1]))
-                .collect()
-        })
-        .collect()
-}
-
 /// The command effort of one command channel over a window: how hard a controller pushed
 /// for its MSE, reported beside it so that a comparison can be read at equal effort.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,62 +50,6 @@ pub struct Effort {
 
 /// Per window of a table, per command channel: `[window][command]`.
 pub type EffortCells = Vec<Vec<Effort>>;
-
-/// The [`Effort`] of command channel `command` over the samples with t in [start, end);
-/// NaN fields when the window holds no sample.
-pub fn window_effort(
-    record: &Record,
-    command: usize,
-    (start_s, end_s): (f64, f64),
-    sample_period_s: f64,
-) -> Effort {
-    let (sum, peak, count) = record
-        .time_s
-        .iter()
-        .zip(Record::channel(&record.command, record.commands, command))
-        .filter(|(t, _)| **t >= start_s - 1e-9 && **t < end_s - 1e-9)
-        .fold((0.0, 0.0f64, 0usize), |(sum, peak, count), (_, u)| {
-            (sum + u * u, peak.max(u.abs()), count + 1)
-        });
-    if count == 0 {
-        return Effort {
-            rms: f64::NAN,
-            peak: f64::NAN,
-            energy: f64::NAN,
-        };
-    }
-    Effort {
-        rms: (sum / count as f64).sqrt(),
-        peak,
-        energy: sum * sample_period_s,
-    }
-}
-
-/// The [`Effort`] of command channel `command` over the whole run (what an effort budget
-/// bounds).
-pub fn run_effort(record: &Record, command: usize, sample_period_s: f64) -> Effort {
-    window_effort(
-        record,
-        command,
-        (f64::NEG_INFINITY, f64::INFINITY),
-        sample_period_s,
-    )
-}
-
-/// The effort of every command channel in every window of a table.
-pub fn table_effort(record: &Record, table: &TableSpec, sample_period_s: f64) -> EffortCells {
-    table
-        .windows_s
-        .iter()
-        .map(|window| {
-            (0..record.commands)
-                .map(|command| {
-                    window_effort(record, command, (window[0], window[1]), sample_period_s)
-                })
-                .collect()
-        })
-        .collect()
-}
 
 /// The running MSE of tracked channel `channel`: at sample k, the mean of (r − y)² over
 /// samples 0..=k.
@@ -181,90 +98,417 @@ pub struct RunSummary {
     pub completed: bool,
 }
 
-/// Computes the summaries of a run against its reference schedule.
-pub fn summarise(record: &Record, reference: &Reference, sample_period_s: f64) -> RunSummary {
-    let h = sample_period_s;
-    let channels = (0..record.tracked)
-        .map(|i| {
-            let (mut sum_sq, mut sum_abs, mut max_abs, mut n) = (0.0, 0.0, 0.0f64, 0usize);
-            for e in record.error(i) {
-                sum_sq += e * e;
-                sum_abs += e.abs();
-                max_abs = max_abs.max(e.abs());
-                n += 1;
-            }
-            let effort: f64 = Record::channel(&record.command, record.commands, i)
-                .map(|u| u * u * h)
-                .sum();
-            let (overshoot_pct, settling_time_s) = step_response(record, reference, i);
-            ChannelSummary {
-                mse: if n == 0 { f64::NAN } else { sum_sq / n as f64 },
-                iae: sum_abs * h,
-                ise: sum_sq * h,
-                effort,
-                overshoot_pct,
-                settling_time_s,
-                max_abs_error: max_abs,
-            }
-        })
-        .collect();
-    RunSummary {
-        channels,
-        saturated_samples: record
-            .flags
-            .iter()
-            .zip(&record.actuator_saturated)
-            .filter(|(flags, actuator)| flags.saturated || **actuator)
-            .count(),
-        held_samples: record.flags.iter().filter(|f| f.non_finite_input).count(),
-        completed: record.failure.is_none() && record.all_finite(),
+/// Σx², max |x| and the count of the samples of one signal in one window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Moments {
+    start_s: f64,
+    end_s: f64,
+    sum_sq: f64,
+    peak: f64,
+    count: usize,
+}
+
+impl Moments {
+    fn over(start_s: f64, end_s: f64) -> Self {
+        Self {
+            start_s,
+            end_s,
+            sum_sq: 0.0,
+            peak: 0.0,
+            count: 0,
+        }
+    }
+
+    fn add(&mut self, t: f64, x: f64) {
+        if t >= self.start_s - WINDOW_EPS_S && t < self.end_s - WINDOW_EPS_S {
+            self.sum_sq += x * x;
+            self.peak = self.peak.max(x.abs());
+            self.count += 1;
+        }
+    }
+
+    /// Mean of x²; NaN for a window with no sample (e.g. of a run that ended early).
+    fn mean_square(&self) -> f64 {
+        if self.count == 0 {
+            f64::NAN
+        } else {
+            self.sum_sq / self.count as f64
+        }
+    }
+
+    fn effort(&self, sample_period_s: f64) -> Effort {
+        if self.count == 0 {
+            return Effort {
+                rms: f64::NAN,
+                peak: f64::NAN,
+                energy: f64::NAN,
+            };
+        }
+        Effort {
+            rms: self.mean_square().sqrt(),
+            peak: self.peak,
+            energy: self.sum_sq * sample_period_s,
+        }
     }
 }
 
-/// Overshoot (% of the step) and 2 % settling time of every reference step of channel `i`,
-/// the worst of each over the steps (a step at t = 0 from the initial output counts too).
-fn step_response(record: &Record, reference: &Reference, i: usize) -> (f64, f64) {
-    let times = &record.time_s;
-    let y: Vec<f64> = Record::channel(&record.output, record.measured, i).collect();
-    let r: Vec<f64> = Record::channel(&record.reference, record.tracked, i).collect();
-    if y.is_empty() {
-        return (0.0, 0.0);
+/// The overshoot and settling of one tracked channel's current reference step, and the
+/// worst of each over the steps closed so far.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepWatch {
+    /// Whether the run has had a sample.
+    started: bool,
+    /// Index of the next reference step time of this channel.
+    next_step: usize,
+    /// t at the current step's first sample.
+    start_s: f64,
+    /// The step's target r and size (target − the previous sample's reference, or − y₀
+    /// for the step the run starts with).
+    target: f64,
+    size: f64,
+    /// Largest (y − target)·sign(size) in the step, ≥ 0.
+    beyond: f64,
+    /// Whether the latest sample was outside the 2 % band.
+    outside: bool,
+    /// t − start at the first sample back inside the band after the latest one outside
+    /// (0 while no sample has been outside).
+    settled_after_s: f64,
+    /// The previous sample's reference.
+    previous_reference: f64,
+    overshoot_pct: f64,
+    settling_time_s: f64,
+}
+
+impl StepWatch {
+    /// Sample at `t` with reference `r` and output `y`; `steps` are the channel's step
+    /// times, sorted. A step's first sample is the first with t ≥ its time; the run's first
+    /// sample starts a step from the initial output.
+    fn add(&mut self, steps: &[f64], t: f64, r: f64, y: f64) {
+        let mut starts = !self.started;
+        while steps
+            .get(self.next_step)
+            .is_some_and(|&step| t >= step - WINDOW_EPS_S)
+        {
+            self.next_step += 1;
+            starts = true;
+        }
+        if starts {
+            if self.started {
+                self.close();
+            }
+            let before = if self.started {
+                self.previous_reference
+            } else {
+                y
+            };
+            self.started = true;
+            self.start_s = t;
+            self.target = r;
+            self.size = r - before;
+            self.beyond = 0.0;
+            self.outside = false;
+            self.settled_after_s = 0.0;
+        }
+        self.beyond = self.beyond.max((y - self.target) * self.size.signum());
+        if (y - self.target).abs() > SETTLING_BAND * self.size.abs() {
+            self.outside = true;
+        } else if self.outside {
+            self.outside = false;
+            self.settled_after_s = t - self.start_s;
+        }
+        self.previous_reference = r;
     }
-    let mut starts: Vec<usize> = vec![0];
-    for &t in reference.step_times(i) {
-        if let Some(k) = times.iter().position(|&tk| tk >= t - 1e-9) {
-            starts.push(k);
+
+    /// Ends the current step (which has at least one sample): folds its overshoot and
+    /// settling time into the worst ones (a step smaller than 1e-12 counts for neither;
+    /// one still outside the band at its last sample never settled: NaN).
+    fn close(&mut self) {
+        if self.size.abs() < 1e-12 {
+            return;
         }
-    }
-    let (mut overshoot, mut settling) = (0.0f64, 0.0f64);
-    for (j, &start) in starts.iter().enumerate() {
-        let end = starts.get(j + 1).copied().unwrap_or(y.len());
-        if end <= start {
-            continue;
-        }
-        let before = if start == 0 { y[0] } else { r[start - 1] };
-        let target = r[start];
-        let size = target - before;
-        if size.abs() < 1e-12 {
-            continue;
-        }
-        let beyond = y[start..end]
-            .iter()
-            .map(|v| (v - target) * size.signum())
-            .fold(0.0f64, f64::max);
-        overshoot = overshoot.max(100.0 * beyond / size.abs());
-        let band = SETTLING_BAND * size.abs();
-        let last_outside = (start..end).rev().find(|&k| (y[k] - target).abs() > band);
-        let settle = match last_outside {
-            None => 0.0,
-            Some(k) if k + 1 < end => times[k + 1] - times[start],
-            Some(_) => f64::NAN,
-        };
-        settling = if settle.is_nan() || settling.is_nan() {
+        self.overshoot_pct = self
+            .overshoot_pct
+            .max(100.0 * self.beyond / self.size.abs());
+        let settle = if self.outside {
             f64::NAN
         } else {
-            settling.max(settle)
+            self.settled_after_s
+        };
+        self.settling_time_s = if settle.is_nan() || self.settling_time_s.is_nan() {
+            f64::NAN
+        } else {
+            self.settling_time_s.max(settle)
         };
     }
-    (overshoot, settling)
+
+    /// The worst overshoot and settling time with the current step closed.
+    fn worst(mut self) -> (f64, f64) {
+        if self.started {
+            self.close();
+        }
+        (self.overshoot_pct, self.settling_time_s)
+    }
+}
+
+/// The running sums of one tracked channel over the whole run.
+#[derive(Debug, Clone, Copy)]
+struct ChannelSums {
+    sum_sq: f64,
+    sum_abs: f64,
+    max_abs: f64,
+    count: usize,
+    steps: StepWatch,
+}
+
+/// Everything a run is scored by: its summary, the scenario's tables under both readings
+/// and the command effort per table window and over the whole run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scores {
+    /// Whole-run metrics.
+    pub summary: RunSummary,
+    /// The scenario's tables for this run: `[table][window][channel]` windowed MSE.
+    pub tables: Vec<Cells>,
+    /// The same cells read as the running MSE at each window's end ([`Reading::Running`]).
+    pub running_tables: Vec<Cells>,
+    /// The command effort in each table's windows: `[table][window][command]`.
+    pub effort: Vec<EffortCells>,
+    /// The command effort of each command channel over the whole run (what an effort
+    /// budget bounds).
+    pub run_effort: Vec<Effort>,
+    /// Why the run stopped early, if it did (e.g. the plant diverged).
+    pub failure: Option<String>,
+}
+
+impl Scores {
+    /// The tuning objective: the sum of every table cell (NaN-free runs only; a run that
+    /// failed or left a window empty scores +∞).
+    pub fn objective(&self) -> f64 {
+        let total: f64 = self.tables.iter().flatten().flatten().sum();
+        if total.is_finite() && self.summary.completed {
+            total
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The run's tables under `reading`.
+    pub fn cells(&self, reading: Reading) -> &[Cells] {
+        match reading {
+            Reading::Windowed => &self.tables,
+            Reading::Running => &self.running_tables,
+        }
+    }
+}
+
+/// Scores a run as it goes (an [`Observer`]): memory set by the tables and the channel
+/// counts, not by the run's length.
+///
+/// - Table cells: the mean of (r − y)² over the samples with t in [start, end) of each
+///   window (windowed reading) and over t < end (running reading, from t = 0).
+/// - Per tracked channel: MSE, IAE = Σ|e| h, ISE = Σe² h, max |e|, the effort ∫u² dt of the
+///   command with the same index, and over the reference's steps (a step at t = 0 from the
+///   initial output counts too) the largest overshoot (% of the step) and the longest 2 %
+///   settling time (NaN if a step never settles before the next one).
+/// - Saturated samples (the controller clipped or an actuator saturated), held samples (a
+///   non-finite input), and completion (no failure, every recorded signal finite).
+#[derive(Debug, Clone)]
+pub struct Scorer {
+    tables: Vec<TableSpec>,
+    step_times: Vec<Vec<f64>>,
+    sample_period_s: f64,
+    /// `[table][window][table channel]`, windowed then running.
+    windowed: Vec<Vec<Vec<Moments>>>,
+    running: Vec<Vec<Vec<Moments>>>,
+    /// `[table][window][command]`.
+    window_effort: Vec<Vec<Vec<Moments>>>,
+    run_effort: Vec<Moments>,
+    channels: Vec<ChannelSums>,
+    saturated_samples: usize,
+    held_samples: usize,
+    all_finite: bool,
+    failure: Option<String>,
+}
+
+impl Scorer {
+    /// Scores against `tables` and the steps of `reference`, at sample period h.
+    pub fn new(tables: &[TableSpec], reference: &Reference, sample_period_s: f64) -> Self {
+        let step_times = (0..reference.channels())
+            .map(|channel| {
+                let mut times = reference.step_times(channel).to_vec();
+                times.sort_by(f64::total_cmp);
+                times
+            })
+            .collect();
+        Self {
+            tables: tables.to_vec(),
+            step_times,
+            sample_period_s,
+            windowed: Vec::new(),
+            running: Vec::new(),
+            window_effort: Vec::new(),
+            run_effort: Vec::new(),
+            channels: Vec::new(),
+            saturated_samples: 0,
+            held_samples: 0,
+            all_finite: true,
+            failure: None,
+        }
+    }
+
+    /// Scores against a scenario's tables and reference.
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        Self::new(
+            &scenario.tables,
+            &Reference::new(&scenario.reference),
+            scenario.sample_period_s,
+        )
+    }
+
+    /// The scores of the run observed (call after its end).
+    pub fn finish(&self) -> Scores {
+        let h = self.sample_period_s;
+        let mean_squares = |cells: &Vec<Vec<Vec<Moments>>>| -> Vec<Cells> {
+            cells
+                .iter()
+                .map(|table| {
+                    table
+                        .iter()
+                        .map(|window| window.iter().map(Moments::mean_square).collect())
+                        .collect()
+                })
+                .collect()
+        };
+        let channels = self
+            .channels
+            .iter()
+            .enumerate()
+            .map(|(i, sums)| {
+                let (overshoot_pct, settling_time_s) = sums.steps.worst();
+                ChannelSummary {
+                    mse: if sums.count == 0 {
+                        f64::NAN
+                    } else {
+                        sums.sum_sq / sums.count as f64
+                    },
+                    iae: sums.sum_abs * h,
+                    ise: sums.sum_sq * h,
+                    effort: self.run_effort.get(i).map_or(0.0, |m| m.sum_sq * h),
+                    overshoot_pct,
+                    settling_time_s,
+                    max_abs_error: sums.max_abs,
+                }
+            })
+            .collect();
+        Scores {
+            summary: RunSummary {
+                channels,
+                saturated_samples: self.saturated_samples,
+                held_samples: self.held_samples,
+                completed: self.failure.is_none() && self.all_finite,
+            },
+            tables: mean_squares(&self.windowed),
+            running_tables: mean_squares(&self.running),
+            effort: self
+                .window_effort
+                .iter()
+                .map(|table| {
+                    table
+                        .iter()
+                        .map(|window| window.iter().map(|m| m.effort(h)).collect())
+                        .collect()
+                })
+                .collect(),
+            run_effort: self.run_effort.iter().map(|m| m.effort(h)).collect(),
+            failure: self.failure.clone(),
+        }
+    }
+}
+
+impl Observer for Scorer {
+    fn observe_start(&mut self, shape: &RunShape) {
+        let commands = shape.command_names.len();
+        let cells = |start: &dyn Fn(&[f64; 2]) -> f64, width: &dyn Fn(&TableSpec) -> usize| {
+            self.tables
+                .iter()
+                .map(|table| {
+                    table
+                        .windows_s
+                        .iter()
+                        .map(|window| vec![Moments::over(start(window), window[1]); width(table)])
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        };
+        self.windowed = cells(&|w| w[0], &|t| t.channels.len());
+        self.running = cells(&|_| f64::NEG_INFINITY, &|t| t.channels.len());
+        self.window_effort = cells(&|w| w[0], &|_| commands);
+        self.run_effort = vec![Moments::over(f64::NEG_INFINITY, f64::INFINITY); commands];
+        self.channels = vec![
+            ChannelSums {
+                sum_sq: 0.0,
+                sum_abs: 0.0,
+                max_abs: 0.0,
+                count: 0,
+                steps: StepWatch::default(),
+            };
+            shape.tracked
+        ];
+        self.saturated_samples = 0;
+        self.held_samples = 0;
+        self.all_finite = true;
+        self.failure = None;
+    }
+
+    fn observe_sample(&mut self, sample: &Sample<'_>) {
+        let t = sample.time_s;
+        let error = |channel: usize| sample.reference[channel] - sample.output[channel];
+        for (i, sums) in self.channels.iter_mut().enumerate() {
+            let e = error(i);
+            sums.sum_sq += e * e;
+            sums.sum_abs += e.abs();
+            sums.max_abs = sums.max_abs.max(e.abs());
+            sums.count += 1;
+            let steps = self.step_times.get(i).map_or(&[][..], Vec::as_slice);
+            sums.steps
+                .add(steps, t, sample.reference[i], sample.output[i]);
+        }
+        for (table, (windowed, running)) in self
+            .tables
+            .iter()
+            .zip(self.windowed.iter_mut().zip(&mut self.running))
+        {
+            for (windowed, running) in windowed.iter_mut().zip(running.iter_mut()) {
+                for (slot, &channel) in table.channels.iter().enumerate() {
+                    let e = error(channel);
+                    windowed[slot].add(t, e);
+                    running[slot].add(t, e);
+                }
+            }
+        }
+        for window in self.window_effort.iter_mut().flatten() {
+            for (moments, &u) in window.iter_mut().zip(sample.command) {
+                moments.add(t, u);
+            }
+        }
+        for (moments, &u) in self.run_effort.iter_mut().zip(sample.command) {
+            moments.add(t, u);
+        }
+        let diagnostics = sample.diagnostics;
+        let flags = diagnostics.flags;
+        self.saturated_samples += usize::from(flags.saturated || sample.actuator_saturated);
+        self.held_samples += usize::from(flags.non_finite_input);
+        let tracked = sample.reference.len();
+        self.all_finite &= t.is_finite()
+            && [sample.reference, sample.output, sample.command]
+                .iter()
+                .all(|data| data.iter().all(|v| v.is_finite()))
+            && diagnostics.learning_rate[..tracked]
+                .iter()
+                .all(|v| v.is_finite())
+            && diagnostics.solver_residual.is_finite();
+    }
+
+    fn observe_end(&mut self, failure: Option<&str>) {
+        self.failure = failure.map(String::from);
+    }
 }

@@ -1,7 +1,7 @@
 //! What a run records, per sample, as struct-of-arrays preallocated for the whole run: the
 //! observer that keeps everything.
 
-use umv_control::StepFlags;
+use umv_control::{Diagnostics, MAX_CHANNELS, StepFlags};
 
 use crate::observer::{Observer, RunShape, Sample};
 
@@ -19,6 +19,8 @@ pub struct Record {
     pub signal_names: &'static [&'static str],
     /// Names of the commands.
     pub command_names: &'static [&'static str],
+    /// Sample period h, s.
+    pub sample_period_s: f64,
     /// t_k, s.
     pub time_s: Vec<f64>,
     /// r_k (samples × r).
@@ -63,6 +65,45 @@ impl Record {
             .map(|(r, y)| r - y)
     }
 
+    /// Tells `observer` of the recorded run sample by sample, as the harness told the
+    /// record (the diagnostics not recorded, ‖Φ‖² and the gate's count, read as zero).
+    pub fn replay(&self, observer: &mut dyn Observer) {
+        let (tracked, measured, commands) = (self.tracked, self.measured, self.commands);
+        observer.observe_start(&RunShape {
+            samples: self.samples(),
+            tracked,
+            signal_names: self.signal_names,
+            command_names: self.command_names,
+            sample_period_s: self.sample_period_s,
+        });
+        let mut diagnostics = Diagnostics {
+            channels: tracked.min(MAX_CHANNELS),
+            ..Diagnostics::default()
+        };
+        for (k, &time_s) in self.time_s.iter().enumerate() {
+            let rows = k * tracked..(k + 1) * tracked;
+            let shown = ..tracked.min(MAX_CHANNELS);
+            diagnostics.model_output[shown]
+                .copy_from_slice(&self.model_output[rows.clone()][shown]);
+            diagnostics.learning_rate[shown]
+                .copy_from_slice(&self.learning_rate[rows.clone()][shown]);
+            diagnostics.solver_iterations = self.solver_iterations[k];
+            diagnostics.solver_residual = self.solver_residual[k];
+            diagnostics.flags = self.flags[k];
+            observer.observe_sample(&Sample {
+                index: k,
+                time_s,
+                reference: &self.reference[rows.clone()],
+                output: &self.output[k * measured..(k + 1) * measured],
+                measurement: &self.measurement[rows],
+                command: &self.command[k * commands..(k + 1) * commands],
+                diagnostics: &diagnostics,
+                actuator_saturated: self.actuator_saturated[k],
+            });
+        }
+        observer.observe_end(self.failure.as_deref());
+    }
+
     /// Whether every recorded signal is finite (the model output may be NaN by design for
     /// controllers without a model, and is not checked).
     pub fn all_finite(&self) -> bool {
@@ -90,6 +131,7 @@ impl Observer for Record {
             commands,
             signal_names: shape.signal_names,
             command_names: shape.command_names,
+            sample_period_s: shape.sample_period_s,
             time_s: Vec::with_capacity(samples),
             reference: Vec::with_capacity(samples * tracked),
             output: Vec::with_capacity(samples * measured),

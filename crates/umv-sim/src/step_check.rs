@@ -22,8 +22,9 @@
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::compare::{Comparison, RunResult, compare, run_one};
+use crate::compare::{Comparison, score};
 use crate::harness::RunOptions;
+use crate::metrics::Scores;
 use umv_scenario::{EventSpec, Scenario};
 
 /// Relative tolerance of a cell under a halved integration step.
@@ -121,7 +122,7 @@ pub fn cells_agree(a: f64, b: f64) -> bool {
 ///
 /// # Errors
 ///
-/// As [`compare`].
+/// As [`crate::compare()`].
 pub fn check_integration_step(
     scenario: &Scenario,
     options: &RunOptions,
@@ -131,8 +132,20 @@ pub fn check_integration_step(
         integration_refinement: 2 * options.integration_refinement.max(1),
         ..options.clone()
     };
-    let refined = compare(scenario, &halved)?;
-    let mut check = compare_cells(baseline, &refined);
+    let scored = |options: &RunOptions| {
+        scenario
+            .controllers
+            .par_iter()
+            .map(|spec| score(scenario, spec, options).map(|s| (spec.name().to_string(), s)))
+            .collect::<Result<Vec<_>, SimError>>()
+    };
+    let baseline: Vec<(String, Scores)> = baseline
+        .runs
+        .iter()
+        .map(|run| (run.controller.clone(), run.scores.clone()))
+        .collect();
+    let refined = scored(&halved)?;
+    let mut check = compare_cells(&baseline, &refined);
     let mut moved: Vec<&str> = check
         .failures
         .iter()
@@ -161,29 +174,24 @@ pub fn check_integration_step(
             .collect(),
         ..options.clone()
     };
-    let pairs: Vec<(&RunResult, &RunResult)> = baseline
-        .runs
+    let pairs: Vec<(&(String, Scores), &(String, Scores))> = baseline
         .iter()
-        .zip(&refined.runs)
-        .filter(|(run, _)| moved.contains(&run.controller.as_str()))
+        .zip(&refined)
+        .filter(|((name, _), _)| moved.contains(&name.as_str()))
         .collect();
     check.moved = pairs
         .par_iter()
         .map(|(base, halved_run)| {
-            let perturbed_run = run_one(scenario, &base.controller, &perturbed)?;
-            let change = |other: &RunResult| {
-                compare_cells(
-                    &Comparison {
-                        runs: vec![(*base).clone()],
-                    },
-                    &Comparison {
-                        runs: vec![other.clone()],
-                    },
-                )
-                .largest_relative_change()
+            let perturbed_run = (
+                base.0.clone(),
+                score(scenario, scenario.controller(&base.0)?, &perturbed)?,
+            );
+            let change = |other: &(String, Scores)| {
+                compare_cells(std::slice::from_ref(*base), std::slice::from_ref(other))
+                    .largest_relative_change()
             };
             Ok(MovedRun {
-                controller: base.controller.clone(),
+                controller: base.0.clone(),
                 halved_change: change(halved_run),
                 perturbed_change: change(&perturbed_run),
             })
@@ -192,9 +200,10 @@ pub fn check_integration_step(
     Ok(check)
 }
 
-/// The check of two comparisons of the same scenario (see [`check_integration_step`]).
+/// The check of two sets of scored runs (controller, scores) of the same scenario, in the
+/// same order (see [`check_integration_step`]).
 #[must_use]
-pub fn compare_cells(baseline: &Comparison, refined: &Comparison) -> StepCheck {
+pub fn compare_cells(baseline: &[(String, Scores)], refined: &[(String, Scores)]) -> StepCheck {
     let mut check = StepCheck {
         cells: 0,
         largest: None,
@@ -202,20 +211,18 @@ pub fn compare_cells(baseline: &Comparison, refined: &Comparison) -> StepCheck {
         outcome_changes: Vec::new(),
         moved: Vec::new(),
     };
-    for (a, b) in baseline.runs.iter().zip(&refined.runs) {
-        if a.record.failure.is_some() != b.record.failure.is_some() {
-            check.outcome_changes.push((
-                a.controller.clone(),
-                a.record.failure.clone(),
-                b.record.failure.clone(),
-            ));
+    for ((controller, a), (_, b)) in baseline.iter().zip(refined) {
+        if a.failure.is_some() != b.failure.is_some() {
+            check
+                .outcome_changes
+                .push((controller.clone(), a.failure.clone(), b.failure.clone()));
         }
         for (table, (cells_a, cells_b)) in a.tables.iter().zip(&b.tables).enumerate() {
             for (window, (row_a, row_b)) in cells_a.iter().zip(cells_b).enumerate() {
                 for (channel, (&x, &y)) in row_a.iter().zip(row_b).enumerate() {
                     check.cells += 1;
                     let at = CellAt {
-                        controller: a.controller.clone(),
+                        controller: controller.clone(),
                         table,
                         window,
                         channel,

@@ -40,9 +40,7 @@
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::compare::evaluate;
-use crate::harness::{RunOptions, simulate};
-use crate::metrics::run_effort;
+use crate::harness::RunOptions;
 use crate::observer::Progress;
 use umv_control::ImcFilter;
 use umv_ident::Horizon;
@@ -207,17 +205,16 @@ pub fn score(scenario: &Scenario, spec: &ControllerSpec) -> Result<Score, SimErr
                 seed: twin.seed.wrapping_add(draw),
                 ..twin.clone()
             };
-            let record = simulate(&scenario, spec, &RunOptions::default())?;
+            let scores = crate::compare::score(&scenario, spec, &RunOptions::default())?;
             if let Some(budget) = &scenario.effort_budget {
-                let (peak, rms): (Vec<f64>, Vec<f64>) = (0..record.commands)
-                    .map(|command| {
-                        let effort = run_effort(&record, command, scenario.sample_period_s);
-                        (effort.peak, effort.rms)
-                    })
+                let (peak, rms): (Vec<f64>, Vec<f64>) = scores
+                    .run_effort
+                    .iter()
+                    .map(|effort| (effort.peak, effort.rms))
                     .unzip();
                 total.excess += budget.excess(&peak, &rms);
             }
-            total.objective += evaluate(&scenario, spec.name(), record).objective();
+            total.objective += scores.objective();
         }
     }
     Ok(total)

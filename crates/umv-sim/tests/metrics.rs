@@ -1,7 +1,7 @@
 //! Metrics against closed forms: windowed and running MSE, overshoot and 2 % settling time.
 
-use umv_scenario::{ChannelSchedule, Interpolation, ReferenceSpec, Unit};
-use umv_sim::metrics::{running_mse, summarise, window_mse};
+use umv_scenario::{ChannelSchedule, Interpolation, ReferenceSpec, TableSpec, Unit};
+use umv_sim::metrics::{Reading, RunSummary, Scorer, Scores, running_mse};
 use umv_sim::{Observer, Record, Reference, RunShape};
 
 const H: f64 = 0.001;
@@ -42,30 +42,104 @@ fn step_record(duration_s: f64, y: impl Fn(f64) -> f64) -> (Record, Reference) {
     (record, reference)
 }
 
+/// The scores of `record` (replayed through a [`Scorer`]) with one table of channel 0 over
+/// `windows_s`.
+fn scores(record: &Record, reference: &Reference, windows_s: &[[f64; 2]]) -> Scores {
+    let table = TableSpec {
+        name: "T".into(),
+        title: String::new(),
+        channels: vec![0],
+        channel_names: vec!["y".into()],
+        windows_s: windows_s.to_vec(),
+        paper: Default::default(),
+        claims: Vec::new(),
+    };
+    let mut scorer = Scorer::new(&[table], reference, H);
+    record.replay(&mut scorer);
+    scorer.finish()
+}
+
+fn summarise(record: &Record, reference: &Reference) -> RunSummary {
+    scores(record, reference, &[]).summary
+}
+
 #[test]
 fn windowed_mse_of_a_first_order_response() {
     // e_k = exp(−t_k/τ) at t_k = k h: the mean of e² over the samples k = a..b−1 of a window
     // is the geometric sum q^a (1 − q^(b−a)) / ((1 − q)(b − a)), q = exp(−2h/τ).
     let tau = 0.5;
-    let (record, _) = step_record(4.0, |t| 1.0 - (-t / tau).exp());
+    let (record, reference) = step_record(4.0, |t| 1.0 - (-t / tau).exp());
     let q = (-2.0 * H / tau).exp();
-    for (a, b) in [(0.0, 1.0), (1.0, 3.0), (0.5, 4.0)] {
+    let windows = [[0.0, 1.0], [1.0, 3.0], [0.5, 4.0], [10.0, 11.0]];
+    let scores = scores(&record, &reference, &windows);
+    // The mean of e² over the samples k = 0..b−1 is the running reading at b.
+    let mean = |first: i32, last: i32| {
+        q.powi(first) * (1.0 - q.powi(last - first)) / ((1.0 - q) * f64::from(last - first))
+    };
+    for (w, [a, b]) in windows[..3].iter().enumerate() {
         let (first, last) = ((a / H) as i32, (b / H) as i32);
-        let n = f64::from(last - first);
-        let exact = q.powi(first) * (1.0 - q.powi(last - first)) / ((1.0 - q) * n);
-        let got = window_mse(&record, 0, a, b);
-        assert!(
-            (got - exact).abs() < 1e-12 * exact,
-            "[{a}, {b}): {got} vs {exact}"
-        );
+        for (reading, exact) in [
+            (Reading::Windowed, mean(first, last)),
+            (Reading::Running, mean(0, last)),
+        ] {
+            let got = scores.cells(reading)[0][w][0];
+            assert!(
+                (got - exact).abs() < 1e-12 * exact,
+                "[{a}, {b}) {reading:?}: {got} vs {exact}"
+            );
+        }
     }
-    assert!(
-        window_mse(&record, 0, 10.0, 11.0).is_nan(),
-        "an empty window is NaN"
-    );
+    assert!(scores.tables[0][3][0].is_nan(), "an empty window is NaN");
     let running = running_mse(&record, 0);
-    let whole = window_mse(&record, 0, 0.0, 4.0);
-    assert!((running.last().copied().unwrap_or(f64::NAN) - whole).abs() < 1e-12);
+    let whole = mean(0, (4.0 / H) as i32);
+    assert!((running.last().copied().unwrap_or(f64::NAN) - whole).abs() < 1e-12 * whole);
+    assert!((scores.summary.channels[0].mse - whole).abs() < 1e-12 * whole);
+}
+
+#[test]
+fn effort_of_a_sinusoidal_command() {
+    // u = A sin(2π t / T) over whole periods: RMS A/√2, peak A (to the sampling), ∫u² dt =
+    // A² L / 2 over a window of length L.
+    let (amplitude, period) = (3.0, 0.5);
+    let (mut record, reference) = step_record(4.0, |_| 1.0);
+    for (k, u) in record.command.iter_mut().enumerate() {
+        *u = amplitude * (2.0 * std::f64::consts::PI * k as f64 * H / period).sin();
+    }
+    let scores = scores(&record, &reference, &[[0.0, 1.0], [1.0, 4.0]]);
+    for (w, length) in [(0, 1.0), (1, 3.0)] {
+        let effort = scores.effort[0][w][0];
+        assert!(
+            (effort.rms - amplitude / 2f64.sqrt()).abs() < 1e-9,
+            "{effort:?}"
+        );
+        assert!((effort.peak - amplitude).abs() < 1e-4, "{effort:?}");
+        let energy = amplitude * amplitude * length / 2.0;
+        assert!((effort.energy - energy).abs() < 1e-9 * energy, "{effort:?}");
+    }
+    let whole = scores.run_effort[0];
+    assert!((whole.energy - amplitude * amplitude * 2.0).abs() < 1e-9);
+    assert!((scores.summary.channels[0].effort - whole.energy).abs() < 1e-12);
+}
+
+#[test]
+fn a_run_scored_live_scores_as_its_record_replayed() {
+    let text = include_str!("../../../scenarios/usv_paper.toml");
+    let mut scenario = umv_scenario::Scenario::from_toml(text, "usv_paper.toml").expect("valid");
+    scenario.duration_s = 40.0;
+    for table in &mut scenario.tables {
+        table.windows_s.retain(|w| w[1] <= 40.0);
+    }
+    for name in ["pid", "smc", "u-model"] {
+        let run = umv_sim::run_one(&scenario, name, &Default::default()).expect("runs");
+        let replayed = umv_sim::evaluate(&scenario, name, run.record.clone());
+        // Bit for bit (NaN settling times included: compared as printed).
+        assert_eq!(
+            format!("{:?}", run.scores),
+            format!("{:?}", replayed.scores),
+            "{name}"
+        );
+        assert!(run.scores.summary.completed, "{name}");
+    }
 }
 
 #[test]
@@ -78,7 +152,7 @@ fn overshoot_and_settling_of_second_and_first_order_responses() {
         1.0 - (-zeta * omega * t).exp()
             * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin())
     });
-    let summary = summarise(&record, &reference, H);
+    let summary = summarise(&record, &reference);
     let expected = 100.0 * (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
     let channel = summary.channels[0];
     assert!(
@@ -90,7 +164,7 @@ fn overshoot_and_settling_of_second_and_first_order_responses() {
     // First order: settles into the 2 % band at t = τ ln 50, never overshoots.
     let tau = 0.4;
     let (record, reference) = step_record(5.0, |t| 1.0 - (-t / tau).exp());
-    let channel = summarise(&record, &reference, H).channels[0];
+    let channel = summarise(&record, &reference).channels[0];
     assert_eq!(channel.overshoot_pct, 0.0);
     assert!(
         (channel.settling_time_s - tau * 50f64.ln()).abs() <= 1.5 * H,

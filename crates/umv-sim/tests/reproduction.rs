@@ -45,7 +45,7 @@ fn the_u_model_learning_from_scratch_converges_on_the_bilinear_plant() {
         .expect("bilinear experiment");
     let run = &experiment.comparison.runs[0];
     assert_eq!(run.controller, "u-model");
-    let windows = &run.tables[0];
+    let windows = &run.scores.tables[0];
     let (first_window, last_window) = (&windows[0], &windows[windows.len() - 1]);
     for (channel, (&first, &last)) in first_window.iter().zip(last_window).enumerate() {
         assert!(
@@ -80,7 +80,7 @@ fn our_u_model_does_not_drift_on_the_usv() {
                 .iter()
                 .find(|run| run.controller == name)
                 .expect("controller present");
-            let windows = &run.tables[heading];
+            let windows = &run.scores.tables[heading];
             let (first, last) = (windows[0][0], windows[windows.len() - 1][0]);
             assert!(
                 last.is_finite() && last < 10.0 * first.max(1e-6) && last < 1e-3,
@@ -107,7 +107,7 @@ fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
         };
         for name in ["u-model", "u-model-adaptive", "u-model-tuned"] {
             let run = run_one(&scenario, name, &RunOptions::default()).expect("the run");
-            let total = run.objective();
+            let total = run.scores.objective();
             assert!(
                 total < 0.05,
                 "seed {seed}, {name}: summed table MSE {total:e}"
@@ -136,13 +136,14 @@ fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
             }
             let twin_run = run_one(&twin, &run.controller, &RunOptions::default())
                 .expect("the tuned controller runs on the twin");
-            let usage: Vec<f64> = [&run.record, &twin_run.record]
+            let usage: Vec<f64> = [&run.scores, &twin_run.scores]
                 .iter()
-                .flat_map(|record| {
-                    budget.peak.iter().enumerate().map(|(c, bound)| {
-                        umv_sim::metrics::run_effort(record, c, scenario.sample_period_s).peak
-                            / bound
-                    })
+                .flat_map(|scores| {
+                    budget
+                        .peak
+                        .iter()
+                        .zip(&scores.run_effort)
+                        .map(|(bound, effort)| effort.peak / bound)
                 })
                 .collect();
             let name = format!("{} / {}", scenario.name, run.controller);

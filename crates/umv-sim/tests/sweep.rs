@@ -4,10 +4,11 @@
 //! the settling allowances only. Tiny sweeps only (a few runs). (The CSV, merging, the
 //! aggregate and the files are tested in umv-report.)
 
+use umv_control::Diagnostics;
 use umv_plant::{Plant, RovParams, UsvPaper, UsvPaperParams};
 use umv_scenario::{EventSpec, IndexInterval, Interval, ScenarioError, UncertaintySpec};
 use umv_sim::sweep::{self, Draw, Shard, SweepOptions};
-use umv_sim::{Observer, Record, Reference, RunOptions, RunShape, SimError, Vehicle};
+use umv_sim::{Observer, Record, Reference, RunOptions, RunShape, Sample, SimError, Vehicle};
 
 use crate::support::scenario;
 
@@ -412,31 +413,38 @@ fn shards_parse_as_i_of_m() {
 fn the_checked_error_skips_the_settling_allowances_only() {
     let rov = scenario("rov_realistic.toml");
     let reference = Reference::new(&rov.reference);
-    let mut record = Record::default();
-    record.observe_start(&RunShape {
+    let mut checked = sweep::CheckedError::new(&reference, 15.0);
+    checked.observe_start(&RunShape {
         samples: 4000,
         tracked: 3,
         signal_names: &["x_m", "y_m", "z_m", "psi_rad"],
         command_names: &["X_n", "Y_n", "Z_n"],
         sample_period_s: 0.01,
     });
+    let diagnostics = Diagnostics::default();
     for k in 0..4000 {
         let t = k as f64 * 0.01;
         let mut r = [0.0; 3];
         reference.at(t, &mut r);
-        record.time_s.push(t);
-        record.reference.extend_from_slice(&r);
         // A 3 m error in x just before 15 s, a 0.2 m error in y at 17 s, 4 m in z at 25 s.
         let e = [
             if (14.0..14.99).contains(&t) { 3.0 } else { 0.0 },
             if (17.0..17.01).contains(&t) { 0.2 } else { 0.0 },
             if (25.0..25.01).contains(&t) { 4.0 } else { 0.0 },
         ];
-        record
-            .output
-            .extend_from_slice(&[r[0] - e[0], r[1] - e[1], r[2] - e[2], 0.0]);
+        let y = [r[0] - e[0], r[1] - e[1], r[2] - e[2], 0.0];
+        checked.observe_sample(&Sample {
+            index: k,
+            time_s: t,
+            reference: &r,
+            output: &y,
+            measurement: &y[..3],
+            command: &[0.0; 3],
+            diagnostics: &diagnostics,
+            actuator_saturated: false,
+        });
     }
-    let checked = sweep::checked_abs_error(&record, &reference, 15.0);
+    let checked = checked.worst();
     assert_eq!(checked[0], 0.0, "x: inside the first allowance");
     assert!((checked[1] - 0.2).abs() < 1e-12, "y: outside it");
     assert_eq!(

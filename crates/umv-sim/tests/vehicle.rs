@@ -256,14 +256,14 @@ fn bluerov2_steady_surge_speed_through_the_thrusters() {
 fn the_umodel_flies_the_bluerov2_mission_near_the_floor() {
     let scenario = crate::support::scenario("bluerov2_mission.toml");
     let run = umv_sim::run_one(&scenario, "u-model", &RunOptions::default()).expect("runs");
-    assert!(run.summary.completed, "{:?}", run.record.failure);
+    assert!(run.scores.summary.completed, "{:?}", run.record.failure);
     let axes = umv_sim::reproduction::floor_axes(&scenario)
         .expect("valid")
         .expect("thrust-limited");
     for (t, table) in scenario.tables.iter().enumerate() {
         let floor = umv_sim::floor::rov_floor(&scenario, table, &axes, Reading::Windowed);
         for (w, window) in table.windows_s.iter().enumerate() {
-            for (c, (mse, floor)) in run.tables[t][w].iter().zip(&floor[w]).enumerate() {
+            for (c, (mse, floor)) in run.scores.tables[t][w].iter().zip(&floor[w]).enumerate() {
                 let bound = 2.0 * floor;
                 assert!(
                     *mse <= bound,

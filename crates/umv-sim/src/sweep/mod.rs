@@ -34,7 +34,6 @@ mod shard;
 
 pub use draw::{Draw, draw, parameter_names, run_seed};
 pub use run::{
-    RecordSink, RunRow, SweepOptions, SweepTable, checked_abs_error, run, selected_controllers,
-    spec_of,
+    CheckedError, RecordSink, RunRow, SweepOptions, SweepTable, run, selected_controllers, spec_of,
 };
 pub use shard::Shard;

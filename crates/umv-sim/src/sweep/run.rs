@@ -7,10 +7,10 @@ use umv_scenario::{ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec}
 use super::draw::{Draw, draw, parameter_names};
 use super::shard::Shard;
 use crate::SimError;
-use crate::compare::{RunResult, evaluate};
 use crate::controllers::{self, BoxedController};
 use crate::harness::{RunOptions, run_loop};
-use crate::observer::Progress;
+use crate::metrics::Scorer;
+use crate::observer::{Observer, Progress, RunShape, Sample};
 use crate::record::Record;
 use crate::reference::Reference;
 use crate::vehicle::Vehicle;
@@ -111,34 +111,62 @@ impl SweepTable {
     }
 }
 
-/// Largest |r − y| per tracked channel over the samples outside the settling allowances:
-/// a sample at t is checked when t − s ≥ `allowance_s` for the latest s ≤ t among 0 and the
-/// reference's step times (of every channel). NaN errors count as +∞.
-pub fn checked_abs_error(record: &Record, reference: &Reference, allowance_s: f64) -> Vec<f64> {
-    let mut steps: Vec<f64> = (0..reference.channels())
-        .flat_map(|channel| reference.step_times(channel).iter().copied())
-        .chain([0.0])
-        .collect();
-    steps.sort_by(f64::total_cmp);
-    (0..record.tracked)
-        .map(|channel| {
-            let mut latest = 0;
-            let mut worst = 0.0f64;
-            for (&t, error) in record.time_s.iter().zip(record.error(channel)) {
-                while latest + 1 < steps.len() && steps[latest + 1] <= t + 1e-9 {
-                    latest += 1;
-                }
-                if t - steps[latest] >= allowance_s - 1e-9 {
-                    worst = worst.max(if error.is_nan() {
-                        f64::INFINITY
-                    } else {
-                        error.abs()
-                    });
-                }
+/// Largest |r − y| per tracked channel over the samples outside the settling allowances
+/// (an [`Observer`], so that a sweep keeps no time series): a sample at t is checked when
+/// t − s ≥ `allowance_s` for the latest s ≤ t among 0 and the reference's step times (of
+/// every channel). NaN errors count as +∞.
+#[derive(Debug, Clone)]
+pub struct CheckedError {
+    steps: Vec<f64>,
+    allowance_s: f64,
+    latest: usize,
+    worst: Vec<f64>,
+}
+
+impl CheckedError {
+    /// Checks against the steps of `reference`, `allowance_s` after each.
+    pub fn new(reference: &Reference, allowance_s: f64) -> Self {
+        let mut steps: Vec<f64> = (0..reference.channels())
+            .flat_map(|channel| reference.step_times(channel).iter().copied())
+            .chain([0.0])
+            .collect();
+        steps.sort_by(f64::total_cmp);
+        Self {
+            steps,
+            allowance_s,
+            latest: 0,
+            worst: Vec::new(),
+        }
+    }
+
+    /// The largest checked |r − y| per tracked channel of the run observed.
+    pub fn worst(&self) -> &[f64] {
+        &self.worst
+    }
+}
+
+impl Observer for CheckedError {
+    fn observe_start(&mut self, shape: &RunShape) {
+        self.latest = 0;
+        self.worst = vec![0.0; shape.tracked];
+    }
+
+    fn observe_sample(&mut self, sample: &Sample<'_>) {
+        let t = sample.time_s;
+        while self.latest + 1 < self.steps.len() && self.steps[self.latest + 1] <= t + 1e-9 {
+            self.latest += 1;
+        }
+        if t - self.steps[self.latest] >= self.allowance_s - 1e-9 {
+            for (channel, worst) in self.worst.iter_mut().enumerate() {
+                let error = sample.reference[channel] - sample.output[channel];
+                *worst = worst.max(if error.is_nan() {
+                    f64::INFINITY
+                } else {
+                    error.abs()
+                });
             }
-            worst
-        })
-        .collect()
+        }
+    }
 }
 
 /// A controller ready to be copied into every run.
@@ -271,11 +299,11 @@ pub fn run(
                 spec,
                 &reference,
                 (options.seed, options.runs),
-                draw,
-                name,
+                (draw, name),
                 controller,
+                options.keep_records,
             );
-            if let (true, Some(record)) = (options.keep_records, &record) {
+            if let Some(record) = &record {
                 records(&row, record).map_err(|reason| SimError::Observer { reason })?;
             }
             let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -293,16 +321,16 @@ pub fn run(
     })
 }
 
-/// One run of one controller under a draw: its row, and its record unless the run could
-/// not start or stopped with an error.
+/// One run of one controller under a draw: its row, scored as it runs, and its record
+/// when `keep_record` (unless the run could not start or stopped with an error).
 fn run_draw(
     scenario: &Scenario,
     spec: &SweepSpec,
     reference: &Reference,
     (sweep_seed, sweep_runs): (u64, usize),
-    draw: &Draw,
-    name: &str,
+    (draw, name): (&Draw, &str),
     controller: BoxedController,
+    keep_record: bool,
 ) -> (RunRow, Option<Record>) {
     let tracked = scenario.tracked();
     let (fault, fault_time_s, fault_event) = match &draw.fault {
@@ -342,39 +370,41 @@ fn run_draw(
         seed: Some(draw.seed),
         ..RunOptions::default()
     };
-    let mut record = Record::default();
+    let mut watch = (
+        Scorer::for_scenario(scenario),
+        CheckedError::new(reference, spec.success.settling_allowance_s),
+    );
+    let mut record = keep_record.then(Record::default);
     let ran = Vehicle::new(&draw.plant, draw.uncertainty.as_ref()).and_then(|vehicle| {
-        run_loop(
-            scenario,
-            vehicle,
-            controller,
-            &options,
-            draw.seed,
-            &mut record,
-        )
+        let observer: &mut dyn Observer = match record.as_mut() {
+            Some(record) => &mut (&mut watch, record),
+            None => &mut watch,
+        };
+        run_loop(scenario, vehicle, controller, &options, draw.seed, observer)
     });
     if let Err(err) = ran {
         row.failure = err.to_string();
         return (row, None);
     }
-    let checked = checked_abs_error(&record, reference, spec.success.settling_allowance_s);
-    let result: RunResult = evaluate(scenario, name, record);
-    let summary = &result.summary;
+    let (scorer, checked) = watch;
+    let scores = scorer.finish();
+    let summary = &scores.summary;
     row.completed = summary.completed;
-    row.table_mse = result.objective();
+    row.table_mse = scores.objective();
     row.channel_mse = summary.channels.iter().map(|c| c.mse).collect();
     row.max_abs_error = summary.channels.iter().map(|c| c.max_abs_error).collect();
     // NaN-free: the checked errors count NaN as +∞, and the bounds are positive.
     row.bound_ratio = checked
+        .worst()
         .iter()
         .zip(&spec.success.error_bound)
         .map(|(error, bound)| error / bound)
         .fold(0.0, f64::max);
     row.success = summary.completed && row.bound_ratio <= 1.0;
-    row.checked_abs_error = checked;
+    row.checked_abs_error = checked.worst().to_vec();
     row.saturated_samples = summary.saturated_samples;
     row.saturation_time_s = summary.saturated_samples as f64 * scenario.sample_period_s;
     row.held_samples = summary.held_samples;
-    row.failure = result.record.failure.clone().unwrap_or_default();
-    (row, Some(result.record))
+    row.failure = scores.failure.clone().unwrap_or_default();
+    (row, record)
 }
