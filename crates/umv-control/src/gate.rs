@@ -137,6 +137,9 @@ pub struct InnovationGate {
     ring: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
     filled: [usize; MAX_CHANNELS],
     head: [usize; MAX_CHANNELS],
+    /// Each ring's innovations in ascending order (`sorted[i][..filled[i]]`), kept as they
+    /// come and go, so that the medians need no sort.
+    sorted: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
     consecutive: u32,
     /// Bit j set: the sample j judgements ago was rejected (the last [`RECENTRE_SPAN`]).
     recent: u64,
@@ -166,6 +169,7 @@ impl InnovationGate {
             ring: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
             filled: [0; MAX_CHANNELS],
             head: [0; MAX_CHANNELS],
+            sorted: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
             consecutive: 0,
             recent: 0,
             rejected: 0,
@@ -225,8 +229,7 @@ impl InnovationGate {
             self.consecutive = 0;
             self.recent = 0;
             self.recentred += 1;
-            self.filled = [0; MAX_CHANNELS];
-            self.head = [0; MAX_CHANNELS];
+            self.forget_rings();
             Verdict::Recentred
         };
         for (i, nu) in innovations.iter().enumerate().take(channels) {
@@ -239,8 +242,7 @@ impl InnovationGate {
 
     /// Forgets every innovation and count.
     pub fn reset(&mut self) {
-        self.filled = [0; MAX_CHANNELS];
-        self.head = [0; MAX_CHANNELS];
+        self.forget_rings();
         self.consecutive = 0;
         self.recent = 0;
         self.rejected = 0;
@@ -253,32 +255,76 @@ impl InnovationGate {
         if filled < WARM_UP {
             return false;
         }
-        let mut scratch = [0.0; MAX_GATE_WINDOW];
-        let values = &mut scratch[..filled];
-        values.copy_from_slice(&self.ring[i][..filled]);
-        let centre = median(values);
-        for v in values.iter_mut() {
-            *v = (*v - centre).abs();
+        let sorted = &self.sorted[i][..filled];
+        // The centre lies between the ring's extremes and the scale is at least the floor,
+        // so an innovation within `threshold · floor` of both extremes passes whatever the
+        // medians are: the common case of a loop that tracks.
+        let narrowest = self.settings.threshold * self.settings.floor;
+        if (nu - sorted[0]).abs() <= narrowest && (nu - sorted[filled - 1]).abs() <= narrowest {
+            return false;
         }
-        let scale = (MAD_TO_SIGMA * median(values)).max(self.settings.floor);
+        let middle = filled / 2;
+        let centre = sorted[middle];
+        let scale = (MAD_TO_SIGMA * kth_deviation(sorted, middle, middle)).max(self.settings.floor);
         // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
         (nu - centre).abs() > self.settings.threshold * scale
     }
 
     /// Records an accepted innovation: until the ring is full `head == filled`, so the
-    /// valid entries are always `ring[i][..filled]`.
+    /// valid entries are always `ring[i][..filled]`; the sorted copy drops the innovation
+    /// the ring overwrites and takes the new one in its place.
     fn push(&mut self, i: usize, nu: f64) {
         let window = self.settings.window;
         let head = self.head[i];
+        let mut filled = self.filled[i];
+        let sorted = &mut self.sorted[i];
+        if filled == window {
+            let old = self.ring[i][head];
+            let at = sorted[..filled].partition_point(|v| v.total_cmp(&old).is_lt());
+            sorted.copy_within(at + 1..filled, at);
+            filled -= 1;
+        }
+        let at = sorted[..filled].partition_point(|v| v.total_cmp(&nu).is_lt());
+        sorted.copy_within(at..filled, at + 1);
+        sorted[at] = nu;
         self.ring[i][head] = nu;
         self.head[i] = if head + 1 == window { 0 } else { head + 1 };
-        self.filled[i] = (self.filled[i] + 1).min(window);
+        self.filled[i] = filled + 1;
+    }
+
+    /// Empties every channel's ring.
+    fn forget_rings(&mut self) {
+        self.filled = [0; MAX_CHANNELS];
+        self.head = [0; MAX_CHANNELS];
     }
 }
 
-/// The (upper) median of a non-empty slice of finite values; reorders the slice.
-fn median(values: &mut [f64]) -> f64 {
-    let middle = values.len() / 2;
-    let (_, value, _) = values.select_nth_unstable_by(middle, f64::total_cmp);
-    *value
+/// The `k`-th smallest (from 0) of the deviations |v − c| of an ascending slice from its
+/// element c = `sorted[centre]`: the deviations below the centre grow leftwards and those
+/// above it rightwards, so merging the two runs outwards from the centre yields them in
+/// order. (c − v for v ≤ c is exactly |v − c|: IEEE subtraction is antisymmetric.)
+fn kth_deviation(sorted: &[f64], centre: usize, k: usize) -> f64 {
+    let c = sorted[centre];
+    let (mut below, mut above) = (centre, centre);
+    let mut deviation = 0.0;
+    for _ in 0..=k {
+        let left = below.checked_sub(1).map(|j| c - sorted[j]);
+        let right = sorted.get(above).map(|v| v - c);
+        match (left, right) {
+            (Some(l), Some(r)) if l < r => {
+                deviation = l;
+                below -= 1;
+            }
+            (_, Some(r)) => {
+                deviation = r;
+                above += 1;
+            }
+            (Some(l), None) => {
+                deviation = l;
+                below -= 1;
+            }
+            (None, None) => break,
+        }
+    }
+    deviation
 }

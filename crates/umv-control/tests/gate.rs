@@ -35,20 +35,30 @@ fn direct_bound(history: &[f64], settings: &GateSettings) -> (f64, f64) {
 
 proptest! {
     /// After a full window of accepted innovations, a new one is rejected exactly when it
-    /// lies beyond threshold · max(1.4826 MAD, floor) of the median (direct formula).
+    /// lies beyond threshold · max(1.4826 MAD, floor) of the median (direct formula). The
+    /// spread runs from far inside the floor's gate (the gate's one-pass shortcut decides)
+    /// to far beyond it (the medians decide).
     #[test]
     fn the_gate_matches_the_median_and_mad_formula(
-        history in prop::collection::vec(-1.0..1.0f64, 32),
+        history in prop::collection::vec(-1.0..1.0f64, 32..96),
         probe in -10.0..10.0f64,
+        decades in -3.0..1.0f64,
     ) {
         let settings = GateSettings::default();
+        let spread = 10f64.powf(decades);
+        let mut fed: Vec<f64> = history.iter().map(|v| v * spread).collect();
+        let probe = probe * spread;
+        // Every value must be accepted: in the drawn order when the spread allows (the
+        // ring then slides over interior values as well as extremes), else sorted, so that
+        // neighbours are close.
         let mut gate = gate();
-        // Feed slowly enough that every value is accepted: sorted, so neighbours are close.
-        let mut sorted = history.clone();
-        sorted.sort_by(f64::total_cmp);
-        let verdicts = feed(&mut gate, &sorted);
-        prop_assume!(verdicts.iter().all(|v| *v == Verdict::Accepted));
-        let (centre, half_width) = direct_bound(&sorted, &settings);
+        if !feed(&mut gate, &fed).iter().all(|v| *v == Verdict::Accepted) {
+            gate = self::gate();
+            fed.sort_by(f64::total_cmp);
+            let verdicts = feed(&mut gate, &fed);
+            prop_assume!(verdicts.iter().all(|v| *v == Verdict::Accepted));
+        }
+        let (centre, half_width) = direct_bound(&fed[fed.len() - settings.window..], &settings);
         let expected = if (probe - centre).abs() > half_width {
             Verdict::Rejected
         } else {
