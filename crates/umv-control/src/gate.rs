@@ -276,20 +276,29 @@ impl InnovationGate {
     fn push(&mut self, i: usize, nu: f64) {
         let window = self.settings.window;
         let head = self.head[i];
-        let mut filled = self.filled[i];
+        let filled = self.filled[i];
         let sorted = &mut self.sorted[i];
+        // Ring values are finite, so `<` orders them. The new innovation takes its rank
+        // (found by bisection) and only the entries between it and the slot it frees (the
+        // overwritten innovation's, when the ring is full) move by one.
+        let below = sorted[..filled].partition_point(|&v| v < nu);
         if filled == window {
             let old = self.ring[i][head];
-            let at = sorted[..filled].partition_point(|v| v.total_cmp(&old).is_lt());
-            sorted.copy_within(at + 1..filled, at);
-            filled -= 1;
+            let freed = sorted[..filled].partition_point(|&v| v < old);
+            if freed < below {
+                sorted.copy_within(freed + 1..below, freed);
+                sorted[below - 1] = nu;
+            } else {
+                sorted.copy_within(below..freed, below + 1);
+                sorted[below] = nu;
+            }
+        } else {
+            sorted.copy_within(below..filled, below + 1);
+            sorted[below] = nu;
         }
-        let at = sorted[..filled].partition_point(|v| v.total_cmp(&nu).is_lt());
-        sorted.copy_within(at..filled, at + 1);
-        sorted[at] = nu;
         self.ring[i][head] = nu;
         self.head[i] = if head + 1 == window { 0 } else { head + 1 };
-        self.filled[i] = filled + 1;
+        self.filled[i] = (filled + 1).min(window);
     }
 
     /// Empties every channel's ring.

@@ -98,33 +98,19 @@ pub struct RunSummary {
     pub completed: bool,
 }
 
-/// Σx², max |x| and the count of the samples of one signal in one window.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Σx², max |x| and the count of the samples of one signal.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Moments {
-    start_s: f64,
-    end_s: f64,
     sum_sq: f64,
     peak: f64,
     count: usize,
 }
 
 impl Moments {
-    fn over(start_s: f64, end_s: f64) -> Self {
-        Self {
-            start_s,
-            end_s,
-            sum_sq: 0.0,
-            peak: 0.0,
-            count: 0,
-        }
-    }
-
-    fn add(&mut self, t: f64, x: f64) {
-        if t >= self.start_s - WINDOW_EPS_S && t < self.end_s - WINDOW_EPS_S {
-            self.sum_sq += x * x;
-            self.peak = self.peak.max(x.abs());
-            self.count += 1;
-        }
+    fn add(&mut self, x: f64) {
+        self.sum_sq += x * x;
+        self.peak = self.peak.max(x.abs());
+        self.count += 1;
     }
 
     /// Mean of x²; NaN for a window with no sample (e.g. of a run that ended early).
@@ -300,6 +286,90 @@ impl Scores {
     }
 }
 
+/// One window of a table: its bounds and the moments of the table's errors and of every
+/// command over its samples, and of the errors from t = 0 to its end (running reading).
+#[derive(Debug, Clone)]
+struct WindowScore {
+    /// t ≥ `low` and t < `high` is inside (the window's bounds less [`WINDOW_EPS_S`]).
+    low: f64,
+    high: f64,
+    errors: Vec<Moments>,
+    commands: Vec<Moments>,
+    running: Vec<Moments>,
+}
+
+/// One table: its windows, and the errors' moments from t = 0, copied into each window's
+/// running reading when the run reaches the window's end.
+#[derive(Debug, Clone)]
+struct TableScore {
+    channels: Vec<usize>,
+    windows: Vec<WindowScore>,
+    /// Window indices by increasing end, and the first whose end is not reached yet.
+    by_end: Vec<usize>,
+    next_end: usize,
+    cumulative: Vec<Moments>,
+}
+
+impl TableScore {
+    fn new(table: &TableSpec, commands: usize) -> Self {
+        let channels = table.channels.len();
+        let windows: Vec<WindowScore> = table
+            .windows_s
+            .iter()
+            .map(|window| WindowScore {
+                low: window[0] - WINDOW_EPS_S,
+                high: window[1] - WINDOW_EPS_S,
+                errors: vec![Moments::default(); channels],
+                commands: vec![Moments::default(); commands],
+                running: vec![Moments::default(); channels],
+            })
+            .collect();
+        let mut by_end: Vec<usize> = (0..windows.len()).collect();
+        by_end.sort_by(|&a, &b| windows[a].high.total_cmp(&windows[b].high));
+        Self {
+            channels: table.channels.clone(),
+            windows,
+            by_end,
+            next_end: 0,
+            cumulative: vec![Moments::default(); channels],
+        }
+    }
+
+    fn add(&mut self, t: f64, errors: &[f64], command: &[f64]) {
+        // Every window whose end this sample has reached reads the running sums without it.
+        while let Some(&w) = self.by_end.get(self.next_end) {
+            if t < self.windows[w].high {
+                break;
+            }
+            self.windows[w].running.copy_from_slice(&self.cumulative);
+            self.next_end += 1;
+        }
+        for (moments, &channel) in self.cumulative.iter_mut().zip(&self.channels) {
+            moments.add(errors[channel]);
+        }
+        for window in &mut self.windows {
+            if t >= window.low && t < window.high {
+                for (moments, &channel) in window.errors.iter_mut().zip(&self.channels) {
+                    moments.add(errors[channel]);
+                }
+                for (moments, &u) in window.commands.iter_mut().zip(command) {
+                    moments.add(u);
+                }
+            }
+        }
+    }
+
+    /// The running reading of window `w`: its copy if the run reached its end, else every
+    /// sample so far.
+    fn running(&self, w: usize) -> &[Moments] {
+        if self.by_end[..self.next_end].contains(&w) {
+            &self.windows[w].running
+        } else {
+            &self.cumulative
+        }
+    }
+}
+
 /// Scores a run as it goes (an [`Observer`]): memory set by the tables and the channel
 /// counts, not by the run's length.
 ///
@@ -316,13 +386,11 @@ pub struct Scorer {
     tables: Vec<TableSpec>,
     step_times: Vec<Vec<f64>>,
     sample_period_s: f64,
-    /// `[table][window][table channel]`, windowed then running.
-    windowed: Vec<Vec<Vec<Moments>>>,
-    running: Vec<Vec<Vec<Moments>>>,
-    /// `[table][window][command]`.
-    window_effort: Vec<Vec<Vec<Moments>>>,
+    scores: Vec<TableScore>,
     run_effort: Vec<Moments>,
     channels: Vec<ChannelSums>,
+    /// This sample's errors r − y per tracked channel.
+    errors: Vec<f64>,
     saturated_samples: usize,
     held_samples: usize,
     all_finite: bool,
@@ -343,11 +411,10 @@ impl Scorer {
             tables: tables.to_vec(),
             step_times,
             sample_period_s,
-            windowed: Vec::new(),
-            running: Vec::new(),
-            window_effort: Vec::new(),
+            scores: Vec::new(),
             run_effort: Vec::new(),
             channels: Vec::new(),
+            errors: Vec::new(),
             saturated_samples: 0,
             held_samples: 0,
             all_finite: true,
@@ -367,17 +434,13 @@ impl Scorer {
     /// The scores of the run observed (call after its end).
     pub fn finish(&self) -> Scores {
         let h = self.sample_period_s;
-        let mean_squares = |cells: &Vec<Vec<Vec<Moments>>>| -> Vec<Cells> {
-            cells
+        let cells = |read: &dyn Fn(&TableScore, usize) -> Vec<f64>| -> Vec<Cells> {
+            self.scores
                 .iter()
-                .map(|table| {
-                    table
-                        .iter()
-                        .map(|window| window.iter().map(Moments::mean_square).collect())
-                        .collect()
-                })
+                .map(|table| (0..table.windows.len()).map(|w| read(table, w)).collect())
                 .collect()
         };
+        let mean_squares = |moments: &[Moments]| moments.iter().map(Moments::mean_square).collect();
         let channels = self
             .channels
             .iter()
@@ -406,15 +469,16 @@ impl Scorer {
                 held_samples: self.held_samples,
                 completed: self.failure.is_none() && self.all_finite,
             },
-            tables: mean_squares(&self.windowed),
-            running_tables: mean_squares(&self.running),
+            tables: cells(&|table, w| mean_squares(&table.windows[w].errors)),
+            running_tables: cells(&|table, w| mean_squares(table.running(w))),
             effort: self
-                .window_effort
+                .scores
                 .iter()
                 .map(|table| {
                     table
+                        .windows
                         .iter()
-                        .map(|window| window.iter().map(|m| m.effort(h)).collect())
+                        .map(|window| window.commands.iter().map(|m| m.effort(h)).collect())
                         .collect()
                 })
                 .collect(),
@@ -427,22 +491,12 @@ impl Scorer {
 impl Observer for Scorer {
     fn observe_start(&mut self, shape: &RunShape) {
         let commands = shape.command_names.len();
-        let cells = |start: &dyn Fn(&[f64; 2]) -> f64, width: &dyn Fn(&TableSpec) -> usize| {
-            self.tables
-                .iter()
-                .map(|table| {
-                    table
-                        .windows_s
-                        .iter()
-                        .map(|window| vec![Moments::over(start(window), window[1]); width(table)])
-                        .collect::<Vec<_>>()
-                })
-                .collect::<Vec<_>>()
-        };
-        self.windowed = cells(&|w| w[0], &|t| t.channels.len());
-        self.running = cells(&|_| f64::NEG_INFINITY, &|t| t.channels.len());
-        self.window_effort = cells(&|w| w[0], &|_| commands);
-        self.run_effort = vec![Moments::over(f64::NEG_INFINITY, f64::INFINITY); commands];
+        self.scores = self
+            .tables
+            .iter()
+            .map(|table| TableScore::new(table, commands))
+            .collect();
+        self.run_effort = vec![Moments::default(); commands];
         self.channels = vec![
             ChannelSums {
                 sum_sq: 0.0,
@@ -453,6 +507,7 @@ impl Observer for Scorer {
             };
             shape.tracked
         ];
+        self.errors = vec![0.0; shape.tracked];
         self.saturated_samples = 0;
         self.held_samples = 0;
         self.all_finite = true;
@@ -461,9 +516,9 @@ impl Observer for Scorer {
 
     fn observe_sample(&mut self, sample: &Sample<'_>) {
         let t = sample.time_s;
-        let error = |channel: usize| sample.reference[channel] - sample.output[channel];
-        for (i, sums) in self.channels.iter_mut().enumerate() {
-            let e = error(i);
+        for (i, (sums, error)) in self.channels.iter_mut().zip(&mut self.errors).enumerate() {
+            let e = sample.reference[i] - sample.output[i];
+            *error = e;
             sums.sum_sq += e * e;
             sums.sum_abs += e.abs();
             sums.max_abs = sums.max_abs.max(e.abs());
@@ -472,26 +527,11 @@ impl Observer for Scorer {
             sums.steps
                 .add(steps, t, sample.reference[i], sample.output[i]);
         }
-        for (table, (windowed, running)) in self
-            .tables
-            .iter()
-            .zip(self.windowed.iter_mut().zip(&mut self.running))
-        {
-            for (windowed, running) in windowed.iter_mut().zip(running.iter_mut()) {
-                for (slot, &channel) in table.channels.iter().enumerate() {
-                    let e = error(channel);
-                    windowed[slot].add(t, e);
-                    running[slot].add(t, e);
-                }
-            }
-        }
-        for window in self.window_effort.iter_mut().flatten() {
-            for (moments, &u) in window.iter_mut().zip(sample.command) {
-                moments.add(t, u);
-            }
+        for table in &mut self.scores {
+            table.add(t, &self.errors, sample.command);
         }
         for (moments, &u) in self.run_effort.iter_mut().zip(sample.command) {
-            moments.add(t, u);
+            moments.add(u);
         }
         let diagnostics = sample.diagnostics;
         let flags = diagnostics.flags;
