@@ -41,7 +41,10 @@ fn the_job_array_and_its_merge_reproduce_the_unsharded_sweep() {
         let shard = script(
             "sweep_shard.sh",
             &sharded,
-            &[("SLURM_ARRAY_TASK_ID", task), ("SLURM_ARRAY_TASK_COUNT", "2")],
+            &[
+                ("SLURM_ARRAY_TASK_ID", task),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ],
         );
         assert!(succeeded(&shard), "shard {task}");
     }
@@ -60,7 +63,14 @@ fn the_job_array_and_its_merge_reproduce_the_unsharded_sweep() {
     let whole = folder.path().join("whole");
     let unsharded = Command::new(env!("CARGO_BIN_EXE_umv"))
         .current_dir(root())
-        .args(["sweep", "scenarios/usv_sweep.toml", "--runs", "3", "--seed", "7"])
+        .args([
+            "sweep",
+            "scenarios/usv_sweep.toml",
+            "--runs",
+            "3",
+            "--seed",
+            "7",
+        ])
         .args(["--controllers", "pid", "--out"])
         .arg(&whole)
         .output()

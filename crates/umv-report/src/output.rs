@@ -38,8 +38,8 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
 }
 
 /// The record as CSV: one row per sample with t, the references, the true outputs, the
-/// measurements the controller saw, the commands, the model outputs, the learning rates,
-/// the solver statistics and the saturation flags.
+/// measurements the controller saw, the commands, the model outputs, the learning rates μ
+/// and regressor norms ‖Φ‖² per output row, the solver statistics and the saturation flags.
 ///
 /// # Errors
 ///
@@ -58,6 +58,7 @@ pub fn record_csv(record: &Record) -> Result<Vec<u8>, ReportError> {
     header.extend(record.command_names.iter().map(|s| (*s).to_string()));
     header.extend((0..r).map(|i| format!("model_{}", record.signal_names[i])));
     header.extend((0..r).map(|i| format!("mu_{i}")));
+    header.extend((0..r).map(|i| format!("phi_norm_sq_{i}")));
     header.extend(["solver_iterations", "solver_residual", "saturated", "held"].map(String::from));
     writer.write_record(&header).map_err(encode)?;
     let mut row: Vec<String> = Vec::with_capacity(header.len());
@@ -73,6 +74,7 @@ pub fn record_csv(record: &Record) -> Result<Vec<u8>, ReportError> {
         push(&mut row, &record.command, n);
         push(&mut row, &record.model_output, r);
         push(&mut row, &record.learning_rate, r);
+        push(&mut row, &record.regressor_norm_sq, r);
         row.push(record.solver_iterations[k].to_string());
         row.push(record.solver_residual[k].to_string());
         let saturated = record.flags[k].saturated || record.actuator_saturated[k];

@@ -545,9 +545,12 @@ pub fn track_xy(scenario: &Scenario, runs: &[RunResult], path: &Path) -> Result<
     })
 }
 
-/// Figs. 10–11: the nLMS step μ of each output row of the U-model over time (one panel per
-/// tracked channel, log axis), for the runs that adapt (runs whose learning rate is not all
-/// zero); the title says so when no run adapts.
+/// Figs. 10–11: the normalised nLMS step μ‖Φ‖² of each output row of the U-model over time
+/// (one panel per tracked channel, linear axis), against the bound μ‖Φ‖² < 2 under which
+/// a noise-free update never moves the parameters away from the true ones (Eq. 58) and the
+/// robustness bound μ ≤ η = 1/‖Φ‖² of Eq. 42 (μ‖Φ‖² ≤ 1), for the runs that adapt (runs
+/// whose learning rate is not all zero); the title says so when no run adapts. The paper
+/// plots μ itself, whose size depends on the regressor's units.
 ///
 /// # Errors
 ///
@@ -569,17 +572,33 @@ pub fn learning_rates(
             mu.iter().any(|mu| mu.is_finite() && *mu != 0.0)
         })
         .collect();
+    let bounds = |bound: f64| {
+        Series::new(
+            Ink::Reference,
+            vec![[0.0, bound], [scenario.duration_s, bound]],
+            by_index,
+        )
+    };
     let series: Vec<Vec<Series<2>>> = (0..tracked)
         .map(|row| {
-            adaptive
-                .iter()
-                .filter(|(run, _)| row < run.record.tracked)
-                .map(|(run, ink)| {
-                    let record = &run.record;
-                    let mu = Record::channel(&record.learning_rate, record.tracked, row);
-                    time_series(*ink, &record.time_s, mu, log_plottable)
-                })
-                .collect()
+            let mut series = vec![bounds(2.0), bounds(1.0)];
+            series.extend(
+                adaptive
+                    .iter()
+                    .filter(|(run, _)| row < run.record.tracked)
+                    .map(|(run, ink)| {
+                        let record = &run.record;
+                        let step = Record::channel(&record.learning_rate, record.tracked, row)
+                            .zip(Record::channel(
+                                &record.regressor_norm_sq,
+                                record.tracked,
+                                row,
+                            ))
+                            .map(|(mu, norm_sq)| mu * norm_sq);
+                        time_series(*ink, &record.time_s, step, plottable)
+                    }),
+            );
+            series
         })
         .collect();
     let panels: Vec<Panel> = series
@@ -591,15 +610,14 @@ pub fn learning_rates(
             let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
             Panel {
                 caption: format!("({}) row {} ({symbol})", panel_letter(row), row + 1),
-                y_label: "μ (–)".into(),
-                y_range: log_range(values),
-                y_log: true,
+                y_label: "μ‖Φ‖² (dimensionless)".into(),
+                y_range: linear_range(values.chain([0.0]), 0.05),
                 ..time_panel(scenario, series)
             }
         })
         .collect();
     let title = format!(
-        "{}: nLMS learning rate μ per output row{}{}",
+        "{}: normalised nLMS step μ‖Φ‖² per output row{}{}",
         scenario.name,
         paper_figure(scenario, "Fig. 10", "Fig. 11"),
         if adaptive.is_empty() {
@@ -608,7 +626,10 @@ pub fn learning_rates(
             ""
         }
     );
-    let legend = legend(None, adaptive.iter().copied());
+    let legend = legend(
+        Some("bounds: 2 (Eq. 58), 1 (Eq. 42, μ = η)"),
+        adaptive.iter().copied(),
+    );
     let size = grid_size(1, tracked, &legend);
     render(path, size, &title, &legend, |area| {
         draw_panels(area, 1, tracked, &panels)

@@ -170,6 +170,10 @@ fn synthetic(
             .model_output
             .extend(std::iter::repeat_n(f64::NAN, tracked));
         record.learning_rate.extend((0..tracked).map(|i| mu(i, t)));
+        // ‖Φ‖² = 1: the figure's μ‖Φ‖² is μ.
+        record
+            .regressor_norm_sq
+            .extend(std::iter::repeat_n(1.0, tracked));
         record.solver_iterations.push(0);
         record.solver_residual.push(0.0);
         record.flags.push(Default::default());
@@ -415,7 +419,8 @@ fn learning_rates_show_only_the_runs_that_adapt() {
     let runs = three_runs(&scenario);
     plots::learning_rates(&scenario, &runs, &path).expect("the figure renders");
     let svg = Svg::read(&path);
-    assert!(svg.has_text_containing("usv_check: nLMS learning rate μ per output row"));
+    assert!(svg.has_text_containing("usv_check: normalised nLMS step μ‖Φ‖² per output row"));
+    assert!(svg.has_text("bounds: 2 (Eq. 58), 1 (Eq. 42, μ = η)"));
     assert!(svg.has_text_containing("Fig. 11"));
     assert!(!svg.has_text_containing("no run adapts"));
     assert!(svg.has_text("beta"));
@@ -432,35 +437,31 @@ fn learning_rates_show_only_the_runs_that_adapt() {
 
 #[test]
 fn log_axes_keep_labelled_decades_far_below_machine_epsilon() {
-    // Learning rates of a diverging model fall to 10⁻⁵⁰ and below (plotters' own log axis
-    // drops every tick under 10⁻¹⁶).
+    // A run whose error is 10⁻¹³ (about 50 ulp of the reference) has a running MSE near
+    // 10⁻²⁶ (plotters' own log axis drops every tick under 10⁻¹⁶); beside one with a unit
+    // error the axis spans 26 decades.
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let path = dir.path().join("mu.svg");
+    let path = dir.path().join("mse.svg");
     let scenario = rov();
     let samples = scenario.samples();
-    let falling = |_: usize, t: f64| 10f64.powf(-20.0 * t);
-    let runs = [synthetic(
-        &scenario,
-        "beta",
-        samples,
-        first_order(1.0),
-        falling,
-    )];
-    plots::learning_rates(&scenario, &runs, &path).expect("the figure renders");
+    let off_by = |error: f64| move |i: usize, _: usize, _: f64, r: &[f64]| r[i] - error;
+    let runs = [
+        synthetic(&scenario, "alpha", samples, off_by(1.0), |_, _| 0.0),
+        synthetic(&scenario, "beta", samples, off_by(1e-13), |_, _| 0.0),
+    ];
+    plots::tracking_and_mse(&scenario, &runs, &path).expect("the figure renders");
     let svg = Svg::read(&path);
     let decades: Vec<String> = svg
         .texts()
         .into_iter()
         .filter(|t| t.starts_with("10⁻"))
         .collect();
-    // 1 down to 10⁻⁸⁰ in three panels, labelled every 10 or 20 decades.
-    assert!(decades.len() >= 3 * 4, "{decades:?}");
     assert!(
-        decades.iter().any(|d| d == "10⁻⁴⁰" || d == "10⁻⁶⁰"),
+        ["10⁻¹⁸", "10⁻²⁰", "10⁻²¹", "10⁻²⁴", "10⁻²⁵"]
+            .iter()
+            .any(|label| decades.iter().any(|d| d == label)),
         "{decades:?}"
     );
-    let line = &svg.lines_in(&svg.legend_colour("beta"))[1];
-    assert!(line.height_px() > 150.0, "{}", line.height_px());
 }
 
 #[test]

@@ -35,6 +35,9 @@ pub struct Record {
     pub model_output: Vec<f64>,
     /// The nLMS step μ per row (samples × r; 0 without adaptation).
     pub learning_rate: Vec<f64>,
+    /// ‖Φ‖² per row, the regressor's squared norm the step μ was taken with (samples × r;
+    /// 0 without a model): μ‖Φ‖² < 2 is the contraction bound of Eq. 58.
+    pub regressor_norm_sq: Vec<f64>,
     /// Inverse iterations per sample.
     pub solver_iterations: Vec<u32>,
     /// Inverse residual per sample.
@@ -66,7 +69,8 @@ impl Record {
     }
 
     /// Tells `observer` of the recorded run sample by sample, as the harness told the
-    /// record (the diagnostics not recorded, ‖Φ‖² and the gate's count, read as zero).
+    /// record (the one diagnostic not recorded, the gate's count, reads as zero; so do the
+    /// per-sample signals of a record built by hand without them).
     pub fn replay(&self, observer: &mut dyn Observer) {
         let (tracked, measured, commands) = (self.tracked, self.measured, self.commands);
         observer.observe_start(&RunShape {
@@ -76,29 +80,46 @@ impl Record {
             command_names: self.command_names,
             sample_period_s: self.sample_period_s,
         });
+        let zeros = [0.0; MAX_CHANNELS];
+        let shown = tracked.min(MAX_CHANNELS);
         let mut diagnostics = Diagnostics {
-            channels: tracked.min(MAX_CHANNELS),
+            channels: shown,
             ..Diagnostics::default()
         };
         for (k, &time_s) in self.time_s.iter().enumerate() {
-            let rows = k * tracked..(k + 1) * tracked;
-            let shown = ..tracked.min(MAX_CHANNELS);
-            diagnostics.model_output[shown]
-                .copy_from_slice(&self.model_output[rows.clone()][shown]);
-            diagnostics.learning_rate[shown]
-                .copy_from_slice(&self.learning_rate[rows.clone()][shown]);
-            diagnostics.solver_iterations = self.solver_iterations[k];
-            diagnostics.solver_residual = self.solver_residual[k];
-            diagnostics.flags = self.flags[k];
+            let per_row = |data: &[f64]| {
+                let mut values = zeros;
+                if let Some(r) = row(data, k, tracked) {
+                    values[..shown].copy_from_slice(&r[..shown]);
+                }
+                values
+            };
+            diagnostics.model_output[..shown]
+                .copy_from_slice(&per_row(&self.model_output)[..shown]);
+            diagnostics.learning_rate[..shown]
+                .copy_from_slice(&per_row(&self.learning_rate)[..shown]);
+            diagnostics.regressor_norm_sq[..shown]
+                .copy_from_slice(&per_row(&self.regressor_norm_sq)[..shown]);
+            diagnostics.solver_iterations = self.solver_iterations.get(k).copied().unwrap_or(0);
+            diagnostics.solver_residual = self.solver_residual.get(k).copied().unwrap_or(0.0);
+            diagnostics.flags = self.flags.get(k).copied().unwrap_or_default();
+            let (Some(reference), Some(output), Some(measurement), Some(command)) = (
+                row(&self.reference, k, tracked),
+                row(&self.output, k, measured),
+                row(&self.measurement, k, tracked),
+                row(&self.command, k, commands),
+            ) else {
+                break;
+            };
             observer.observe_sample(&Sample {
                 index: k,
                 time_s,
-                reference: &self.reference[rows.clone()],
-                output: &self.output[k * measured..(k + 1) * measured],
-                measurement: &self.measurement[rows],
-                command: &self.command[k * commands..(k + 1) * commands],
+                reference,
+                output,
+                measurement,
+                command,
                 diagnostics: &diagnostics,
-                actuator_saturated: self.actuator_saturated[k],
+                actuator_saturated: self.actuator_saturated.get(k).copied().unwrap_or(false),
             });
         }
         observer.observe_end(self.failure.as_deref());
@@ -120,6 +141,11 @@ impl Record {
     }
 }
 
+/// Entries `k·width .. (k + 1)·width` of a per-sample vector, if it has them.
+fn row(data: &[f64], k: usize, width: usize) -> Option<&[f64]> {
+    data.get(k * width..(k + 1) * width)
+}
+
 impl Observer for Record {
     /// Starts an empty record with room for the whole run.
     fn observe_start(&mut self, shape: &RunShape) {
@@ -139,6 +165,7 @@ impl Observer for Record {
             command: Vec::with_capacity(samples * commands),
             model_output: Vec::with_capacity(samples * tracked),
             learning_rate: Vec::with_capacity(samples * tracked),
+            regressor_norm_sq: Vec::with_capacity(samples * tracked),
             solver_iterations: Vec::with_capacity(samples),
             solver_residual: Vec::with_capacity(samples),
             flags: Vec::with_capacity(samples),
@@ -159,6 +186,8 @@ impl Observer for Record {
             .extend_from_slice(&diagnostics.model_output[..tracked]);
         self.learning_rate
             .extend_from_slice(&diagnostics.learning_rate[..tracked]);
+        self.regressor_norm_sq
+            .extend_from_slice(&diagnostics.regressor_norm_sq[..tracked]);
         self.solver_iterations.push(diagnostics.solver_iterations);
         self.solver_residual.push(diagnostics.solver_residual);
         self.flags.push(diagnostics.flags);
