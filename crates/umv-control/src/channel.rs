@@ -29,7 +29,7 @@ pub trait ChannelController: Sized {
     ///
     /// # Errors
     ///
-    /// [`ControlError::OutOfRange`] or [`ControlError::InvalidParameter`] when a setting
+    /// [`ControlError::OutOfRange`] or [`ControlError::Invalid`] when a setting
     /// or the sample period is invalid.
     fn new(settings: &Self::Settings, sample_period_s: f64) -> Result<Self, ControlError>;
 
@@ -87,7 +87,7 @@ impl<C: ChannelController> PerAxis<C> {
     /// # Errors
     ///
     /// [`ControlError::Dimension`] when `limits` has a different length than `settings`,
-    /// [`ControlError::InvalidParameter`] when there are no channels, and the channel
+    /// [`ControlError::Invalid`] when there are no channels, and the channel
     /// constructor's errors.
     pub fn new(
         settings: &[C::Settings],
@@ -95,7 +95,7 @@ impl<C: ChannelController> PerAxis<C> {
         limits: CommandLimits,
     ) -> Result<Self, ControlError> {
         if settings.is_empty() {
-            return Err(ControlError::InvalidParameter {
+            return Err(ControlError::Invalid {
                 name: "channel settings",
                 reason: "a per-axis controller needs at least one channel",
             });

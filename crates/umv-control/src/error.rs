@@ -18,7 +18,7 @@ pub enum ControlError {
     },
     /// A parameter is outside its valid range or not finite.
     #[error("invalid parameter `{name}`: {reason}")]
-    InvalidParameter {
+    Invalid {
         /// Which parameter.
         name: &'static str,
         /// Why it is invalid.

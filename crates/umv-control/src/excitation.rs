@@ -58,7 +58,7 @@ impl Excitation {
     /// # Errors
     ///
     /// [`ControlError::Dimension`] when an amplitude list does not have one entry per
-    /// channel; [`ControlError::InvalidParameter`] for non-finite or negative amplitudes, or
+    /// channel; [`ControlError::Invalid`] for non-finite or negative amplitudes, or
     /// invalid hold times, frequencies, duration or sample period.
     pub fn new(
         signal: ExcitationSignal,
@@ -187,5 +187,5 @@ impl Excitation {
 }
 
 fn invalid(name: &'static str, reason: &'static str) -> ControlError {
-    ControlError::InvalidParameter { name, reason }
+    ControlError::Invalid { name, reason }
 }

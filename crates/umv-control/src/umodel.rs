@@ -141,7 +141,7 @@ impl UModelController {
     /// # Errors
     ///
     /// [`ControlError::Model`] for an invalid model or adaptation setting,
-    /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::InvalidParameter`]
+    /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::Invalid`]
     /// for an invalid filter or sample period, [`ControlError::OutOfRange`] for invalid gate
     /// settings, and [`ControlError::Dimension`] when the limits
     /// or filter do not match the model's dimensions.
@@ -152,7 +152,7 @@ impl UModelController {
     ) -> Result<Self, ControlError> {
         let h = sample_period_s;
         if !(h.is_finite() && h > 0.0) {
-            return Err(ControlError::InvalidParameter {
+            return Err(ControlError::Invalid {
                 name: "sample_period_s",
                 reason: "must be finite and positive",
             });
@@ -541,7 +541,7 @@ fn filter_poles(
         }
         for (pole, &tau) in poles.iter_mut().zip(time_constants_s) {
             if !(tau.is_finite() && tau >= 0.0) {
-                return Err(ControlError::InvalidParameter {
+                return Err(ControlError::Invalid {
                     name: "filter.time_constants_s",
                     reason: "every time constant must be finite and ≥ 0",
                 });

@@ -62,7 +62,7 @@ impl ArxOrders {
 
     fn validate(&self) -> Result<(), IdentError> {
         let bad = |reason| {
-            Err(IdentError::InvalidConfig {
+            Err(IdentError::Invalid {
                 field: "arx",
                 reason,
             })
@@ -115,7 +115,7 @@ pub struct ArxFit {
 ///
 /// # Errors
 ///
-/// [`IdentError::InvalidConfig`] for orders without outputs, inputs or a horizon per row,
+/// [`IdentError::Invalid`] for orders without outputs, inputs or a horizon per row,
 /// [`IdentError::Dimension`] and [`IdentError::NonFinite`] as [`crate::fit_batch`], and
 /// [`IdentError::Batch`] when there are fewer samples than coefficients or the log does not
 /// excite every coefficient (pivot ratio below [`ARX_MIN_PIVOT_RATIO`]).

@@ -216,12 +216,12 @@ impl UModelConfig {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] naming the first field out of range, or
+    /// [`IdentError::Invalid`] naming the first field out of range, or
     /// [`IdentError::OutOfRange`] naming it with its value when it is finite but absurd: a
     /// scale or RBF width outside [[`MIN_SCALE`], [`MAX_MAGNITUDE`]], an RBF centre or the
     /// initial parameter of magnitude beyond [`MAX_MAGNITUDE`].
     pub fn validate(&self) -> Result<(), IdentError> {
-        let bad = |field, reason| Err(IdentError::InvalidConfig { field, reason });
+        let bad = |field, reason| Err(IdentError::Invalid { field, reason });
         if !(1..=MAX_DIM).contains(&self.outputs) {
             return bad("outputs", "must be between 1 and 6");
         }
@@ -291,13 +291,13 @@ impl UModelConfig {
 
 fn check_scales(field: &'static str, scales: &[f64], len: usize) -> Result<(), IdentError> {
     if !scales.is_empty() && scales.len() != len {
-        return Err(IdentError::InvalidConfig {
+        return Err(IdentError::Invalid {
             field,
             reason: "must be empty or hold one entry per channel",
         });
     }
     if scales.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(IdentError::InvalidConfig {
+        return Err(IdentError::Invalid {
             field,
             reason: "every scale must be finite and positive",
         });

@@ -8,7 +8,7 @@ use thiserror::Error;
 pub enum IdentError {
     /// A configuration field is out of range.
     #[error("invalid U-model configuration `{field}`: {reason}")]
-    InvalidConfig {
+    Invalid {
         /// The offending field, as named in the configuration.
         field: &'static str,
         /// Why it is invalid.

@@ -59,7 +59,7 @@ impl LearningRate {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] for a non-finite or out-of-range constant. μ̄ ≥ 2 and
+    /// [`IdentError::Invalid`] for a non-finite or out-of-range constant. μ̄ ≥ 2 and
     /// κ ≥ 1 are accepted (they are what the property tests use to show the bound failing)
     /// but must be positive.
     pub fn validate(&self) -> Result<(), IdentError> {
@@ -78,7 +78,7 @@ impl LearningRate {
         if ok {
             Ok(())
         } else {
-            Err(IdentError::InvalidConfig {
+            Err(IdentError::Invalid {
                 field,
                 reason: "must be finite and positive (ε finite and ≥ 0)",
             })
@@ -176,7 +176,7 @@ impl RobustAdaptation {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] naming the field.
+    /// [`IdentError::Invalid`] naming the field.
     pub fn validate(&self) -> Result<(), IdentError> {
         let non_negative = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v >= 0.0);
         let checks = [
@@ -195,7 +195,7 @@ impl RobustAdaptation {
         ];
         for (ok, field) in checks {
             if !ok {
-                return Err(IdentError::InvalidConfig {
+                return Err(IdentError::Invalid {
                     field,
                     reason: "must be finite and non-negative (radius positive)",
                 });
@@ -236,7 +236,7 @@ impl Adaptation {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] naming the field.
+    /// [`IdentError::Invalid`] naming the field.
     pub fn validate(&self) -> Result<(), IdentError> {
         self.learning_rate.validate()?;
         self.robust.validate()

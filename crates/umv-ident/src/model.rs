@@ -34,7 +34,7 @@ impl UModel {
     ///
     /// # Errors
     ///
-    /// [`IdentError::InvalidConfig`] when the configuration is invalid (K = 0, N = 0,
+    /// [`IdentError::Invalid`] when the configuration is invalid (K = 0, N = 0,
     /// non-positive width, mismatched scales, …).
     pub fn new(config: UModelConfig) -> Result<Self, IdentError> {
         config.validate()?;

@@ -12,8 +12,8 @@ fn paper() -> UModelConfig {
 
 fn field_of(err: IdentError) -> &'static str {
     match err {
-        IdentError::InvalidConfig { field, .. } => field,
-        other => panic!("expected InvalidConfig, got {other:?}"),
+        IdentError::Invalid { field, .. } => field,
+        other => panic!("expected Invalid, got {other:?}"),
     }
 }
 
@@ -160,7 +160,7 @@ fn invalid_configurations_name_the_field() {
     let model = UModel::new(paper()).expect("valid");
     assert!(matches!(
         Nlms::new(bad_rate, &model),
-        Err(IdentError::InvalidConfig { .. })
+        Err(IdentError::Invalid { .. })
     ));
 }
 

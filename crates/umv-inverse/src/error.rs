@@ -20,7 +20,7 @@ pub enum InverseError {
     },
     /// Two dimensions that must agree do not.
     #[error("{what} has dimension {got}, expected {expected}")]
-    DimensionMismatch {
+    Dimension {
         /// Which object.
         what: &'static str,
         /// The dimension required.
@@ -86,14 +86,14 @@ pub enum InverseError {
         upper: f64,
     },
     /// A solver setting is outside its valid range.
-    #[error("solver setting {name} = {value} is invalid: it must be {requirement}")]
-    InvalidSetting {
+    #[error("solver setting `{name}` = {value} is out of range: expected {expected}")]
+    OutOfRange {
         /// The setting's field name.
         name: &'static str,
         /// The value given.
         value: f64,
         /// The valid range, in words.
-        requirement: &'static str,
+        expected: &'static str,
     },
     /// The eigenvalue iteration on a companion matrix did not converge (SISO path).
     #[error("the eigenvalues of the degree-{degree} companion matrix did not converge")]

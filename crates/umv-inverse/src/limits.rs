@@ -20,13 +20,13 @@ impl Limits {
     ///
     /// # Errors
     ///
-    /// [`InverseError::DimensionMismatch`] if the slices differ in length;
+    /// [`InverseError::Dimension`] if the slices differ in length;
     /// [`InverseError::DimensionOutOfRange`] unless `1 ≤ n ≤ MAX_DIM`;
     /// [`InverseError::InvalidLimits`] for a bound that is not finite (NaN or ±∞) or
     /// `lower[i] > upper[i]`.
     pub fn new(lower: &[f64], upper: &[f64]) -> Result<Self, InverseError> {
         if upper.len() != lower.len() {
-            return Err(InverseError::DimensionMismatch {
+            return Err(InverseError::Dimension {
                 what: "upper limits",
                 expected: lower.len(),
                 got: upper.len(),

@@ -188,7 +188,7 @@ impl PolynomialModel {
     /// # Errors
     ///
     /// [`InverseError::RowIndexOutOfRange`] unless `row < r`;
-    /// [`InverseError::DimensionMismatch`] unless `coefficients.len() = N·n`;
+    /// [`InverseError::Dimension`] unless `coefficients.len() = N·n`;
     /// [`InverseError::NonFiniteVector`] for a non-finite constant and
     /// [`InverseError::NonFiniteMatrix`] for a non-finite coefficient (naming the entry of
     /// `B_j` as `(row, col)`). The model is unchanged on error.
@@ -203,7 +203,7 @@ impl PolynomialModel {
             return Err(InverseError::RowIndexOutOfRange { got: row, rows: r });
         }
         if coefficients.len() != self.degree * n {
-            return Err(InverseError::DimensionMismatch {
+            return Err(InverseError::Dimension {
                 what: "row coefficients (N·n)",
                 expected: self.degree * n,
                 got: coefficients.len(),

@@ -72,7 +72,7 @@ impl SolverSettings {
     ///
     /// # Errors
     ///
-    /// [`InverseError::InvalidSetting`] naming the first field out of range.
+    /// [`InverseError::OutOfRange`] naming the first field out of range.
     pub fn validate(&self) -> Result<(), InverseError> {
         let checks: [(&'static str, f64, bool, &'static str); 10] = [
             (
@@ -137,10 +137,10 @@ impl SolverSettings {
             ),
         ];
         match checks.into_iter().find(|&(_, _, ok, _)| !ok) {
-            Some((name, value, _, requirement)) => Err(InverseError::InvalidSetting {
+            Some((name, value, _, expected)) => Err(InverseError::OutOfRange {
                 name,
                 value,
-                requirement,
+                expected,
             }),
             None => Ok(()),
         }

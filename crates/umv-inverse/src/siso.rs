@@ -133,7 +133,7 @@ pub fn polynomial_roots(coefficients: &[f64]) -> Result<Vec<ComplexRoot>, Invers
 ///
 /// # Errors
 ///
-/// - [`InverseError::DimensionMismatch`] unless the model has one output and one input and
+/// - [`InverseError::Dimension`] unless the model has one output and one input and
 ///   `limits.dim() = 1`;
 /// - [`InverseError::NonFiniteVector`] for a non-finite `target` or `previous` (or a
 ///   constant term `c − x` that overflows);
@@ -151,7 +151,7 @@ pub fn solve(
         ("SISO limits", limits.dim()),
     ] {
         if got != 1 {
-            return Err(InverseError::DimensionMismatch {
+            return Err(InverseError::Dimension {
                 what,
                 expected: 1,
                 got,

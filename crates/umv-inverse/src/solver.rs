@@ -87,7 +87,7 @@ impl Solver {
     ///
     /// # Errors
     ///
-    /// [`InverseError::InvalidSetting`] from [`SolverSettings::validate`].
+    /// [`InverseError::OutOfRange`] from [`SolverSettings::validate`].
     pub fn new(settings: SolverSettings) -> Result<Self, InverseError> {
         settings.validate()?;
         Ok(Self { settings })
@@ -110,7 +110,7 @@ impl Solver {
     ///
     /// - [`InverseError::DimensionOutOfRange`] if the model's `r` or `n` is not in
     ///   `1..=MAX_DIM`;
-    /// - [`InverseError::DimensionMismatch`] if `limits.dim() ≠ n`;
+    /// - [`InverseError::Dimension`] if `limits.dim() ≠ n`;
     /// - [`InverseError::NonFiniteVector`] for a non-finite target or warm start entry, or a
     ///   non-finite model value `G(u₀)` at the (projected) warm start;
     /// - [`InverseError::NonFiniteMatrix`] for a non-finite Jacobian entry at the warm start.
@@ -154,7 +154,7 @@ impl Solver {
         check_dim("model output dimension r", r)?;
         check_dim("model input dimension n", n)?;
         if limits.dim() != n {
-            return Err(InverseError::DimensionMismatch {
+            return Err(InverseError::Dimension {
                 what: "limits",
                 expected: n,
                 got: limits.dim(),

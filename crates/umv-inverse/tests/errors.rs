@@ -128,7 +128,7 @@ fn mismatched_or_out_of_range_dimensions_are_errors() {
             &Vector::zeros(),
             &Limits::unbounded(2).expect("valid")
         ),
-        Err(InverseError::DimensionMismatch {
+        Err(InverseError::Dimension {
             what: "limits",
             expected: 3,
             got: 2
@@ -177,7 +177,7 @@ fn invalid_limits_are_errors() {
     ));
     assert_eq!(
         Limits::new(&[0.0, 0.0], &[1.0]),
-        Err(InverseError::DimensionMismatch {
+        Err(InverseError::Dimension {
             what: "upper limits",
             expected: 2,
             got: 1
@@ -289,8 +289,8 @@ fn invalid_settings_are_errors_naming_the_field() {
     ];
     for (settings, field) in cases {
         match Solver::new(settings) {
-            Err(InverseError::InvalidSetting { name, .. }) => assert_eq!(name, field),
-            other => panic!("{field}: expected InvalidSetting, got {other:?}"),
+            Err(InverseError::OutOfRange { name, .. }) => assert_eq!(name, field),
+            other => panic!("{field}: expected OutOfRange, got {other:?}"),
         }
     }
 }

@@ -246,7 +246,7 @@ fn set_row_rejects_bad_rows_lengths_and_non_finite_entries_and_leaves_the_model_
     );
     assert_eq!(
         model.set_row(1, 0.0, &[0.0; 5]),
-        Err(InverseError::DimensionMismatch {
+        Err(InverseError::Dimension {
             what: "row coefficients (N·n)",
             expected: 6,
             got: 5

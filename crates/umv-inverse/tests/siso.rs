@@ -365,7 +365,7 @@ fn bad_input_is_an_error() {
     let wide = PolynomialModel::new(1, 2, 3).expect("valid");
     assert!(matches!(
         siso::solve(&wide, 0.0, 0.0, &limits),
-        Err(InverseError::DimensionMismatch {
+        Err(InverseError::Dimension {
             expected: 1,
             got: 2,
             ..
