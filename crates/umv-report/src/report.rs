@@ -530,6 +530,8 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
              (umv_sim::floor::right_half_plane_zero_floor)."
         };
         let _ = writeln!(out, "{note}\n");
+    } else if let PlantSpec::Usv3Dof(spec) = &experiment.scenario.plant {
+        let _ = writeln!(out, "{}\n", usv3_note(spec.force_limits.is_some()));
     }
     let _ = writeln!(
         out,
@@ -539,6 +541,28 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
         table.name
     );
     write_cells(out, experiment, t, table, Reading::Running);
+}
+
+/// Under a table of the coupled 3-DOF vessel: what its paper columns are, and why it has no
+/// floor column (`limited`: the scenario limits the forces).
+fn usv3_note(limited: bool) -> &'static str {
+    if limited {
+        "The `paper` columns are the cells the paper printed for its own USV model (Nomoto \
+         steering and Eq. 81's thruster), not for this 3-DOF vessel: a reference for scale. \
+         **Floor: none computed.** The per-axis time-optimal response that floors the ROV's \
+         tables bounds no cell here: the Coriolis terms m₂₂vr of Eq. 74 and (m₁₁ − m₂₂)uv of \
+         Eq. 76 act on each channel with the other's motion (the latter destabilises the \
+         heading at speed), and no closed form bounds the coupled vessel's MSE under the \
+         force limits."
+    } else {
+        "The `paper` columns are the cells the paper printed for its own USV model (Nomoto \
+         steering and Eq. 81's thruster), not for this 3-DOF vessel: a reference for scale. \
+         **Floor: none above zero.** Without force limits both channels are minimum phase (ψ \
+         of relative degree two from τ_r, u of relative degree one from τ_u, the remaining \
+         sway of Eq. 75 damped), so a controller can make every cell as small as it likes by \
+         commanding harder; the effort budget of the tuned comparison sets a floor with no \
+         closed form, and none is computed."
+    }
 }
 
 /// The cells of table `t` under `reading`: the paper's figures, the floor, every run.

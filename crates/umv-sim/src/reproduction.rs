@@ -1,7 +1,8 @@
 //! The reproduction of the paper's experiments (`umv reproduce`): its two experiments, each
-//! in the paper's mode (no thrust or rudder limit) and a realistic one, and the bilinear
-//! check plant, with every controller and the physical floors. Running only: `umv_report`
-//! writes the files.
+//! in the paper's mode (no thrust or rudder limit) and a realistic one, the USV experiment
+//! again on the coupled 3-DOF vessel of Eqs. 71–76 in both modes, and the bilinear check
+//! plant, with every controller and the physical floors. Running only: `umv_report` writes
+//! the files.
 
 use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
@@ -17,10 +18,11 @@ use crate::vehicle::{Vehicle, description_of, rov_demand_limits};
 use umv_control::UNLIMITED_BOUND;
 
 /// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
-/// (file name, contents). The paper's two experiments in its mode and the realistic one,
-/// then the bilinear check plant of DESIGN.md, on which the U-model learns online from
-/// θ = 0.1.
-pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
+/// (file name, contents). The paper's two experiments in its mode and the realistic one;
+/// its USV experiment on the coupled 3-DOF vessel (`umv_plant::Usv3Dof`), where the paper's
+/// claim of a coupled controller can be tested, in both modes; then the bilinear check
+/// plant of DESIGN.md, on which the U-model learns online from θ = 0.1.
+pub const REPRODUCTION_SCENARIOS: [(&str, &str); 7] = [
     (
         "scenarios/rov_paper.toml",
         include_str!("../../../scenarios/rov_paper.toml"),
@@ -36,6 +38,14 @@ pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
     (
         "scenarios/usv_realistic.toml",
         include_str!("../../../scenarios/usv_realistic.toml"),
+    ),
+    (
+        "scenarios/usv3_paper.toml",
+        include_str!("../../../scenarios/usv3_paper.toml"),
+    ),
+    (
+        "scenarios/usv3_realistic.toml",
+        include_str!("../../../scenarios/usv3_realistic.toml"),
     ),
     (
         "scenarios/bilinear.toml",
@@ -98,7 +108,8 @@ pub struct Experiment {
     /// Every controller's run.
     pub comparison: Comparison,
     /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
-    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
+    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed
+    /// (none for the 3-DOF vessel: see [`run_experiment`]).
     pub floors: Vec<Option<Cells>>,
     /// The same floors under the running reading ([`Reading::Running`]).
     pub running_floors: Vec<Option<Cells>>,
@@ -169,6 +180,10 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
                 PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => Some(
                     zero_floor_table(&scenario, table, (USV_SURGE, eq81_zero()), reading),
                 ),
+                // None known: unlimited, both channels are minimum phase (the floor is zero);
+                // limited, the Coriolis coupling of Eqs. 74–76 voids the per-axis bound
+                // (umv_report says so under the tables).
+                PlantSpec::Usv3Dof(_) => None,
                 _ => None,
             })
             .collect()

@@ -7,4 +7,5 @@ mod metrics;
 mod reproduction;
 mod support;
 mod sweep;
+mod usv3;
 mod vehicle;
