@@ -765,7 +765,7 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
         "| tuned controller | started from | evaluations | settings found | peak |u| |"
     );
     let _ = writeln!(out, "|---|---|---|---|---|");
-    for (run, spec, record) in tuned {
+    for &(run, spec, record) in &tuned {
         let peaks: Vec<String> = (0..run.record.commands)
             .map(|c| {
                 let peak = run_effort(&run.record, c, scenario.sample_period_s).peak;
@@ -786,6 +786,26 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
         );
     }
     let _ = writeln!(out);
+    let over: Vec<String> = tuned
+        .iter()
+        .filter(|(_, _, record)| record.budget_excess > 0.0)
+        .map(|(run, _, record)| {
+            format!(
+                "`{}` (summed relative excess {} over its evaluated runs)",
+                run.controller,
+                format_mse(record.budget_excess)
+            )
+        })
+        .collect();
+    if !over.is_empty() {
+        let _ = writeln!(
+            out,
+            "**Not at equal effort**: the search (which lowers the excess over the budget \
+             before the MSE) could not bring {} within the budget; its cells are no comparison \
+             at equal effort.\n",
+            over.join(", ")
+        );
+    }
 }
 
 /// Checks a claim on a set of values per role, `value(role, window, channel)`, with the

@@ -95,6 +95,17 @@ pub struct TuningRecord {
     pub evaluations: usize,
     /// The objective reached (summed MSE over the scenario's tables).
     pub objective: f64,
+    /// How far the evaluated runs' commands still exceed the scenario's effort budget at the
+    /// end of the search (their summed relative excess, `umv_sim::tuning::Score`): 0, and
+    /// not written, when the search brought the controller within the budget (or there is
+    /// none). A controller tuned with a positive excess is not compared at equal effort.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub budget_excess: f64,
+}
+
+/// Whether a recorded excess is zero (a field left out of the file).
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
 }
 
 impl ControllerSpec {
@@ -139,6 +150,16 @@ impl ControllerSpec {
     pub fn validate(&self, tracked: usize, sample_period_s: f64) -> Result<(), FieldError> {
         if self.name().trim().is_empty() {
             return refuse("name", "must not be empty");
+        }
+        if let Some(excess) = self
+            .tuning()
+            .map(|record| record.budget_excess)
+            .filter(|excess| !(excess.is_finite() && *excess >= 0.0))
+        {
+            return refuse(
+                "tuning.budget_excess",
+                format!("{} must be finite and ≥ 0", short(excess)),
+            );
         }
         match self {
             Self::Umodel(spec) => spec.validate(tracked, sample_period_s),

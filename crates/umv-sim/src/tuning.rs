@@ -309,6 +309,7 @@ pub fn tune(
         start: start.to_string(),
         evaluations,
         objective: best.objective,
+        budget_excess: best.excess,
     };
     let spec = with_constants(&start_spec, &values).renamed(format!("{start}-tuned"), Some(record));
     Ok(Tuned {

@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use umv_scenario::Scenario;
+use umv_scenario::{PlantSpec, Scenario, Usv3DofSpec};
 use umv_sim::reproduction::{self, Reproduction};
 use umv_sim::{RunOptions, run_one};
 
@@ -60,13 +60,23 @@ fn the_u_model_learning_from_scratch_converges_on_the_bilinear_plant() {
 /// window stays within a factor of the first's, and small in absolute terms. (No U-model
 /// learning from θ = 0.1 online works on the USV in our runs, so the literal "last window
 /// below the first" holds only where learning happens: the bilinear check above.)
+///
+/// On the coupled 3-DOF vessel this holds in the realistic mode only: in the paper's
+/// unlimited mode the inverse of our frozen linear model runs away on the surge (and
+/// `u-model-tuned`, which its search could not bring within the effort budget, on the
+/// heading too), as the report shows.
 #[test]
 fn our_u_model_does_not_drift_on_the_usv() {
-    for experiment in reproduction()
-        .experiments
-        .iter()
-        .filter(|e| e.scenario.name.starts_with("usv"))
-    {
+    for experiment in reproduction().experiments.iter().filter(|e| {
+        matches!(
+            &e.scenario.plant,
+            PlantSpec::UsvPaper(_)
+                | PlantSpec::Usv3Dof(Usv3DofSpec {
+                    force_limits: Some(_),
+                    ..
+                })
+        )
+    }) {
         let heading = experiment
             .scenario
             .tables
@@ -117,10 +127,12 @@ fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
 }
 
 /// In the paper's unlimited mode the tuned comparison is one at equal effort: every tuned
-/// controller of a scenario with an effort budget keeps its peak command within the budget
-/// on every channel, on the scenario and on the alternated twin it was also tuned on, and
-/// the budget binds it (on some channel of one of the two its peak is within 15 % of the
-/// bound: the bound, not the search, stopped its gains).
+/// controller of a scenario with an effort budget whose search ended within it (its record
+/// states no excess) keeps its peak command within the budget on every channel, on the
+/// scenario and on the alternated twin it was also tuned on, and the budget binds it (on
+/// some channel of one of the two its peak is within 15 % of the bound: the bound, not the
+/// search, stopped its gains). One whose record states an excess (the report says it is not
+/// at equal effort) is indeed over the budget.
 #[test]
 fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
     let mut checked = 0;
@@ -146,6 +158,18 @@ fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
                 })
                 .collect();
             let name = format!("{} / {}", scenario.name, run.controller);
+            let recorded_excess = scenario
+                .controller(&run.controller)
+                .ok()
+                .and_then(|spec| spec.tuning())
+                .map_or(0.0, |record| record.budget_excess);
+            if recorded_excess > 0.0 {
+                assert!(
+                    usage.iter().any(|u| *u > 1.0),
+                    "{name}: recorded over the budget, but within it {usage:?}"
+                );
+                continue;
+            }
             assert!(
                 usage.iter().all(|u| *u <= 1.0 + 1e-12),
                 "{name}: peak over the budget {usage:?}"

@@ -79,12 +79,17 @@ fn the_realistic_limits_fly_the_schedule_and_are_the_papers_budget() {
 
     let top = 0.8;
     let surge_need = (p.surge_linear + p.surge_abs_u * top + p.surge_u2 * top * top) * top;
-    assert!(surge_need < 0.5 * surge_limit, "{surge_need} N of {surge_limit}");
+    assert!(
+        surge_need < 0.5 * surge_limit,
+        "{surge_need} N of {surge_limit}"
+    );
 
     // Steady turn at r, u: 0 = −m₁₁ u r − d₂₂(v, r) v, solved for v by bisection (the
     // right-hand side decreases in v).
     let (u, r) = (top, 0.1);
-    let sway = |v: f64| -p.m11_kg * u * r - (p.sway_linear + p.sway_abs_v * v.abs() + p.sway_abs_r * r) * v;
+    let sway = |v: f64| {
+        -p.m11_kg * u * r - (p.sway_linear + p.sway_abs_v * v.abs() + p.sway_abs_r * r) * v
+    };
     let (mut lo, mut hi) = (-2.0, 2.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
