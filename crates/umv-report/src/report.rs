@@ -477,6 +477,16 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
             "{}",
             ablation_markdown(ablation, summed_floor(experiment))
         );
+    } else if let Some((ours, bar)) = experiment.ablation_skipped {
+        let _ = writeln!(
+            out,
+            "### Ablation: not run\n\n`u-model` does not track here (summed table MSE {} \
+             above the bar of {} × the better paper baseline's, {}): the ablation measures \
+             parts of a design that works, and this one does not.\n",
+            format_mse(ours),
+            umv_sim::ablation::TRACKING_FACTOR,
+            format_mse(bar)
+        );
     }
     write_failures(out, &experiment.comparison.runs);
     write_step_check(out, experiment);

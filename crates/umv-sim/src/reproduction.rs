@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
-use crate::ablation::{Ablation, ablate};
+use crate::ablation::{Ablation, BASELINES, TRACKING_FACTOR, ablate};
 use crate::compare::{Comparison, compare};
 use crate::floor::{Axis, rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
@@ -115,8 +115,14 @@ pub struct Experiment {
     pub running_floors: Vec<Option<Cells>>,
     /// The same comparison at half the integration step, cell by cell.
     pub step_check: StepCheck,
-    /// The ablation of `u-model-paper` against `u-model`, where the scenario has both.
+    /// The ablation of `u-model-paper` against `u-model`, where the scenario has both and
+    /// `u-model` tracks there.
     pub ablation: Option<Ablation>,
+    /// Where the scenario has both but `u-model` does not track (its summed table MSE above
+    /// [`TRACKING_FACTOR`] times the better paper baseline's, the bar a variant must meet):
+    /// (its summed MSE, that bar). An ablation that takes parts from a design which fails
+    /// there has no reference to measure them against, so it is not run.
+    pub ablation_skipped: Option<(f64, f64)>,
 }
 
 impl Experiment {
@@ -157,7 +163,7 @@ pub fn run() -> Result<Reproduction, SimError> {
 pub const ABLATED: (&str, &str) = ("u-model-paper", "u-model");
 
 /// Runs one scenario's comparison, its floors, its integration-step check and its
-/// ablation.
+/// ablation (where `u-model` tracks: see [`Experiment::ablation_skipped`]).
 ///
 /// # Errors
 ///
@@ -188,13 +194,28 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
             })
             .collect()
     };
-    let ablation = match (
-        scenario.controller(ABLATED.0),
-        scenario.controller(ABLATED.1),
-    ) {
-        (Ok(_), Ok(_)) => Some(ablate(&scenario, ABLATED.0, ABLATED.1, &options)?),
-        _ => None,
+    let objective = |name: &str| {
+        comparison
+            .runs
+            .iter()
+            .find(|run| run.controller == name)
+            .map(|run| run.objective())
     };
+    let bar = BASELINES
+        .iter()
+        .filter_map(|name| objective(name))
+        .reduce(f64::min)
+        .map(|best| TRACKING_FACTOR * best);
+    let (mut ablation, mut ablation_skipped) = (None, None);
+    if let (Ok(_), Some(ours), Some(bar)) =
+        (scenario.controller(ABLATED.0), objective(ABLATED.1), bar)
+    {
+        if ours <= bar {
+            ablation = Some(ablate(&scenario, ABLATED.0, ABLATED.1, &options)?);
+        } else {
+            ablation_skipped = Some((ours, bar));
+        }
+    }
     let floors = floors_read(Reading::Windowed);
     let running_floors = floors_read(Reading::Running);
     Ok(Experiment {
@@ -205,5 +226,6 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         running_floors,
         step_check,
         ablation,
+        ablation_skipped,
     })
 }
