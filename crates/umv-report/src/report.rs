@@ -9,7 +9,7 @@ use umv_sim::RunResult;
 use umv_sim::metrics::{Reading, run_effort};
 use umv_sim::reproduction::{Experiment, Reproduction};
 use umv_sim::step_check::{
-    MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
+    CHAOTIC_CHANGE, MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
 };
 
 use crate::ablation::ablation_markdown;
@@ -957,9 +957,10 @@ fn write_step_check(out: &mut String, experiment: &Experiment) {
         )];
         if !sensitive.is_empty() {
             parts.push(format!(
-                "Sensitive runs — a sensor bias of {PERTURBATION:e} moves them as far, so \
-                 their cells are reproducible only to about that change, whatever the \
-                 integrator: {}.",
+                "Sensitive runs — a sensor bias of {PERTURBATION:e} moves them at least a \
+                 third as far, or by {} % or more, so their cells are reproducible only to \
+                 about that change, whatever the integrator: {}.",
+                CHAOTIC_CHANGE * 100.0,
                 sensitive
                     .iter()
                     .map(|run| describe(run))

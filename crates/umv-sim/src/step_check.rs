@@ -15,9 +15,11 @@
 //! running away), so that no integrator could make its cells reproducible. The check tells
 //! them apart by rerunning each run that moved at its own step with a sensor bias of
 //! [`PERTURBATION`] on every tracked channel from t = 0: a run that this moves by at
-//! least a third as much as halving the step did is **sensitive** (its cells are
-//! reproducible only to that change, whatever the integrator); any other is **integration
-//! dependent**, a defect of the plant's integration.
+//! least a third as much as halving the step did, or by at least [`CHAOTIC_CHANGE`]
+//! whatever halving did, is **sensitive** (its cells are reproducible only to that change,
+//! whatever the integrator: a chaotic run moves further the larger the perturbation, and an
+//! integration error at a runaway's magnitudes is far larger than the bias); any other is
+//! **integration dependent**, a defect of the plant's integration.
 
 use rayon::prelude::*;
 
@@ -35,6 +37,14 @@ pub const STEP_ABSOLUTE_TOLERANCE: f64 = 1e-9;
 /// The sensor bias (in each tracked channel's unit) that probes a run's sensitivity.
 pub const PERTURBATION: f64 = 1e-9;
 
+/// A relative cell change under the [`PERTURBATION`] that makes a run sensitive whatever
+/// halving the step did: 10 × [`STEP_RELATIVE_TOLERANCE`]. A run that a 1e-9 bias moves by
+/// 1 % cannot have its cells reproduced to the tolerance by any integrator (e.g.
+/// `u-model-paper` spinning the 3-DOF vessel at thousands of rad/s in `usv3_paper`, moved
+/// 11 % by the bias and 58 % by the halved step); a run whose integration is merely
+/// unconverged moves by about the bias.
+pub const CHAOTIC_CHANGE: f64 = 0.01;
+
 /// A run that moved under the halved step, and how far a [`PERTURBATION`] moves it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MovedRun {
@@ -47,10 +57,11 @@ pub struct MovedRun {
 }
 
 impl MovedRun {
-    /// Whether the perturbation moves it at least a third as much as the halved step did.
+    /// Whether the perturbation moves it at least a third as much as the halved step did,
+    /// or by at least [`CHAOTIC_CHANGE`].
     #[must_use]
     pub fn sensitive(&self) -> bool {
-        self.perturbed_change >= self.halved_change / 3.0
+        self.perturbed_change >= self.halved_change / 3.0 || self.perturbed_change >= CHAOTIC_CHANGE
     }
 }
 

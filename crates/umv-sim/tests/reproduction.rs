@@ -132,7 +132,7 @@ fn our_usv_u_models_track_whatever_excitation_the_fit_draws() {
 /// scenario and on the alternated twin it was also tuned on, and the budget binds it (on
 /// some channel of one of the two its peak is within 15 % of the bound: the bound, not the
 /// search, stopped its gains). One whose record states an excess (the report says it is not
-/// at equal effort) is indeed over the budget.
+/// at equal effort) is scored over the budget by that excess.
 #[test]
 fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
     let mut checked = 0;
@@ -164,9 +164,15 @@ fn the_effort_budget_binds_every_tuned_controller_in_the_unlimited_mode() {
                 .and_then(|spec| spec.tuning())
                 .map_or(0.0, |record| record.budget_excess);
             if recorded_excess > 0.0 {
+                // Over the budget on some of the runs it was scored on (its excitation draws
+                // and their twins), by the excess recorded.
+                let spec = scenario.controller(&run.controller).expect("present");
+                let excess = umv_sim::tuning::score(scenario, spec)
+                    .expect("scores")
+                    .excess;
                 assert!(
-                    usage.iter().any(|u| *u > 1.0),
-                    "{name}: recorded over the budget, but within it {usage:?}"
+                    (excess - recorded_excess).abs() <= 1e-9 * recorded_excess,
+                    "{name}: recorded excess {recorded_excess}, scored {excess}"
                 );
                 continue;
             }
