@@ -9,7 +9,7 @@ use umv_sim::RunResult;
 use umv_sim::metrics::Reading;
 use umv_sim::reproduction::{Experiment, Reproduction};
 use umv_sim::step_check::{
-    MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
+    CHAOTIC_CHANGE, MovedRun, PERTURBATION, STEP_ABSOLUTE_TOLERANCE, STEP_RELATIVE_TOLERANCE,
 };
 
 use crate::ablation::ablation_markdown;
@@ -479,6 +479,16 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
             "{}",
             ablation_markdown(ablation, summed_floor(experiment))
         );
+    } else if let Some((ours, bar)) = experiment.ablation_skipped {
+        let _ = writeln!(
+            out,
+            "### Ablation: not run\n\n`u-model` does not track here (summed table MSE {} \
+             above the bar of {} × the better paper baseline's, {}): the ablation measures \
+             parts of a design that works, and this one does not.\n",
+            format_mse(ours),
+            umv_sim::ablation::TRACKING_FACTOR,
+            format_mse(bar)
+        );
     }
     write_failures(out, &experiment.comparison.runs);
     write_step_check(out, experiment);
@@ -532,6 +542,8 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
              (umv_sim::floor::right_half_plane_zero_floor)."
         };
         let _ = writeln!(out, "{note}\n");
+    } else if let PlantSpec::Usv3Dof(spec) = &experiment.scenario.plant {
+        let _ = writeln!(out, "{}\n", usv3_note(spec.force_limits.is_some()));
     }
     let _ = writeln!(
         out,
@@ -541,6 +553,28 @@ fn write_table(out: &mut String, experiment: &Experiment, t: usize, table: &Tabl
         table.name
     );
     write_cells(out, experiment, t, table, Reading::Running);
+}
+
+/// Under a table of the coupled 3-DOF vessel: what its paper columns are, and why it has no
+/// floor column (`limited`: the scenario limits the forces).
+fn usv3_note(limited: bool) -> &'static str {
+    if limited {
+        "The `paper` columns are the cells the paper printed for its own USV model (Nomoto \
+         steering and Eq. 81's thruster), not for this 3-DOF vessel: a reference for scale. \
+         **Floor: none computed.** The per-axis time-optimal response that floors the ROV's \
+         tables bounds no cell here: the Coriolis terms m₂₂vr of Eq. 74 and (m₁₁ − m₂₂)uv of \
+         Eq. 76 act on each channel with the other's motion (the latter destabilises the \
+         heading at speed), and no closed form bounds the coupled vessel's MSE under the \
+         force limits."
+    } else {
+        "The `paper` columns are the cells the paper printed for its own USV model (Nomoto \
+         steering and Eq. 81's thruster), not for this 3-DOF vessel: a reference for scale. \
+         **Floor: none above zero.** Without force limits both channels are minimum phase (ψ \
+         of relative degree two from τ_r, u of relative degree one from τ_u, the remaining \
+         sway of Eq. 75 damped), so a controller can make every cell as small as it likes by \
+         commanding harder; the effort budget of the tuned comparison sets a floor with no \
+         closed form, and none is computed."
+    }
 }
 
 /// The cells of table `t` under `reading`: the paper's figures, the floor, every run.
@@ -743,7 +777,7 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
         "| tuned controller | started from | evaluations | settings found | peak |u| |"
     );
     let _ = writeln!(out, "|---|---|---|---|---|");
-    for (run, spec, record) in tuned {
+    for &(run, spec, record) in &tuned {
         let peaks: Vec<String> = (run.scores.run_effort.iter().enumerate())
             .map(|(c, effort)| {
                 let peak = effort.peak;
@@ -764,6 +798,26 @@ fn write_tuning(out: &mut String, experiment: &Experiment) {
         );
     }
     let _ = writeln!(out);
+    let over: Vec<String> = tuned
+        .iter()
+        .filter(|(_, _, record)| record.budget_excess > 0.0)
+        .map(|(run, _, record)| {
+            format!(
+                "`{}` (summed relative excess {} over its evaluated runs)",
+                run.controller,
+                format_mse(record.budget_excess)
+            )
+        })
+        .collect();
+    if !over.is_empty() {
+        let _ = writeln!(
+            out,
+            "**Not at equal effort**: the search (which lowers the excess over the budget \
+             before the MSE) could not bring {} within the budget; its cells are no comparison \
+             at equal effort.\n",
+            over.join(", ")
+        );
+    }
 }
 
 /// Checks a claim on a set of values per role, `value(role, window, channel)`, with the
@@ -905,9 +959,10 @@ fn write_step_check(out: &mut String, experiment: &Experiment) {
         )];
         if !sensitive.is_empty() {
             parts.push(format!(
-                "Sensitive runs — a sensor bias of {PERTURBATION:e} moves them as far, so \
-                 their cells are reproducible only to about that change, whatever the \
-                 integrator: {}.",
+                "Sensitive runs — a sensor bias of {PERTURBATION:e} moves them at least a \
+                 third as far, or by {} % or more, so their cells are reproducible only to \
+                 about that change, whatever the integrator: {}.",
+                CHAOTIC_CHANGE * 100.0,
                 sensitive
                     .iter()
                     .map(|run| describe(run))

@@ -1,13 +1,14 @@
 //! The reproduction of the paper's experiments (`umv reproduce`): its two experiments, each
-//! in the paper's mode (no thrust or rudder limit) and a realistic one, and the bilinear
-//! check plant, with every controller and the physical floors. Running only: `umv_report`
-//! writes the files.
+//! in the paper's mode (no thrust or rudder limit) and a realistic one, the USV experiment
+//! again on the coupled 3-DOF vessel of Eqs. 71–76 in both modes, and the bilinear check
+//! plant, with every controller and the physical floors. Running only: `umv_report` writes
+//! the files.
 
 use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
-use crate::ablation::{Ablation, ablate};
+use crate::ablation::{Ablation, BASELINES, TRACKING_FACTOR, ablate};
 use crate::compare::{Comparison, compare};
 use crate::floor::{Axis, rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
@@ -17,10 +18,11 @@ use crate::vehicle::{Vehicle, description_of, rov_demand_limits};
 use umv_control::UNLIMITED_BOUND;
 
 /// The reproduction's scenario files, compiled in so `reproduce` works from any folder:
-/// (file name, contents). The paper's two experiments in its mode and the realistic one,
-/// then the bilinear check plant of DESIGN.md, on which the U-model learns online from
-/// θ = 0.1.
-pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
+/// (file name, contents). The paper's two experiments in its mode and the realistic one;
+/// its USV experiment on the coupled 3-DOF vessel (`umv_plant::Usv3Dof`), where the paper's
+/// claim of a coupled controller can be tested, in both modes; then the bilinear check
+/// plant of DESIGN.md, on which the U-model learns online from θ = 0.1.
+pub const REPRODUCTION_SCENARIOS: [(&str, &str); 7] = [
     (
         "scenarios/rov_paper.toml",
         include_str!("../../../scenarios/rov_paper.toml"),
@@ -36,6 +38,14 @@ pub const REPRODUCTION_SCENARIOS: [(&str, &str); 5] = [
     (
         "scenarios/usv_realistic.toml",
         include_str!("../../../scenarios/usv_realistic.toml"),
+    ),
+    (
+        "scenarios/usv3_paper.toml",
+        include_str!("../../../scenarios/usv3_paper.toml"),
+    ),
+    (
+        "scenarios/usv3_realistic.toml",
+        include_str!("../../../scenarios/usv3_realistic.toml"),
     ),
     (
         "scenarios/bilinear.toml",
@@ -98,14 +108,21 @@ pub struct Experiment {
     /// Every controller's run.
     pub comparison: Comparison,
     /// Per table, a floor `[window][channel]` where one is known: the bang-bang response of
-    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed.
+    /// the thrust-limited ROV, the right-half-plane-zero limit of the USV's surge speed
+    /// (none for the 3-DOF vessel: see [`run_experiment`]).
     pub floors: Vec<Option<Cells>>,
     /// The same floors under the running reading ([`Reading::Running`]).
     pub running_floors: Vec<Option<Cells>>,
     /// The same comparison at half the integration step, cell by cell.
     pub step_check: StepCheck,
-    /// The ablation of `u-model-paper` against `u-model`, where the scenario has both.
+    /// The ablation of `u-model-paper` against `u-model`, where the scenario has both and
+    /// `u-model` tracks there.
     pub ablation: Option<Ablation>,
+    /// Where the scenario has both but `u-model` does not track (its summed table MSE above
+    /// [`TRACKING_FACTOR`] times the better paper baseline's, the bar a variant must meet):
+    /// (its summed MSE, that bar). An ablation that takes parts from a design which fails
+    /// there has no reference to measure them against, so it is not run.
+    pub ablation_skipped: Option<(f64, f64)>,
 }
 
 impl Experiment {
@@ -146,7 +163,7 @@ pub fn run() -> Result<Reproduction, SimError> {
 pub const ABLATED: (&str, &str) = ("u-model-paper", "u-model");
 
 /// Runs one scenario's comparison, its floors, its integration-step check and its
-/// ablation.
+/// ablation (where `u-model` tracks: see [`Experiment::ablation_skipped`]).
 ///
 /// # Errors
 ///
@@ -169,17 +186,36 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
                 PlantSpec::UsvPaper(_) if table.channels.contains(&USV_SURGE) => Some(
                     zero_floor_table(&scenario, table, (USV_SURGE, eq81_zero()), reading),
                 ),
+                // None known: unlimited, both channels are minimum phase (the floor is zero);
+                // limited, the Coriolis coupling of Eqs. 74–76 voids the per-axis bound
+                // (umv_report says so under the tables).
+                PlantSpec::Usv3Dof(_) => None,
                 _ => None,
             })
             .collect()
     };
-    let ablation = match (
-        scenario.controller(ABLATED.0),
-        scenario.controller(ABLATED.1),
-    ) {
-        (Ok(_), Ok(_)) => Some(ablate(&scenario, ABLATED.0, ABLATED.1, &options)?),
-        _ => None,
+    let objective = |name: &str| {
+        comparison
+            .runs
+            .iter()
+            .find(|run| run.controller == name)
+            .map(|run| run.scores.objective())
     };
+    let bar = BASELINES
+        .iter()
+        .filter_map(|name| objective(name))
+        .reduce(f64::min)
+        .map(|best| TRACKING_FACTOR * best);
+    let (mut ablation, mut ablation_skipped) = (None, None);
+    if let (Ok(_), Some(ours), Some(bar)) =
+        (scenario.controller(ABLATED.0), objective(ABLATED.1), bar)
+    {
+        if ours <= bar {
+            ablation = Some(ablate(&scenario, ABLATED.0, ABLATED.1, &options)?);
+        } else {
+            ablation_skipped = Some((ours, bar));
+        }
+    }
     let floors = floors_read(Reading::Windowed);
     let running_floors = floors_read(Reading::Running);
     Ok(Experiment {
@@ -190,5 +226,6 @@ pub fn run_experiment(scenario: Scenario, file: &str) -> Result<Experiment, SimE
         running_floors,
         step_check,
         ablation,
+        ablation_skipped,
     })
 }
