@@ -8,8 +8,8 @@ use umv_report::figures;
 use umv_report::report::report_markdown;
 use umv_sim::reproduction::{self, Reproduction};
 
-/// One reproduction shared by the tests of this module.
-fn reproduction() -> &'static Reproduction {
+/// One reproduction shared by the tests of this binary.
+pub fn reproduction() -> &'static Reproduction {
     static RUN: OnceLock<Reproduction> = OnceLock::new();
     RUN.get_or_init(|| reproduction::run().expect("the paper's scenarios run"))
 }

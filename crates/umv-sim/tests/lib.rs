@@ -2,9 +2,7 @@
 
 mod floor;
 mod fuzz;
-mod integration_step;
 mod metrics;
-mod reproduction;
 mod support;
 mod sweep;
 mod usv3;

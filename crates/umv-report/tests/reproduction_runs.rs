@@ -1,20 +1,13 @@
 //! The paper's reproduction, run once: the runs are finite; the U-model converges on the
 //! bilinear check plant and does not drift on the USV; our USV U-models track whatever
-//! excitation their batch fit draws. (What it writes is tested in umv-report.)
-
-use std::sync::OnceLock;
+//! excitation their batch fit draws. The same reproduction as the tests of what it writes
+//! (`reproduction`), computed once per test binary.
 
 use umv_scenario::{PlantSpec, Scenario, Usv3DofSpec};
-use umv_sim::reproduction::{self, Reproduction};
 use umv_sim::{RunOptions, run_one};
 
+use crate::reproduction::reproduction;
 use crate::support::scenario;
-
-/// One reproduction shared by the tests of this module.
-pub fn reproduction() -> &'static Reproduction {
-    static RUN: OnceLock<Reproduction> = OnceLock::new();
-    RUN.get_or_init(|| reproduction::run().expect("the paper's scenarios run"))
-}
 
 #[test]
 fn runs_that_complete_record_finite_signals() {
