@@ -66,6 +66,9 @@ impl MovedRun {
     }
 }
 
+/// A scored run: the controller's name and its scores.
+pub type ScoredRun = (String, Scores);
+
 /// Where a cell is: controller, table, window and channel indices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellAt {
@@ -150,7 +153,7 @@ pub fn check_integration_step(
             .map(|spec| score(scenario, spec, options).map(|s| (spec.name().to_string(), s)))
             .collect::<Result<Vec<_>, SimError>>()
     };
-    let baseline: Vec<(String, Scores)> = baseline
+    let baseline: Vec<ScoredRun> = baseline
         .runs
         .iter()
         .map(|run| (run.controller.clone(), run.scores.clone()))
@@ -185,7 +188,7 @@ pub fn check_integration_step(
             .collect(),
         ..options.clone()
     };
-    let pairs: Vec<(&(String, Scores), &(String, Scores))> = baseline
+    let pairs: Vec<(&ScoredRun, &ScoredRun)> = baseline
         .iter()
         .zip(&refined)
         .filter(|((name, _), _)| moved.contains(&name.as_str()))
@@ -197,7 +200,7 @@ pub fn check_integration_step(
                 base.0.clone(),
                 score(scenario, scenario.controller(&base.0)?, &perturbed)?,
             );
-            let change = |other: &(String, Scores)| {
+            let change = |other: &ScoredRun| {
                 compare_cells(std::slice::from_ref(*base), std::slice::from_ref(other))
                     .largest_relative_change()
             };
@@ -214,7 +217,7 @@ pub fn check_integration_step(
 /// The check of two sets of scored runs (controller, scores) of the same scenario, in the
 /// same order (see [`check_integration_step`]).
 #[must_use]
-pub fn compare_cells(baseline: &[(String, Scores)], refined: &[(String, Scores)]) -> StepCheck {
+pub fn compare_cells(baseline: &[ScoredRun], refined: &[ScoredRun]) -> StepCheck {
     let mut check = StepCheck {
         cells: 0,
         largest: None,
