@@ -277,12 +277,13 @@ impl UModelController {
         Ok(())
     }
 
-    /// Solves G(u) = x from the warm start (the previous command, as the paper). When that
-    /// stops above the residual tolerance (the target is out of reach, or the warm start sits
-    /// on a flat part or a local extremum of the polynomial, where Newton stalls), it solves
-    /// again from the centre of the limits and keeps the better of the two. Both solves
-    /// together take at most the settings' `sample_budget` steps: the restart gets what the
-    /// first left. Also returns whether the budget ran out.
+    /// Solves G(u) = x from the warm start (the previous command, as the paper; the centre of
+    /// the limits for a wide model, see [`Controller::step`]). When that stops above the
+    /// residual tolerance (the target is out of reach, or the warm start sits on a flat part
+    /// or a local extremum of the polynomial, where Newton stalls), it solves again from the
+    /// centre of the limits, unless it started there, and keeps the better of the two. Both
+    /// solves together take at most the settings' `sample_budget` steps: the restart gets
+    /// what the first left. Also returns whether the budget ran out.
     fn invert(
         &self,
         target: &umv_inverse::Vector,
@@ -301,11 +302,11 @@ impl UModelController {
             return Ok((first.0, first.1, false));
         }
         let left = budget.saturating_sub(first.1.iterations);
-        if left == 0 {
-            return Ok((first.0, first.1, !first.1.converged));
-        }
         let mut centre = umv_inverse::Vector::zeros();
         self.scaled_limits.project(&mut centre);
+        if left == 0 || *warm_start == centre {
+            return Ok((first.0, first.1, left == 0 && !first.1.converged));
+        }
         let second = self.solver.solve_within(
             &self.polynomial,
             target,
@@ -461,13 +462,22 @@ impl Controller for UModelController {
         let model = self.learner.model();
         let mut target = umv_inverse::Vector::zeros();
         let mut warm_start = umv_inverse::Vector::zeros();
-        for (i, (&u, &scale)) in self
-            .last_command
-            .iter()
-            .zip(model.input_scale())
-            .enumerate()
-        {
-            warm_start[i] = u / scale;
+        if n > r {
+            // A wide model (more commands than outputs, e.g. thruster forces to a position)
+            // has a null space that the minimum-norm steps never move along: from the
+            // previous command, whatever it held there (put there by the limits) would stay
+            // from sample to sample. From the centre of the limits the steps give the
+            // minimum-norm command, with every limit inside the solve (docs/DESIGN.md §6.1).
+            self.scaled_limits.project(&mut warm_start);
+        } else {
+            for (i, (&u, &scale)) in self
+                .last_command
+                .iter()
+                .zip(model.input_scale())
+                .enumerate()
+            {
+                warm_start[i] = u / scale;
+            }
         }
         let output_scale: [f64; MAX_CHANNELS] =
             core::array::from_fn(|i| model.output_scale().get(i).copied().unwrap_or(1.0));

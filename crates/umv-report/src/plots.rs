@@ -296,7 +296,7 @@ pub fn tracking_and_mse(
         // Rows are `cols` wide: an empty panel pads a row with fewer channels.
         panels.extend((data.len()..cols).map(|_| time_panel(scenario, &[])));
     }
-    let command_names = runs.first().map_or(&[][..], |run| run.record.command_names);
+    let command_names = command_names(runs);
     for (c, (series, core)) in commands.iter().enumerate() {
         let name = command_names.get(c).copied().unwrap_or_default();
         let (symbol, unit) = symbol_and_unit(name, c);
@@ -327,24 +327,46 @@ pub fn tracking_and_mse(
     })
 }
 
-/// Per command channel: every run's command u(t), and the values the panel's range focuses
-/// on — those of the runs whose peak |u| is at most [`RUNAWAY_FACTOR`] times the median
-/// run's, so that a runaway command does not set the scale of the others (it is clipped,
-/// and the caption says so).
+/// The command channels of a set of runs, each name once, in the order the runs first give
+/// them: controllers that command different things on one vehicle (the body demand, the
+/// yaw moment too, the thruster forces) share the channels they have in common.
+pub fn command_names(runs: &[RunResult]) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = Vec::new();
+    for run in runs {
+        for name in run.record.command_names {
+            if !names.contains(name) {
+                names.push(*name);
+            }
+        }
+    }
+    names
+}
+
+/// The index of command channel `name` in `run`'s record, if it has one.
+pub fn command_index(run: &RunResult, name: &str) -> Option<usize> {
+    run.record.command_names.iter().position(|n| *n == name)
+}
+
+/// Per command channel ([`command_names`]): the command u(t) of every run that has it, and
+/// the values the panel's range focuses on — those of the runs whose peak |u| is at most
+/// [`RUNAWAY_FACTOR`] times the median run's, so that a runaway command does not set the
+/// scale of the others (it is clipped, and the caption says so).
 fn command_series(runs: &[RunResult], inks: &[Ink]) -> Vec<(Vec<Series<2>>, Vec<f64>)> {
-    let commands = runs.first().map_or(0, |run| run.record.commands);
-    (0..commands)
-        .map(|c| {
+    command_names(runs)
+        .into_iter()
+        .map(|name| {
+            let scale = display_scale(name);
             let channel = |run: &RunResult| {
-                let name = run.record.command_names.get(c).copied().unwrap_or_default();
-                let scale = display_scale(name);
-                Record::channel(&run.record.command, run.record.commands, c)
-                    .map(|u| u * scale)
-                    .collect::<Vec<_>>()
+                command_index(run, name).map_or_else(Vec::new, |c| {
+                    Record::channel(&run.record.command, run.record.commands, c)
+                        .map(|u| u * scale)
+                        .collect::<Vec<_>>()
+                })
             };
             let series: Vec<Series<2>> = runs
                 .iter()
                 .zip(inks)
+                .filter(|(run, _)| command_index(run, name).is_some())
                 .map(|(run, &ink)| {
                     time_series(ink, &run.record.time_s, channel(run).into_iter(), plottable)
                 })
@@ -355,7 +377,11 @@ fn command_series(runs: &[RunResult], inks: &[Ink]) -> Vec<(Vec<Series<2>>, Vec<
                     .filter(|u| u.is_finite())
                     .fold(0.0_f64, |m, u| m.max(u.abs()))
             };
-            let mut peaks: Vec<f64> = runs.iter().map(peak).collect();
+            let mut peaks: Vec<f64> = runs
+                .iter()
+                .filter(|run| command_index(run, name).is_some())
+                .map(peak)
+                .collect();
             peaks.sort_by(f64::total_cmp);
             let median = peaks.get(peaks.len() / 2).copied().unwrap_or(0.0);
             let core = runs

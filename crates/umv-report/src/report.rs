@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use umv_control::ImcFilter;
-use umv_scenario::{Cells, ClaimSpec, ControllerSpec, PlantSpec, TableSpec};
+use umv_scenario::{Cells, ClaimSpec, CommandInterface, ControllerSpec, PlantSpec, TableSpec};
 use umv_sim::RunResult;
 use umv_sim::metrics::{Reading, run_effort};
 use umv_sim::reproduction::{Experiment, Reproduction};
@@ -15,6 +15,7 @@ use umv_sim::step_check::{
 use crate::ablation::ablation_markdown;
 use crate::figures::FigureNames;
 use crate::format::format_mse;
+use crate::plots::{command_index, command_names};
 use crate::verdict::{Outcome, TIE_TOLERANCE, cell_outcome, claim_outcome, margin};
 use umv_sim::ablation::{Ablation, Part};
 
@@ -169,8 +170,12 @@ const DEPARTURES: [Departure; 13] = [
     Departure {
         what: "ROV model",
         paper: "4 thrusters, \"thruster allocation for the x-, y- and z-axis\" (Section IV-D.3)",
-        ours: "square 3 × 3 body-force model (X, Y, Z) behind an allocator and a heading loop",
-        why: "the paper's allocation, read literally; a thruster-level model is not built yet",
+        ours: "square 3 × 3 body-force model (X, Y, Z) behind an allocator and a heading loop; \
+               `u-model-thrusters` models the four thruster forces (3 × 4, minimum-norm \
+               inverse)",
+        why: "the paper's allocation, read literally; the thruster-level variant is the \
+              underactuated r < n case its title and Eq. 12 stress (its per-axis results: \
+              each ROV experiment's per-axis table)",
         part: None,
     },
     Departure {
@@ -276,11 +281,7 @@ pub fn scenarios_markdown(
 /// which the thrusters (each within its limits) left demand unmet, and the largest |command|
 /// per channel.
 fn write_saturation(out: &mut String, experiment: &Experiment) {
-    let names = experiment
-        .comparison
-        .runs
-        .first()
-        .map_or(&[][..], |run| run.record.command_names);
+    let names = command_names(&experiment.comparison.runs);
     let header: Vec<String> = names.iter().map(|n| format!("max \\|{n}\\|")).collect();
     let _ = writeln!(
         out,
@@ -290,8 +291,14 @@ fn write_saturation(out: &mut String, experiment: &Experiment) {
     let _ = writeln!(out, "|---|---|---|{}", "---|".repeat(header.len()));
     let sample_period_s = experiment.scenario.sample_period_s;
     for run in &experiment.comparison.runs {
-        let peaks: Vec<String> = (0..names.len())
-            .map(|i| format!("{:.1}", run_effort(&run.record, i, sample_period_s).peak))
+        let peaks: Vec<String> = names
+            .iter()
+            .map(|name| {
+                command_index(run, name).map_or_else(
+                    || "—".to_string(),
+                    |i| format!("{:.1}", run_effort(&run.record, i, sample_period_s).peak),
+                )
+            })
             .collect();
         let _ = writeln!(
             out,
@@ -328,6 +335,13 @@ initialised by a batch least-squares fit of a 60 s random-step excitation run of
 plant, then frozen.
 - `u-model-adaptive`: ours, adapting online by nLMS (μ̄ = 0.05) on hold-consistent pairs \
 only (pairs over whose horizon the command moved are skipped: the model assumes it held).
+- `u-model-thrusters` (ROV): ours at the thruster level: the same design from the four \
+thruster forces to (x, y, z) (r = 3 < n = 4), the minimum-norm inverse with each thruster's \
+limit inside the solve, so that it can trade sway against heave on thrusters 3 and 4 where \
+the others' demands are clipped per axis before the allocator; the heading loop owns the yaw \
+moment (what it asks for, less what these forces make, is allocated on its own as a pattern \
+that makes no body force, and added; docs/DESIGN.md §8.5). \
+Every other ROV controller commands the body demand (X, Y, Z) through the allocator.
 - `flc`, `smc`: the paper's baselines (Table 5's 49-rule Sugeno FLC; Tables 3–4's SMC \
 expressed in our units); `pid`: a PID, the baseline every user expects. Gains the paper does \
 not give are ours, stated in the scenario files.
@@ -465,6 +479,7 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
         write_table(out, experiment, t, table);
         write_claims(out, experiment, t, table);
     }
+    write_per_axis(out, experiment);
     write_tuning(out, experiment);
     if let Some(ablation) = &experiment.ablation {
         let _ = writeln!(
@@ -636,9 +651,10 @@ pub fn reading_label(reading: Reading) -> &'static str {
 /// The command effort of every run in the windows of table `t`: RMS / peak per command
 /// channel, so that every MSE above can be read beside what it cost.
 fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpec) {
-    let Some(names) = runs.first().map(|run| run.record.command_names) else {
+    let names = command_names(runs);
+    if names.is_empty() {
         return;
-    };
+    }
     let _ = writeln!(
         out,
         "Command effort in the same windows, RMS / peak of each command channel \
@@ -649,12 +665,11 @@ fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpe
     let _ = writeln!(out, "| {} |", header.join(" | "));
     let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
     for (w, window) in table.windows_s.iter().enumerate() {
-        for (c, name) in names.iter().enumerate() {
+        for name in &names {
             let mut row = vec![format!("{}–{} s, {name}", window[0], window[1])];
             row.extend(runs.iter().map(|run| {
-                run.effort[t]
-                    .get(w)
-                    .and_then(|window| window.get(c))
+                command_index(run, name)
+                    .and_then(|c| run.effort[t].get(w).and_then(|window| window.get(c)))
                     .map_or_else(
                         || "—".to_string(),
                         |e| format!("{} / {}", format_mse(e.rms), format_mse(e.peak)),
@@ -664,6 +679,76 @@ fn write_effort(out: &mut String, runs: &[RunResult], t: usize, table: &TableSpe
         }
     }
     let _ = writeln!(out);
+}
+
+/// Where controllers of a scenario command different things (docs/DESIGN.md §8.5: the body
+/// demand behind the allocator and the heading loop, the yaw moment too, the thruster
+/// forces): per table and tracked channel, every run's windowed MSE summed over the windows,
+/// and how far above that channel's summed floor it stands where one is known.
+fn write_per_axis(out: &mut String, experiment: &Experiment) {
+    let scenario = &experiment.scenario;
+    if scenario
+        .controllers
+        .iter()
+        .all(|spec| spec.commands() == CommandInterface::Body)
+    {
+        return;
+    }
+    let summed = |cells: &Cells, c: usize| cells.iter().map(|window| window[c]).sum::<f64>();
+    for (t, table) in scenario.tables.iter().enumerate() {
+        let floor = experiment.floor(t, Reading::Windowed);
+        let _ = writeln!(
+            out,
+            "Per axis, by what each controller commands: {} summed over its windows (windowed \
+             MSE), with the excess over the summed floor where one is known.\n",
+            table.name
+        );
+        let names: Vec<String> = (0..table.channels.len())
+            .map(|c| table.channel_name(c))
+            .collect();
+        let _ = writeln!(out, "| controller | commands | {} |", names.join(" | "));
+        let _ = writeln!(out, "|---|---|{}", "---|".repeat(table.channels.len()));
+        if let Some(floor) = floor {
+            let cells: Vec<String> = (0..table.channels.len())
+                .map(|c| {
+                    let value = summed(floor, c);
+                    if value.is_finite() {
+                        format_mse(value)
+                    } else {
+                        "—".to_string()
+                    }
+                })
+                .collect();
+            let _ = writeln!(out, "| floor | | {} |", cells.join(" | "));
+        }
+        for run in &experiment.comparison.runs {
+            let commands = scenario
+                .controller(&run.controller)
+                .map_or("", |spec| spec.commands().name());
+            let cells: Vec<String> = (0..table.channels.len())
+                .map(|c| {
+                    let value = summed(&run.tables[t], c);
+                    match floor.map(|floor| summed(floor, c)) {
+                        Some(bound) if bound.is_finite() && bound > 0.0 && value.is_finite() => {
+                            format!(
+                                "{} ({:+.0} %)",
+                                format_mse(value),
+                                100.0 * (value - bound) / bound
+                            )
+                        }
+                        _ => format_mse(value),
+                    }
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "| `{}` | {commands} | {} |",
+                run.controller,
+                cells.join(" | ")
+            );
+        }
+        let _ = writeln!(out);
+    }
 }
 
 /// The sum of every table cell's windowed floor, when every cell has one (the floor of the

@@ -133,7 +133,7 @@ fn synthetic(
     mu: impl Fn(usize, f64) -> f64,
 ) -> RunResult {
     let vehicle = Vehicle::new(&scenario.plant, None).expect("the scenario\'s vehicle builds");
-    let (tracked, names) = (vehicle.tracked(), vehicle.signal_names());
+    let (tracked, names) = (scenario.tracked(), vehicle.signal_names());
     let commands = vehicle.command_names();
     let h = scenario.sample_period_s;
     let mut record = Record::default();

@@ -9,6 +9,7 @@ use umv_control::{
 
 use crate::error::short;
 use crate::field::{FieldError, positive, refuse};
+use crate::plant::PlantSpec;
 
 /// Most inverse iterations a scenario may allow per sample.
 pub const MAX_SOLVER_ITERATIONS: u32 = 10_000;
@@ -51,12 +52,52 @@ pub struct UModelSpec {
     pub name: String,
     /// The controller's settings (the sample period is the scenario's).
     pub settings: UModelSettings,
+    /// What it commands on a 6-DOF vehicle (surface plants take only the default).
+    #[serde(default, skip_serializing_if = "CommandInterface::is_body")]
+    pub commands: CommandInterface,
     /// Where the parameters start.
     #[serde(default)]
     pub initialisation: Initialisation,
     /// Where the settings came from, if `umv tune` produced them.
     #[serde(default)]
     pub tuning: Option<TuningRecord>,
+}
+
+/// What a controller commands on a 6-DOF vehicle, and so which outputs it tracks
+/// (docs/DESIGN.md §8.5). The per-axis baselines command the body demand only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandInterface {
+    /// The body demand (X, Y, Z), N, which the allocator meets together with the shared
+    /// heading loop's yaw moment; tracks (x, y, z). The paper's ROV set-up, and the only
+    /// interface of a surface plant.
+    #[default]
+    Body,
+    /// The body demand and the yaw moment (X, Y, Z, N), N and N·m, with no heading loop;
+    /// tracks (x, y, z, ψ), ψ on the circle.
+    BodyYaw,
+    /// Every thruster's force, N, each within its own limits; tracks (x, y, z). The heading
+    /// (and attitude) loop owns the moments: what it asks for, less what the controller's
+    /// forces already make, is allocated on its own (a pattern that makes no body force)
+    /// and added.
+    Thrusters,
+}
+
+impl CommandInterface {
+    /// Whether it is [`CommandInterface::Body`] (the default, not written back to files).
+    #[allow(clippy::trivially_copy_pass_by_ref)]
+    pub fn is_body(&self) -> bool {
+        *self == Self::Body
+    }
+
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Body => "body",
+            Self::BodyYaw => "body_yaw",
+            Self::Thrusters => "thrusters",
+        }
+    }
 }
 
 /// Where a U-model's parameters start.
@@ -118,6 +159,14 @@ impl ControllerSpec {
         }
     }
 
+    /// What it commands (the baselines: always the body demand).
+    pub fn commands(&self) -> CommandInterface {
+        match self {
+            Self::Umodel(spec) => spec.commands,
+            Self::Fuzzy(_) | Self::SlidingMode(_) | Self::Pid(_) => CommandInterface::Body,
+        }
+    }
+
     /// The same controller renamed, with its tuning record.
     #[must_use]
     pub fn renamed(mut self, name: String, tuning: Option<TuningRecord>) -> Self {
@@ -130,18 +179,20 @@ impl ControllerSpec {
         self
     }
 
-    /// Checks the controller's settings against the plant's `tracked` outputs (one
-    /// command each) and the sample period; fields are relative to the controller.
+    /// Checks the controller's settings against what it commands on `plant` (a baseline:
+    /// one channel per tracked output) and the sample period; fields are relative to the
+    /// controller.
     ///
     /// # Errors
     ///
     /// The first refused field.
-    pub fn validate(&self, tracked: usize, sample_period_s: f64) -> Result<(), FieldError> {
+    pub fn validate(&self, plant: &PlantSpec, sample_period_s: f64) -> Result<(), FieldError> {
         if self.name().trim().is_empty() {
             return refuse("name", "must not be empty");
         }
+        let tracked = plant.tracked();
         match self {
-            Self::Umodel(spec) => spec.validate(tracked, sample_period_s),
+            Self::Umodel(spec) => spec.validate(plant, sample_period_s),
             Self::Fuzzy(spec) => spec.validate(tracked, FuzzySettings::validate),
             Self::SlidingMode(spec) => spec.validate(tracked, SlidingModeSettings::validate),
             Self::Pid(spec) => spec.validate(tracked, PidSettings::validate),
@@ -173,14 +224,20 @@ impl<S> BaselineSpec<S> {
 }
 
 impl UModelSpec {
-    fn validate(&self, tracked: usize, sample_period_s: f64) -> Result<(), FieldError> {
+    fn validate(&self, plant: &PlantSpec, sample_period_s: f64) -> Result<(), FieldError> {
+        let (outputs, inputs) = plant
+            .command_shape(self.commands)
+            .or_else(|reason| refuse("commands", reason))?;
         let model = &self.settings.model;
-        if model.outputs != tracked || model.inputs != tracked {
+        if model.outputs != outputs || model.inputs != inputs {
             return refuse(
                 "settings.model",
                 format!(
-                    "outputs = {} and inputs = {} must both be {tracked} for this plant",
-                    model.outputs, model.inputs
+                    "outputs = {} and inputs = {} must be {outputs} and {inputs} for this \
+                     plant with commands = \"{}\"",
+                    model.outputs,
+                    model.inputs,
+                    self.commands.name()
                 ),
             );
         }

@@ -37,7 +37,7 @@ mod table;
 
 pub use budget::EffortBudget;
 pub use controller::{
-    BaselineSpec, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS, TuningRecord,
+    BaselineSpec, CommandInterface, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS, TuningRecord,
     UModelSpec,
 };
 pub use error::{ScenarioError, short};

@@ -5,6 +5,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use umv_plant::{Dof, PlantError, Usv3DofParams, UsvPaperParams, VehicleDescription};
 
+use umv_control::MAX_CHANNELS;
+
+use crate::controller::CommandInterface;
 use crate::error::{ScenarioError, short};
 use crate::field::{FieldError, non_negative, positive, refuse};
 
@@ -15,14 +18,14 @@ pub const MAX_SUBSTEPS: usize = 1000;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PlantSpec {
-    /// The 6-DOF ROV of Table 2 through its allocator: commands are the body-frame demand
-    /// (X, Y, Z) in N, tracked outputs the NED position (x, y, z) in m; a shared auto-heading
-    /// loop holds ψ = 0.
+    /// The 6-DOF ROV of Table 2 through its allocator: by default commands are the
+    /// body-frame demand (X, Y, Z) in N, tracked outputs the NED position (x, y, z) in m, and
+    /// a shared auto-heading loop holds the heading reference (0 without one); a U-model may
+    /// command the yaw moment too or the thruster forces ([`CommandInterface`]).
     Rov(RovSpec),
     /// A 6-DOF vehicle described as data (`umv_plant::VehicleDescription`, from a vehicle
     /// file or inline) through its allocator and thruster actuators, commanded as the ROV
-    /// is: body-frame demand (X, Y, Z) in N, tracked NED position (x, y, z) in m, the shared
-    /// auto-heading loop holding ψ = 0.
+    /// is.
     Vehicle(Box<VehicleSpec>),
     /// The paper's USV experiment model: commands (rudder δ in rad, thruster command),
     /// tracked outputs (ψ in rad, surge speed u in m/s).
@@ -267,7 +270,9 @@ fn check_gains(prefix: &str, kp: f64, kd: f64) -> Result<(), FieldError> {
     Ok(())
 }
 
-/// The auto-heading PD loop every ROV controller shares: N = −k_p ψ − k_d ψ̇ (ψ_ref = 0).
+/// The auto-heading PD loop the body-demand and thruster controllers share:
+/// N = −k_p (ψ − ψ_ref) − k_d ψ̇, the heading error on the circle (wrapped to (−π, π]),
+/// ψ_ref the scenario's heading reference (0 if it gives none).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeadingHold {
@@ -316,11 +321,54 @@ pub struct BilinearSpec {
 }
 
 impl PlantSpec {
-    /// Number of tracked outputs (= number of commands).
+    /// Number of tracked outputs of the body-demand interface (= number of its commands):
+    /// a 6-DOF vehicle's (x, y, z), a surface plant's two. A scenario on a 6-DOF vehicle may
+    /// track the heading ψ too ([`crate::Scenario::tracked`]).
     pub fn tracked(&self) -> usize {
         match self {
             Self::Rov(_) | Self::Vehicle(_) => 3,
             Self::UsvPaper(_) | Self::Usv3Dof(_) | Self::Bilinear(_) => 2,
+        }
+    }
+
+    /// The (outputs, inputs) of a controller that commands `commands` on this plant: the
+    /// body demand (X, Y, Z) → (x, y, z); with the yaw moment (X, Y, Z, N) → (x, y, z, ψ);
+    /// the thruster forces f₁…f_m → (x, y, z).
+    ///
+    /// # Errors
+    ///
+    /// Why this plant cannot be commanded so: the yaw moment and the thrusters are a 6-DOF
+    /// vehicle's, and a controller sees at most `umv_control::MAX_CHANNELS` thrusters.
+    pub fn command_shape(&self, commands: CommandInterface) -> Result<(usize, usize), String> {
+        let tracked = self.tracked();
+        let kind = || match self {
+            Self::Rov(_) => "rov",
+            Self::Vehicle(_) => "vehicle",
+            Self::UsvPaper(_) => "usv_paper",
+            Self::Usv3Dof(_) => "usv3_dof",
+            Self::Bilinear(_) => "bilinear",
+        };
+        if commands != CommandInterface::Body && !self.is_underwater() {
+            return Err(format!(
+                "\"{}\" needs a 6-DOF vehicle (plant kind \"rov\" or \"vehicle\"); this plant \
+                 is \"{}\", whose only interface is \"body\"",
+                commands.name(),
+                kind()
+            ));
+        }
+        match commands {
+            CommandInterface::Body => Ok((tracked, tracked)),
+            CommandInterface::BodyYaw => Ok((tracked + 1, tracked + 1)),
+            CommandInterface::Thrusters => {
+                let thrusters = self.thrusters();
+                if thrusters > MAX_CHANNELS {
+                    return Err(format!(
+                        "\"thrusters\": the vehicle has {thrusters} thrusters, a controller \
+                         commands at most {MAX_CHANNELS}"
+                    ));
+                }
+                Ok((tracked, thrusters))
+            }
         }
     }
 

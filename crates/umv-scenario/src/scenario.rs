@@ -131,9 +131,16 @@ impl Scenario {
         (self.duration_s / self.sample_period_s).round() as usize
     }
 
-    /// Number of tracked outputs of the plant.
+    /// Number of tracked outputs: the plant's ([`PlantSpec::tracked`]), and on a 6-DOF
+    /// vehicle whose reference gives one more channel, the heading ψ (rad) as the fourth,
+    /// which every run records and the heading loop (or a `body_yaw` controller) follows.
     pub fn tracked(&self) -> usize {
-        self.plant.tracked()
+        let plant = self.plant.tracked();
+        if self.plant.is_underwater() && self.reference.channels.len() == plant + 1 {
+            plant + 1
+        } else {
+            plant
+        }
     }
 
     /// The names of the controllers, in order.
@@ -180,7 +187,7 @@ impl Scenario {
                 .validate(tracked, self.duration_s)
                 .map_err(|err| err.within(&format!("tables[{i}]")))?;
         }
-        self.validate_controllers(tracked)?;
+        self.validate_controllers()?;
         if let Some(budget) = &self.effort_budget {
             budget
                 .validate()
@@ -241,7 +248,7 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_controllers(&self, tracked: usize) -> Result<(), FieldError> {
+    fn validate_controllers(&self) -> Result<(), FieldError> {
         if self.controllers.is_empty() {
             return refuse("controllers", "at least one controller");
         }
@@ -256,7 +263,7 @@ impl Scenario {
                     format!("`{}`: names must be unique", spec.name()),
                 );
             }
-            spec.validate(tracked, self.sample_period_s)
+            spec.validate(&self.plant, self.sample_period_s)
                 .map_err(|err| err.within(&field))?;
         }
         Ok(())

@@ -219,3 +219,72 @@ fn an_unreadable_file_names_its_path() {
     assert!(matches!(err, ScenarioError::Io { .. }), "{err:?}");
     assert!(err.to_string().contains("/no/such/scenario.toml"), "{err}");
 }
+
+/// A U-model on `plant` (TOML lines of `[plant]`) commanding `commands` with a model of
+/// `outputs` × `inputs`, tracking `tracked` reference channels.
+fn commanded(plant: &str, tracked: usize, commands: &str, shape: (usize, usize)) -> String {
+    let channels = "    { times_s = [0.0], values = [1.0] },\n".repeat(tracked);
+    format!(
+        r#"
+name = "t"
+sample_period_s = 0.01
+duration_s = 10.0
+
+[plant]
+{plant}
+
+[reference]
+channels = [
+{channels}]
+
+[[controllers]]
+kind = "umodel"
+name = "u"
+commands = "{commands}"
+settings.model = {{ outputs = {}, inputs = {} }}
+"#,
+        shape.0, shape.1
+    )
+}
+
+#[test]
+fn a_yaw_moment_or_thrusters_on_a_surface_plant_are_refused_at_commands() {
+    for commands in ["body_yaw", "thrusters"] {
+        let (field, line_column, reason) = refusal(&commanded(
+            "kind = \"bilinear\"",
+            2,
+            commands,
+            (2, 2),
+        ));
+        assert_eq!(field, "controllers[0].commands");
+        assert!(line_column.is_some());
+        assert!(reason.contains("6-DOF vehicle") && reason.contains("bilinear"), "{reason}");
+    }
+}
+
+#[test]
+fn each_command_interface_of_the_rov_has_its_own_model_shape() {
+    let rov = "kind = \"rov\"";
+    for (commands, shape) in [("body", (3, 3)), ("body_yaw", (4, 4)), ("thrusters", (3, 4))] {
+        Scenario::from_toml(&commanded(rov, 3, commands, shape), "t.toml")
+            .unwrap_or_else(|err| panic!("{commands}: {err}"));
+        let (field, _, reason) = refusal(&commanded(rov, 3, commands, (3, 2)));
+        assert_eq!(field, "controllers[0].settings.model", "{commands}");
+        assert!(
+            reason.contains(&format!("{} and {}", shape.0, shape.1)) && reason.contains(commands),
+            "{reason}"
+        );
+    }
+}
+
+#[test]
+fn a_six_dof_vehicle_may_track_the_heading_as_a_fourth_channel_and_no_more() {
+    let rov = "kind = \"rov\"";
+    let scenario =
+        Scenario::from_toml(&commanded(rov, 4, "body", (3, 3)), "t.toml").expect("valid");
+    assert_eq!(scenario.tracked(), 4);
+    let (field, _, _) = refusal(&commanded(rov, 5, "body", (3, 3)));
+    assert_eq!(field, "reference.channels");
+    let (field, _, _) = refusal(&commanded("kind = \"bilinear\"", 3, "body", (2, 2)));
+    assert_eq!(field, "reference.channels");
+}

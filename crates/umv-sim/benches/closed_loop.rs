@@ -42,11 +42,7 @@ fn usv_runs(c: &mut Criterion) {
         panic!("u-model is a U-model");
     };
     let vehicle = Vehicle::new(&scenario.plant, None).expect("valid plant");
-    let limits = vehicle
-        .command_limits(&scenario.plant)
-        .expect("valid limits");
-    let controller =
-        build_umodel(&scenario, spec, &vehicle, limits, scenario.seed).expect("builds");
+    let controller = build_umodel(&scenario, spec, &vehicle, scenario.seed).expect("builds");
     group.bench_function("closed loop only u-model", |b| {
         b.iter(|| {
             let vehicle = Vehicle::new(&scenario.plant, None).expect("valid plant");

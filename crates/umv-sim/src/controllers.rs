@@ -3,7 +3,7 @@
 
 use std::path::Path;
 use umv_control::{
-    CommandLimits, Controller, Excitation, FuzzyController, HeadingFrame, PidController,
+    Controller, Excitation, FuzzyController, HeadingFrame, PidController,
     SlidingModeController, UModelController,
 };
 
@@ -11,16 +11,18 @@ use umv_ident::{SavedModel, UModel, UModelConfig, fit_batch};
 use umv_scenario::{ControllerSpec, Initialisation, Scenario, UModelSpec};
 
 use crate::SimError;
+use crate::reference::Reference;
 use crate::vehicle::Vehicle;
 
 /// A controller the harness can drive and send to another thread.
 pub type BoxedController = Box<dyn Controller + Send>;
 
 /// Builds the controller `spec` for `vehicle` (the plant it will run on, used as is for a
-/// batch initialisation's excitation run).
+/// batch initialisation's excitation run, commanded through the spec's interface).
 ///
 /// The per-axis baselines on the ROV work in the body frame ([`HeadingFrame`]); the U-model
-/// learns the map from body demand to earth-frame position itself.
+/// learns the map from its commands (body demand, yaw moment or thruster forces) to the
+/// earth-frame outputs itself.
 ///
 /// # Errors
 ///
@@ -34,12 +36,11 @@ pub fn build(
     seed: u64,
 ) -> Result<BoxedController, SimError> {
     let h = scenario.sample_period_s;
+    let vehicle = &vehicle.clone().with_commands(spec.commands())?;
     let limits = vehicle.command_limits(&scenario.plant)?;
     let rov = scenario.plant.is_underwater();
     Ok(match spec {
-        ControllerSpec::Umodel(spec) => {
-            Box::new(build_umodel(scenario, spec, vehicle, limits, seed)?)
-        }
+        ControllerSpec::Umodel(spec) => Box::new(build_umodel(scenario, spec, vehicle, seed)?),
         ControllerSpec::Fuzzy(spec) => {
             let controller =
                 FuzzyController::new(&spec.channels, h, limits)?.with_name(spec.name.clone());
@@ -70,7 +71,13 @@ fn body_frame<C: Controller + Send + 'static>(
     })
 }
 
-/// The U-model controller, batch-initialised if its spec says so.
+/// The U-model controller for `vehicle` commanded through the spec's interface (its
+/// command limits are the controller's), batch-initialised if its spec says so.
+///
+/// The excitation run of a batch initialisation starts where the closed-loop run does; a
+/// `body_yaw` vehicle's heading loop assists it, holding the scenario's initial heading
+/// reference, and the yaw moment logged is the one the vehicle got
+/// ([`Vehicle::set_heading_assist`]).
 ///
 /// # Errors
 ///
@@ -79,9 +86,10 @@ pub fn build_umodel(
     scenario: &Scenario,
     spec: &UModelSpec,
     vehicle: &Vehicle,
-    limits: CommandLimits,
     seed: u64,
 ) -> Result<UModelController, SimError> {
+    let vehicle = &vehicle.clone().with_commands(spec.commands)?;
+    let limits = vehicle.command_limits(&scenario.plant)?;
     let mut controller = UModelController::new(
         spec.settings.clone(),
         scenario.sample_period_s,
@@ -95,8 +103,17 @@ pub fn build_umodel(
     {
         let mut excitation =
             Excitation::new(excitation.clone(), limits, scenario.sample_period_s, seed)?;
+        let mut plant = vehicle.clone();
+        if let Some(c) = plant.heading_channel()
+            && scenario.tracked() > c
+        {
+            let mut r = vec![0.0; scenario.tracked()];
+            Reference::new(&scenario.reference).at(0.0, &mut r);
+            plant.set_heading_reference(r[c]);
+        }
+        plant.set_heading_assist(true);
         let (inputs, outputs) = excite(
-            vehicle,
+            &plant,
             &mut excitation,
             scenario.sample_period_s,
             *duration_s,
@@ -174,7 +191,10 @@ pub fn check(
     let ControllerSpec::Umodel(spec) = spec else {
         return build(scenario, spec, vehicle, scenario.seed).map(drop);
     };
-    let limits = vehicle.command_limits(&scenario.plant)?;
+    let limits = vehicle
+        .clone()
+        .with_commands(spec.commands)?
+        .command_limits(&scenario.plant)?;
     UModelController::new(
         spec.settings.clone(),
         scenario.sample_period_s,
@@ -198,7 +218,8 @@ pub fn check(
 }
 
 /// Runs a copy of `vehicle` open loop under `excitation` for `duration_s`, logging the
-/// commands u_k and the tracked outputs y_k (measured before u_k acts), row after row.
+/// commands u_k as the vehicle got them ([`Vehicle::applied_commands`]) and the outputs the
+/// controller tracks y_k (measured before u_k acts, the heading unwrapped), row after row.
 ///
 /// # Errors
 ///
@@ -211,17 +232,19 @@ pub fn excite(
 ) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let mut plant = vehicle.clone();
     let (tracked, measured) = (plant.tracked(), plant.measured());
+    let commands = plant.command_count();
     let samples = (duration_s / sample_period_s).round() as usize;
-    let mut inputs = Vec::with_capacity(samples * tracked);
+    let mut inputs = Vec::with_capacity(samples * commands);
     let mut outputs = Vec::with_capacity(samples * tracked);
     let mut y = vec![0.0; measured];
-    let mut u = vec![0.0; tracked];
+    let mut u = vec![0.0; commands];
     for _ in 0..samples {
         plant.measure(&mut y);
         excitation.next(&mut u)?;
         outputs.extend_from_slice(&y[..tracked]);
-        inputs.extend_from_slice(&u);
         plant.step(sample_period_s, &u)?;
+        plant.applied_commands(&mut u);
+        inputs.extend_from_slice(&u);
     }
     Ok((inputs, outputs))
 }

@@ -164,8 +164,12 @@ impl Axis {
     }
 }
 
+/// The signals of the record a 6-DOF vehicle's floor is computed on.
+static FLOOR_SIGNALS: [&str; 4] = ["x", "y", "z", "psi"];
+
 /// The floor of each cell of `table` (`[window][channel]` MSE) for a 6-DOF vehicle scenario,
-/// tracked channel i moving as `axes[i]` alone, under `reading`.
+/// tracked channel i moving as `axes[i]` alone, under `reading`; NaN (none known) for a
+/// channel without an axis (the heading ψ).
 pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading: Reading) -> Cells {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
@@ -176,7 +180,7 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
     record.observe_start(&RunShape {
         samples,
         tracked,
-        signal_names: &["x", "y", "z"],
+        signal_names: &FLOOR_SIGNALS[..tracked],
         command_names: &["X", "Y", "Z"],
         sample_period_s: h,
     });
@@ -188,7 +192,9 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
     }
     let mut outputs = vec![vec![0.0; samples]; tracked];
     for (i, output) in outputs.iter_mut().enumerate() {
-        let axis = axes[i];
+        let Some(&axis) = axes.get(i) else {
+            continue;
+        };
         let mut previous = 0.0;
         let mut starts: Vec<f64> = vec![0.0];
         starts.extend_from_slice(reference.step_times(i));
@@ -212,7 +218,15 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
             record.output.push(output[k]);
         }
     }
-    metrics::table_mse(&record, table, reading)
+    let mut cells = metrics::table_mse(&record, table, reading);
+    for window in &mut cells {
+        for (cell, &channel) in window.iter_mut().zip(&table.channels) {
+            if channel >= axes.len() {
+                *cell = f64::NAN;
+            }
+        }
+    }
+    cells
 }
 
 /// The floor that a right-half-plane zero sets on step tracking, for any controller.

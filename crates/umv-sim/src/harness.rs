@@ -9,7 +9,7 @@ use crate::controllers::{self, BoxedController};
 use crate::observer::{Observer, RunShape, Sample};
 use crate::record::Record;
 use crate::reference::Reference;
-use crate::vehicle::{MAX_MEASURED, Vehicle};
+use crate::vehicle::{MAX_MEASURED, Vehicle, wrap_angle};
 
 /// Variations of a run beyond its scenario: for Monte Carlo sweeps.
 #[derive(Debug, Clone, Default)]
@@ -78,7 +78,7 @@ pub fn observe(
 ) -> Result<(), SimError> {
     let seed = options.seed.unwrap_or(scenario.seed);
     let plant = refined_plant(&scenario.plant, options.integration_refinement);
-    let vehicle = Vehicle::new(&plant, options.uncertainty.as_ref())?;
+    let vehicle = Vehicle::new(&plant, options.uncertainty.as_ref())?.with_commands(spec.commands())?;
     let controller = controllers::build(scenario, spec, &vehicle, seed)?;
     run_loop(scenario, vehicle, controller, options, seed, observer)
 }
@@ -175,12 +175,20 @@ impl<'a> Sensors<'a> {
     }
 }
 
-/// The loop itself, for a built vehicle and controller.
+/// The loop itself, for a built vehicle (commanded through the controller's interface,
+/// [`Vehicle::with_commands`]) and controller.
+///
+/// The scenario's tracked channels are recorded (on a 6-DOF vehicle with a fourth
+/// reference channel, the heading ψ too); the controller is given the first of them that it
+/// tracks. On a 6-DOF vehicle the heading reference (the fourth channel, 0 without one)
+/// goes to the heading loop, and is given (to the controller and the record) on the branch
+/// nearest the measured heading, ψ + wrap(ψ_ref − ψ): every heading error is on the circle,
+/// so a step from 179° to −179° is a turn of 2°.
 ///
 /// # Errors
 ///
 /// [`SimError`] for invalid noise settings, an event the plant refuses, or a controller
-/// dimension error.
+/// whose dimensions are not the vehicle's.
 pub fn run_loop(
     scenario: &Scenario,
     mut vehicle: Vehicle,
@@ -191,8 +199,26 @@ pub fn run_loop(
 ) -> Result<(), SimError> {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
-    let tracked = vehicle.tracked();
+    let tracked = scenario.tracked();
     let measured = vehicle.measured();
+    if controller.command_dim() != vehicle.command_count()
+        || controller.reference_dim() != vehicle.tracked()
+    {
+        return Err(SimError::Invalid {
+            what: format!("controller `{}`", controller.name()),
+            reason: format!(
+                "it tracks {} outputs with {} commands; the vehicle, commanded through \
+                 \"{}\", has {} and {}",
+                controller.reference_dim(),
+                controller.command_dim(),
+                vehicle.commands().name(),
+                vehicle.tracked(),
+                vehicle.command_count()
+            ),
+        });
+    }
+    let heading = vehicle.heading_channel();
+    let mut heading_branch = 0.0;
     let reference = Reference::new(&scenario.reference);
     let mut sensors = Sensors::new(scenario, options, seed)?;
     observer.observe_start(&RunShape {
@@ -217,8 +243,20 @@ pub fn run_loop(
         measurement[..measured].copy_from_slice(&truth[..measured]);
         sensors.measure(t, &mut measurement[..tracked])?;
         reference.at(t + preview_s, &mut r[..tracked]);
+        if let Some(c) = heading {
+            let heading_reference = if tracked > c { r[c] } else { 0.0 };
+            vehicle.set_heading_reference(heading_reference);
+            if measurement[c].is_finite() {
+                heading_branch = measurement[c];
+            }
+            r[c] = heading_branch + wrap_angle(heading_reference - heading_branch);
+        }
         let seen = controller.measurement_dim().min(measured);
-        controller.step(&r[..tracked], &measurement[..seen], &mut u)?;
+        controller.step(
+            &r[..controller.reference_dim()],
+            &measurement[..seen],
+            &mut u,
+        )?;
         let stepped = vehicle.step(h, &u);
         let diagnostics = controller.diagnostics().copied().unwrap_or_default();
         observer.observe_sample(&Sample {

@@ -42,7 +42,8 @@ pub use observer::{Observer, Progress, RunShape, Sample};
 pub use record::Record;
 pub use reference::Reference;
 pub use vehicle::{
-    MAX_MEASURED, RovVehicle, SUPPORTED_THRUSTER_COUNTS, Vehicle, axis_reach_n, rov_demand_limits,
+    HEADING_CHANNEL, MAX_MEASURED, RovVehicle, SUPPORTED_THRUSTER_COUNTS, Vehicle, axis_reach_n,
+    rov_demand_limits, wrap_angle,
 };
 
 /// The README's example, compiled and run as a doctest so it cannot rot.

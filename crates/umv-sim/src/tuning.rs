@@ -75,7 +75,7 @@ pub struct Tuned {
 }
 
 /// The free constants of a controller, in search order.
-fn constants(spec: &ControllerSpec, scenario: &Scenario) -> Vec<f64> {
+fn constants(spec: &ControllerSpec) -> Vec<f64> {
     match spec {
         ControllerSpec::Fuzzy(spec) => spec
             .channels
@@ -96,7 +96,7 @@ fn constants(spec: &ControllerSpec, scenario: &Scenario) -> Vec<f64> {
             let settings = &spec.settings;
             let mut values = match &settings.filter {
                 ImcFilter::FirstOrder { time_constants_s } => time_constants_s.clone(),
-                ImcFilter::Identity => vec![DEFAULT_FILTER_TIME_CONSTANT_S; scenario.tracked()],
+                ImcFilter::Identity => vec![DEFAULT_FILTER_TIME_CONSTANT_S; settings.model.outputs],
             };
             let model = &settings.model;
             values.extend((0..model.outputs).map(|row| model.horizon.of(row) as f64));
@@ -252,7 +252,7 @@ pub fn tune(
     progress: &dyn Progress,
 ) -> Result<Tuned, SimError> {
     let start_spec = scenario.controller(start)?.clone();
-    let mut values = constants(&start_spec, scenario);
+    let mut values = constants(&start_spec);
     let free: Vec<usize> = (0..values.len()).filter(|&i| values[i] > 0.0).collect();
     let score_of = |values: &[f64]| -> Score {
         score(scenario, &with_constants(&start_spec, values)).unwrap_or(Score::FAILED)

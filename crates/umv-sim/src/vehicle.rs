@@ -1,6 +1,7 @@
 //! The plants as controllers see them: commands in, tracked outputs (and auxiliary signals)
 //! out. The ROV and the described vehicles are driven through their allocator and thruster
-//! actuators with a shared auto-heading loop.
+//! actuators; what a controller commands on them is its [`CommandInterface`]
+//! (docs/DESIGN.md §8.5).
 
 use nalgebra::{SVector, Vector3, Vector6};
 use umv_control::{CommandLimits, UNLIMITED_BOUND};
@@ -8,7 +9,9 @@ use umv_plant::{
     ActuatorParams, Allocator, Bilinear, PayloadChange, Plant, Rov, RovParams, RovUncertainty,
     ThrusterActuators, Usv3Dof, UsvPaper, VehicleDescription,
 };
-use umv_scenario::{AttitudeHold, EventSpec, HeadingHold, PlantSpec, RovSpec, VehicleSpec};
+use umv_scenario::{
+    AttitudeHold, CommandInterface, EventSpec, HeadingHold, PlantSpec, RovSpec, VehicleSpec,
+};
 
 use crate::SimError;
 
@@ -17,6 +20,21 @@ pub const MAX_MEASURED: usize = 4;
 
 /// The thruster counts a described vehicle may have (the models are sized at compile time).
 pub const SUPPORTED_THRUSTER_COUNTS: [usize; 3] = [4, 6, 8];
+
+/// The index of the heading ψ among a 6-DOF vehicle's measured signals (x, y, z, ψ).
+pub const HEADING_CHANNEL: usize = 3;
+
+/// Names of the thruster forces a `thrusters` controller commands, with units.
+static THRUSTER_NAMES: [&str; 8] = [
+    "f1_n", "f2_n", "f3_n", "f4_n", "f5_n", "f6_n", "f7_n", "f8_n",
+];
+
+/// `angle` on the circle: the representative in (−π, π].
+pub fn wrap_angle(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let wrapped = (angle + PI).rem_euclid(TAU) - PI;
+    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+}
 
 /// The body-frame demands (X, Y, Z) the ROV's allocator can meet on each axis alone with
 /// every thruster at most `thrust_limit_n`, N: surge from thrusters 1 and 2 (unit gains),
@@ -50,12 +68,23 @@ pub enum Vehicle {
 }
 
 /// A 6-DOF vehicle with `M` thrusters: the model, its allocator, its thruster actuators,
-/// the auto-heading loop and the thruster faults.
+/// the auto-heading loop, the thruster faults and what the controller commands.
 ///
-/// At each sample the body demand (X, Y, Z) of the controller, the heading loop's
-/// N = −k_p ψ − k_d r and the attitude loop's roll and pitch moments (zero without one) go
-/// to the allocator, whose forces the actuators turn into their inputs (through each thrust
-/// curve's inverse) and deliver (lag, limits); a stuck thruster delivers its stuck force.
+/// At each sample the allocator is given the controller's body demand (X, Y, Z), the yaw
+/// moment N and the attitude loop's roll and pitch moments (zero without one), and the
+/// actuators turn its forces into their inputs (through each thrust curve's inverse) and
+/// deliver them (lag, limits); a stuck thruster delivers its stuck force. What N and the body
+/// demand are depends on the [`CommandInterface`]:
+///
+/// - `body`: (X, Y, Z) commanded, N = −k_p wrap(ψ − ψ_ref) − k_d r from the heading loop;
+/// - `body_yaw`: (X, Y, Z, N) commanded, no heading loop;
+/// - `thrusters`: the body demand is zero and the moments are the loops' less those the
+///   controller's forces already make; the allocated forces, which make no body force on
+///   the allocated DOFs, are added to the controller's own, so the net yaw moment is the
+///   heading loop's.
+///
+/// The heading ψ is measured continuously (unwrapped: it goes on past ±π as the vehicle
+/// turns), so that an output that crosses ±π does not jump by 2π.
 #[derive(Debug, Clone)]
 pub struct RovVehicle<const M: usize = 4> {
     rov: Rov<M>,
@@ -71,6 +100,17 @@ pub struct RovVehicle<const M: usize = 4> {
     declare_faults: bool,
     /// Thrusters stuck at a force (fault), N.
     stuck: [Option<f64>; M],
+    /// What the controller commands.
+    commands: CommandInterface,
+    /// The heading loop's reference ψ_ref, rad.
+    heading_reference_rad: f64,
+    /// The heading, unwrapped, rad.
+    heading_rad: f64,
+    /// Whether the heading loop adds its moment to a `body_yaw` command's N (the
+    /// identification runs of a batch initialisation).
+    heading_assist: bool,
+    /// The yaw moment given to the allocator at the last sample, N·m.
+    applied_yaw_moment_nm: f64,
 }
 
 impl Vehicle {
@@ -140,11 +180,120 @@ impl Vehicle {
         }
     }
 
-    /// Number of tracked outputs (= number of commands).
+    /// The same vehicle commanded through `commands`.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Invalid`] naming `commands` for an interface other than the body demand
+    /// on a surface plant, or `thrusters` on a vehicle with more thrusters than a controller
+    /// can command (`umv_control::MAX_CHANNELS`).
+    pub fn with_commands(mut self, commands: CommandInterface) -> Result<Self, SimError> {
+        let refuse = |reason: String| SimError::Invalid {
+            what: format!("commands = \"{}\"", commands.name()),
+            reason,
+        };
+        match self.underwater_mut() {
+            Some(rov) => {
+                if commands == CommandInterface::Thrusters
+                    && rov.thrusters() > umv_control::MAX_CHANNELS
+                {
+                    return Err(refuse(format!(
+                        "{} thrusters; a controller commands at most {}",
+                        rov.thrusters(),
+                        umv_control::MAX_CHANNELS
+                    )));
+                }
+                rov.set_commands(commands);
+            }
+            None if commands != CommandInterface::Body => {
+                return Err(refuse(
+                    "only a 6-DOF vehicle takes a yaw moment or thruster forces".to_string(),
+                ));
+            }
+            None => {}
+        }
+        Ok(self)
+    }
+
+    /// What the controller commands.
+    pub fn commands(&self) -> CommandInterface {
+        self.underwater()
+            .map_or(CommandInterface::Body, |rov| rov.commands())
+    }
+
+    /// Starts a 6-DOF vehicle at rest at the origin with heading `heading_rad` (level), the
+    /// heading loop's reference there too; other plants are left as they are.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Plant`] for a non-finite heading.
+    pub fn set_initial_heading(&mut self, heading_rad: f64) -> Result<(), SimError> {
+        match self.underwater_mut() {
+            Some(rov) => rov.set_initial_heading(heading_rad),
+            None => Ok(()),
+        }
+    }
+
+    /// The index of the heading among the measured signals, on a 6-DOF vehicle.
+    pub fn heading_channel(&self) -> Option<usize> {
+        self.underwater().map(|_| HEADING_CHANNEL)
+    }
+
+    /// Sets the heading loop's reference ψ_ref, rad (a 6-DOF vehicle's; ignored by others).
+    pub fn set_heading_reference(&mut self, heading_rad: f64) {
+        if let Some(rov) = self.underwater_mut() {
+            rov.set_heading_reference(heading_rad);
+        }
+    }
+
+    /// For the open-loop identification runs of a batch initialisation: the heading loop
+    /// adds its moment to a `body_yaw` command's N, so that the vehicle stays near its
+    /// heading reference, where the model is fitted, instead of spinning under a random
+    /// yaw moment ([`Vehicle::applied_commands`] gives the N the vehicle got).
+    pub fn set_heading_assist(&mut self, assist: bool) {
+        if let Some(rov) = self.underwater_mut() {
+            rov.set_heading_assist(assist);
+        }
+    }
+
+    /// Overwrites `command` (as given to the last [`Vehicle::step`]) with what the vehicle
+    /// was given on those channels: the same, except for an assisted `body_yaw` yaw
+    /// moment, which carries the heading loop's moment too.
+    pub fn applied_commands(&self, command: &mut [f64]) {
+        if let Some(rov) = self.underwater()
+            && rov.commands() == CommandInterface::BodyYaw
+            // (X, Y, Z, N): the yaw moment is the fourth command.
+            && let Some(yaw) = command.get_mut(3)
+        {
+            *yaw = rov.applied_yaw_moment_nm();
+        }
+    }
+
+    /// Number of outputs the controller tracks: (x, y, z), with ψ for `body_yaw`; a surface
+    /// plant's two.
     pub fn tracked(&self) -> usize {
         match self {
-            Self::Rov(_) | Self::Rov6(_) | Self::Rov8(_) => 3,
+            Self::Rov(_) | Self::Rov6(_) | Self::Rov8(_) => {
+                if self.commands() == CommandInterface::BodyYaw {
+                    4
+                } else {
+                    3
+                }
+            }
             Self::UsvPaper(_) | Self::Usv3Dof(_) | Self::Bilinear(_) => 2,
+        }
+    }
+
+    /// Number of commands: the body demand's 3, 4 with the yaw moment, or one per thruster;
+    /// a surface plant's two.
+    pub fn command_count(&self) -> usize {
+        match self.underwater() {
+            Some(rov) => match rov.commands() {
+                CommandInterface::Body => 3,
+                CommandInterface::BodyYaw => 4,
+                CommandInterface::Thrusters => rov.thrusters(),
+            },
+            None => 2,
         }
     }
 
@@ -169,8 +318,15 @@ impl Vehicle {
 
     /// Names of the commands, with units.
     pub fn command_names(&self) -> &'static [&'static str] {
+        if let Some(rov) = self.underwater() {
+            return match rov.commands() {
+                CommandInterface::Body => &["X_n", "Y_n", "Z_n"],
+                CommandInterface::BodyYaw => &["X_n", "Y_n", "Z_n", "N_nm"],
+                CommandInterface::Thrusters => &THRUSTER_NAMES[..rov.thrusters()],
+            };
+        }
         match self {
-            Self::Rov(_) | Self::Rov6(_) | Self::Rov8(_) => &["X_n", "Y_n", "Z_n"],
+            Self::Rov(_) | Self::Rov6(_) | Self::Rov8(_) => &[],
             Self::UsvPaper(_) => &["rudder_rad", "thruster_cmd"],
             Self::Usv3Dof(_) => &["tau_r_nm", "tau_u_n"],
             Self::Bilinear(_) => &["u1", "u2"],
@@ -213,7 +369,14 @@ impl Vehicle {
             CommandLimits::new(bounds.iter().map(|b| -b).collect(), bounds)
         };
         if let Some(rov) = self.underwater() {
-            return Ok(symmetric(rov.demand_limits_n())?);
+            let (lower, upper) = rov.command_bounds();
+            let clamp = |bounds: Vec<f64>| -> Vec<f64> {
+                bounds
+                    .into_iter()
+                    .map(|b| b.clamp(-UNLIMITED_BOUND, UNLIMITED_BOUND))
+                    .collect()
+            };
+            return Ok(CommandLimits::new(clamp(lower), clamp(upper))?);
         }
         Ok(match (self, spec) {
             (Self::UsvPaper(usv), _) => symmetric(&[
@@ -227,7 +390,7 @@ impl Vehicle {
             (Self::Bilinear(_), PlantSpec::Bilinear(spec)) => {
                 symmetric(&[bound(spec.input_limit), bound(spec.input_limit)])?
             }
-            _ => CommandLimits::unlimited(self.tracked()),
+            _ => CommandLimits::unlimited(self.command_count()),
         })
     }
 
@@ -236,8 +399,20 @@ impl Vehicle {
     ///
     /// # Errors
     ///
-    /// [`SimError::Plant`] for a non-finite command or a diverged state.
+    /// [`SimError::Plant`] for a non-finite command or a diverged state;
+    /// [`SimError::Invalid`] for a command that is not [`Vehicle::command_count`] long.
     pub fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
+        if command.len() != self.command_count() {
+            return Err(SimError::Invalid {
+                what: "vehicle command".to_string(),
+                reason: format!(
+                    "{} entries; the vehicle, commanded through \"{}\", takes {}",
+                    command.len(),
+                    self.commands().name(),
+                    self.command_count()
+                ),
+            });
+        }
         if let Some(rov) = self.underwater_mut() {
             return rov.step(sample_period_s, command);
         }
@@ -312,10 +487,24 @@ pub(crate) fn description_of(spec: &VehicleSpec) -> Result<VehicleDescription, S
 
 /// A 6-DOF vehicle whatever its thruster count: what [`Vehicle`] asks of it.
 trait Underwater {
-    /// x, y, z, ψ.
+    /// x, y, z, ψ (unwrapped).
     fn measure(&self, out: &mut [f64]);
-    /// The controllers' command limits on (X, Y, Z), N.
-    fn demand_limits_n(&self) -> &[f64; 3];
+    /// The lower and upper bounds of the controller's commands.
+    fn command_bounds(&self) -> (Vec<f64>, Vec<f64>);
+    /// Number of thrusters.
+    fn thrusters(&self) -> usize;
+    /// What the controller commands.
+    fn commands(&self) -> CommandInterface;
+    /// Sets what the controller commands.
+    fn set_commands(&mut self, commands: CommandInterface);
+    /// Starts at rest at the origin, level, heading `heading_rad`.
+    fn set_initial_heading(&mut self, heading_rad: f64) -> Result<(), SimError>;
+    /// Sets the heading loop's reference.
+    fn set_heading_reference(&mut self, heading_rad: f64);
+    /// Whether the heading loop assists a `body_yaw` command.
+    fn set_heading_assist(&mut self, assist: bool);
+    /// The yaw moment given to the allocator at the last sample, N·m.
+    fn applied_yaw_moment_nm(&self) -> f64;
     /// One sample; whether the allocation left demand unmet.
     fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError>;
     /// A plant event.
@@ -350,6 +539,11 @@ impl RovVehicle {
             demand_limits_n: rov_demand_limits(thrust_limit_n),
             declare_faults: false,
             stuck: [None; 4],
+            commands: CommandInterface::Body,
+            heading_reference_rad: 0.0,
+            heading_rad: 0.0,
+            heading_assist: false,
+            applied_yaw_moment_nm: 0.0,
         })
     }
 }
@@ -384,6 +578,11 @@ impl<const M: usize> RovVehicle<M> {
             demand_limits_n,
             declare_faults: true,
             stuck: [None; M],
+            commands: CommandInterface::Body,
+            heading_reference_rad: 0.0,
+            heading_rad: 0.0,
+            heading_assist: false,
+            applied_yaw_moment_nm: 0.0,
         })
     }
 
@@ -402,33 +601,112 @@ impl<const M: usize> Underwater for RovVehicle<M> {
     fn measure(&self, out: &mut [f64]) {
         let mut y = [0.0; 12];
         self.rov.output(&mut y);
-        out[..4].copy_from_slice(&[y[0], y[1], y[2], y[5]]);
+        out[..4].copy_from_slice(&[y[0], y[1], y[2], self.heading_rad]);
     }
 
-    fn demand_limits_n(&self) -> &[f64; 3] {
-        &self.demand_limits_n
+    fn command_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        match self.commands {
+            CommandInterface::Body => (
+                self.demand_limits_n.iter().map(|l| -l).collect(),
+                self.demand_limits_n.to_vec(),
+            ),
+            CommandInterface::BodyYaw => {
+                // The yaw moment the thrusters make alone (with no body demand).
+                let yaw = axis_reach_n(&self.allocator, 5);
+                let upper: Vec<f64> = self.demand_limits_n.iter().copied().chain([yaw]).collect();
+                (upper.iter().map(|l| -l).collect(), upper)
+            }
+            CommandInterface::Thrusters => {
+                let (lower, upper) = self.allocator.limits_n();
+                (
+                    lower.iter().copied().collect(),
+                    upper.iter().copied().collect(),
+                )
+            }
+        }
+    }
+
+    fn thrusters(&self) -> usize {
+        M
+    }
+
+    fn commands(&self) -> CommandInterface {
+        self.commands
+    }
+
+    fn set_commands(&mut self, commands: CommandInterface) {
+        self.commands = commands;
+    }
+
+    fn set_initial_heading(&mut self, heading_rad: f64) -> Result<(), SimError> {
+        self.rov = self.rov.clone().with_initial_state(
+            &Vector3::zeros(),
+            &Vector3::new(0.0, 0.0, heading_rad),
+            &Vector6::zeros(),
+        )?;
+        let mut y = [0.0; 12];
+        self.rov.output(&mut y);
+        self.heading_rad = y[5];
+        self.heading_reference_rad = y[5];
+        Ok(())
+    }
+
+    fn set_heading_reference(&mut self, heading_rad: f64) {
+        self.heading_reference_rad = heading_rad;
+    }
+
+    fn set_heading_assist(&mut self, assist: bool) {
+        self.heading_assist = assist;
+    }
+
+    fn applied_yaw_moment_nm(&self) -> f64 {
+        self.applied_yaw_moment_nm
     }
 
     fn step(&mut self, sample_period_s: f64, command: &[f64]) -> Result<bool, SimError> {
         let mut y = [0.0; 12];
         self.rov.output(&mut y);
-        // Auto-heading: N = −k_p ψ − k_d r, ψ wrapped to (−π, π].
-        let psi = y[5];
-        let yaw_moment = -self.heading.kp * psi - self.heading.kd * y[11];
+        // Auto-heading: N = −k_p wrap(ψ − ψ_ref) − k_d r, the error on the circle.
+        let heading_error = wrap_angle(y[5] - self.heading_reference_rad);
+        let heading_loop = -self.heading.kp * heading_error - self.heading.kd * y[11];
         // Roll and pitch hold: K = −k_p φ − k_d p, M = −k_p θ − k_d q (ignored by an
         // allocator that does not allocate them).
         let (roll_moment, pitch_moment) = self.attitude.map_or((0.0, 0.0), |a| {
             (-a.kp * y[3] - a.kd * y[9], -a.kp * y[4] - a.kd * y[10])
         });
+        let thrusters = self.commands == CommandInterface::Thrusters;
+        let (body, yaw_moment) = match self.commands {
+            CommandInterface::Body => ([command[0], command[1], command[2]], heading_loop),
+            CommandInterface::BodyYaw => (
+                [command[0], command[1], command[2]],
+                command[3] + if self.heading_assist { heading_loop } else { 0.0 },
+            ),
+            CommandInterface::Thrusters => ([0.0; 3], heading_loop),
+        };
+        self.applied_yaw_moment_nm = yaw_moment;
         let mut demand = Vector6::new(
-            command[0],
-            command[1],
-            command[2],
+            body[0],
+            body[1],
+            body[2],
             roll_moment,
             pitch_moment,
             yaw_moment,
         );
-        if self.declare_faults {
+        if thrusters {
+            // The loops own the moments: they are given what they ask for less what the
+            // controller's forces already make, so the net moments are the loops' (as for a
+            // body demand) and the added forces make no body force.
+            let efficiency = self.allocator.thruster_efficiency();
+            for (j, force) in command.iter().enumerate() {
+                let own = self.allocator.configuration().column(j) * (efficiency[j] * force);
+                for dof in 3..6 {
+                    demand[dof] -= own[dof];
+                }
+            }
+        }
+        // A thruster-level controller commands the stuck thrusters itself (and gets their
+        // stuck force): the loops' moments are not asked to make up for them.
+        if self.declare_faults && !thrusters {
             // The stuck thrusters' known forces are part of what the vehicle gets: the
             // others make up the rest.
             for (j, stuck) in self.stuck.iter().enumerate() {
@@ -439,7 +717,17 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             }
         }
         let allocation = self.allocator.allocate(&demand)?;
-        let inputs = self.actuators.commands_for_forces(&allocation.forces_n);
+        let mut planned = allocation.forces_n;
+        let mut beyond_limits = false;
+        if thrusters {
+            // The loops' moments ride on the controller's forces; the actuators clip the sum.
+            let (lower, upper) = self.allocator.limits_n();
+            for (j, force) in planned.iter_mut().enumerate() {
+                *force += command[j];
+                beyond_limits |= *force < lower[j] || *force > upper[j];
+            }
+        }
+        let inputs = self.actuators.commands_for_forces(&planned);
         let mut forces: SVector<f64, M> = self.actuators.step(sample_period_s, &inputs)?;
         for (force, stuck) in forces.iter_mut().zip(&self.stuck) {
             if let Some(value) = stuck {
@@ -447,7 +735,9 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             }
         }
         self.rov.step(sample_period_s, forces.as_slice())?;
-        Ok(!allocation.is_met())
+        self.rov.output(&mut y);
+        self.heading_rad += wrap_angle(y[5] - self.heading_rad);
+        Ok(!allocation.is_met() || beyond_limits)
     }
 
     fn apply(&mut self, event: &EventSpec) -> Result<(), SimError> {

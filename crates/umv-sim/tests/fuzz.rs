@@ -46,14 +46,15 @@ fn built() -> &'static Mutex<Vec<Built>> {
         let mut seen: Vec<(PlantSpec, ControllerSpec)> = Vec::new();
         let mut all = Vec::new();
         for scenario in shipped() {
-            let vehicle = Vehicle::new(&scenario.plant, None).expect("nominal plant");
-            let limits = vehicle.command_limits(&scenario.plant).expect("limits");
+            let nominal = Vehicle::new(&scenario.plant, None).expect("nominal plant");
             for spec in &scenario.controllers {
                 let key = (scenario.plant.clone(), spec.clone());
                 if seen.contains(&key) {
                     continue;
                 }
                 seen.push(key);
+                let vehicle = nominal.clone().with_commands(spec.commands()).expect("interface");
+                let limits = vehicle.command_limits(&scenario.plant).expect("limits");
                 let controller = build(&scenario, spec, &vehicle, scenario.seed)
                     .unwrap_or_else(|e| panic!("{} {}: {e}", scenario.name, spec.name()));
                 all.push(Built {
@@ -133,7 +134,7 @@ proptest! {
     #[test]
     fn no_controller_emits_a_bad_command_in_a_corrupted_closed_loop(
         pick in any::<prop::sample::Index>(),
-        target in prop::collection::vec(-10.0..10.0f64, 3),
+        target in prop::collection::vec(-10.0..10.0f64, 4),
         corruption in prop::collection::vec(
             (prop::bool::weighted(0.125), hostile()),
             4 * 400,
@@ -178,20 +179,19 @@ fn adaptive_umodels() -> &'static Vec<(String, UModelController, Vehicle, f64)> 
         let mut seen = Vec::new();
         let mut all = Vec::new();
         for scenario in shipped() {
-            let vehicle = Vehicle::new(&scenario.plant, None).expect("nominal plant");
-            let limits = vehicle.command_limits(&scenario.plant).expect("limits");
+            let nominal = Vehicle::new(&scenario.plant, None).expect("nominal plant");
             for spec in &scenario.controllers {
                 let ControllerSpec::Umodel(umodel) = spec else {
                     continue;
                 };
+                let vehicle = nominal.clone().with_commands(umodel.commands).expect("interface");
                 let key = (scenario.plant.clone(), spec.clone());
                 if !umodel.settings.adaptive || seen.contains(&key) {
                     continue;
                 }
                 seen.push(key);
                 let controller =
-                    build_umodel(&scenario, umodel, &vehicle, limits.clone(), scenario.seed)
-                        .expect("builds");
+                    build_umodel(&scenario, umodel, &vehicle, scenario.seed).expect("builds");
                 all.push((
                     format!("{}/{}", scenario.name, spec.name()),
                     controller,
@@ -230,7 +230,7 @@ fn dropout() -> impl Strategy<Value = Dropout> {
             (
                 any::<prop::sample::Index>(),
                 non_finite(),
-                prop::collection::vec(prop::option::weighted(0.3, non_finite()), 3)
+                prop::collection::vec(prop::option::weighted(0.3, non_finite()), 4)
             ),
             1..300
         )
@@ -248,7 +248,7 @@ proptest! {
     #[test]
     fn nan_and_frozen_measurements_never_change_the_umodel_parameters(
         pick in any::<prop::sample::Index>(),
-        target in prop::collection::vec(-5.0..5.0f64, 3),
+        target in prop::collection::vec(-5.0..5.0f64, 4),
         warm_up in 1..500usize,
         dropout in dropout(),
     ) {
@@ -259,7 +259,7 @@ proptest! {
         let tracked = controller.reference_dim();
         let target = &target[..tracked];
         let limits = controller.limits().clone();
-        let mut command = vec![0.0; tracked];
+        let mut command = vec![0.0; controller.command_dim()];
         let mut y = vec![0.0; vehicle.measured()];
         let mut last = vec![0.0; tracked];
         let step = |controller: &mut UModelController,
@@ -450,8 +450,7 @@ fn paper_umodel(rate: LearningRate) -> UModelController {
     let mut spec = spec.clone();
     spec.settings.adaptation.learning_rate = rate;
     let vehicle = Vehicle::new(&scenario.plant, None).expect("plant");
-    let limits = vehicle.command_limits(&scenario.plant).expect("limits");
-    build_umodel(scenario, &spec, &vehicle, limits, 1).expect("builds")
+    build_umodel(scenario, &spec, &vehicle, 1).expect("builds")
 }
 
 /// Steps the controller through `measurements` (references `references`) and returns, per

@@ -1,5 +1,6 @@
 //! Integration tests of umv-sim, one module per concept.
 
+mod commands;
 mod floor;
 mod fuzz;
 mod integration_step;

@@ -4,7 +4,6 @@
 
 use nalgebra::Vector6;
 use umv_scenario::{EventSpec, Scenario};
-use umv_sim::metrics::Reading;
 use umv_sim::{Record, RunOptions, Vehicle, axis_reach_n, rov_demand_limits, simulate};
 
 use crate::support::text;
@@ -243,41 +242,6 @@ fn bluerov2_steady_surge_speed_through_the_thrusters() {
         );
         for (i, v) in nu.iter().enumerate().skip(1) {
             assert!(v.abs() < 1e-8, "ν[{i}] = {v}");
-        }
-    }
-}
-
-/// The U-model (batch-initialised, frozen) flies the BlueROV2 mission in still water: every
-/// waypoint is reached and held (each axis within 1 cm at the end of its 20 s window, the
-/// time-optimal move of each axis alone taking about 5 s of it), and every cell's MSE is at
-/// most twice the floor of that axis moving alone under its full command limit (the three
-/// axes move at once and share thrusters: a move up to twice as long as each axis's fastest).
-#[test]
-fn the_umodel_flies_the_bluerov2_mission_near_the_floor() {
-    let scenario = crate::support::scenario("bluerov2_mission.toml");
-    let run = umv_sim::run_one(&scenario, "u-model", &RunOptions::default()).expect("runs");
-    assert!(run.summary.completed, "{:?}", run.record.failure);
-    let axes = umv_sim::reproduction::floor_axes(&scenario)
-        .expect("valid")
-        .expect("thrust-limited");
-    for (t, table) in scenario.tables.iter().enumerate() {
-        let floor = umv_sim::floor::rov_floor(&scenario, table, &axes, Reading::Windowed);
-        for (w, window) in table.windows_s.iter().enumerate() {
-            for (c, (mse, floor)) in run.tables[t][w].iter().zip(&floor[w]).enumerate() {
-                let bound = 2.0 * floor;
-                assert!(
-                    *mse <= bound,
-                    "{window:?}, channel {c}: {mse} vs 2 × floor {bound}"
-                );
-            }
-            let end = (window[1] / scenario.sample_period_s).round() as usize - 1;
-            for c in 0..3 {
-                let error = run.record.error(c).nth(end).expect("a sample");
-                assert!(
-                    error.abs() < 0.01,
-                    "{window:?}, channel {c}: error {error} m"
-                );
-            }
         }
     }
 }

@@ -2,7 +2,7 @@
 //! fault; one [`RunRow`] per run and controller.
 
 use rayon::prelude::*;
-use umv_scenario::{ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec};
+use umv_scenario::{CommandInterface, ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec};
 
 use super::draw::{Draw, draw, parameter_names};
 use super::shard::Shard;
@@ -230,7 +230,6 @@ pub fn run(
     let spec = spec_of(scenario)?;
     let selected = selected_controllers(scenario, spec, options)?;
     let nominal = Vehicle::new(&scenario.plant, None)?;
-    let limits = nominal.command_limits(&scenario.plant)?;
     let prototypes = selected
         .par_iter()
         .map(|spec| {
@@ -240,7 +239,6 @@ pub fn run(
                         scenario,
                         umodel,
                         &nominal,
-                        limits.clone(),
                         scenario.seed,
                     )?))
                 }
@@ -248,7 +246,7 @@ pub fn run(
             };
             // Build once here so that a settings error stops the sweep before it starts.
             prototype.instance(scenario, &nominal)?;
-            Ok((spec.name(), prototype))
+            Ok((spec.name(), spec.commands(), prototype))
         })
         .collect::<Result<Vec<_>, SimError>>()?;
     let draws: Vec<Draw> = options
@@ -256,7 +254,7 @@ pub fn run(
         .runs(options.runs)
         .map(|run| draw(scenario, spec, options.seed, run))
         .collect();
-    let items: Vec<(&Draw, &(&str, Prototype))> = draws
+    let items: Vec<(&Draw, &(&str, CommandInterface, Prototype))> = draws
         .iter()
         .flat_map(|draw| prototypes.iter().map(move |p| (draw, p)))
         .collect();
@@ -264,7 +262,7 @@ pub fn run(
     let done = std::sync::atomic::AtomicUsize::new(0);
     let rows = items
         .par_iter()
-        .map(|(draw, (name, prototype))| {
+        .map(|(draw, (name, commands, prototype))| {
             let controller = prototype.instance(scenario, &nominal)?;
             let (row, record) = run_draw(
                 scenario,
@@ -272,7 +270,7 @@ pub fn run(
                 &reference,
                 (options.seed, options.runs),
                 draw,
-                name,
+                (*name, *commands),
                 controller,
             );
             if let (true, Some(record)) = (options.keep_records, &record) {
@@ -285,7 +283,7 @@ pub fn run(
         .collect::<Result<Vec<_>, SimError>>()?;
     Ok(SweepTable {
         parameter_names: parameter_names(spec),
-        channel_names: nominal.signal_names()[..nominal.tracked()]
+        channel_names: nominal.signal_names()[..scenario.tracked()]
             .iter()
             .map(|s| (*s).to_string())
             .collect(),
@@ -301,7 +299,7 @@ fn run_draw(
     reference: &Reference,
     (sweep_seed, sweep_runs): (u64, usize),
     draw: &Draw,
-    name: &str,
+    (name, commands): (&str, CommandInterface),
     controller: BoxedController,
 ) -> (RunRow, Option<Record>) {
     let tracked = scenario.tracked();
@@ -346,7 +344,7 @@ fn run_draw(
     let ran = Vehicle::new(&draw.plant, draw.uncertainty.as_ref()).and_then(|vehicle| {
         run_loop(
             scenario,
-            vehicle,
+            vehicle.with_commands(commands)?,
             controller,
             &options,
             draw.seed,
