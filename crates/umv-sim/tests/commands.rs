@@ -39,7 +39,7 @@ fn solve_rows(rows: &[usize], tau: &[f64], limit: f64) -> Vector {
 #[test]
 fn on_the_square_block_the_inverse_meets_the_body_force_in_closed_form() {
     let a = 0.7071;
-    for tau in [[40.0, -20.0, 30.0, 5.0], [-90.0, 35.0, 35.0, -8.0], [0.0, 0.0, 0.0, 1.0]] {
+    for tau in [[40.0, -20.0, 30.0, 5.0], [-60.0, 35.0, 20.0, -8.0], [0.0, 0.0, 0.0, 1.0]] {
         let [x, y, z, n] = tau;
         let f = solve_rows(&[0, 1, 2, 5], &tau, 50.0);
         let d = (n - 0.012 * y / a) / 0.31;
