@@ -37,8 +37,8 @@ mod table;
 
 pub use budget::EffortBudget;
 pub use controller::{
-    BaselineSpec, CommandInterface, ControllerSpec, Initialisation, MAX_SAMPLES, MAX_SOLVER_ITERATIONS, TuningRecord,
-    UModelSpec,
+    BaselineSpec, CommandInterface, ControllerSpec, Initialisation, MAX_SAMPLES,
+    MAX_SOLVER_ITERATIONS, TuningRecord, UModelSpec,
 };
 pub use error::{ScenarioError, short};
 pub use event::{EventSpec, IndexInterval, Interval};

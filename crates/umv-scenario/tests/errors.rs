@@ -250,22 +250,25 @@ settings.model = {{ outputs = {}, inputs = {} }}
 #[test]
 fn a_yaw_moment_or_thrusters_on_a_surface_plant_are_refused_at_commands() {
     for commands in ["body_yaw", "thrusters"] {
-        let (field, line_column, reason) = refusal(&commanded(
-            "kind = \"bilinear\"",
-            2,
-            commands,
-            (2, 2),
-        ));
+        let (field, line_column, reason) =
+            refusal(&commanded("kind = \"bilinear\"", 2, commands, (2, 2)));
         assert_eq!(field, "controllers[0].commands");
         assert!(line_column.is_some());
-        assert!(reason.contains("6-DOF vehicle") && reason.contains("bilinear"), "{reason}");
+        assert!(
+            reason.contains("6-DOF vehicle") && reason.contains("bilinear"),
+            "{reason}"
+        );
     }
 }
 
 #[test]
 fn each_command_interface_of_the_rov_has_its_own_model_shape() {
     let rov = "kind = \"rov\"";
-    for (commands, shape) in [("body", (3, 3)), ("body_yaw", (4, 4)), ("thrusters", (3, 4))] {
+    for (commands, shape) in [
+        ("body", (3, 3)),
+        ("body_yaw", (4, 4)),
+        ("thrusters", (3, 4)),
+    ] {
         Scenario::from_toml(&commanded(rov, 3, commands, shape), "t.toml")
             .unwrap_or_else(|err| panic!("{commands}: {err}"));
         let (field, _, reason) = refusal(&commanded(rov, 3, commands, (3, 2)));

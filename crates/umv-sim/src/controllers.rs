@@ -3,8 +3,8 @@
 
 use std::path::Path;
 use umv_control::{
-    Controller, Excitation, FuzzyController, HeadingFrame, PidController,
-    SlidingModeController, UModelController,
+    Controller, Excitation, FuzzyController, HeadingFrame, PidController, SlidingModeController,
+    UModelController,
 };
 
 use umv_ident::{SavedModel, UModel, UModelConfig, fit_batch};

@@ -78,7 +78,8 @@ pub fn observe(
 ) -> Result<(), SimError> {
     let seed = options.seed.unwrap_or(scenario.seed);
     let plant = refined_plant(&scenario.plant, options.integration_refinement);
-    let vehicle = Vehicle::new(&plant, options.uncertainty.as_ref())?.with_commands(spec.commands())?;
+    let vehicle =
+        Vehicle::new(&plant, options.uncertainty.as_ref())?.with_commands(spec.commands())?;
     let controller = controllers::build(scenario, spec, &vehicle, seed)?;
     run_loop(scenario, vehicle, controller, options, seed, observer)
 }

@@ -33,7 +33,11 @@ static THRUSTER_NAMES: [&str; 8] = [
 pub fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let wrapped = (angle + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else {
+        wrapped
+    }
 }
 
 /// The body-frame demands (X, Y, Z) the ROV's allocator can meet on each axis alone with
@@ -679,7 +683,12 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             CommandInterface::Body => ([command[0], command[1], command[2]], heading_loop),
             CommandInterface::BodyYaw => (
                 [command[0], command[1], command[2]],
-                command[3] + if self.heading_assist { heading_loop } else { 0.0 },
+                command[3]
+                    + if self.heading_assist {
+                        heading_loop
+                    } else {
+                        0.0
+                    },
             ),
             CommandInterface::Thrusters => ([0.0; 3], heading_loop),
         };

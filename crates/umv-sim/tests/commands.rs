@@ -39,17 +39,33 @@ fn solve_rows(rows: &[usize], tau: &[f64], limit: f64) -> Vector {
 #[test]
 fn on_the_square_block_the_inverse_meets_the_body_force_in_closed_form() {
     let a = 0.7071;
-    for tau in [[40.0, -20.0, 30.0, 5.0], [-60.0, 35.0, 20.0, -8.0], [0.0, 0.0, 0.0, 1.0]] {
+    for tau in [
+        [40.0, -20.0, 30.0, 5.0],
+        [-60.0, 35.0, 20.0, -8.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ] {
         let [x, y, z, n] = tau;
         let f = solve_rows(&[0, 1, 2, 5], &tau, 50.0);
         let d = (n - 0.012 * y / a) / 0.31;
-        let expected = [(x + d) / 2.0, (x - d) / 2.0, (z + y) / (2.0 * a), (z - y) / (2.0 * a)];
-        let achieved = paper_rov_configuration() * nalgebra::Vector4::from_column_slice(&f.as_slice()[..4]);
+        let expected = [
+            (x + d) / 2.0,
+            (x - d) / 2.0,
+            (z + y) / (2.0 * a),
+            (z - y) / (2.0 * a),
+        ];
+        let achieved =
+            paper_rov_configuration() * nalgebra::Vector4::from_column_slice(&f.as_slice()[..4]);
         for (i, row) in [0, 1, 2, 5].into_iter().enumerate() {
-            assert!((achieved[row] - tau[i]).abs() < 1e-9, "{tau:?}: T f = {achieved:?}");
+            assert!(
+                (achieved[row] - tau[i]).abs() < 1e-9,
+                "{tau:?}: T f = {achieved:?}"
+            );
         }
         for (j, e) in expected.iter().enumerate() {
-            assert!((f[j] - e).abs() < 1e-9, "{tau:?}: f = {f:?}, closed form {expected:?}");
+            assert!(
+                (f[j] - e).abs() < 1e-9,
+                "{tau:?}: f = {f:?}, closed form {expected:?}"
+            );
             assert!(f[j].abs() <= 50.0);
         }
     }
@@ -66,7 +82,10 @@ fn from_the_body_rows_alone_the_inverse_is_minimum_norm_inside_the_box() {
     let f = solve_rows(&[0, 1, 2], &[x, y, z], 50.0);
     let expected = [x / 2.0, x / 2.0, (z + y) / (2.0 * a), (z - y) / (2.0 * a)];
     for (j, e) in expected.iter().enumerate() {
-        assert!((f[j] - e).abs() < 1e-9, "f = {f:?}, closed form {expected:?}");
+        assert!(
+            (f[j] - e).abs() < 1e-9,
+            "f = {f:?}, closed form {expected:?}"
+        );
     }
     // Y = Z = 60 N asks f₃ = 120/(2a) ≈ 84.9 N of a 50 N thruster.
     let f = solve_rows(&[0, 1, 2], &[x, 60.0, 60.0], 50.0);
@@ -83,8 +102,8 @@ fn from_the_body_rows_alone_the_inverse_is_minimum_norm_inside_the_box() {
 fn the_thruster_level_umodel_commands_stay_in_every_thrusters_box() {
     let mut scenario = scenario("rov_realistic.toml");
     scenario.duration_s = 20.0;
-    let run = umv_sim::run_one(&scenario, "u-model-thrusters", &RunOptions::default())
-        .expect("runs");
+    let run =
+        umv_sim::run_one(&scenario, "u-model-thrusters", &RunOptions::default()).expect("runs");
     assert!(run.summary.completed, "{:?}", run.record.failure);
     assert_eq!(run.record.command_names, ["f1_n", "f2_n", "f3_n", "f4_n"]);
     let mut largest: f64 = 0.0;
@@ -112,8 +131,7 @@ fn bluerov2_variant(file: &str, reference: &str, duration_s: f64, excitation_s: 
     scenario.tables.clear();
     for spec in &mut scenario.controllers {
         if let ControllerSpec::Umodel(spec) = spec
-            && let umv_scenario::Initialisation::Batch { duration_s, .. } =
-                &mut spec.initialisation
+            && let umv_scenario::Initialisation::Batch { duration_s, .. } = &mut spec.initialisation
         {
             *duration_s = excitation_s;
         }
@@ -130,7 +148,9 @@ fn the_4dof_umodel_turns_the_short_way_across_south() {
     let reference = "    { times_s = [0.0], values = [0.0] },\n".repeat(3)
         + "    { times_s = [0.0, 5.0], values = [179.0, -179.0], unit = \"degrees\" },\n";
     let scenario = bluerov2_variant("bluerov2_mission.toml", &reference, 15.0, 30.0);
-    let spec = scenario.controller("u-model-4dof").expect("in the scenario");
+    let spec = scenario
+        .controller("u-model-4dof")
+        .expect("in the scenario");
     assert_eq!(spec.commands(), CommandInterface::BodyYaw);
     let mut vehicle = Vehicle::new(&scenario.plant, None)
         .and_then(|v| v.with_commands(spec.commands()))
@@ -154,10 +174,17 @@ fn the_4dof_umodel_turns_the_short_way_across_south() {
     let headings: Vec<f64> = Record::channel(&record.output, record.measured, c).collect();
     for (k, psi) in headings.iter().enumerate() {
         let from_south = wrap_angle(psi - std::f64::consts::PI).to_degrees();
-        assert!(from_south.abs() <= 2.5, "t = {} s: ψ = {psi} rad", k as f64 * 0.01);
+        assert!(
+            from_south.abs() <= 2.5,
+            "t = {} s: ψ = {psi} rad",
+            k as f64 * 0.01
+        );
     }
     let errors: Vec<f64> = record.error(c).collect();
-    let worst = errors.iter().fold(0.0_f64, |m, e| m.max(e.abs())).to_degrees();
+    let worst = errors
+        .iter()
+        .fold(0.0_f64, |m, e| m.max(e.abs()))
+        .to_degrees();
     assert!(worst <= 2.5, "largest heading error {worst}°");
     let last = errors.last().expect("samples").to_degrees();
     assert!(last.abs() < 0.1, "final heading error {last}°");
@@ -189,12 +216,18 @@ fn flies_the_bluerov2_mission_near_the_floor(name: &str) -> umv_sim::RunResult {
                     continue;
                 }
                 let bound = 2.0 * floor;
-                assert!(*mse <= bound, "{name} {window:?}, channel {c}: {mse} vs 2 × floor {bound}");
+                assert!(
+                    *mse <= bound,
+                    "{name} {window:?}, channel {c}: {mse} vs 2 × floor {bound}"
+                );
             }
             let end = (window[1] / scenario.sample_period_s).round() as usize - 1;
             for c in 0..3 {
                 let error = run.record.error(c).nth(end).expect("a sample");
-                assert!(error.abs() < 0.01, "{name} {window:?}, channel {c}: error {error} m");
+                assert!(
+                    error.abs() < 0.01,
+                    "{name} {window:?}, channel {c}: error {error} m"
+                );
             }
         }
     }
@@ -237,5 +270,9 @@ fn angles_wrap_into_the_half_open_circle() {
     assert_eq!(wrap_angle(PI), PI);
     assert_eq!(wrap_angle(-PI), PI);
     let step = wrap_angle((-179.0_f64).to_radians() - 179.0_f64.to_radians());
-    assert!((step.to_degrees() - 2.0).abs() < 1e-9, "{}", step.to_degrees());
+    assert!(
+        (step.to_degrees() - 2.0).abs() < 1e-9,
+        "{}",
+        step.to_degrees()
+    );
 }

@@ -53,7 +53,10 @@ fn built() -> &'static Mutex<Vec<Built>> {
                     continue;
                 }
                 seen.push(key);
-                let vehicle = nominal.clone().with_commands(spec.commands()).expect("interface");
+                let vehicle = nominal
+                    .clone()
+                    .with_commands(spec.commands())
+                    .expect("interface");
                 let limits = vehicle.command_limits(&scenario.plant).expect("limits");
                 let controller = build(&scenario, spec, &vehicle, scenario.seed)
                     .unwrap_or_else(|e| panic!("{} {}: {e}", scenario.name, spec.name()));
@@ -184,7 +187,10 @@ fn adaptive_umodels() -> &'static Vec<(String, UModelController, Vehicle, f64)> 
                 let ControllerSpec::Umodel(umodel) = spec else {
                     continue;
                 };
-                let vehicle = nominal.clone().with_commands(umodel.commands).expect("interface");
+                let vehicle = nominal
+                    .clone()
+                    .with_commands(umodel.commands)
+                    .expect("interface");
                 let key = (scenario.plant.clone(), spec.clone());
                 if !umodel.settings.adaptive || seen.contains(&key) {
                     continue;

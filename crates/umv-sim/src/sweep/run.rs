@@ -2,7 +2,9 @@
 //! fault; one [`RunRow`] per run and controller.
 
 use rayon::prelude::*;
-use umv_scenario::{CommandInterface, ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec};
+use umv_scenario::{
+    CommandInterface, ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec,
+};
 
 use super::draw::{Draw, draw, parameter_names};
 use super::shard::Shard;
@@ -234,14 +236,9 @@ pub fn run(
         .par_iter()
         .map(|spec| {
             let prototype = match spec {
-                ControllerSpec::Umodel(umodel) => {
-                    Prototype::Umodel(Box::new(controllers::build_umodel(
-                        scenario,
-                        umodel,
-                        &nominal,
-                        scenario.seed,
-                    )?))
-                }
+                ControllerSpec::Umodel(umodel) => Prototype::Umodel(Box::new(
+                    controllers::build_umodel(scenario, umodel, &nominal, scenario.seed)?,
+                )),
                 other => Prototype::Spec(other),
             };
             // Build once here so that a settings error stops the sweep before it starts.
