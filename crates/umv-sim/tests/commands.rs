@@ -38,7 +38,8 @@ fn solve_rows(rows: &[usize], tau: &[f64], limit: f64) -> Vector {
 /// d = (N − 0.012 Y/a)/0.31.
 #[test]
 fn on_the_square_block_the_inverse_meets_the_body_force_in_closed_form() {
-    let a = 0.7071;
+    // Table 2 prints 1/√2 as 0.7071: the closed forms use T's own entry.
+    let a = paper_rov_configuration()[(1, 2)];
     for tau in [
         [40.0, -20.0, 30.0, 5.0],
         [-60.0, 35.0, 20.0, -8.0],
@@ -77,7 +78,8 @@ fn on_the_square_block_the_inverse_meets_the_body_force_in_closed_form() {
 /// the least-squares f₄ = (Z − Y)/(2a) for the rest, inside the box.
 #[test]
 fn from_the_body_rows_alone_the_inverse_is_minimum_norm_inside_the_box() {
-    let a = 0.7071;
+    // Table 2 prints 1/√2 as 0.7071: the closed forms use T's own entry.
+    let a = paper_rov_configuration()[(1, 2)];
     let [x, y, z] = [40.0, 20.0, -30.0];
     let f = solve_rows(&[0, 1, 2], &[x, y, z], 50.0);
     let expected = [x / 2.0, x / 2.0, (z + y) / (2.0 * a), (z - y) / (2.0 * a)];
