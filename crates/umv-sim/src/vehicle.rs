@@ -29,9 +29,14 @@ static THRUSTER_NAMES: [&str; 8] = [
     "f1_n", "f2_n", "f3_n", "f4_n", "f5_n", "f6_n", "f7_n", "f8_n",
 ];
 
-/// `angle` on the circle: the representative in (−π, π].
+/// `angle` on the circle: the representative in (−π, π]; an angle already there is
+/// returned bit for bit (so that the heading loop's N = −k_p ψ of a heading that never
+/// leaves (−π, π] is what it was before errors were taken on the circle).
 pub fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
     let wrapped = (angle + PI).rem_euclid(TAU) - PI;
     if wrapped <= -PI {
         wrapped + TAU
