@@ -164,8 +164,12 @@ impl Axis {
     }
 }
 
+/// The signals of the record a 6-DOF vehicle's floor is computed on.
+static FLOOR_SIGNALS: [&str; 4] = ["x", "y", "z", "psi"];
+
 /// The floor of each cell of `table` (`[window][channel]` MSE) for a 6-DOF vehicle scenario,
-/// tracked channel i moving as `axes[i]` alone, under `reading`.
+/// tracked channel i moving as `axes[i]` alone, under `reading`; NaN (none known) for a
+/// channel without an axis (the heading ψ).
 pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading: Reading) -> Cells {
     let h = scenario.sample_period_s;
     let samples = scenario.samples();
@@ -201,7 +205,7 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
     scorer.observe_start(&RunShape {
         samples,
         tracked,
-        signal_names: &["x", "y", "z"],
+        signal_names: &FLOOR_SIGNALS[..tracked],
         command_names: &[],
         sample_period_s: h,
     });
@@ -220,7 +224,15 @@ pub fn rov_floor(scenario: &Scenario, table: &TableSpec, axes: &[Axis], reading:
         });
     }
     scorer.observe_end(None);
-    scorer.finish().cells(reading)[0].clone()
+    let mut cells = scorer.finish().cells(reading)[0].clone();
+    for window in &mut cells {
+        for (cell, &channel) in window.iter_mut().zip(&table.channels) {
+            if channel >= axes.len() {
+                *cell = f64::NAN;
+            }
+        }
+    }
+    cells
 }
 
 /// The floor that a right-half-plane zero sets on step tracking, for any controller.

@@ -2,7 +2,9 @@
 //! fault; one [`RunRow`] per run and controller.
 
 use rayon::prelude::*;
-use umv_scenario::{ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec};
+use umv_scenario::{
+    CommandInterface, ControllerSpec, NO_FAULT, Scenario, ScenarioError, SweepSpec,
+};
 
 use super::draw::{Draw, draw, parameter_names};
 use super::shard::Shard;
@@ -258,25 +260,18 @@ pub fn run(
     let spec = spec_of(scenario)?;
     let selected = selected_controllers(scenario, spec, options)?;
     let nominal = Vehicle::new(&scenario.plant, None)?;
-    let limits = nominal.command_limits(&scenario.plant)?;
     let prototypes = selected
         .par_iter()
         .map(|spec| {
             let prototype = match spec {
-                ControllerSpec::Umodel(umodel) => {
-                    Prototype::Umodel(Box::new(controllers::build_umodel(
-                        scenario,
-                        umodel,
-                        &nominal,
-                        limits.clone(),
-                        scenario.seed,
-                    )?))
-                }
+                ControllerSpec::Umodel(umodel) => Prototype::Umodel(Box::new(
+                    controllers::build_umodel(scenario, umodel, &nominal, scenario.seed)?,
+                )),
                 other => Prototype::Spec(other),
             };
             // Build once here so that a settings error stops the sweep before it starts.
             prototype.instance(scenario, &nominal)?;
-            Ok((spec.name(), prototype))
+            Ok((spec.name(), spec.commands(), prototype))
         })
         .collect::<Result<Vec<_>, SimError>>()?;
     let draws: Vec<Draw> = options
@@ -284,7 +279,7 @@ pub fn run(
         .runs(options.runs)
         .map(|run| draw(scenario, spec, options.seed, run))
         .collect();
-    let items: Vec<(&Draw, &(&str, Prototype))> = draws
+    let items: Vec<(&Draw, &(&str, CommandInterface, Prototype))> = draws
         .iter()
         .flat_map(|draw| prototypes.iter().map(move |p| (draw, p)))
         .collect();
@@ -292,16 +287,16 @@ pub fn run(
     let done = std::sync::atomic::AtomicUsize::new(0);
     let rows = items
         .par_iter()
-        .map(|(draw, (name, prototype))| {
+        .map(|(draw, (name, commands, prototype))| {
             let controller = prototype.instance(scenario, &nominal)?;
             let (row, record) = run_draw(
                 scenario,
                 spec,
                 &reference,
                 (options.seed, options.runs),
-                (draw, name),
-                controller,
-                options.keep_records,
+                draw,
+                (*name, *commands),
+                (controller, options.keep_records),
             );
             if let Some(record) = &record {
                 records(&row, record).map_err(|reason| SimError::Observer { reason })?;
@@ -313,7 +308,7 @@ pub fn run(
         .collect::<Result<Vec<_>, SimError>>()?;
     Ok(SweepTable {
         parameter_names: parameter_names(spec),
-        channel_names: nominal.signal_names()[..nominal.tracked()]
+        channel_names: nominal.signal_names()[..scenario.tracked()]
             .iter()
             .map(|s| (*s).to_string())
             .collect(),
@@ -328,9 +323,9 @@ fn run_draw(
     spec: &SweepSpec,
     reference: &Reference,
     (sweep_seed, sweep_runs): (u64, usize),
-    (draw, name): (&Draw, &str),
-    controller: BoxedController,
-    keep_record: bool,
+    draw: &Draw,
+    (name, commands): (&str, CommandInterface),
+    (controller, keep_record): (BoxedController, bool),
 ) -> (RunRow, Option<Record>) {
     let tracked = scenario.tracked();
     let (fault, fault_time_s, fault_event) = match &draw.fault {
@@ -380,7 +375,14 @@ fn run_draw(
             Some(record) => &mut (&mut watch, record),
             None => &mut watch,
         };
-        run_loop(scenario, vehicle, controller, &options, draw.seed, observer)
+        run_loop(
+            scenario,
+            vehicle.with_commands(commands)?,
+            controller,
+            &options,
+            draw.seed,
+            observer,
+        )
     });
     if let Err(err) = ran {
         row.failure = err.to_string();
