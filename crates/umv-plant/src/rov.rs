@@ -288,6 +288,9 @@ pub struct Rov<const M: usize = 4> {
     /// Which of M_RB, (M_RB + M_A)⁻¹ and D_l have zero off-diagonal blocks (see
     /// [`Sparsity`]), for the products of the derivative.
     sparsity: Sparsity,
+    /// Σ_j |D_l,ij| per row i: the linear part of the damping slopes of the substep rate,
+    /// constant for the vehicle's life.
+    linear_damping_row_sums: [f64; 6],
     /// Restoring parameters after payload changes.
     restoring: Restoring,
     /// T diag(gains ∘ efficiency).
@@ -325,6 +328,9 @@ impl<const M: usize> Rov<M> {
             mass_inverse,
             has_added_mass: params.added_mass.iter().any(|v| *v != 0.0),
             sparsity: Sparsity::of(&params.rigid_body_mass, &mass_inverse, &params.damping),
+            linear_damping_row_sums: core::array::from_fn(|i| {
+                params.damping.linear.row(i).abs().sum()
+            }),
             restoring: params.restoring,
             thrust_map: params.thruster_configuration,
             efficiency: SVector::repeat(1.0),
@@ -541,7 +547,7 @@ impl<const M: usize> Rov<M> {
         for i in 0..6 {
             let speed =
                 self.state[ROV_VELOCITY_INDEX + i].abs() + if i < 3 { current } else { 0.0 };
-            let slope = damping.linear.row(i).abs().sum() + 2.0 * damping.quadratic[i] * speed;
+            let slope = self.linear_damping_row_sums[i] + 2.0 * damping.quadratic[i] * speed;
             fastest = fastest.max(slope * self.mass_inverse[(i, i)]);
         }
         fastest + self.state.fixed_rows::<3>(ROV_VELOCITY_INDEX + 3).norm()
