@@ -527,7 +527,10 @@ fn write_experiment(out: &mut String, experiment: &Experiment, prefix: &str) {
             figures.push(link(&format!("{track}_tuned"), "tuned controllers' track"));
         }
     }
-    figures.push(link(names.learning_rate, "nLMS steps μ‖Φ‖² against the bound 2"));
+    figures.push(link(
+        names.learning_rate,
+        "nLMS steps μ‖Φ‖² against the bound 2",
+    ));
     let _ = writeln!(out, "Figures: {}.\n", figures.join(", "));
 }
 
