@@ -10,6 +10,15 @@ use umv_control::{
 };
 use umv_ident::{FreeResponse, LinearTerms, UModelConfig};
 
+/// A one-channel PID with command range [−2, 3], h = 0.01 s and no gate.
+fn ungated_pid(settings: PidSettings) -> PidController {
+    let limits = CommandLimits::new(vec![-2.0], vec![3.0]).expect("limits");
+    PidController::new(&[settings], 0.01, limits)
+        .expect("valid")
+        .with_gate(GateSettings::disabled())
+        .expect("valid")
+}
+
 fn gate() -> InnovationGate {
     InnovationGate::new(GateSettings::default(), 1).expect("valid settings")
 }
@@ -366,12 +375,7 @@ proptest! {
         samples in prop::collection::vec(prop_oneof![-1.0..1.0f64, -1e6..1e6f64], 1..200),
         ki in 0.0..1e3f64,
     ) {
-        let settings = PidSettings { kp: 1.0, ki, kd: 0.0, ..PidSettings::default() };
-        let limits = CommandLimits::new(vec![-2.0], vec![3.0]).expect("limits");
-        let mut pid = PidController::new(&[settings], 0.01, limits)
-            .expect("valid")
-            .with_gate(GateSettings::disabled())
-            .expect("valid");
+        let mut pid = ungated_pid(PidSettings { kp: 1.0, ki, kd: 0.0, ..PidSettings::default() });
         let mut u = [0.0];
         for y in samples {
             let before = pid.channels()[0].integral();
@@ -388,12 +392,7 @@ proptest! {
         samples in prop::collection::vec((-1e6..1e6f64, -1e6..1e6f64), 1..200),
         ki in 0.0..1e4f64,
     ) {
-        let settings = PidSettings { kp: 1.0, ki, ..PidSettings::default() };
-        let limits = CommandLimits::new(vec![-2.0], vec![3.0]).expect("limits");
-        let mut pid = PidController::new(&[settings], 0.01, limits)
-            .expect("valid")
-            .with_gate(GateSettings::disabled())
-            .expect("valid");
+        let mut pid = ungated_pid(PidSettings { kp: 1.0, ki, ..PidSettings::default() });
         let mut u = [0.0];
         for (r, y) in samples {
             pid.step(&[r], &[y], &mut u).expect("one channel");
