@@ -344,8 +344,18 @@ fn final_error(record: &umv_sim::Record, tail_s: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Controllers whose nominal run ends within the bound but whose loop is bistable: the
+/// smallest perturbation can send it to a second attractor, so "ends within the bound after
+/// a dropout" is not a property of their recovery. The USV's `u-model-adaptive-mu0.3` (the
+/// paper's rate μ̄ = 0.3, a sweep-only study variant) has a saturated surge limit cycle
+/// beside its equilibrium: over a grid of frozen dropouts (0.05–2 s at 40, 100, 168.5 and
+/// 200 s) 4 of 16 end in it, against none for `u-model`, `u-model-adaptive` (μ̄ = 0.05) and
+/// `u-model-adaptive-kappa0.9`. [`the_mu03_variant_has_a_saturated_surge_limit_cycle`]
+/// checks the second attractor is there, so this list cannot outlive its reason.
+const BISTABLE: &[(&str, &str)] = &[("usv_sweep.toml", "u-model-adaptive-mu0.3")];
+
 /// The controllers of a sweep scenario whose nominal run ends within the sweep's success
-/// bound, with that scenario.
+/// bound, less the [`BISTABLE`] ones, with that scenario.
 fn recovering(file: &str) -> &'static (Scenario, Vec<ControllerSpec>) {
     static ROV: OnceLock<(Scenario, Vec<ControllerSpec>)> = OnceLock::new();
     static USV: OnceLock<(Scenario, Vec<ControllerSpec>)> = OnceLock::new();
@@ -362,6 +372,7 @@ fn recovering(file: &str) -> &'static (Scenario, Vec<ControllerSpec>) {
         let eligible = scenario
             .controllers
             .iter()
+            .filter(|spec| !BISTABLE.contains(&(file, spec.name())))
             .filter(|spec| {
                 let record =
                     umv_sim::simulate(&scenario, spec, &RunOptions::default()).expect("runs");
@@ -443,6 +454,48 @@ proptest! {
     ) {
         recovers("usv_sweep.toml", pick, start_s, duration_s, frozen)?;
     }
+}
+
+/// The second attractor behind [`BISTABLE`]: `u-model-adaptive-mu0.3` ends within the
+/// USV's bound without a fault, and after a frozen dropout of 0.85 s at 168.5 s (found by
+/// `usv_tracking_recovers_after_a_dropout`; the plant barely moves while the sensor is
+/// frozen) its surge loop ends in a limit cycle: the speed error above the bound and the
+/// thruster command reaching its limit of 2 again and again in the last 10 s.
+#[test]
+fn the_mu03_variant_has_a_saturated_surge_limit_cycle() {
+    let scenario = support::scenario("usv_sweep.toml");
+    let spec = scenario
+        .controller("u-model-adaptive-mu0.3")
+        .expect("exists");
+    let bound = &scenario.sweep.as_ref().expect("sweep").success.error_bound;
+    let nominal = umv_sim::simulate(&scenario, spec, &RunOptions::default()).expect("runs");
+    assert!(final_error(&nominal, 2.0)[1] <= bound[1]);
+    let options = RunOptions {
+        extra_events: vec![EventSpec::SensorDropout {
+            time_s: 168.53268438516054,
+            duration_s: 0.8532674048827,
+            frozen: true,
+        }],
+        ..RunOptions::default()
+    };
+    let record = umv_sim::simulate(&scenario, spec, &options).expect("runs");
+    assert!(final_error(&record, 2.0)[1] > bound[1]);
+    let end = record.time_s.last().copied().expect("samples");
+    let thrust = umv_sim::Record::channel(&record.command, record.commands, 1);
+    let mut at_limit = record
+        .time_s
+        .iter()
+        .zip(thrust)
+        .filter(|(t, _)| **t >= end - 10.0)
+        .map(|(_, u)| u >= 2.0 - 1e-9)
+        .collect::<Vec<_>>();
+    at_limit.dedup();
+    // Each visit to the limit is one `true` run after dedup: at least two visits in 10 s.
+    let visits = at_limit.iter().filter(|&&limit| limit).count();
+    assert!(
+        visits >= 2,
+        "{visits} visits to the thruster limit in the last 10 s"
+    );
 }
 
 /// The paper's U-model of the ROV (H = 1, so the update at sample k uses Φ_{k−1}, the
