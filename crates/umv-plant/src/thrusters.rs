@@ -24,8 +24,16 @@
 //! it solves the bounded least-squares problem
 //!
 //! ```text
-//! minimise ‖T_s f − τ_s‖²  subject to  f_min ≤ f ≤ f_max
+//! minimise ‖D (T_s f − τ_s)‖²  subject to  f_min ≤ f ≤ f_max,
+//! D = diag(c_max / c_i),  c_i = Σ_j |T_ij| max(|f_min,j|, |f_max,j|)
 //! ```
+//!
+//! in which each DOF's unmet demand counts as a fraction of what that DOF can deliver at
+//! most (c_i: N for a force, N·m for a moment), so the answer does not depend on the units
+//! (without D, a yaw moment in N·m weighs as much as a surge force in N, and a saturated
+//! surge on the paper's ROV is paid for almost entirely in yaw: 0.31 m of lever makes a
+//! newton-metre cheap). D changes nothing while the demand is feasible (the residual is
+//! then zero in any metric), and c_max / c_i is capped at 10⁸.
 //!
 //! by a primal active set (Lawson and Hanson 1974, Chapter 23; Stark and Parker 1995):
 //! saturated thrusters are held at their limit, the free ones re-solved for the rest
@@ -168,8 +176,12 @@ pub struct Allocator<const M: usize = 4> {
     configuration: SMatrix<f64, 6, M>,
     /// T diag(e): the configuration with the declared thruster efficiencies.
     effective: SMatrix<f64, 6, M>,
-    /// The selected rows of T diag(e); zero rows for the DOFs not selected.
+    /// D T diag(e) on the selected rows (D of the module docs); zero rows for the DOFs not
+    /// selected.
     selected: SMatrix<f64, 6, M>,
+    /// The diagonal of D: c_max / c_i on the selected DOFs (at most
+    /// [`MAX_DOF_WEIGHT_RATIO`]), 0 elsewhere.
+    dof_weights: Vector6<f64>,
     /// P = W⁻¹A_sᵀ(A_sW⁻¹A_sᵀ)⁺ for A_s = `selected`, all thrusters free.
     pseudo_inverse: SMatrix<f64, M, 6>,
     /// P for healthy thrusters, W⁻¹T_sᵀ(T_sW⁻¹T_sᵀ)⁻¹ by the explicit inverse of the
@@ -287,10 +299,16 @@ impl<const M: usize> Allocator<M> {
             .map(|i| configuration.row(i).abs().sum())
             .fold(0.0, f64::max);
         let bound = REPRESENTABLE_GENERALISED_FORCE / largest_row_sum.max(1.0);
+        let (lower_n, upper_n) = (
+            min_force_n.map(|v| v.max(-bound)),
+            max_force_n.map(|v| v.min(bound)),
+        );
+        let dof_weights = dof_weights(configuration, selection, &lower_n, &upper_n);
         let mut allocator = Self {
             configuration: *configuration,
             effective: *configuration,
             selected: SMatrix::zeros(),
+            dof_weights,
             pseudo_inverse: nominal_pseudo_inverse,
             nominal_pseudo_inverse,
             selection,
@@ -298,8 +316,8 @@ impl<const M: usize> Allocator<M> {
             efficiency: SVector::repeat(1.0),
             min_force_n: *min_force_n,
             max_force_n: *max_force_n,
-            lower_n: min_force_n.map(|v| v.max(-bound)),
-            upper_n: max_force_n.map(|v| v.min(bound)),
+            lower_n,
+            upper_n,
         };
         allocator.update_efficiency();
         Ok(allocator)
@@ -352,14 +370,19 @@ impl<const M: usize> Allocator<M> {
         }
         let mut selected = SMatrix::<f64, 6, M>::zeros();
         for i in self.selection.indices() {
-            selected.set_row(i, &effective.row(i));
+            selected.set_row(i, &(effective.row(i) * self.dof_weights[i]));
         }
         self.effective = effective;
         self.selected = selected;
         self.pseudo_inverse = if self.efficiency.iter().all(|e| *e == 1.0) {
             self.nominal_pseudo_inverse
         } else {
+            // The weighted minimum-norm solution map of D T_s f = D τ_s, applied to D τ_s
+            // (below): the map of T_s f = τ_s, which does not depend on D.
             let mut p = weighted_pseudo_inverse(&selected, &self.inverse_weights, &[true; M]);
+            for i in self.selection.indices() {
+                p.column_mut(i).scale_mut(self.dof_weights[i]);
+            }
             // The unselected DOFs' columns are zero up to rounding in the eigenvectors: make
             // them exactly zero, as documented.
             for i in (0..6).filter(|&i| !self.selection.dofs[i]) {
@@ -408,12 +431,14 @@ impl<const M: usize> Allocator<M> {
         })
     }
 
-    /// Bounded least squares min ‖A_s f − b‖ over lower ≤ f ≤ upper (all scaled by
+    /// Bounded least squares min ‖D (A_s f − b)‖ over lower ≤ f ≤ upper (all scaled by
     /// `scale`), by a primal active set from the clipped pseudo-inverse solution.
     fn solve(&self, b: &Vector6<f64>, scale: f64) -> (SVector<f64, M>, [Option<Held>; M]) {
         let lower = self.lower_n * scale;
         let upper = self.upper_n * scale;
         let mut f = self.pseudo_inverse * b;
+        // From here on in the metric of D: rows D A_s (`selected`) and D b.
+        let b = &b.component_mul(&self.dof_weights);
         let mut held = [None; M];
         for j in 0..M {
             if f[j] > upper[j] {
@@ -522,6 +547,39 @@ impl<const M: usize> Allocator<M> {
     pub fn limits_n(&self) -> (&SVector<f64, M>, &SVector<f64, M>) {
         (&self.min_force_n, &self.max_force_n)
     }
+}
+
+/// The largest ratio c_max / c_i of the DOF weights D (module docs).
+pub const MAX_DOF_WEIGHT_RATIO: f64 = 1e8;
+
+/// The diagonal of D (module docs): c_max / c_i on the selected DOFs, where c_i is the
+/// largest |τ_i| the thrusters can make within the (representable) limits, capped at
+/// [`MAX_DOF_WEIGHT_RATIO`]; zero on the others.
+fn dof_weights<const M: usize>(
+    configuration: &SMatrix<f64, 6, M>,
+    selection: DofSelection,
+    lower_n: &SVector<f64, M>,
+    upper_n: &SVector<f64, M>,
+) -> Vector6<f64> {
+    let reach = SVector::<f64, M>::from_fn(|j, _| lower_n[j].abs().max(upper_n[j].abs()));
+    let capability = Vector6::from_fn(|i, _| {
+        (0..M)
+            .map(|j| configuration[(i, j)].abs() * reach[j])
+            .sum::<f64>()
+    });
+    let largest = selection
+        .indices()
+        .map(|i| capability[i])
+        .fold(0.0, f64::max);
+    let mut weights = Vector6::zeros();
+    for i in selection.indices() {
+        weights[i] = if capability[i] > 0.0 && largest > 0.0 {
+            (largest / capability[i]).min(MAX_DOF_WEIGHT_RATIO)
+        } else {
+            1.0
+        };
+    }
+    weights
 }
 
 /// The smallest and largest singular values of `a` (construction-time rank checks;

@@ -256,18 +256,44 @@ fn selection_strategy() -> impl Strategy<Value = [bool; 6]> {
     prop::array::uniform6(any::<bool>()).prop_filter("at least one DOF", |s| s.iter().any(|b| *b))
 }
 
-/// min ‖T_s f − τ_s‖ is never worse than clipping the pseudo-inverse solution.
+/// The DOF weights of the allocator's metric, from their definition: d_i = c_max / c_i with
+/// c_i = Σ_j |T_ij| max(|f_min,j|, |f_max,j|) the most DOF i can get (selected DOFs only).
+fn dof_weights<const M: usize>(allocator: &Allocator<M>) -> Vector6<f64> {
+    let (lo, hi) = allocator.limits_n();
+    let t = allocator.configuration();
+    let capability = |i: usize| {
+        (0..M)
+            .map(|j| t[(i, j)].abs() * lo[j].abs().max(hi[j].abs()))
+            .sum::<f64>()
+    };
+    let largest = allocator
+        .selection()
+        .indices()
+        .map(capability)
+        .fold(0.0, f64::max);
+    let mut d = Vector6::zeros();
+    for i in allocator.selection().indices() {
+        d[i] = largest / capability(i);
+    }
+    d
+}
+
+/// ‖D (τ_s − T_s f)‖, the unmet demand in the allocator's metric.
+fn weighted_unmet<const M: usize>(allocator: &Allocator<M>, unmet: &Vector6<f64>) -> f64 {
+    unmet.component_mul(&dof_weights(allocator)).norm()
+}
+
+/// The unmet demand ‖D (τ_s − T_s f)‖ that clipping the pseudo-inverse solution leaves:
+/// bounded least squares is never worse.
 fn clipped_residual(allocator: &Allocator<8>, demand: &Vector6<f64>) -> f64 {
     let (lo, hi) = allocator.limits_n();
     let f = allocator.allocation_matrix() * demand;
     let clipped = SVector::<f64, 8>::from_fn(|j, _| f[j].clamp(lo[j], hi[j]));
-    let achieved = allocator.configuration() * clipped;
-    allocator
-        .selection()
-        .indices()
-        .map(|i| (demand[i] - achieved[i]).powi(2))
-        .sum::<f64>()
-        .sqrt()
+    let mut unmet = demand - allocator.configuration() * clipped;
+    for i in (0..6).filter(|&i| !allocator.selection().dofs[i]) {
+        unmet[i] = 0.0;
+    }
+    weighted_unmet(allocator, &unmet)
 }
 
 proptest! {
@@ -334,7 +360,7 @@ proptest! {
             prop_assert_eq!(alloc.unmet[i], tau[i] - achieved[i]);
         }
         if !infinite {
-            let unmet = alloc.unmet.norm();
+            let unmet = weighted_unmet(&allocator, &alloc.unmet);
             let clipped = clipped_residual(&allocator, &tau);
             prop_assert!(unmet <= clipped * (1.0 + 1e-9) + 1e-9, "{unmet} > clipped {clipped}");
         }
@@ -396,13 +422,16 @@ fn saturation_leaves_the_least_unmet_demand() {
     // Surge 90 N with 5 N·m yaw: f₁ + f₂ = 90, 0.31(f₁ − f₂) = 5 needs f₁ = 53.06 > 50, so
     // the demand is infeasible. Holding f₁ = 50, the rest is the least-squares problem in
     // f₂ and d = f₃ − f₄ (f₃ + f₄ = 0 keeps heave): rows X: f₂ = 40, Y: A d = 0,
-    // N: −0.31 f₂ + 0.012 d = 5 − 15.5, solved here by its normal equations.
+    // N: −0.31 f₂ + 0.012 d = 5 − 15.5, each row weighted by its DOF's weight in D
+    // (c_X = 100 N, c_Y = 100 A N, c_N = 50 (0.62 + 0.024) N·m: weights 1, 1/A, 100/32.2),
+    // solved here by its normal equations.
     let allocator = Allocator::paper_rov(50.0).expect("valid");
     let alloc = allocator
         .allocate(&Vector6::new(90.0, 0.0, 0.0, 0.0, 0.0, 5.0))
         .expect("finite");
-    let rows = nalgebra::Matrix3x2::new(1.0, 0.0, 0.0, A, -0.31, 0.012);
-    let rhs = nalgebra::Vector3::new(40.0, 0.0, -10.5);
+    let (d_y, d_n) = (1.0 / A, 100.0 / 32.2);
+    let rows = nalgebra::Matrix3x2::new(1.0, 0.0, 0.0, A * d_y, -0.31 * d_n, 0.012 * d_n);
+    let rhs = nalgebra::Vector3::new(40.0, 0.0, -10.5 * d_n);
     let x = (rows.transpose() * rows).try_inverse().expect("full rank") * rows.transpose() * rhs;
     let expected = Vector4::new(50.0, x[0], 0.5 * x[1], -0.5 * x[1]);
     assert!(
@@ -416,9 +445,44 @@ fn saturation_leaves_the_least_unmet_demand() {
     let clipped = Vector4::new(50.0, 90.0 - 53.064_516_129_032_26, 0.0, 0.0);
     let clipped_unmet =
         Vector6::new(90.0, 0.0, 0.0, 0.0, 0.0, 5.0) - paper_rov_configuration() * clipped;
-    let selected =
-        |v: &Vector6<f64>| (v[0].powi(2) + v[1].powi(2) + v[2].powi(2) + v[5].powi(2)).sqrt();
-    assert!(selected(&alloc.unmet) < selected(&clipped_unmet));
+    let mut clipped_unmet = clipped_unmet;
+    clipped_unmet[3] = 0.0;
+    clipped_unmet[4] = 0.0;
+    assert!(weighted_unmet(&allocator, &alloc.unmet) < weighted_unmet(&allocator, &clipped_unmet));
+}
+
+proptest! {
+    /// The redistribution does not depend on units: measuring DOF i in other units (row i
+    /// of T and the demand's entry i times s_i > 0, e.g. moments in N·cm) leaves the forces
+    /// unchanged, feasible demand or not.
+    #[test]
+    fn redistribution_does_not_depend_on_the_units_of_the_dofs(
+        raw in prop::collection::vec(-1.0..1.0f64, 48),
+        lower in prop::collection::vec(-50.0..-1.0f64, 8),
+        upper in prop::collection::vec(1.0..50.0f64, 8),
+        weights in prop::collection::vec(0.2..5.0f64, 8),
+        demand in prop::collection::vec(-300.0..300.0f64, 6),
+        units in prop::collection::vec(0.01..100.0f64, 6),
+        selection in selection_strategy(),
+    ) {
+        let Some(allocator) = random_allocator(&raw, &lower, &upper, &weights, selection) else {
+            return Err(TestCaseError::reject("degenerate selection"));
+        };
+        let s = Vector6::from_column_slice(&units);
+        let rescaled_t = SMatrix::<f64, 6, 8>::from_fn(|i, j| allocator.configuration()[(i, j)] * s[i]);
+        let rescaled = Allocator::new(
+            &rescaled_t,
+            DofSelection { dofs: selection },
+            &SVector::from_column_slice(&weights),
+            &SVector::from_column_slice(&lower),
+            &SVector::from_column_slice(&upper),
+        )
+        .expect("a row scaling keeps the rank");
+        let tau = Vector6::from_column_slice(&demand);
+        let f = allocator.allocate(&tau).expect("finite").forces_n;
+        let g = rescaled.allocate(&tau.component_mul(&s)).expect("finite").forces_n;
+        prop_assert!((f - g).amax() <= 1e-7 * (1.0 + f.amax()), "{f} vs {g}");
+    }
 }
 
 #[test]
