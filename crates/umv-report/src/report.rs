@@ -367,7 +367,10 @@ margin m = (b − c)/max(b, c): the cell is a **tie** when |m| ≤ {tie} % or wh
 known and both lie within {floor} % above it (both at the physical limit); otherwise it \
 **holds** for m > 0 and **does not hold** for m < 0. A claim holds when every cell holds, \
 does not hold when any cell does not, and is a tie otherwise; each verdict lists its cells' \
-margins (umv_report::verdict).
+margins (umv_report::verdict). The first two comparisons are not at equal effort: where the \
+whole-run RMS of some command differs more than {ratio}× between the three controllers \
+compared, the verdict says so (*at unequal effort*, with that command and the two \
+controllers), and only the fair comparison (a common peak budget) settles the claim.
 
 Integration: the plants advance their linear parts by the exact zero-order hold and their \
 nonlinear parts by RK4 with substeps chosen each sample from the model's fastest local rate \
@@ -378,6 +381,7 @@ the line `Integration step` under its tables says how far that moved its cells.
         draws = umv_sim::tuning::EXCITATION_DRAWS,
         tie = crate::verdict::TIE_TOLERANCE * 100.0,
         floor = crate::verdict::FLOOR_MARGIN * 100.0,
+        ratio = UNEQUAL_EFFORT_RATIO,
     );
 }
 
@@ -662,10 +666,15 @@ fn write_claims(out: &mut String, experiment: &Experiment, t: usize, table: &Tab
         for reading in Reading::BOTH {
             let at = (t, table, experiment.floor(t, reading));
             let verdicts = Comparison::ALL.map(|comparison| {
+                let effort = match comparison {
+                    Comparison::Fair => None,
+                    Comparison::Presets | Comparison::Ours => unequal_effort(runs, comparison),
+                };
                 format!(
-                    "{}{}",
+                    "{}{}{}",
                     comparison.label(),
-                    check_claim(runs, at, claim, comparison, reading)
+                    check_claim(runs, at, claim, comparison, reading),
+                    effort.unwrap_or_default()
                 )
             });
             let _ = writeln!(
@@ -677,6 +686,59 @@ fn write_claims(out: &mut String, experiment: &Experiment, t: usize, table: &Tab
         }
     }
     let _ = writeln!(out);
+}
+
+/// The paper's controllers in a comparison command at unequal effort when the whole-run
+/// RMS of some command channel differs between two of them by more than this factor.
+pub const UNEQUAL_EFFORT_RATIO: f64 = 2.0;
+
+/// Where the three roles of `comparison` command at unequal effort: the command channel and
+/// the two controllers with the largest ratio of whole-run RMS, if it exceeds
+/// [`UNEQUAL_EFFORT_RATIO`], as a parenthesis for the verdict. (The tuned comparison is at
+/// equal effort by construction: a common peak budget.)
+fn unequal_effort(runs: &[RunResult], comparison: Comparison) -> Option<String> {
+    let compared: Vec<&RunResult> = ROLES
+        .iter()
+        .filter_map(|role| {
+            let name = role_controller(role, comparison);
+            runs.iter().find(|run| run.controller == name)
+        })
+        .collect();
+    let rms = |run: &RunResult, name: &str| {
+        command_index(run, name)
+            .and_then(|c| run.scores.run_effort.get(c))
+            .map(|effort| effort.rms)
+            .filter(|rms| rms.is_finite())
+    };
+    let mut worst: Option<(f64, &str, f64, &str, f64, &str)> = None;
+    for name in command_names(runs) {
+        for high in &compared {
+            for low in &compared {
+                let (Some(a), Some(b)) = (rms(high, name), rms(low, name)) else {
+                    continue;
+                };
+                let ratio = if b > 0.0 {
+                    a / b
+                } else if a > 0.0 {
+                    f64::INFINITY
+                } else {
+                    1.0
+                };
+                if worst.is_none_or(|(r, ..)| ratio > r) {
+                    worst = Some((ratio, name, a, &high.controller, b, &low.controller));
+                }
+            }
+        }
+    }
+    worst
+        .filter(|(ratio, ..)| *ratio > UNEQUAL_EFFORT_RATIO)
+        .map(|(_, name, a, high, b, low)| {
+            format!(
+                " (at unequal effort: RMS {name} {} for `{high}` against {} for `{low}`)",
+                format_mse(a),
+                format_mse(b)
+            )
+        })
 }
 
 /// How each reading is named in the claims' lines.

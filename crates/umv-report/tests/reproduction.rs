@@ -86,6 +86,7 @@ fn every_verdict_is_recomputed_from_the_runs_numbers() {
     use umv_sim::metrics::Reading;
     let report = report_markdown(reproduction(), "../results/");
     let mut checked = 0;
+    let mut unequal_marked = 0;
     for experiment in &reproduction().experiments {
         let heading = format!("## `{}` (", experiment.scenario.name);
         let section = report
@@ -169,6 +170,23 @@ fn every_verdict_is_recomputed_from_the_runs_numbers() {
                             experiment.scenario.name,
                             claim.text
                         );
+                        // This comparison's part of the line, up to the next one's label.
+                        let own = Comparison::ALL
+                            .iter()
+                            .filter_map(|other| printed.find(other.label()))
+                            .fold(printed.len(), usize::min);
+                        let marked = printed[..own].contains("at unequal effort");
+                        let unequal = comparison != Comparison::Fair
+                            && largest_rms_ratio(&experiment.comparison.runs, comparison) > 2.0;
+                        assert_eq!(
+                            marked,
+                            unequal,
+                            "{} / {} / {label}: printed {}",
+                            experiment.scenario.name,
+                            claim.text,
+                            &printed[..own]
+                        );
+                        unequal_marked += usize::from(marked);
                         checked += 1;
                     }
                 }
@@ -176,4 +194,38 @@ fn every_verdict_is_recomputed_from_the_runs_numbers() {
         }
     }
     assert!(checked > 0, "no verdict checked");
+    // The unlimited experiments have comparisons at unequal effort (e.g. usv3_paper's
+    // U-model commanding 10⁴ N·m against the baselines' < 1 N·m).
+    assert!(unequal_marked > 0, "no verdict marked as at unequal effort");
+}
+
+/// The largest ratio of whole-run RMS command, over the command channels and the pairs of
+/// the paper's three roles in `comparison` (computed from the runs' effort, not the report).
+fn largest_rms_ratio(
+    runs: &[umv_sim::RunResult],
+    comparison: umv_report::report::Comparison,
+) -> f64 {
+    use umv_report::report::{ROLES, role_controller};
+    let compared: Vec<_> = ROLES
+        .iter()
+        .filter_map(|role| {
+            let name = role_controller(role, comparison);
+            runs.iter().find(|run| run.controller == name)
+        })
+        .collect();
+    let mut largest = 1.0f64;
+    for a in &compared {
+        for b in &compared {
+            for (i, name) in a.record.command_names.iter().enumerate() {
+                let Some(j) = b.record.command_names.iter().position(|n| n == name) else {
+                    continue;
+                };
+                let (x, y) = (a.scores.run_effort[i].rms, b.scores.run_effort[j].rms);
+                if x.is_finite() && y.is_finite() && x > 0.0 {
+                    largest = largest.max(if y > 0.0 { x / y } else { f64::INFINITY });
+                }
+            }
+        }
+    }
+    largest
 }
