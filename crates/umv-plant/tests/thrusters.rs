@@ -443,9 +443,9 @@ fn saturation_leaves_the_least_unmet_demand() {
     assert!(!alloc.is_met());
     // Clipping alone (f₁ = 50, f₂ = 36.94) would leave more unmet.
     let clipped = Vector4::new(50.0, 90.0 - 53.064_516_129_032_26, 0.0, 0.0);
-    let clipped_unmet =
+    let mut clipped_unmet =
         Vector6::new(90.0, 0.0, 0.0, 0.0, 0.0, 5.0) - paper_rov_configuration() * clipped;
-    let mut clipped_unmet = clipped_unmet;
+    // Roll and pitch are not selected: not demanded, so not unmet.
     clipped_unmet[3] = 0.0;
     clipped_unmet[4] = 0.0;
     assert!(weighted_unmet(&allocator, &alloc.unmet) < weighted_unmet(&allocator, &clipped_unmet));
