@@ -83,31 +83,43 @@ pub fn ablation_markdown(ablation: &Ablation, floor: Option<f64>) -> String {
     let _ = writeln!(
         out,
         "What each part of `{}` is worth: its summed MSE ({}{}) with that part taken back from \
-         `{}`:\n",
+         `{}`, summed and per channel (each against the same channel of ours):\n",
         ablation.ours,
         format_mse(ours.objective),
         against_floor(ours.objective),
         ablation.paper
     );
-    let _ = writeln!(
-        out,
-        "| part taken back | summed MSE | × `{}` |",
-        ablation.ours
+    let ratio = |value: f64, of: f64| {
+        let ratio = value / of;
+        if ratio.is_finite() {
+            format_mse(ratio)
+        } else {
+            "—".to_string()
+        }
+    };
+    let mut header = vec![
+        "part taken back".to_string(),
+        "summed MSE".to_string(),
+        format!("× `{}`", ablation.ours),
+    ];
+    header.extend(
+        (ablation.channel_names.iter())
+            .map(|name| format!("{name}: × `{}`'s {name}", ablation.ours)),
     );
-    let _ = writeln!(out, "|---|---|---|");
+    let _ = writeln!(out, "| {} |", header.join(" | "));
+    let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
     for variant in &ablation.reverse[1..] {
-        let ratio = variant.objective / ours.objective;
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} |",
+        let mut row = vec![
             variant.label(),
             cell(Some(variant)),
-            if ratio.is_finite() {
-                format_mse(ratio)
-            } else {
-                "—".to_string()
-            }
+            ratio(variant.objective, ours.objective),
+        ];
+        row.extend(
+            (variant.per_channel.iter())
+                .zip(&ours.per_channel)
+                .map(|(value, of)| ratio(*value, *of)),
         );
+        let _ = writeln!(out, "| {} |", row.join(" | "));
     }
     let _ = writeln!(out);
     out

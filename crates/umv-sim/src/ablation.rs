@@ -111,6 +111,9 @@ pub struct Variant {
     pub parts: Vec<Part>,
     /// Summed table MSE (+∞ when the run failed).
     pub objective: f64,
+    /// The summed table MSE of each channel of [`Ablation::channel_names`] (+∞ when the run
+    /// failed).
+    pub per_channel: Vec<f64>,
     /// Why the run stopped early, if it did.
     pub failure: Option<String>,
 }
@@ -136,6 +139,9 @@ pub struct Ablation {
     pub paper: String,
     /// The controller taken as ours.
     pub ours: String,
+    /// The tracked channels the tables score, by their tables' names, in the order of
+    /// [`Variant::per_channel`].
+    pub channel_names: Vec<String>,
     /// The better paper baseline and its summed table MSE: the tracking bar is
     /// [`TRACKING_FACTOR`] times it.
     pub baseline: (String, f64),
@@ -206,6 +212,7 @@ pub fn ablate(
     }
     let mut reverse_parts: Vec<Vec<Part>> = vec![vec![]];
     reverse_parts.extend(Part::ALL.iter().map(|p| vec![*p]));
+    let channels = scored_channels(scenario);
     let run = |base: &UModelSpec, donor: &UModelSpec, parts: Vec<Part>| {
         let mut spec = base.clone();
         for part in &parts {
@@ -214,9 +221,21 @@ pub fn ablate(
         spec.name = format!("{} with {:?}", base.name, parts);
         let spec = ControllerSpec::Umodel(Box::new(spec));
         let scores = score(scenario, &spec, options)?;
+        let objective = scores.objective();
+        let per_channel = channels
+            .iter()
+            .map(|&(channel, _)| {
+                if objective.is_finite() {
+                    channel_sum(scenario, &scores.tables, channel)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
         Ok(Variant {
             parts,
-            objective: scores.objective(),
+            objective,
+            per_channel,
             failure: scores.failure,
         })
     };
@@ -231,8 +250,46 @@ pub fn ablate(
     Ok(Ablation {
         paper: paper.to_string(),
         ours: ours.to_string(),
+        channel_names: channels.into_iter().map(|(_, name)| name).collect(),
         baseline,
         forward,
         reverse,
     })
+}
+
+/// The tracked channels some table scores, in ascending order, each with the name its first
+/// table gives it.
+fn scored_channels(scenario: &Scenario) -> Vec<(usize, String)> {
+    let mut channels: Vec<(usize, String)> = Vec::new();
+    for table in &scenario.tables {
+        for (c, &channel) in table.channels.iter().enumerate() {
+            if !channels.iter().any(|(known, _)| *known == channel) {
+                let name = table
+                    .channel_names
+                    .get(c)
+                    .cloned()
+                    .unwrap_or_else(|| format!("channel {channel}"));
+                channels.push((channel, name));
+            }
+        }
+    }
+    channels.sort_by_key(|(channel, _)| *channel);
+    channels
+}
+
+/// The sum of every cell of tracked channel `channel` over the tables and their windows.
+fn channel_sum(scenario: &Scenario, tables: &[umv_scenario::Cells], channel: usize) -> f64 {
+    scenario
+        .tables
+        .iter()
+        .zip(tables)
+        .flat_map(|(table, cells)| {
+            table
+                .channels
+                .iter()
+                .position(|&c| c == channel)
+                .into_iter()
+                .flat_map(move |c| cells.iter().map(move |window| window[c]))
+        })
+        .sum()
 }
