@@ -42,7 +42,8 @@
 //!
 //! **Building blocks**: an allocation-free [`Allocator`] for any thruster set (weighted
 //! pseudo-inverse, redistribution by bounded least squares when thrusters saturate, declared
-//! thruster faults, unmet-demand report), [`TransferFunction`] → [`StateSpace`] →
+//! thruster faults, unmet-demand report), the thruster faults a plant keeps
+//! ([`ThrusterFaults`]: a weak or dead thruster, a stuck one), [`TransferFunction`] → [`StateSpace`] →
 //! exact zero-order-hold [`DiscreteStateSpace`], a fixed-size [`rk4_step`], seeded
 //! disturbances ([`Current`], [`SensorNoise`], [`PayloadChange`]), and the [`Plant`] trait
 //! the simulation harness drives.
@@ -104,6 +105,7 @@ pub mod restoring;
 pub mod rigid_body;
 pub mod rk4;
 pub mod rov;
+mod thruster_faults;
 pub mod thrusters;
 pub mod usv3dof;
 pub mod usv_paper;
@@ -124,6 +126,7 @@ pub use rov::{
     ROV_OUTPUT_DIM, ROV_POSITION_INDEX, ROV_QUATERNION_INDEX, ROV_STATE_DIM, ROV_VELOCITY_INDEX,
     Rov, RovParams, RovStateVector, RovUncertainty,
 };
+pub use thruster_faults::ThrusterFaults;
 pub use thrusters::{Allocation, Allocator, DofSelection, RANK_TOLERANCE, paper_rov_configuration};
 pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
 pub use usv3dof::{Usv3Dof, Usv3DofParams};

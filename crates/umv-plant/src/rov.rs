@@ -11,7 +11,8 @@
 //!
 //! with C_RB, C_A from [`coriolis_force`](crate::coriolis_force), D from [`Damping`], g from
 //! [`Restoring`], thruster forces f (N), per-thruster gains g (parameter uncertainty) and
-//! efficiencies e (faults).
+//! efficiencies e (faults); a stuck thruster's force is its held one
+//! ([`ThrusterFaults`](crate::ThrusterFaults)).
 //!
 //! # Attitude as a quaternion
 //! The state integrates attitude as a unit quaternion q instead of Euler angles:
@@ -51,6 +52,7 @@ use crate::rigid_body::{
     check_symmetric, check_symmetric_positive_definite, coriolis_from_momenta,
 };
 use crate::rk4::{rk4_step, substeps_for_rate};
+use crate::thruster_faults::ThrusterFaults;
 use crate::thrusters::paper_rov_configuration;
 
 /// Length of the ROV state vector [u, v, w, p, q, r, q₀, q₁, q₂, q₃, x, y, z].
@@ -295,7 +297,8 @@ pub struct Rov<const M: usize = 4> {
     restoring: Restoring,
     /// T diag(gains ∘ efficiency).
     thrust_map: SMatrix<f64, 6, M>,
-    efficiency: SVector<f64, M>,
+    /// The thrusters' efficiencies and stuck inputs.
+    faults: ThrusterFaults<M>,
     current_ned_mps: Vector3<f64>,
     disturbance_force: Vector6<f64>,
     state: RovStateVector,
@@ -333,7 +336,7 @@ impl<const M: usize> Rov<M> {
             }),
             restoring: params.restoring,
             thrust_map: params.thruster_configuration,
-            efficiency: SVector::repeat(1.0),
+            faults: ThrusterFaults::healthy(),
             current_ned_mps: Vector3::zeros(),
             disturbance_force: Vector6::zeros(),
             state,
@@ -440,7 +443,8 @@ impl<const M: usize> Rov<M> {
         Ok(())
     }
 
-    /// Sets each thruster's efficiency e ∈ [0, 1] (1 = healthy, 0 = dead) for fault studies.
+    /// Sets each thruster's efficiency e ∈ [0, 1] (1 = healthy, 0 = dead) for fault studies
+    /// ([`ThrusterFaults::set_efficiency`]).
     ///
     /// # Errors
     /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] outside [0, 1].
@@ -448,16 +452,7 @@ impl<const M: usize> Rov<M> {
         &mut self,
         efficiency: &SVector<f64, M>,
     ) -> Result<(), PlantError> {
-        check_all_finite(efficiency.iter(), "thruster efficiency")?;
-        if let Some(&value) = efficiency.iter().find(|e| !(0.0..=1.0).contains(*e)) {
-            return Err(PlantError::OutOfRange {
-                what: "thruster efficiency",
-                value,
-                min: 0.0,
-                max: 1.0,
-            });
-        }
-        self.efficiency = *efficiency;
+        self.faults.set_efficiency(efficiency)?;
         self.update_thrust_map();
         Ok(())
     }
@@ -465,7 +460,28 @@ impl<const M: usize> Rov<M> {
     /// The thruster efficiencies.
     #[must_use]
     pub fn thruster_efficiency(&self) -> &SVector<f64, M> {
-        &self.efficiency
+        self.faults.efficiency()
+    }
+
+    /// Thruster `thruster` holds the force `force_n` (N) whatever it is commanded from now
+    /// on, or works again (`None`) ([`ThrusterFaults::set_stuck`]): the held force goes
+    /// through the thrust map like a commanded one, τ = T diag(g ∘ e) f̃.
+    ///
+    /// # Errors
+    /// [`PlantError::Dimension`] for a thruster index out of range;
+    /// [`PlantError::NonFinite`] for a non-finite force.
+    pub fn set_thruster_stuck(
+        &mut self,
+        thruster: usize,
+        force_n: Option<f64>,
+    ) -> Result<(), PlantError> {
+        self.faults.set_stuck(thruster, force_n)
+    }
+
+    /// The thrusters' faults: efficiencies and stuck forces.
+    #[must_use]
+    pub fn thruster_faults(&self) -> &ThrusterFaults<M> {
+        &self.faults
     }
 
     /// Applies a payload change (mass and buoyancy step; see [`PayloadChange`]): updates
@@ -553,11 +569,12 @@ impl<const M: usize> Rov<M> {
         fastest + self.state.fixed_rows::<3>(ROV_VELOCITY_INDEX + 3).norm()
     }
 
-    /// The state derivative ẋ at the present state for thruster forces `forces_n`, with the
-    /// present current and disturbance force (layout as the state).
+    /// The state derivative ẋ at the present state for commanded thruster forces `forces_n`
+    /// (a stuck thruster's replaced by its held force), with the present current and
+    /// disturbance force (layout as the state).
     #[must_use]
     pub fn state_derivative(&self, forces_n: &SVector<f64, M>) -> RovStateVector {
-        let tau = self.thrust_map * forces_n + self.disturbance_force;
+        let tau = self.thrust_map * self.faults.held(forces_n) + self.disturbance_force;
         self.derivative(&self.state, &tau)
     }
 
@@ -638,7 +655,7 @@ impl<const M: usize> Rov<M> {
     fn update_thrust_map(&mut self) {
         let mut t = self.params.thruster_configuration;
         for j in 0..M {
-            let g = self.params.thruster_gains[j] * self.efficiency[j];
+            let g = self.params.thruster_gains[j] * self.faults.efficiency()[j];
             t.column_mut(j).scale_mut(g);
         }
         self.thrust_map = t;
@@ -720,7 +737,9 @@ impl<const M: usize> Plant for Rov<M> {
         check_positive(sample_period_s, "sample period (s)")?;
         check_len(input.len(), M, "ROV input (thruster forces)")?;
         check_all_finite(input.iter(), "ROV input (thruster forces)")?;
-        let forces = SVector::<f64, M>::from_column_slice(input);
+        let forces = self
+            .faults
+            .held(&SVector::<f64, M>::from_column_slice(input));
         let tau = self.thrust_map * forces + self.disturbance_force;
         let substeps = substeps_for_rate(
             self.params.substeps,

@@ -50,7 +50,8 @@ use nalgebra::{DMatrix, Matrix6, SMatrix, SVector, SymmetricEigen, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::PlantError;
-use crate::error::{check_all_finite, check_finite, check_len};
+use crate::error::{check_all_finite, check_len};
+use crate::thruster_faults::{check_efficiency, check_thruster_index};
 
 /// Table 2's thruster configuration matrix T (6×4) of the paper's ROV.
 #[must_use]
@@ -318,22 +319,8 @@ impl<const M: usize> Allocator<M> {
         thruster: usize,
         efficiency: f64,
     ) -> Result<(), PlantError> {
-        if thruster >= M {
-            return Err(PlantError::Dimension {
-                what: "thruster index (must be below the number of thrusters)",
-                expected: M,
-                got: thruster,
-            });
-        }
-        check_finite(efficiency, "thruster efficiency")?;
-        if !(0.0..=1.0).contains(&efficiency) {
-            return Err(PlantError::OutOfRange {
-                what: "thruster efficiency",
-                value: efficiency,
-                min: 0.0,
-                max: 1.0,
-            });
-        }
+        check_thruster_index(thruster, M)?;
+        check_efficiency(efficiency)?;
         self.efficiency[thruster] = efficiency;
         self.update_efficiency();
         Ok(())

@@ -51,6 +51,7 @@ use crate::error::{
 };
 use crate::lti::{StateSpace, TransferFunction};
 use crate::plant::Plant;
+use crate::thruster_faults::ThrusterFaults;
 
 /// Length of the paper-USV state vector.
 pub const USV_PAPER_STATE_DIM: usize = 7;
@@ -227,10 +228,8 @@ pub struct UsvPaper {
     surge: StateSpace<2>,
     state: SVector<f64, USV_PAPER_STATE_DIM>,
     initial_state: SVector<f64, USV_PAPER_STATE_DIM>,
-    /// Fraction of the limited thruster command the thruster delivers (a fault), 0..=1.
-    thruster_efficiency: f64,
-    /// The command a stuck thruster delivers whatever it is commanded (a fault).
-    thruster_stuck: Option<f64>,
+    /// The thruster's efficiency and stuck command.
+    faults: ThrusterFaults<1>,
     /// The exact discretisation of the linear part over one quadrature interval, for the
     /// sample period it was computed for.
     zoh: Option<Zoh>,
@@ -272,8 +271,7 @@ impl UsvPaper {
             surge,
             state: SVector::zeros(),
             initial_state: SVector::zeros(),
-            thruster_efficiency: 1.0,
-            thruster_stuck: None,
+            faults: ThrusterFaults::healthy(),
             zoh: None,
         })
     }
@@ -309,18 +307,9 @@ impl UsvPaper {
     /// on: a thruster fault.
     ///
     /// # Errors
-    /// [`PlantError::OutOfRange`] outside [0, 1] (NaN included).
+    /// [`PlantError::NonFinite`] / [`PlantError::OutOfRange`] outside [0, 1].
     pub fn set_thruster_efficiency(&mut self, efficiency: f64) -> Result<(), PlantError> {
-        if !(0.0..=1.0).contains(&efficiency) {
-            return Err(PlantError::OutOfRange {
-                what: "thruster efficiency",
-                value: efficiency,
-                min: 0.0,
-                max: 1.0,
-            });
-        }
-        self.thruster_efficiency = efficiency;
-        Ok(())
+        self.faults.set_efficiency(&SVector::from([efficiency]))
     }
 
     /// The thruster is stuck at `command` (limited like any command) whatever it is
@@ -329,20 +318,23 @@ impl UsvPaper {
     /// # Errors
     /// [`PlantError::NonFinite`] for a non-finite command.
     pub fn set_thruster_stuck(&mut self, command: Option<f64>) -> Result<(), PlantError> {
-        if let Some(command) = command {
-            check_finite(command, "stuck thruster command")?;
-        }
-        self.thruster_stuck = command;
-        Ok(())
+        self.faults.set_stuck(0, command)
+    }
+
+    /// The thruster's faults: efficiency and stuck command.
+    #[must_use]
+    pub fn thruster_faults(&self) -> &ThrusterFaults<1> {
+        &self.faults
     }
 
     /// The thruster command c the plant acts on for the commanded `c`: limited once, then
-    /// scaled by the efficiency of a weak thruster, or the stuck command.
+    /// scaled by the efficiency of a weak thruster; a stuck thruster's limited stuck command,
+    /// whatever its efficiency.
     fn delivered_command(&self, command: f64) -> f64 {
         let limit = self.params.thruster_command_limit;
-        match self.thruster_stuck {
+        match self.faults.stuck()[0] {
             Some(stuck) => clip(stuck, limit),
-            None => self.thruster_efficiency * clip(command, limit),
+            None => self.faults.efficiency()[0] * clip(command, limit),
         }
     }
 

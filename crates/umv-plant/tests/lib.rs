@@ -10,6 +10,7 @@ mod rigid_body;
 mod rk4;
 mod rov;
 mod settings;
+mod thruster_faults;
 mod thrusters;
 mod usv3dof;
 mod usv_paper;

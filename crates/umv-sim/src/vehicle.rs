@@ -82,7 +82,8 @@ pub enum Vehicle {
 /// At each sample the allocator is given the controller's body demand (X, Y, Z), the yaw
 /// moment N and the attitude loop's roll and pitch moments (zero without one), and the
 /// actuators turn its forces into their inputs (through each thrust curve's inverse) and
-/// deliver them (lag, limits); a stuck thruster delivers its stuck force. What N and the body
+/// deliver them (lag, limits); a stuck thruster delivers its stuck force (the model keeps the
+/// thruster faults, `umv_plant::ThrusterFaults`). What N and the body
 /// demand are depends on the [`CommandInterface`]:
 ///
 /// - `body`: (X, Y, Z) commanded, N = −k_p wrap(ψ − ψ_ref) − k_d r from the heading loop;
@@ -107,8 +108,6 @@ pub struct RovVehicle<const M: usize = 4> {
     /// Whether declared thruster faults are told to the allocator (described vehicles) or
     /// only felt through the loop (the paper's ROV, as its studies were run).
     declare_faults: bool,
-    /// Thrusters stuck at a force (fault), N.
-    stuck: [Option<f64>; M],
     /// What the controller commands.
     commands: CommandInterface,
     /// The heading loop's reference ψ_ref, rad.
@@ -547,7 +546,6 @@ impl RovVehicle {
             attitude: None,
             demand_limits_n: rov_demand_limits(thrust_limit_n),
             declare_faults: false,
-            stuck: [None; 4],
             commands: CommandInterface::Body,
             heading_reference_rad: 0.0,
             heading_rad: 0.0,
@@ -586,7 +584,6 @@ impl<const M: usize> RovVehicle<M> {
             attitude: spec.attitude,
             demand_limits_n,
             declare_faults: true,
-            stuck: [None; M],
             commands: CommandInterface::Body,
             heading_reference_rad: 0.0,
             heading_rad: 0.0,
@@ -723,9 +720,10 @@ impl<const M: usize> Underwater for RovVehicle<M> {
         if self.declare_faults && !thrusters {
             // The stuck thrusters' known forces are part of what the vehicle gets: the
             // others make up the rest.
-            for (j, stuck) in self.stuck.iter().enumerate() {
+            let faults = self.rov.thruster_faults();
+            for (j, stuck) in faults.stuck().iter().enumerate() {
                 if let Some(force) = stuck {
-                    let efficiency = self.rov.thruster_efficiency()[j];
+                    let efficiency = faults.efficiency()[j];
                     demand -= self.allocator.configuration().column(j) * (efficiency * force);
                 }
             }
@@ -742,12 +740,8 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             }
         }
         let inputs = self.actuators.commands_for_forces(&planned);
-        let mut forces: SVector<f64, M> = self.actuators.step(sample_period_s, &inputs)?;
-        for (force, stuck) in forces.iter_mut().zip(&self.stuck) {
-            if let Some(value) = stuck {
-                *force = *value;
-            }
-        }
+        // A stuck thruster's force is replaced by its held one inside the model.
+        let forces: SVector<f64, M> = self.actuators.step(sample_period_s, &inputs)?;
         self.rov.step(sample_period_s, forces.as_slice())?;
         self.rov.output(&mut y);
         self.heading_rad += wrap_angle(y[5] - self.heading_rad);
@@ -791,7 +785,7 @@ impl<const M: usize> Underwater for RovVehicle<M> {
                 let mut all = *self.rov.thruster_efficiency();
                 all[thruster] = efficiency;
                 self.rov.set_thruster_efficiency(&all)?;
-                if self.declare_faults && self.stuck[thruster].is_none() {
+                if self.declare_faults && self.rov.thruster_faults().stuck()[thruster].is_none() {
                     self.allocator
                         .set_thruster_efficiency(thruster, efficiency)?;
                 }
@@ -799,7 +793,7 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             EventSpec::ThrusterStuck {
                 thruster, force_n, ..
             } => {
-                self.stuck[thruster] = Some(force_n);
+                self.rov.set_thruster_stuck(thruster, Some(force_n))?;
                 if self.declare_faults {
                     // The allocator plans without it (its force is subtracted in `step`).
                     self.allocator.set_thruster_efficiency(thruster, 0.0)?;
