@@ -96,7 +96,7 @@ impl<C: ChannelController> PerAxis<C> {
     ) -> Result<Self, ControlError> {
         if settings.is_empty() {
             return Err(ControlError::Invalid {
-                name: "channel settings",
+                what: "channel settings",
                 reason: "a per-axis controller needs at least one channel",
             });
         }

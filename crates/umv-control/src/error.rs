@@ -16,19 +16,19 @@ pub enum ControlError {
         /// The length it was given.
         got: usize,
     },
-    /// A parameter is outside its valid range or not finite.
-    #[error("invalid parameter `{name}`: {reason}")]
+    /// A setting whose fault is not one number (a structure, a combination of settings).
+    #[error("invalid parameter `{what}`: {reason}")]
     Invalid {
         /// Which parameter.
-        name: &'static str,
+        what: &'static str,
         /// Why it is invalid.
         reason: &'static str,
     },
     /// A numeric parameter is NaN, infinite or outside its valid range.
-    #[error("parameter `{name}` = {value} is out of range: expected {expected}")]
+    #[error("parameter `{what}` = {value} is out of range: expected {expected}")]
     OutOfRange {
         /// Which parameter.
-        name: &'static str,
+        what: &'static str,
         /// The value it was given.
         value: f64,
         /// The range it must lie in, e.g. `"finite and > 0"`.

@@ -9,6 +9,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{non_negative, positive};
 use crate::{CommandLimits, ControlError};
 
 /// The shape of an excitation signal. Amplitudes are per command channel, in command units,
@@ -58,29 +59,29 @@ impl Excitation {
     /// # Errors
     ///
     /// [`ControlError::Dimension`] when an amplitude list does not have one entry per
-    /// channel; [`ControlError::Invalid`] for non-finite or negative amplitudes, or
-    /// invalid hold times, frequencies, duration or sample period.
+    /// channel; [`ControlError::OutOfRange`] with the value for a non-finite or negative
+    /// amplitude, hold time, frequency, duration or sample period;
+    /// [`ControlError::Invalid`] for a longest hold shorter than the shortest.
     pub fn new(
         signal: ExcitationSignal,
         limits: CommandLimits,
         sample_period_s: f64,
         seed: u64,
     ) -> Result<Self, ControlError> {
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !positive(sample_period_s) {
-            return Err(invalid("sample_period_s", "must be finite and positive"));
-        }
+        positive("sample_period_s", sample_period_s)?;
         let amplitude = match &signal {
             ExcitationSignal::RandomSteps {
                 amplitude,
                 min_hold_s,
                 max_hold_s,
             } => {
-                if !(positive(*min_hold_s) && max_hold_s.is_finite() && max_hold_s >= min_hold_s) {
-                    return Err(invalid(
-                        "excitation hold times",
-                        "need 0 < min_hold_s ≤ max_hold_s, finite",
-                    ));
+                positive("excitation.min_hold_s", *min_hold_s)?;
+                positive("excitation.max_hold_s", *max_hold_s)?;
+                if max_hold_s < min_hold_s {
+                    return Err(ControlError::Invalid {
+                        what: "excitation hold times",
+                        reason: "need min_hold_s ≤ max_hold_s",
+                    });
                 }
                 amplitude
             }
@@ -90,13 +91,9 @@ impl Excitation {
                 end_hz,
                 duration_s,
             } => {
-                let frequency = |f: f64| f.is_finite() && f >= 0.0;
-                if !(frequency(*start_hz) && frequency(*end_hz) && positive(*duration_s)) {
-                    return Err(invalid(
-                        "excitation chirp",
-                        "frequencies must be finite and ≥ 0, duration finite and > 0",
-                    ));
-                }
+                non_negative("excitation.start_hz", *start_hz)?;
+                non_negative("excitation.end_hz", *end_hz)?;
+                positive("excitation.duration_s", *duration_s)?;
                 amplitude
             }
         };
@@ -108,14 +105,15 @@ impl Excitation {
             });
         }
         // 2a finite: the level is drawn from [−a, a], whose width must be finite.
-        if amplitude
+        if let Some(&value) = amplitude
             .iter()
-            .any(|a| !(a.is_finite() && *a >= 0.0 && (2.0 * a).is_finite()))
+            .find(|a| !(a.is_finite() && **a >= 0.0 && (2.0 * **a).is_finite()))
         {
-            return Err(invalid(
-                "excitation amplitude",
-                "must be finite and ≥ 0 (at most f64::MAX / 2)",
-            ));
+            return Err(ControlError::OutOfRange {
+                what: "excitation amplitude",
+                value,
+                expected: "finite and ≥ 0 (at most f64::MAX / 2)",
+            });
         }
         let channels = limits.len();
         Ok(Self {
@@ -184,8 +182,4 @@ impl Excitation {
         self.sample += 1;
         Ok(())
     }
-}
-
-fn invalid(name: &'static str, reason: &'static str) -> ControlError {
-    ControlError::Invalid { name, reason }
 }

@@ -93,14 +93,14 @@ impl GateSettings {
         validate::positive("gate.floor", self.floor)?;
         if !(WARM_UP..=MAX_GATE_WINDOW).contains(&self.window) {
             return Err(ControlError::OutOfRange {
-                name: "gate.window",
+                what: "gate.window",
                 value: self.window as f64,
                 expected: "between 8 and 64",
             });
         }
         if !(1..=RECENTRE_SPAN).contains(&self.recentre_after) {
             return Err(ControlError::OutOfRange {
-                name: "gate.recentre_after",
+                what: "gate.recentre_after",
                 value: f64::from(self.recentre_after),
                 expected: "between 1 and 64",
             });

@@ -62,10 +62,10 @@ impl CommandLimits {
             });
         }
         for (&lo, &hi) in lower.iter().zip(&upper) {
-            for (name, value) in [("command limits lower", lo), ("command limits upper", hi)] {
+            for (what, value) in [("command limits lower", lo), ("command limits upper", hi)] {
                 if !value.is_finite() {
                     return Err(ControlError::OutOfRange {
-                        name,
+                        what,
                         value,
                         expected: "finite (an open side is ±UNLIMITED_BOUND)",
                     });
@@ -73,7 +73,7 @@ impl CommandLimits {
             }
             if lo > hi {
                 return Err(ControlError::OutOfRange {
-                    name: "command limits lower",
+                    what: "command limits lower",
                     value: lo,
                     expected: "≤ its upper bound",
                 });

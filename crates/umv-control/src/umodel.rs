@@ -26,6 +26,7 @@ use umv_inverse::{InverseError, Limits, PolynomialModel, Solver, SolverSettings}
 
 use crate::controller::{Controller, Diagnostics, check_len};
 use crate::gate::{GateSettings, InnovationGate, Verdict};
+use crate::validate::{non_negative, positive};
 use crate::{CommandLimits, ControlError, MAX_CHANNELS};
 
 /// An IMC filter state beyond this many output scales from zero counts as overflowing and
@@ -141,22 +142,17 @@ impl UModelController {
     /// # Errors
     ///
     /// [`ControlError::Model`] for an invalid model or adaptation setting,
-    /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::Invalid`]
-    /// for an invalid filter or sample period, [`ControlError::OutOfRange`] for invalid gate
-    /// settings, and [`ControlError::Dimension`] when the limits
-    /// or filter do not match the model's dimensions.
+    /// [`ControlError::Inverse`] for invalid solver settings, [`ControlError::OutOfRange`]
+    /// with the value for a sample period, filter time constant or gate setting out of
+    /// range, and [`ControlError::Dimension`] when the limits or filter do not match the
+    /// model's dimensions.
     pub fn new(
         settings: UModelSettings,
         sample_period_s: f64,
         limits: CommandLimits,
     ) -> Result<Self, ControlError> {
         let h = sample_period_s;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(ControlError::Invalid {
-                name: "sample_period_s",
-                reason: "must be finite and positive",
-            });
-        }
+        positive("sample_period_s", h)?;
         let model = UModel::new(settings.model.clone())?;
         let (r, n) = (model.outputs(), model.inputs());
         if limits.len() != n {
@@ -550,12 +546,7 @@ fn filter_poles(
             });
         }
         for (pole, &tau) in poles.iter_mut().zip(time_constants_s) {
-            if !(tau.is_finite() && tau >= 0.0) {
-                return Err(ControlError::Invalid {
-                    name: "filter.time_constants_s",
-                    reason: "every time constant must be finite and ≥ 0",
-                });
-            }
+            non_negative("filter.time_constants_s", tau)?;
             *pole = if tau > 0.0 {
                 Float::exp(-sample_period_s / tau)
             } else {

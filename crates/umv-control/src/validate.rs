@@ -7,12 +7,12 @@ use crate::ControlError;
 /// # Errors
 ///
 /// [`ControlError::OutOfRange`] naming the parameter otherwise.
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ControlError> {
+pub(crate) fn positive(what: &'static str, value: f64) -> Result<f64, ControlError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(ControlError::OutOfRange {
-            name,
+            what,
             value,
             expected: "finite and > 0",
         })
@@ -24,12 +24,12 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ControlErr
 /// # Errors
 ///
 /// [`ControlError::OutOfRange`] naming the parameter otherwise.
-pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, ControlError> {
+pub(crate) fn non_negative(what: &'static str, value: f64) -> Result<f64, ControlError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
         Err(ControlError::OutOfRange {
-            name,
+            what,
             value,
             expected: "finite and ≥ 0",
         })

@@ -254,7 +254,7 @@ fn construction_rejects_bad_shapes_and_sample_periods() {
         assert!(matches!(
             FuzzyController::new(&[FuzzySettings::default()], h, CommandLimits::unlimited(1)),
             Err(ControlError::OutOfRange {
-                name: "sample_period_s",
+                what: "sample_period_s",
                 ..
             })
         ));

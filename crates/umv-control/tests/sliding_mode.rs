@@ -149,7 +149,7 @@ fn paper_presets_in_command_units() {
         assert!(matches!(
             SlidingModeSettings::paper_rov([100.0, bad, 70.7]),
             Err(ControlError::OutOfRange {
-                name: "command_scale",
+                what: "command_scale",
                 ..
             })
         ));

@@ -63,7 +63,7 @@ impl ArxOrders {
     fn validate(&self) -> Result<(), IdentError> {
         let bad = |reason| {
             Err(IdentError::Invalid {
-                field: "arx",
+                what: "arx",
                 reason,
             })
         };

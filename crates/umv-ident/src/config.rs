@@ -216,61 +216,48 @@ impl UModelConfig {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] naming the first field out of range, or
-    /// [`IdentError::OutOfRange`] naming it with its value when it is finite but absurd: a
-    /// scale or RBF width outside [[`MIN_SCALE`], [`MAX_MAGNITUDE`]], an RBF centre or the
-    /// initial parameter of magnitude beyond [`MAX_MAGNITUDE`].
+    /// [`IdentError::OutOfRange`] naming the first field that is one number out of range,
+    /// with its value (a dimension, degree, horizon, lag count or centre count outside its
+    /// bounds; a scale or RBF width outside [[`MIN_SCALE`], [`MAX_MAGNITUDE`]]; an RBF
+    /// centre or the initial parameter not finite or of magnitude beyond
+    /// [`MAX_MAGNITUDE`]); [`IdentError::Invalid`] naming a field whose fault is its shape
+    /// (a per-row horizon or scale list of the wrong length, a velocity feature beside lags).
     pub fn validate(&self) -> Result<(), IdentError> {
-        let bad = |field, reason| Err(IdentError::Invalid { field, reason });
-        if !(1..=MAX_DIM).contains(&self.outputs) {
-            return bad("outputs", "must be between 1 and 6");
-        }
-        if !(1..=MAX_DIM).contains(&self.inputs) {
-            return bad("inputs", "must be between 1 and 6");
-        }
-        if !(1..=MAX_DEGREE).contains(&self.degree) {
-            return bad("degree", "must be between 1 and 5");
-        }
-        if self.horizon.max() > MAX_HORIZON {
-            return bad("horizon", "must be at most 10000 samples");
-        }
-        match &self.horizon {
-            Horizon::Uniform(h) if *h == 0 => return bad("horizon", "must be at least 1"),
-            Horizon::PerRow(rows) if rows.len() != self.outputs => {
+        let bad = |what, reason| Err(IdentError::Invalid { what, reason });
+        check_count("outputs", self.outputs, 1, MAX_DIM, "between 1 and 6")?;
+        check_count("inputs", self.inputs, 1, MAX_DIM, "between 1 and 6")?;
+        check_count("degree", self.degree, 1, MAX_DEGREE, "between 1 and 5")?;
+        let horizon = |h| check_count("horizon", h, 1, MAX_HORIZON, "between 1 and 10000 samples");
+        horizon(self.horizon.max())?;
+        if let Horizon::PerRow(rows) = &self.horizon {
+            if rows.len() != self.outputs {
                 return bad("horizon", "a per-row horizon needs one entry per output");
             }
-            Horizon::PerRow(rows) if rows.contains(&0) => {
-                return bad("horizon", "every horizon must be at least 1");
-            }
-            _ => {}
-        }
-        if !self.initial_parameter.is_finite() {
-            return bad("initial_parameter", "must be finite");
+            rows.iter().try_for_each(|&h| horizon(h))?;
         }
         check_magnitude("initial_parameter", &[self.initial_parameter])?;
         check_scales("input_scale", &self.input_scale, self.inputs)?;
         check_scales("output_scale", &self.output_scale, self.outputs)?;
         if let Some(rbf) = &self.free_response.rbf {
-            if rbf.centres.is_empty() || rbf.centres.len() > MAX_NEURONS {
-                return bad("free_response.rbf.centres", "must hold 1 to 16 centres");
-            }
-            if rbf.centres.iter().any(|c| !c.is_finite()) {
-                return bad("free_response.rbf.centres", "must be finite");
-            }
+            check_count(
+                "free_response.rbf.centres",
+                rbf.centres.len(),
+                1,
+                MAX_NEURONS,
+                "between 1 and 16 centres",
+            )?;
             check_magnitude("free_response.rbf.centres", &rbf.centres)?;
-            let width = rbf.width_or_spacing();
-            if !(width.is_finite() && width > 0.0) {
-                return bad("free_response.rbf.width", "must be finite and positive");
-            }
-            check_range("free_response.rbf.width", width)?;
-            if rbf.lag > MAX_LAGS {
-                return bad("free_response.rbf.lag", "must be at most 8");
-            }
+            check_range("free_response.rbf.width", rbf.width_or_spacing())?;
+            check_count("free_response.rbf.lag", rbf.lag, 0, MAX_LAGS, "at most 8")?;
         }
         if let Some(linear) = &self.free_response.linear {
-            if linear.lags > MAX_LAGS {
-                return bad("free_response.linear.lags", "must be at most 8");
-            }
+            check_count(
+                "free_response.linear.lags",
+                linear.lags,
+                0,
+                MAX_LAGS,
+                "at most 8",
+            )?;
             if !linear.difference_scale.is_empty() {
                 if linear.lags > 0 {
                     return bad(
@@ -289,43 +276,59 @@ impl UModelConfig {
     }
 }
 
-fn check_scales(field: &'static str, scales: &[f64], len: usize) -> Result<(), IdentError> {
+fn check_scales(what: &'static str, scales: &[f64], len: usize) -> Result<(), IdentError> {
     if !scales.is_empty() && scales.len() != len {
         return Err(IdentError::Invalid {
-            field,
+            what,
             reason: "must be empty or hold one entry per channel",
         });
     }
-    if scales.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(IdentError::Invalid {
-            field,
-            reason: "every scale must be finite and positive",
-        });
-    }
-    scales.iter().try_for_each(|&s| check_range(field, s))
+    scales.iter().try_for_each(|&s| check_range(what, s))
 }
 
-/// Requires a positive `value` in [[`MIN_SCALE`], [`MAX_MAGNITUDE`]].
-fn check_range(field: &'static str, value: f64) -> Result<(), IdentError> {
+/// Requires a count (a dimension, degree, horizon or number of lags or centres) in
+/// [`min`, `max`], `expected` saying so in words.
+fn check_count(
+    what: &'static str,
+    count: usize,
+    min: usize,
+    max: usize,
+    expected: &'static str,
+) -> Result<(), IdentError> {
+    if (min..=max).contains(&count) {
+        Ok(())
+    } else {
+        Err(IdentError::OutOfRange {
+            what,
+            // A count far below 2^53: exact.
+            #[allow(clippy::cast_precision_loss)]
+            value: count as f64,
+            expected,
+        })
+    }
+}
+
+/// Requires a positive `value` in [[`MIN_SCALE`], [`MAX_MAGNITUDE`]] (NaN is outside).
+fn check_range(what: &'static str, value: f64) -> Result<(), IdentError> {
     if (MIN_SCALE..=MAX_MAGNITUDE).contains(&value) {
         Ok(())
     } else {
         Err(IdentError::OutOfRange {
-            field,
+            what,
             value,
             expected: "between 1e-9 and 1e9",
         })
     }
 }
 
-/// Requires every value to have magnitude at most [`MAX_MAGNITUDE`].
-pub(crate) fn check_magnitude(field: &'static str, values: &[f64]) -> Result<(), IdentError> {
+/// Requires every value to be finite with magnitude at most [`MAX_MAGNITUDE`].
+pub(crate) fn check_magnitude(what: &'static str, values: &[f64]) -> Result<(), IdentError> {
     match values
         .iter()
         .find(|v| !v.is_finite() || v.abs() > MAX_MAGNITUDE)
     {
         Some(&value) => Err(IdentError::OutOfRange {
-            field,
+            what,
             value,
             expected: "magnitude at most 1e9",
         }),

@@ -6,20 +6,21 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum IdentError {
-    /// A configuration field is out of range.
-    #[error("invalid U-model configuration `{field}`: {reason}")]
+    /// A configuration whose fault is not one number (a structure, a combination of
+    /// fields).
+    #[error("invalid U-model configuration `{what}`: {reason}")]
     Invalid {
         /// The offending field, as named in the configuration.
-        field: &'static str,
+        what: &'static str,
         /// Why it is invalid.
         reason: &'static str,
     },
-    /// A configuration or saved value is finite but outside the range a model can work
-    /// with (e.g. an RBF centre of 1e308 or a scale of 1e-320).
-    #[error("U-model `{field}` = {value:e} is out of range: expected {expected}")]
+    /// One configuration or saved number is NaN, infinite or outside the range a model can
+    /// work with (e.g. a degree of 7, an RBF centre of 1e308 or a scale of 1e-320).
+    #[error("U-model `{what}` = {value:e} is out of range: expected {expected}")]
     OutOfRange {
         /// The offending field, as named in the configuration or saved model.
-        field: &'static str,
+        what: &'static str,
         /// The value it had.
         value: f64,
         /// The range it must lie in.

@@ -47,7 +47,7 @@ pub fn identify(
 ) -> Result<Identification, IdentError> {
     if !(held_out_fraction > 0.0 && held_out_fraction < 1.0) {
         return Err(IdentError::OutOfRange {
-            field: "held_out_fraction",
+            what: "held_out_fraction",
             value: held_out_fraction,
             expected: "between 0 and 1, both excluded",
         });

@@ -78,7 +78,7 @@ impl OnlineLearner {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] for invalid adaptation constants.
+    /// [`IdentError::OutOfRange`] for an invalid adaptation constant.
     pub fn new(model: UModel, adaptation: Adaptation) -> Result<Self, IdentError> {
         let nlms = Nlms::new(adaptation, &model)?;
         let horizon = model.max_horizon();

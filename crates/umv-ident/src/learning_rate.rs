@@ -59,29 +59,20 @@ impl LearningRate {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] for a non-finite or out-of-range constant. μ̄ ≥ 2 and
-    /// κ ≥ 1 are accepted (they are what the property tests use to show the bound failing)
-    /// but must be positive.
+    /// [`IdentError::OutOfRange`] naming a non-finite or out-of-range constant, with its
+    /// value: the rate (or fraction) must be positive, ε non-negative. μ̄ ≥ 2 and κ ≥ 1 are
+    /// accepted (they are what the property tests use to show the bound failing).
     pub fn validate(&self) -> Result<(), IdentError> {
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        let (ok, field) = match *self {
-            Self::Fixed { rate } => (positive(rate), "learning_rate.rate"),
-            Self::Normalised { rate, epsilon } => (
-                positive(rate) && epsilon.is_finite() && epsilon >= 0.0,
-                "learning_rate.rate/epsilon",
-            ),
-            Self::Bounded { fraction, epsilon } => (
-                positive(fraction) && epsilon.is_finite() && epsilon >= 0.0,
-                "learning_rate.fraction/epsilon",
-            ),
-        };
-        if ok {
-            Ok(())
-        } else {
-            Err(IdentError::Invalid {
-                field,
-                reason: "must be finite and positive (ε finite and ≥ 0)",
-            })
+        match *self {
+            Self::Fixed { rate } => check_positive("learning_rate.rate", rate),
+            Self::Normalised { rate, epsilon } => {
+                check_positive("learning_rate.rate", rate)?;
+                check_non_negative("learning_rate.epsilon", epsilon)
+            }
+            Self::Bounded { fraction, epsilon } => {
+                check_positive("learning_rate.fraction", fraction)?;
+                check_non_negative("learning_rate.epsilon", epsilon)
+            }
         }
     }
 
@@ -176,32 +167,19 @@ impl RobustAdaptation {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] naming the field.
+    /// [`IdentError::OutOfRange`] naming the field, with its value.
     pub fn validate(&self) -> Result<(), IdentError> {
-        let non_negative = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v >= 0.0);
-        let checks = [
-            (non_negative(self.dead_zone), "robust.dead_zone"),
-            (non_negative(self.leakage), "robust.leakage"),
-            (
-                self.projection_radius
-                    .is_none_or(|v| v.is_finite() && v > 0.0),
-                "robust.projection_radius",
-            ),
-            (
-                non_negative(self.excitation_threshold),
-                "robust.excitation_threshold",
-            ),
-            (non_negative(self.hold_tolerance), "robust.hold_tolerance"),
+        let non_negative = [
+            ("robust.dead_zone", self.dead_zone),
+            ("robust.leakage", self.leakage),
+            ("robust.excitation_threshold", self.excitation_threshold),
+            ("robust.hold_tolerance", self.hold_tolerance),
         ];
-        for (ok, field) in checks {
-            if !ok {
-                return Err(IdentError::Invalid {
-                    field,
-                    reason: "must be finite and non-negative (radius positive)",
-                });
-            }
+        for (what, value) in non_negative {
+            value.map_or(Ok(()), |v| check_non_negative(what, v))?;
         }
-        Ok(())
+        self.projection_radius
+            .map_or(Ok(()), |v| check_positive("robust.projection_radius", v))
     }
 }
 
@@ -236,9 +214,35 @@ impl Adaptation {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] naming the field.
+    /// [`IdentError::OutOfRange`] naming the field, with its value.
     pub fn validate(&self) -> Result<(), IdentError> {
         self.learning_rate.validate()?;
         self.robust.validate()
+    }
+}
+
+/// `Ok` for a finite `value` > 0, else [`IdentError::OutOfRange`] naming `what`.
+fn check_positive(what: &'static str, value: f64) -> Result<(), IdentError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(IdentError::OutOfRange {
+            what,
+            value,
+            expected: "finite and > 0",
+        })
+    }
+}
+
+/// `Ok` for a finite `value` ≥ 0, else [`IdentError::OutOfRange`] naming `what`.
+fn check_non_negative(what: &'static str, value: f64) -> Result<(), IdentError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(IdentError::OutOfRange {
+            what,
+            value,
+            expected: "finite and ≥ 0",
+        })
     }
 }

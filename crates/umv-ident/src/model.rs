@@ -34,8 +34,9 @@ impl UModel {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] when the configuration is invalid (K = 0, N = 0,
-    /// non-positive width, mismatched scales, …).
+    /// [`UModelConfig::validate`]'s: [`IdentError::OutOfRange`] for one number out of range
+    /// (K = 0, N = 0, a non-positive width, …), [`IdentError::Invalid`] for mismatched
+    /// lengths.
     pub fn new(config: UModelConfig) -> Result<Self, IdentError> {
         config.validate()?;
         let layout = Layout::of(&config);

@@ -86,7 +86,7 @@ impl Nlms {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] for invalid adaptation constants.
+    /// [`IdentError::OutOfRange`] for an invalid adaptation constant.
     pub fn new(adaptation: Adaptation, model: &UModel) -> Result<Self, IdentError> {
         adaptation.validate()?;
         let anchor = model.parameters().to_vec();
@@ -110,7 +110,7 @@ impl Nlms {
     ///
     /// # Errors
     ///
-    /// [`IdentError::Invalid`] for invalid constants; the rule is then unchanged.
+    /// [`IdentError::OutOfRange`] for an invalid constant; the rule is then unchanged.
     pub fn set_learning_rate(&mut self, learning_rate: LearningRate) -> Result<(), IdentError> {
         learning_rate.validate()?;
         self.adaptation.learning_rate = learning_rate;

@@ -44,7 +44,7 @@ impl TryFrom<SavedModel> for UModel {
             .filter(|h| !(h.is_finite() && *h > 0.0))
         {
             return Err(IdentError::OutOfRange {
-                field: "sample_period_s",
+                what: "sample_period_s",
                 value: h,
                 expected: "finite and positive",
             });

@@ -10,10 +10,11 @@ fn paper() -> UModelConfig {
     UModelConfig::paper(2, 2, RbfConfig::paper_usv())
 }
 
+/// The field an `Invalid` or `OutOfRange` error names.
 fn field_of(err: IdentError) -> &'static str {
     match err {
-        IdentError::Invalid { field, .. } => field,
-        other => panic!("expected Invalid, got {other:?}"),
+        IdentError::Invalid { what, .. } | IdentError::OutOfRange { what, .. } => what,
+        other => panic!("expected Invalid or OutOfRange, got {other:?}"),
     }
 }
 
@@ -158,10 +159,10 @@ fn invalid_configurations_name_the_field() {
         robust: RobustAdaptation::default(),
     };
     let model = UModel::new(paper()).expect("valid");
-    assert!(matches!(
-        Nlms::new(bad_rate, &model),
-        Err(IdentError::Invalid { .. })
-    ));
+    assert_eq!(
+        out_of_range(Nlms::new(bad_rate, &model)),
+        ("learning_rate.rate", -0.3)
+    );
 }
 
 #[test]
@@ -273,7 +274,7 @@ fn saved_models_are_validated_on_load() {
 /// The field and value of an `OutOfRange` error.
 fn out_of_range<T: std::fmt::Debug>(result: Result<T, IdentError>) -> (&'static str, f64) {
     match result {
-        Err(IdentError::OutOfRange { field, value, .. }) => (field, value),
+        Err(IdentError::OutOfRange { what, value, .. }) => (what, value),
         other => panic!("expected OutOfRange, got {other:?}"),
     }
 }

@@ -185,7 +185,7 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
             matches!(
                 err,
                 IdentError::OutOfRange {
-                    field: "held_out_fraction",
+                    what: "held_out_fraction",
                     ..
                 }
             ),

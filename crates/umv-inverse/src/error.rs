@@ -86,10 +86,10 @@ pub enum InverseError {
         upper: f64,
     },
     /// A solver setting is outside its valid range.
-    #[error("solver setting `{name}` = {value} is out of range: expected {expected}")]
+    #[error("solver setting `{what}` = {value} is out of range: expected {expected}")]
     OutOfRange {
         /// The setting's field name.
-        name: &'static str,
+        what: &'static str,
         /// The value given.
         value: f64,
         /// The valid range, in words.

@@ -137,8 +137,8 @@ impl SolverSettings {
             ),
         ];
         match checks.into_iter().find(|&(_, _, ok, _)| !ok) {
-            Some((name, value, _, expected)) => Err(InverseError::OutOfRange {
-                name,
+            Some((what, value, _, expected)) => Err(InverseError::OutOfRange {
+                what,
                 value,
                 expected,
             }),

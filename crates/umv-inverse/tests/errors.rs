@@ -289,7 +289,7 @@ fn invalid_settings_are_errors_naming_the_field() {
     ];
     for (settings, field) in cases {
         match Solver::new(settings) {
-            Err(InverseError::OutOfRange { name, .. }) => assert_eq!(name, field),
+            Err(InverseError::OutOfRange { what, .. }) => assert_eq!(what, field),
             other => panic!("{field}: expected OutOfRange, got {other:?}"),
         }
     }
