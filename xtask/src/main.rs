@@ -22,6 +22,9 @@ use std::time::{Instant, SystemTime};
 
 use anyhow::{Context, Result, bail};
 
+mod identify_workflow;
+use identify_workflow::IDENTIFY_WORKFLOW;
+
 /// The seed of every property test in `verify`, so that a CI run is reproducible (a plain
 /// `cargo test` draws new cases every time, to keep exploring). Closed-loop properties that
 /// are not theorems (adaptive tracking within a time, recovery after a dropout) can have
@@ -48,42 +51,6 @@ const MUTANT_FILES: &[&str] = &[
 /// Crates that must build without the standard library: the controller core must run on a
 /// vehicle's own microcontroller.
 const NO_STD_CRATES: &[&str] = &["umv-ident", "umv-inverse", "umv-control"];
-
-/// The `run` → `identify` → `run` workflow of docs/IDENTIFY.md: the arguments of each `umv`
-/// command, run from the workspace root in this order.
-const IDENTIFY_WORKFLOW: &[&[&str]] = &[
-    &[
-        "run",
-        "scenarios/usv_identify.toml",
-        "--out",
-        "results/identify",
-        "--log-csv",
-    ],
-    &[
-        "identify",
-        "results/identify/usv_identify_pid_log.csv",
-        "--scenario",
-        "scenarios/usv_identify.toml",
-        "--controller",
-        "u-model",
-        "--commands",
-        "rudder_rad,thruster_cmd",
-        "--outputs",
-        "psi_rad,u_mps",
-        "--out",
-        "results/identify/usv_identify_model.json",
-    ],
-    &[
-        "run",
-        "scenarios/usv_identify.toml",
-        "--controller",
-        "u-model",
-        "--model-file",
-        "results/identify/usv_identify_model.json",
-        "--out",
-        "results/identify/from-file",
-    ],
-];
 
 /// The document whose generated part is the output of [`IDENTIFY_WORKFLOW`].
 const IDENTIFY_DOC: &str = "docs/IDENTIFY.md";

@@ -3,8 +3,15 @@
 //! again from the model file, named in a scenario (`initialisation = { kind = "file", ... }`)
 //! or on the command line (`--model-file`).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+
+mod support;
+
+use support::{path_str, refused, umv, umv_in};
+
+#[path = "../../../xtask/src/identify_workflow.rs"]
+mod identify_workflow;
+use identify_workflow::{IDENTIFY_SCENARIO, IDENTIFY_WORKFLOW};
 
 /// The scenario of docs/IDENTIFY.md: the paper's USV under PID with measurement noise, and
 /// a U-model whose free response is linear in every output and its velocity plus a bias
@@ -35,21 +42,29 @@ fn noise_std() -> f64 {
     scenario.noise_std[0]
 }
 
-fn umv(args: &[&str]) -> Output {
-    let output = Command::new(env!("CARGO_BIN_EXE_umv"))
-        .args(args)
-        .output()
-        .expect("the umv binary runs");
-    assert!(
-        output.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
+/// The workflow's `identify` command with its log, scenario and model file replaced.
+fn identify_command(log: &Path, scenario: &Path, model: &Path) -> Vec<String> {
+    let identify = IDENTIFY_WORKFLOW[1];
+    let (logged, fitted) = (identify[1], value_of(identify, "--out"));
+    identify
+        .iter()
+        .map(|&arg| match arg {
+            _ if arg == logged => path_str(log),
+            IDENTIFY_SCENARIO => path_str(scenario),
+            _ if arg == fitted => path_str(model),
+            _ => arg,
+        })
+        .map(String::from)
+        .collect()
 }
 
-fn path_str(path: &Path) -> &str {
-    path.to_str().expect("a UTF-8 path")
+/// The value that follows `flag` in a workflow command.
+fn value_of<'a>(args: &[&'a str], flag: &str) -> &'a str {
+    let at = args
+        .iter()
+        .position(|arg| *arg == flag)
+        .unwrap_or_else(|| panic!("{args:?} has no {flag}"));
+    args[at + 1]
 }
 
 /// The (U-model, ARX) held-out RMS of output `name` from `umv identify`'s table.
@@ -65,33 +80,26 @@ fn rms_of(table: &str, name: &str) -> (f64, f64) {
 
 #[test]
 fn a_logged_run_identifies_a_model_that_runs_again() {
-    // The commands of docs/IDENTIFY.md, in a temporary folder laid out as the workspace.
+    // The commands of docs/IDENTIFY.md, run in a temporary folder laid out as the workspace.
     let dir = tempfile::tempdir().expect("a folder");
-    let runs = dir.path().join("results/identify");
-    let output = umv(&["run", SCENARIO, "--out", path_str(&runs), "--log-csv"]);
+    let scenario_copy = dir.path().join(IDENTIFY_SCENARIO);
+    std::fs::create_dir_all(scenario_copy.parent().expect("a folder")).expect("created");
+    std::fs::copy(SCENARIO, &scenario_copy).expect("copied");
+    let &[run, identify, rerun] = IDENTIFY_WORKFLOW else {
+        panic!("the workflow is run, identify, run");
+    };
+    let in_dir = |args: &[&str]| umv_in(dir.path(), args);
+    let runs = dir.path().join(value_of(run, "--out"));
+    let output = in_dir(run);
     let mut printed = vec![String::from_utf8_lossy(&output.stdout).to_string()];
     assert!(
         printed[0].contains("commands rudder_rad,thruster_cmd, outputs psi_rad,u_mps"),
         "{}",
         printed[0]
     );
-    let log: PathBuf = runs.join("usv_identify_pid_log.csv");
 
-    let model = runs.join("usv_identify_model.json");
-    let output = umv(&[
-        "identify",
-        path_str(&log),
-        "--scenario",
-        SCENARIO,
-        "--controller",
-        "u-model",
-        "--commands",
-        "rudder_rad,thruster_cmd",
-        "--outputs",
-        "psi_rad,u_mps",
-        "--out",
-        path_str(&model),
-    ]);
+    let model = dir.path().join(value_of(identify, "--out"));
+    let output = in_dir(identify);
     let table = String::from_utf8_lossy(&output.stdout).to_string();
     printed.push(table.clone());
     assert!(table.contains("12000 rows at h = 0.01 s"), "{table}");
@@ -117,9 +125,15 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     // The scenario with the U-model starting from the file, named in the scenario (relative
     // to it) ...
     let second = runs.join("second.toml");
+    let beside = model
+        .strip_prefix(&runs)
+        .expect("the model is written beside the runs");
     std::fs::write(
         &second,
-        scenario(r#"{ kind = "file", path = "usv_identify_model.json" }"#),
+        scenario(&format!(
+            r#"{{ kind = "file", path = "{}" }}"#,
+            beside.display()
+        )),
     )
     .expect("written");
     let from_scenario = dir.path().join("from-scenario");
@@ -137,24 +151,19 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     let from_file = tracking_mse(&record);
 
     // ... or on the command line: the same run, to the byte.
-    let from_option = runs.join("from-file");
-    let output = umv(&[
-        "run",
-        SCENARIO,
-        "--controller",
-        "u-model",
-        "--model-file",
-        path_str(&model),
-        "--out",
-        path_str(&from_option),
-    ]);
-    let again = std::fs::read(from_option.join("usv_identify_u-model.csv")).expect("a record");
+    let output = in_dir(rerun);
+    let again = std::fs::read(
+        dir.path()
+            .join(value_of(rerun, "--out"))
+            .join("usv_identify_u-model.csv"),
+    )
+    .expect("a record");
     assert!(
         again == record,
         "--model-file and the scenario's file differ"
     );
     printed.push(String::from_utf8_lossy(&output.stdout).to_string());
-    assert_documented(&printed, dir.path());
+    assert_documented(&printed);
 
     // The same structure batch-fitted on 60 s of open-loop excitation of the true plant
     // (the scenario's own initialisation, run by the first command): the model identified
@@ -168,18 +177,15 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     );
 }
 
-/// Checks that docs/IDENTIFY.md shows what the workflow's commands `printed` (run in
-/// `folder` as `cargo xtask docs identify` runs them in the workspace): every line, with the
-/// folder's path taken out.
-fn assert_documented(printed: &[String], folder: &Path) {
+/// Checks that docs/IDENTIFY.md shows every line the workflow's commands `printed` (run in a
+/// folder laid out as the workspace, as `cargo xtask docs identify` runs them there).
+fn assert_documented(printed: &[String]) {
     let doc = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../docs/IDENTIFY.md"
     ))
     .expect("docs/IDENTIFY.md");
-    let prefix = format!("{}/", folder.display());
     for line in printed.iter().flat_map(|text| text.lines()) {
-        let line = line.replace(&prefix, "");
         assert!(
             doc.lines().any(|documented| documented == line),
             "docs/IDENTIFY.md is stale (run `cargo xtask docs identify`): it lacks\n{line}"
@@ -232,31 +238,12 @@ fn a_malformed_log_is_refused_naming_the_line_and_the_column() {
         "t_s,rudder_rad,thruster_cmd,psi_rad,u_mps\n0,0,0,0,0\n0.01,0,0,NaN,0\n",
     )
     .expect("written");
-    let output = Command::new(env!("CARGO_BIN_EXE_umv"))
-        .args([
-            "identify",
-            path_str(&log),
-            "--scenario",
-            path_str(&scenario_file),
-            "--controller",
-            "u-model",
-            "--commands",
-            "rudder_rad,thruster_cmd",
-            "--outputs",
-            "psi_rad,u_mps",
-            "--out",
-            path_str(&dir.path().join("m.json")),
-        ])
-        .output()
-        .expect("the umv binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let model = dir.path().join("m.json");
+    let identify = identify_command(&log, &scenario_file, &model);
+    let stderr = refused(&identify.iter().map(String::as_str).collect::<Vec<_>>());
     let expected = format!("{}:3: column `psi_rad`: `NaN` is not finite", log.display());
     assert!(stderr.contains(&expected), "{stderr}\nexpected {expected}");
-    assert!(
-        !dir.path().join("m.json").exists(),
-        "no model file after a refusal"
-    );
+    assert!(!model.exists(), "no model file after a refusal");
 
     // The columns from an identification file instead: one the log lacks.
     let spec = dir.path().join("identify.toml");
@@ -265,19 +252,18 @@ fn a_malformed_log_is_refused_naming_the_line_and_the_column() {
         "[columns]\ncommands = [\"rudder_rad\", \"thruster_cmd\"]\noutputs = [\"psi_rad\", \"r_radps\"]\n",
     )
     .expect("written");
-    let output = Command::new(env!("CARGO_BIN_EXE_umv"))
-        .args(["identify", path_str(&log), "--spec", path_str(&spec)])
-        .args([
-            "--scenario",
-            path_str(&scenario_file),
-            "--controller",
-            "u-model",
-        ])
-        .args(["--out", path_str(&dir.path().join("m.json"))])
-        .output()
-        .expect("the umv binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let stderr = refused(&[
+        "identify",
+        path_str(&log),
+        "--spec",
+        path_str(&spec),
+        "--scenario",
+        path_str(&scenario_file),
+        "--controller",
+        "u-model",
+        "--out",
+        path_str(&model),
+    ]);
     let expected = format!(
         "{}:1: column `r_radps`: not in the header (it has: t_s, rudder_rad, thruster_cmd, psi_rad, u_mps)",
         log.display()
@@ -311,19 +297,18 @@ fn a_model_file_that_does_not_fit_the_scenario_is_refused() {
         scenario(r#"{ kind = "file", path = "model.json" }"#),
     )
     .expect("written");
-    let refused = |model: Option<String>| {
+    let refused_with = |model: Option<String>| {
         let file = dir.path().join("model.json");
         match model {
             Some(text) => std::fs::write(&file, text).expect("written"),
             None => drop(std::fs::remove_file(&file)),
         }
-        let output = Command::new(env!("CARGO_BIN_EXE_umv"))
-            .args(["run", path_str(&scenario_file), "--out"])
-            .arg(dir.path().join("runs"))
-            .output()
-            .expect("the umv binary runs");
-        let stderr = String::from_utf8_lossy(&output.stderr).to_string();
-        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        let stderr = refused(&[
+            "run",
+            path_str(&scenario_file),
+            "--out",
+            path_str(&dir.path().join("runs")),
+        ]);
         assert!(
             stderr.contains("`controllers[1]`: controller `u-model`: initialisation.path"),
             "{stderr}"
@@ -341,38 +326,34 @@ fn a_model_file_that_does_not_fit_the_scenario_is_refused() {
         path_str(&dir.path().join("runs")),
     ]);
     assert!(output.status.success());
-    let stderr = refused(Some(model_json("[20, 100]", 0.01)));
+    let stderr = refused_with(Some(model_json("[20, 100]", 0.01)));
     assert!(
         stderr.contains("its structure differs from `settings.model`"),
         "{stderr}"
     );
-    let stderr = refused(Some(model_json("[20, 200]", 0.1)));
+    let stderr = refused_with(Some(model_json("[20, 200]", 0.1)));
     assert!(
         stderr.contains("fitted at a sample period of 0.1 s, the scenario's is 0.01 s"),
         "{stderr}"
     );
-    let stderr = refused(Some(
+    let stderr = refused_with(Some(
         model_json("[20, 200]", 0.01).replace("0.01, ", "1e300, "),
     ));
     assert!(stderr.contains("out of range"), "{stderr}");
-    let stderr = refused(Some("{ not json".into()));
+    let stderr = refused_with(Some("{ not json".into()));
     assert!(stderr.contains("not a saved U-model"), "{stderr}");
-    refused(None);
+    refused_with(None);
 
-    let output = Command::new(env!("CARGO_BIN_EXE_umv"))
-        .args([
-            "run",
-            SCENARIO,
-            "--controller",
-            "pid",
-            "--model-file",
-            "m.json",
-        ])
-        .args(["--out", path_str(&dir.path().join("runs"))])
-        .output()
-        .expect("the umv binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let stderr = refused(&[
+        "run",
+        SCENARIO,
+        "--controller",
+        "pid",
+        "--model-file",
+        "m.json",
+        "--out",
+        path_str(&dir.path().join("runs")),
+    ]);
     assert!(
         stderr.contains("--model-file: `pid` is not a U-model controller"),
         "{stderr}"

@@ -1,33 +1,9 @@
 //! The command line refuses nonsense before it computes: the exit code is 1, and the
 //! message names the file, the field, the line and column, or the folder.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod support;
 
-/// Runs `umv` with `args` in the workspace root.
-fn umv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_umv"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the umv binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// The exit code and standard error of a refused call.
-fn refused(args: &[&str]) -> String {
-    let output = umv(args);
-    let stderr = String::from_utf8_lossy(&output.stderr).to_string();
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
-    stderr
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().expect("a UTF-8 path")
-}
+use support::{path_str, refused, root, umv};
 
 #[test]
 fn zero_runs_and_a_controller_named_twice_are_refused() {
@@ -100,7 +76,7 @@ fn a_scenario_error_names_the_file_the_field_the_line_and_the_column() {
 fn shards_of_different_sweeps_do_not_merge() {
     let out = tempfile::tempdir().expect("a folder");
     let shard = |runs: &str, index: &str| {
-        let output = umv(&[
+        umv(&[
             "sweep",
             "scenarios/usv_sweep.toml",
             "--runs",
@@ -112,11 +88,6 @@ fn shards_of_different_sweeps_do_not_merge() {
             "--out",
             path_str(out.path()),
         ]);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
         out.path().join(format!("runs-shard-{index}-of-2.csv"))
     };
     let first = shard("4", "0");

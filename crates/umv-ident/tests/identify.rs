@@ -8,7 +8,7 @@ use umv_ident::{
     fit_arx, fit_batch, identify,
 };
 
-use crate::support::{rng, simulate_noisy_truth, stable_truth};
+use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth};
 
 /// Amplitude of the uniform equation error; its standard deviation is this / √3.
 const NOISE: f64 = 0.05;
@@ -44,24 +44,12 @@ fn nonlinear_config() -> UModelConfig {
 /// equation error of standard deviation `sigma` (the textbook covariance σ²(ΦᵀΦ)⁻¹ of the
 /// estimate, computed directly from the regressors of the log).
 fn standard_errors(model: &UModel, inputs: &[f64], outputs: &[f64], sigma: f64) -> Vec<f64> {
-    let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
-    let samples = inputs.len() / n - model.max_horizon();
-    let mut history = model.new_history();
-    let mut phi = model.new_regressor();
-    let mut gram = vec![DMatrix::<f64>::zeros(p, p); r];
-    for k in 0..samples {
-        history.push(&outputs[k * r..(k + 1) * r]);
-        model
-            .write_free_regressor(&history, &mut phi)
-            .expect("sizes");
-        model
-            .write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)
-            .expect("sizes");
-        for (row, g) in gram.iter_mut().enumerate() {
-            let v = nalgebra::DVector::from_column_slice(&phi[row * p..(row + 1) * p]);
-            *g += &v * v.transpose();
-        }
-    }
+    let p = model.row_len();
+    let mut gram = vec![DMatrix::<f64>::zeros(p, p); model.outputs()];
+    for_each_regressor_row(model, inputs, outputs, |row, phi| {
+        let v = nalgebra::DVector::from_column_slice(phi);
+        gram[row] += &v * v.transpose();
+    });
     gram.into_iter()
         .flat_map(|g| {
             let inverse = g.try_inverse().expect("an exciting log");

@@ -171,21 +171,20 @@ pub fn relative_distance(a: &[f64], b: &[f64]) -> f64 {
     (diff / norm.max(1e-300)).sqrt()
 }
 
-/// Smallest eigenvalue of the normalised regressor covariance
-/// R = (1/T) Σ_k Φ_k Φ_kᵀ / ‖Φ_k‖², minimised over the rows: the excitation level that sets
-/// how fast noise-free nLMS with μ̄ = 1 converges (about (1 − λ_min) per step in the slowest
-/// direction).
-pub fn normalised_excitation(model: &UModel, inputs: &[f64], outputs: &[f64]) -> f64 {
-    let (r, n, p, h) = (
-        model.outputs(),
-        model.inputs(),
-        model.row_len(),
-        model.max_horizon(),
-    );
-    let samples = inputs.len() / n - h;
+/// Walks a log as the learner reads it (`inputs` n and `outputs` r per sample): for every
+/// sample k whose target at the longest horizon is in the log, builds `model`'s regressor
+/// Φ_k (outputs up to k, inputs at k) and calls `visit` with each output row and its slice
+/// of Φ_k. Returns the number of samples walked.
+pub fn for_each_regressor_row(
+    model: &UModel,
+    inputs: &[f64],
+    outputs: &[f64],
+    mut visit: impl FnMut(usize, &[f64]),
+) -> usize {
+    let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
+    let samples = inputs.len() / n - model.max_horizon();
     let mut history = model.new_history();
     let mut phi = model.new_regressor();
-    let mut covariances = vec![nalgebra::DMatrix::<f64>::zeros(p, p); r];
     for k in 0..samples {
         history.push(&outputs[k * r..(k + 1) * r]);
         model
@@ -194,14 +193,25 @@ pub fn normalised_excitation(model: &UModel, inputs: &[f64], outputs: &[f64]) ->
         model
             .write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)
             .expect("sizes");
-        for (row, covariance) in covariances.iter_mut().enumerate() {
-            let v = nalgebra::DVector::from_column_slice(&phi[row * p..(row + 1) * p]);
-            let norm_sq = v.norm_squared();
-            *covariance += &v * v.transpose() / (norm_sq * samples as f64);
+        for row in 0..r {
+            visit(row, &phi[row * p..(row + 1) * p]);
         }
     }
-    covariances
-        .into_iter()
-        .map(|c| c.symmetric_eigenvalues().min())
+    samples
+}
+
+/// Smallest eigenvalue of the normalised regressor covariance
+/// R = (1/T) Σ_k Φ_k Φ_kᵀ / ‖Φ_k‖², minimised over the rows: the excitation level that sets
+/// how fast noise-free nLMS with μ̄ = 1 converges (about (1 − λ_min) per step in the slowest
+/// direction).
+pub fn normalised_excitation(model: &UModel, inputs: &[f64], outputs: &[f64]) -> f64 {
+    let p = model.row_len();
+    let mut sums = vec![nalgebra::DMatrix::<f64>::zeros(p, p); model.outputs()];
+    let samples = for_each_regressor_row(model, inputs, outputs, |row, phi| {
+        let v = nalgebra::DVector::from_column_slice(phi);
+        sums[row] += &v * v.transpose() / v.norm_squared();
+    });
+    sums.into_iter()
+        .map(|sum| (sum / samples as f64).symmetric_eigenvalues().min())
         .fold(f64::INFINITY, f64::min)
 }

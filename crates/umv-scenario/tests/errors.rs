@@ -3,20 +3,13 @@
 
 use umv_scenario::{Scenario, ScenarioError};
 
-const BASE: &str = r#"
-name = "t"
-sample_period_s = 0.01
-duration_s = 10.0
+use crate::support::bilinear;
 
-[plant]
-kind = "bilinear"
-
-[reference]
-channels = [
-    { times_s = [0.0], values = [1.0] },
-    { times_s = [0.0], values = [1.0] },
-]
-
+/// [`bilinear`] at 10 ms with two PID controllers.
+fn base() -> String {
+    bilinear(
+        "0.01",
+        r#"
 [[controllers]]
 kind = "pid"
 name = "a"
@@ -26,7 +19,9 @@ channels = [{ kp = 1.0 }, { kp = 1.0 }]
 kind = "pid"
 name = "b"
 channels = [{ kp = 1.0 }, { kp = 1.0 }]
-"#;
+"#,
+    )
+}
 
 /// The refusal of `text`: (field, line and column, reason).
 fn refusal(text: &str) -> (String, Option<(usize, usize)>, String) {
@@ -46,12 +41,12 @@ fn refusal(text: &str) -> (String, Option<(usize, usize)>, String) {
 
 #[test]
 fn the_base_scenario_is_valid() {
-    Scenario::from_toml(BASE, "t.toml").expect("valid");
+    Scenario::from_toml(&base(), "t.toml").expect("valid");
 }
 
 #[test]
 fn a_missing_top_level_field_is_named_itself() {
-    let text = BASE.replace("duration_s = 10.0\n", "");
+    let text = base().replace("duration_s = 10.0\n", "");
     let (field, _, reason) = refusal(&text);
     assert_eq!(field, "duration_s");
     assert!(reason.contains("missing field"), "{reason}");
@@ -59,7 +54,7 @@ fn a_missing_top_level_field_is_named_itself() {
 
 #[test]
 fn an_unknown_key_in_the_second_controller_names_that_controller_and_its_line() {
-    let text = BASE.replace("name = \"b\"\n", "name = \"b\"\nkq = 2.0\n");
+    let text = base().replace("name = \"b\"\n", "name = \"b\"\nkq = 2.0\n");
     let (field, line_column, reason) = refusal(&text);
     assert_eq!(field, "controllers[1].kq", "{reason}");
     let line = text
@@ -72,7 +67,7 @@ fn an_unknown_key_in_the_second_controller_names_that_controller_and_its_line() 
 
 #[test]
 fn a_value_out_of_range_names_the_field_its_line_and_value() {
-    let text = BASE.replace("duration_s = 10.0", "duration_s = -1e300");
+    let text = base().replace("duration_s = 10.0", "duration_s = -1e300");
     let (field, line_column, reason) = refusal(&text);
     assert_eq!(field, "duration_s");
     assert_eq!(line_column, Some((4, 14)), "{reason}");
@@ -82,7 +77,7 @@ fn a_value_out_of_range_names_the_field_its_line_and_value() {
 
 #[test]
 fn a_wrong_channel_count_names_the_controller() {
-    let text = BASE.replacen(
+    let text = base().replacen(
         "channels = [{ kp = 1.0 }, { kp = 1.0 }]",
         "channels = [{ kp = 1.0 }]",
         2,
@@ -93,15 +88,15 @@ fn a_wrong_channel_count_names_the_controller() {
 
 #[test]
 fn duplicate_and_empty_names_are_refused() {
-    let text = BASE.replace("name = \"b\"", "name = \"a\"");
+    let text = base().replace("name = \"b\"", "name = \"a\"");
     assert_eq!(refusal(&text).0, "controllers[1].name");
-    let text = BASE.replace("name = \"b\"", "name = \" \"");
+    let text = base().replace("name = \"b\"", "name = \" \"");
     assert_eq!(refusal(&text).0, "controllers[1].name");
 }
 
 #[test]
 fn a_syntax_error_has_a_line_and_column() {
-    let text = BASE.replace("duration_s = 10.0", "duration_s = = 10.0");
+    let text = base().replace("duration_s = 10.0", "duration_s = = 10.0");
     let (_, line_column, _) = refusal(&text);
     assert_eq!(line_column.map(|(l, _)| l), Some(4));
 }
@@ -110,14 +105,14 @@ fn a_syntax_error_has_a_line_and_column() {
 fn an_event_outside_the_run_or_for_the_wrong_plant_is_refused() {
     let event =
         "\n[[events]]\nkind = \"current\"\ntime_s = 1.0\nspeed_mps = 0.1\ndirection_rad = 0.0\n";
-    let text = BASE.replacen("\n[[controllers]]", &format!("{event}\n[[controllers]]"), 1);
+    let text = base().replacen("\n[[controllers]]", &format!("{event}\n[[controllers]]"), 1);
     let (field, _, reason) = refusal(&text);
     assert_eq!(field, "events[0].kind", "{reason}");
 }
 
 #[test]
 fn a_run_has_one_sample_per_sample_period() {
-    let scenario = Scenario::from_toml(BASE, "t.toml").expect("valid");
+    let scenario = Scenario::from_toml(&base(), "t.toml").expect("valid");
     assert_eq!(scenario.samples(), 1000);
 }
 
@@ -180,8 +175,8 @@ fn malformed_files_name_the_file_the_field_and_the_reason() {
         ),
     ];
     for (from, to, field, reason) in cases {
-        assert!(BASE.contains(from), "fixture lacks {from}");
-        let (got_field, _, got_reason) = refusal(&BASE.replacen(from, to, 1));
+        assert!(base().contains(from), "fixture lacks {from}");
+        let (got_field, _, got_reason) = refusal(&base().replacen(from, to, 1));
         assert!(
             got_field.contains(field),
             "`{to}`: field `{got_field}` should name `{field}` ({got_reason})"
@@ -196,13 +191,14 @@ fn malformed_files_name_the_file_the_field_and_the_reason() {
 #[test]
 fn duplicate_controllers_and_bad_tables_are_refused() {
     let duplicate = format!(
-        "{BASE}\n[[controllers]]\nkind = \"pid\"\nname = \"a\"\nchannels = [{{ kp = 0.2 }}, {{ kp = 0.2 }}]\n"
+        "{}\n[[controllers]]\nkind = \"pid\"\nname = \"a\"\nchannels = [{{ kp = 0.2 }}, {{ kp = 0.2 }}]\n",
+        base()
     );
     let (field, _, reason) = refusal(&duplicate);
     assert_eq!(field, "controllers[2].name");
     assert!(reason.contains("unique"), "{reason}");
 
-    let table = BASE.replacen(
+    let table = base().replacen(
         "[[controllers]]",
         "[[tables]]\nname = \"T\"\nchannels = [0]\nwindows_s = [[0.0, 20.0]]\n\n[[controllers]]",
         1,

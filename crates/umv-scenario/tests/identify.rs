@@ -4,6 +4,8 @@ use std::path::{Path, PathBuf};
 
 use umv_scenario::{ControllerSpec, IdentifySpec, Initialisation, Scenario, ScenarioError};
 
+use crate::support::bilinear;
+
 const SPEC: &str = r#"
 held_out_fraction = 0.3
 
@@ -95,26 +97,19 @@ fn each_inconsistent_identification_is_refused_by_field() {
     assert_eq!(field, "model");
 }
 
-const SCENARIO: &str = r#"
-name = "t"
-sample_period_s = 1.0
-duration_s = 10.0
-
-[plant]
-kind = "bilinear"
-
-[reference]
-channels = [
-    { times_s = [0.0], values = [1.0] },
-    { times_s = [0.0], values = [1.0] },
-]
-
+/// [`bilinear`] at 1 s with a U-model that starts from the file `PATH`.
+fn file_scenario() -> String {
+    bilinear(
+        "1.0",
+        r#"
 [[controllers]]
 kind = "umodel"
 name = "u"
 settings.model = { outputs = 2, inputs = 2, degree = 1 }
 initialisation = { kind = "file", path = "PATH" }
-"#;
+"#,
+    )
+}
 
 fn model_path(scenario: &Scenario) -> &Path {
     match &scenario.controllers[0] {
@@ -128,7 +123,7 @@ fn model_path(scenario: &Scenario) -> &Path {
 
 #[test]
 fn a_model_path_is_relative_to_the_scenario_file() {
-    let text = SCENARIO.replace("PATH", "models/m.json");
+    let text = file_scenario().replace("PATH", "models/m.json");
     let mut scenario = Scenario::from_toml(&text, "t.toml").expect("valid");
     assert_eq!(model_path(&scenario), Path::new("models/m.json"));
     scenario.resolve_paths(Path::new("studies"));
@@ -138,7 +133,7 @@ fn a_model_path_is_relative_to_the_scenario_file() {
     let folder = file.parent().expect("a folder");
     assert_eq!(model_path(&scenario), folder.join("models/m.json"));
 
-    let absolute = SCENARIO.replace("PATH", "/data/m.json");
+    let absolute = file_scenario().replace("PATH", "/data/m.json");
     let mut scenario = Scenario::from_toml(&absolute, "t.toml").expect("valid");
     scenario.resolve_paths(Path::new("studies"));
     assert_eq!(model_path(&scenario), Path::new("/data/m.json"));
@@ -146,7 +141,8 @@ fn a_model_path_is_relative_to_the_scenario_file() {
 
 #[test]
 fn an_empty_model_path_is_refused() {
-    let err = Scenario::from_toml(&SCENARIO.replace("PATH", ""), "t.toml").expect_err("empty");
+    let err =
+        Scenario::from_toml(&file_scenario().replace("PATH", ""), "t.toml").expect_err("empty");
     let ScenarioError::Invalid { field, reason, .. } = &err else {
         panic!("{err:?}");
     };

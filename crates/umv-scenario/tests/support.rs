@@ -29,3 +29,25 @@ pub fn text(file: &str) -> String {
 pub fn scenario(file: &str) -> Scenario {
     Scenario::from_file(&folder().join(file)).unwrap_or_else(|err| panic!("{err}"))
 }
+
+/// A two-channel scenario of the bilinear check plant, 10 s long at `sample_period_s` (as
+/// the file writes it), ending with `controllers` (its `[[controllers]]` tables): the
+/// fixture of the refusal and identification tests.
+pub fn bilinear(sample_period_s: &str, controllers: &str) -> String {
+    format!(
+        r#"
+name = "t"
+sample_period_s = {sample_period_s}
+duration_s = 10.0
+
+[plant]
+kind = "bilinear"
+
+[reference]
+channels = [
+    {{ times_s = [0.0], values = [1.0] }},
+    {{ times_s = [0.0], values = [1.0] }},
+]
+{controllers}"#
+    )
+}
