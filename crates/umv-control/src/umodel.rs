@@ -337,6 +337,125 @@ impl UModelController {
         let _committed = self.learner.commit(&self.last_command);
         command.copy_from_slice(&self.last_command);
     }
+
+    /// Admits y_k past the innovation gate (a stale measurement, one that repeats the
+    /// previous one exactly, is not judged), restarting the signals after a re-centring and
+    /// suspending learning while the gate warms up again. `None` for a gated sample (held
+    /// like a missing one), else whether y_k is stale.
+    fn admit(&mut self, measurement: &[f64]) -> Option<bool> {
+        let stale =
+            self.measurement_seen && *measurement == self.previous_measurement[..measurement.len()];
+        // A gated sample is held like a missing one: it reaches neither the model nor the
+        // mismatch. A stale one is not judged (a frozen sensor's mismatch drifts; it is not
+        // learned from anyway).
+        let verdict = if stale {
+            Verdict::Accepted
+        } else {
+            self.judge(measurement)
+        };
+        self.diagnostics.rejected_samples = self.gate.rejected();
+        self.diagnostics.flags.gate_recentred = verdict == Verdict::Recentred;
+        if !verdict.passes() {
+            self.diagnostics.flags.gated = true;
+            return None;
+        }
+        if verdict == Verdict::Recentred {
+            // The measurement jumped and stayed: nothing built on the samples before the
+            // jump (the output history, the regressors, the filter state) describes the
+            // new level. Restart from it as at the first sample, keeping θ.
+            self.learner.clear_signals();
+            self.filter_started = false;
+            // Learn again only from pairs (Φ_{k−H}, y_k) whose regressor was formed after the
+            // gate was judging again: H samples to refill the history (no prediction, so no
+            // judgement, before), WARM_UP to warm the gate, H for the pair. Otherwise a
+            // return of the jump in that time is learned from unjudged.
+            let horizon = self.learner.model().max_horizon();
+            self.learning_suspended = 2 * horizon + crate::gate::WARM_UP;
+        }
+        if self.settings.adaptive {
+            self.learner.set_adapting(self.learning_suspended == 0);
+        }
+        self.learning_suspended = self.learning_suspended.saturating_sub(1);
+        self.previous_measurement[..measurement.len()].copy_from_slice(measurement);
+        self.measurement_seen = true;
+        self.diagnostics.flags.stale_input = stale;
+        Some(stale)
+    }
+
+    /// Hands y_k to the learner (which learns from the pair (Φ_{k−H}, y_k) unless y_k is
+    /// stale) and returns the mismatch E_k = y_k − ŷ_{k|k−H} per row (0 where no prediction
+    /// is due yet or it overflows), with the learner's diagnostics.
+    fn observe(&mut self, measurement: &[f64], stale: bool) -> [f64; MAX_CHANNELS] {
+        let r = measurement.len();
+        // Learn from y_k and form the free response of Φ_k. An update that would make the
+        // parameters non-finite is refused inside the learner (they stay as they were). A
+        // measurement that repeats the previous one exactly is taken as a frozen sensor: it
+        // drives the loop, but the model learns neither from it nor from regressors built on
+        // it.
+        let observation = if stale {
+            self.learner.observe_stale(measurement)
+        } else {
+            self.learner.observe(measurement)
+        }
+        .ok();
+        let mut mismatch = [0.0; MAX_CHANNELS];
+        if let Some(observation) = observation {
+            for (i, prediction) in observation.prediction[..r].iter().enumerate() {
+                if let Some(prediction) = prediction {
+                    // An overflowing mismatch (only after a re-centring) is no correction.
+                    mismatch[i] = measurement[i] - prediction;
+                    if !mismatch[i].is_finite() {
+                        mismatch[i] = 0.0;
+                    }
+                    self.diagnostics.model_output[i] = *prediction;
+                }
+            }
+            if let Some(update) = observation.update {
+                self.diagnostics.flags.adapted = update.updated[..r].iter().any(|&u| u);
+                for i in 0..r {
+                    self.diagnostics.learning_rate[i] = update.step[i];
+                    self.diagnostics.regressor_norm_sq[i] = update.regressor_norm_sq[i];
+                }
+                self.diagnostics.flags.learning_rate_bound_violated = !update.all_within_bound();
+            }
+        }
+        mismatch
+    }
+
+    /// Inverts the frozen polynomial for `target` from `warm_start` (the last command where
+    /// the inverse fails), limits the result into `command` and completes Φ_k with it.
+    fn solve_into(
+        &mut self,
+        target: &umv_inverse::Vector,
+        warm_start: &umv_inverse::Vector,
+        command: &mut [f64],
+    ) {
+        let solved = self
+            .load_polynomial()
+            .and_then(|()| self.invert(target, warm_start));
+        match solved {
+            Ok((u_scaled, report, exhausted)) => {
+                let input_scale = self.learner.model().input_scale();
+                for (i, out) in self.candidate.iter_mut().enumerate() {
+                    *out = u_scaled[i] * input_scale[i];
+                }
+                self.diagnostics.solver_iterations = report.iterations;
+                self.diagnostics.solver_residual = report.residual_norm;
+                self.diagnostics.flags.inverse_budget_exhausted = exhausted;
+            }
+            Err(_) => {
+                self.candidate.copy_from_slice(&self.last_command);
+                self.diagnostics.flags.inverse_fallback = true;
+            }
+        }
+        let clipped = self
+            .limits
+            .apply(&self.candidate, &self.last_command, command);
+        self.diagnostics.flags.saturated = clipped;
+        self.last_command.copy_from_slice(command);
+        // The applied command completes Φ_k; it is finite and inside the limits.
+        let _committed = self.learner.commit(command);
+    }
 }
 
 impl Controller for UModelController {
@@ -377,74 +496,11 @@ impl Controller for UModelController {
             self.hold(false, command);
             return Ok(());
         }
-        // Learn from y_k and form the free response of Φ_k. An update that would make the
-        // parameters non-finite is refused inside the learner (they stay as they were). A
-        // measurement that repeats the previous one exactly is taken as a frozen sensor: it
-        // drives the loop, but the model learns neither from it nor from regressors built on
-        // it.
-        let stale = self.measurement_seen && *measurement == self.previous_measurement[..r];
-        // A gated sample is held like a missing one: it reaches neither the model nor the
-        // mismatch. A stale one is not judged (a frozen sensor's mismatch drifts; it is not
-        // learned from anyway).
-        let verdict = if stale {
-            Verdict::Accepted
-        } else {
-            self.judge(measurement)
-        };
-        self.diagnostics.rejected_samples = self.gate.rejected();
-        self.diagnostics.flags.gate_recentred = verdict == Verdict::Recentred;
-        if !verdict.passes() {
-            self.diagnostics.flags.gated = true;
+        let Some(stale) = self.admit(measurement) else {
             self.hold(false, command);
             return Ok(());
-        }
-        if verdict == Verdict::Recentred {
-            // The measurement jumped and stayed: nothing built on the samples before the
-            // jump (the output history, the regressors, the filter state) describes the
-            // new level. Restart from it as at the first sample, keeping θ.
-            self.learner.clear_signals();
-            self.filter_started = false;
-            // Learn again only from pairs (Φ_{k−H}, y_k) whose regressor was formed after the
-            // gate was judging again: H samples to refill the history (no prediction, so no
-            // judgement, before), WARM_UP to warm the gate, H for the pair. Otherwise a
-            // return of the jump in that time is learned from unjudged.
-            let horizon = self.learner.model().max_horizon();
-            self.learning_suspended = 2 * horizon + crate::gate::WARM_UP;
-        }
-        if self.settings.adaptive {
-            self.learner.set_adapting(self.learning_suspended == 0);
-        }
-        self.learning_suspended = self.learning_suspended.saturating_sub(1);
-        self.previous_measurement[..r].copy_from_slice(measurement);
-        self.measurement_seen = true;
-        self.diagnostics.flags.stale_input = stale;
-        let observation = if stale {
-            self.learner.observe_stale(measurement)
-        } else {
-            self.learner.observe(measurement)
-        }
-        .ok();
-        let mut mismatch = [0.0; MAX_CHANNELS];
-        if let Some(observation) = observation {
-            for (i, prediction) in observation.prediction[..r].iter().enumerate() {
-                if let Some(prediction) = prediction {
-                    // An overflowing mismatch (only after a re-centring) is no correction.
-                    mismatch[i] = measurement[i] - prediction;
-                    if !mismatch[i].is_finite() {
-                        mismatch[i] = 0.0;
-                    }
-                    self.diagnostics.model_output[i] = *prediction;
-                }
-            }
-            if let Some(update) = observation.update {
-                self.diagnostics.flags.adapted = update.updated[..r].iter().any(|&u| u);
-                for i in 0..r {
-                    self.diagnostics.learning_rate[i] = update.step[i];
-                    self.diagnostics.regressor_norm_sq[i] = update.regressor_norm_sq[i];
-                }
-                self.diagnostics.flags.learning_rate_bound_violated = !update.all_within_bound();
-            }
-        }
+        };
+        let mismatch = self.observe(measurement, stale);
         if !reference.iter().all(|v| v.is_finite()) {
             self.diagnostics.flags.non_finite_input = true;
             self.hold(true, command);
@@ -483,31 +539,7 @@ impl Controller for UModelController {
             target[i] = x / output_scale[i];
         }
 
-        let solved = self
-            .load_polynomial()
-            .and_then(|()| self.invert(&target, &warm_start));
-        match solved {
-            Ok((u_scaled, report, exhausted)) => {
-                let input_scale = self.learner.model().input_scale();
-                for (i, out) in self.candidate.iter_mut().enumerate() {
-                    *out = u_scaled[i] * input_scale[i];
-                }
-                self.diagnostics.solver_iterations = report.iterations;
-                self.diagnostics.solver_residual = report.residual_norm;
-                self.diagnostics.flags.inverse_budget_exhausted = exhausted;
-            }
-            Err(_) => {
-                self.candidate.copy_from_slice(&self.last_command);
-                self.diagnostics.flags.inverse_fallback = true;
-            }
-        }
-        let clipped = self
-            .limits
-            .apply(&self.candidate, &self.last_command, command);
-        self.diagnostics.flags.saturated = clipped;
-        self.last_command.copy_from_slice(command);
-        // The applied command completes Φ_k; it is finite and inside the limits.
-        let _committed = self.learner.commit(command);
+        self.solve_into(&target, &warm_start, command);
         Ok(())
     }
 

@@ -256,29 +256,25 @@ impl EventSpec {
                 ),
             );
         }
+        match self {
+            Self::ThrusterEfficiency { .. } | Self::ThrusterStuck { .. } => {
+                self.validate_thruster_fault(plant.thrusters())
+            }
+            Self::SensorDropout { .. } | Self::SensorBias { .. } | Self::SensorNoise { .. } => {
+                self.validate_sensor_event(plant.tracked())
+            }
+            Self::Current { .. }
+            | Self::Force { .. }
+            | Self::Payload { .. }
+            | Self::SwaySpeed { .. } => self.validate_plant_event(plant),
+        }
+    }
+
+    /// [`EventSpec::validate`] of a current, force, payload or sway-speed change: the plant
+    /// takes that kind of event, and its values are finite (a speed ≥ 0, one force entry
+    /// per DOF the plant takes).
+    fn validate_plant_event(&self, plant: &PlantSpec) -> Result<(), FieldError> {
         let rov = plant.is_underwater();
-        let thrusters = plant.thrusters();
-        let tracked = plant.tracked();
-        let finite = |field: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                refuse(field, format!("{} is not finite", short(v)))
-            }
-        };
-        let thruster_index = |thruster: usize| {
-            if thruster < thrusters {
-                Ok(())
-            } else {
-                refuse(
-                    "thruster",
-                    format!(
-                        "{thruster}: this plant has {thrusters} thrusters a fault can name \
-                         (0..{thrusters})"
-                    ),
-                )
-            }
-        };
         match self {
             Self::Current {
                 speed_mps,
@@ -297,7 +293,7 @@ impl EventSpec {
                         format!("{} must be finite and ≥ 0", short(*speed_mps)),
                     );
                 }
-                finite("direction_rad", *direction_rad)?;
+                finite("direction_rad", *direction_rad)
             }
             Self::Force { force, .. } => {
                 let Some(expected) = plant.force_dim() else {
@@ -312,9 +308,10 @@ impl EventSpec {
                         format!("{} entries given, {expected} needed", force.len()),
                     );
                 }
-                for (i, f) in force.iter().enumerate() {
-                    finite(&format!("force[{i}]"), *f)?;
-                }
+                force
+                    .iter()
+                    .enumerate()
+                    .try_for_each(|(i, f)| finite(&format!("force[{i}]"), *f))
             }
             Self::Payload {
                 mass_kg,
@@ -328,8 +325,36 @@ impl EventSpec {
                     );
                 }
                 finite("mass_kg", *mass_kg)?;
-                finite("buoyancy_n", *buoyancy_n)?;
+                finite("buoyancy_n", *buoyancy_n)
             }
+            Self::SwaySpeed { sway_speed_mps, .. } => {
+                if !matches!(plant, PlantSpec::UsvPaper(_)) {
+                    return refuse("kind", "sway-speed changes apply to the paper's USV only");
+                }
+                finite("sway_speed_mps", *sway_speed_mps)
+            }
+            // Not a change of the plant: checked by the other two.
+            _ => Ok(()),
+        }
+    }
+
+    /// [`EventSpec::validate`] of a thruster fault on a plant with `thrusters` thrusters:
+    /// the index names one of them, the efficiency lies in [0, 1], a stuck force is finite.
+    fn validate_thruster_fault(&self, thrusters: usize) -> Result<(), FieldError> {
+        let thruster_index = |thruster: usize| {
+            if thruster < thrusters {
+                Ok(())
+            } else {
+                refuse(
+                    "thruster",
+                    format!(
+                        "{thruster}: this plant has {thrusters} thrusters a fault can name \
+                         (0..{thrusters})"
+                    ),
+                )
+            }
+        };
+        match self {
             Self::ThrusterEfficiency {
                 thruster,
                 efficiency,
@@ -342,13 +367,23 @@ impl EventSpec {
                         format!("{} must be in [0, 1]", short(*efficiency)),
                     );
                 }
+                Ok(())
             }
             Self::ThrusterStuck {
                 thruster, force_n, ..
             } => {
                 thruster_index(*thruster)?;
-                finite("force_n", *force_n)?;
+                finite("force_n", *force_n)
             }
+            // Not a thruster fault: checked by the other two.
+            _ => Ok(()),
+        }
+    }
+
+    /// [`EventSpec::validate`] of a sensor event on a plant with `tracked` tracked outputs:
+    /// a positive dropout, a bias on a tracked channel, one noise level ≥ 0 per channel.
+    fn validate_sensor_event(&self, tracked: usize) -> Result<(), FieldError> {
+        match self {
             Self::SensorDropout { duration_s, .. } => {
                 if !positive(*duration_s) {
                     return refuse(
@@ -356,6 +391,7 @@ impl EventSpec {
                         format!("{} must be finite and positive", short(*duration_s)),
                     );
                 }
+                Ok(())
             }
             Self::SensorBias { channel, bias, .. } => {
                 if *channel >= tracked {
@@ -364,7 +400,7 @@ impl EventSpec {
                         format!("{channel}: the plant tracks channels 0..{tracked}"),
                     );
                 }
-                finite("bias", *bias)?;
+                finite("bias", *bias)
             }
             Self::SensorNoise { std_dev, .. } => {
                 if std_dev.len() != tracked {
@@ -379,14 +415,19 @@ impl EventSpec {
                 if let Some(s) = std_dev.iter().find(|s| !non_negative(**s)) {
                     return refuse("std_dev", format!("{} must be finite and ≥ 0", short(*s)));
                 }
+                Ok(())
             }
-            Self::SwaySpeed { sway_speed_mps, .. } => {
-                if !matches!(plant, PlantSpec::UsvPaper(_)) {
-                    return refuse("kind", "sway-speed changes apply to the paper's USV only");
-                }
-                finite("sway_speed_mps", *sway_speed_mps)?;
-            }
+            // Not a sensor event: checked by the other two.
+            _ => Ok(()),
         }
+    }
+}
+
+/// `Ok` for a finite `value`, else the refusal of `field`.
+fn finite(field: &str, value: f64) -> Result<(), FieldError> {
+    if value.is_finite() {
         Ok(())
+    } else {
+        refuse(field, format!("{} is not finite", short(value)))
     }
 }
