@@ -12,7 +12,7 @@
 //! with C_RB, C_A from [`coriolis_force`](crate::coriolis_force), D from [`Damping`], g from
 //! [`Restoring`], thruster forces f (N), per-thruster gains g (parameter uncertainty) and
 //! efficiencies e (faults); a stuck thruster's force is its held one
-//! ([`ThrusterFaults`](crate::ThrusterFaults)).
+//! ([`ThrusterFaults`]).
 //!
 //! # Attitude as a quaternion
 //! The state integrates attitude as a unit quaternion q instead of Euler angles:

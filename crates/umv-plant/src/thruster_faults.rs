@@ -60,7 +60,8 @@ impl<const M: usize> ThrusterFaults<M> {
     /// Sets every thruster's efficiency e_j ∈ [0, 1]. On error nothing changes.
     ///
     /// # Errors
-    /// As [`check_efficiency`], for the first entry that fails it.
+    /// [`PlantError::NonFinite`] for a NaN or infinite entry, [`PlantError::OutOfRange`]
+    /// with the first entry outside [0, 1].
     pub fn set_efficiency(&mut self, efficiency: &SVector<f64, M>) -> Result<(), PlantError> {
         efficiency.iter().try_for_each(|&e| check_efficiency(e))?;
         self.efficiency = *efficiency;

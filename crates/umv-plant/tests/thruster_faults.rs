@@ -100,6 +100,7 @@ fn the_paper_usvs_stuck_thruster_delivers_its_limited_command() {
     let mut faulty = UsvPaper::new(params).expect("valid");
     faulty.set_thruster_efficiency(0.4).expect("valid");
     faulty.set_thruster_stuck(Some(3.5)).expect("valid");
+    assert_eq!(faulty.thruster_faults().stuck(), &[Some(3.5)]);
     assert_eq!(
         surge_after(&mut faulty, -1.0).to_bits(),
         reference.to_bits()
