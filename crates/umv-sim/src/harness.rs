@@ -1,6 +1,7 @@
 //! The closed loop: at each sample, events, measurement (noise and sensor faults),
 //! controller, plant step, observers. The harness owns time; nothing else does.
 
+use umv_control::Controller;
 use umv_plant::{RovUncertainty, SensorNoise, SensorNoiseSettings};
 use umv_scenario::{ControllerSpec, EventSpec, PlantSpec, Scenario};
 
@@ -202,22 +203,7 @@ pub fn run_loop(
     let samples = scenario.samples();
     let tracked = scenario.tracked();
     let measured = vehicle.measured();
-    if controller.command_dim() != vehicle.command_count()
-        || controller.reference_dim() != vehicle.tracked()
-    {
-        return Err(SimError::Invalid {
-            what: format!("controller `{}`", controller.name()),
-            reason: format!(
-                "it tracks {} outputs with {} commands; the vehicle, commanded through \
-                 \"{}\", has {} and {}",
-                controller.reference_dim(),
-                controller.command_dim(),
-                vehicle.commands().name(),
-                vehicle.tracked(),
-                vehicle.command_count()
-            ),
-        });
-    }
+    check_dimensions(&vehicle, &*controller)?;
     let heading = vehicle.heading_channel();
     let mut heading_branch = 0.0;
     let reference = Reference::new(&scenario.reference);
@@ -271,16 +257,47 @@ pub fn run_loop(
             actuator_saturated: *stepped.as_ref().unwrap_or(&false),
         });
         if let Err(err) = stepped {
-            failure = Some(format!(
-                "at t = {t:.2} s: {err} (command [{}])",
-                u.iter()
-                    .map(|c| format!("{c:.3e}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
+            failure = Some(failure_at(t, &err, &u));
             break;
         }
     }
     observer.observe_end(failure.as_deref());
     Ok(())
+}
+
+/// `Ok` if `controller` tracks the vehicle's outputs with its commands.
+///
+/// # Errors
+///
+/// [`SimError::Invalid`] naming the controller, with both sides' dimensions.
+fn check_dimensions(vehicle: &Vehicle, controller: &dyn Controller) -> Result<(), SimError> {
+    if controller.command_dim() == vehicle.command_count()
+        && controller.reference_dim() == vehicle.tracked()
+    {
+        return Ok(());
+    }
+    Err(SimError::Invalid {
+        what: format!("controller `{}`", controller.name()),
+        reason: format!(
+            "it tracks {} outputs with {} commands; the vehicle, commanded through \
+             \"{}\", has {} and {}",
+            controller.reference_dim(),
+            controller.command_dim(),
+            vehicle.commands().name(),
+            vehicle.tracked(),
+            vehicle.command_count()
+        ),
+    })
+}
+
+/// What a run that failed at `t` records: the plant's error and the command it refused.
+fn failure_at(t: f64, err: &SimError, command: &[f64]) -> String {
+    format!(
+        "at t = {t:.2} s: {err} (command [{}])",
+        command
+            .iter()
+            .map(|c| format!("{c:.3e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
 }
