@@ -424,6 +424,14 @@ impl<const M: usize> Allocator<M> {
         let lower = self.lower_n * scale;
         let upper = self.upper_n * scale;
         let mut f = self.pseudo_inverse * b;
+        if self.efficiency.iter().any(|e| *e != 1.0) {
+            // A faulted set's P comes from the eigen-decomposition of its Gram matrix, which
+            // is accurate to about cond(A_s)²·ε: with dead thrusters A_s can be ill-conditioned
+            // enough that τ − A_s P τ is far above rounding (10⁻⁷ N seen). One step of
+            // iterative refinement brings it there. (The healthy P is the closed formula,
+            // kept bit for bit.)
+            f += self.pseudo_inverse * (b - self.effective * f);
+        }
         // From here on in the metric of D: rows D A_s (`selected`) and D b.
         let b = &b.component_mul(&self.dof_weights);
         let mut held = [None; M];
