@@ -10,9 +10,9 @@
 //! f̃_j = s_j   if thruster j is stuck,   f_j   otherwise          (ThrusterFaults::held)
 //! ```
 //!
-//! and each plant says how the efficiency scales it: the ROV makes τ = T diag(g ∘ e) f̃
-//! (Eq. 63 with the gains g of its parameter uncertainty), the paper USV delivers e c for a
-//! working thruster and its (limited) stuck command s for a stuck one.
+//! and the efficiency scales it on every plant (a stuck thruster holds its input, a weak one
+//! delivers part of any input): the ROV makes τ = T diag(g ∘ e) f̃ (Eq. 63 with the gains g
+//! of its parameter uncertainty), the paper USV delivers e · clip(f̃).
 //!
 //! What the allocator is told of the faults (so that the other thrusters make up for them)
 //! is separate: [`Allocator::set_thruster_efficiency`](crate::Allocator::set_thruster_efficiency).

@@ -327,15 +327,13 @@ impl UsvPaper {
         &self.faults
     }
 
-    /// The thruster command c the plant acts on for the commanded `c`: limited once, then
-    /// scaled by the efficiency of a weak thruster; a stuck thruster's limited stuck command,
-    /// whatever its efficiency.
+    /// The thruster command c the plant acts on for the commanded `c`: the command (a stuck
+    /// thruster's stuck command instead) limited once, then scaled by the efficiency, as on
+    /// the ROV (a stuck thruster holds its input; a weak one delivers part of any input).
     fn delivered_command(&self, command: f64) -> f64 {
         let limit = self.params.thruster_command_limit;
-        match self.faults.stuck()[0] {
-            Some(stuck) => clip(stuck, limit),
-            None => self.faults.efficiency()[0] * clip(command, limit),
-        }
+        let input = self.faults.stuck()[0].unwrap_or(command);
+        self.faults.efficiency()[0] * clip(input, limit)
     }
 
     /// The yaw rate r (rad/s) of a state.

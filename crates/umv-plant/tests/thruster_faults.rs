@@ -79,8 +79,9 @@ fn a_stuck_thruster_refuses_a_bad_index_or_force_and_keeps_its_faults() {
     );
 }
 
-/// The paper USV's stuck thruster delivers its (limited) stuck command whatever it is
-/// commanded and whatever its efficiency: the same surge as a healthy one commanded it.
+/// The paper USV's stuck thruster delivers its limited stuck command whatever it is
+/// commanded, scaled by its efficiency as on the ROV: stuck at 3.5 (limited to 2) with
+/// efficiency 0.4, the same surge as a healthy one commanded 0.4 · 2 = 0.8.
 #[test]
 fn the_paper_usvs_stuck_thruster_delivers_its_limited_command() {
     let params = UsvPaperParams {
@@ -96,7 +97,7 @@ fn the_paper_usvs_stuck_thruster_delivers_its_limited_command() {
         y[1]
     };
     let mut healthy = UsvPaper::new(params).expect("valid");
-    let reference = surge_after(&mut healthy, 2.0);
+    let reference = surge_after(&mut healthy, 0.8);
     let mut faulty = UsvPaper::new(params).expect("valid");
     faulty.set_thruster_efficiency(0.4).expect("valid");
     faulty.set_thruster_stuck(Some(3.5)).expect("valid");
