@@ -18,7 +18,7 @@ use alloc::vec::Vec;
 use faer::Mat;
 use faer::prelude::SolveLstsq;
 
-use crate::batch::log_length;
+use crate::batch::{log_length, rms_against_log, scored_end};
 use crate::{IdentError, UModel};
 
 /// Smallest accepted ratio |R_qq| / |R_11| of the pivoted QR factor of the regressor
@@ -170,9 +170,36 @@ pub fn fit_arx(orders: &ArxOrders, inputs: &[f64], outputs: &[f64]) -> Result<Ar
 }
 
 impl ArxFit {
-    /// The root-mean-square error per output of the predictions ŷ_{k+H_ρ,ρ} against the
-    /// logged y_{k+H_ρ,ρ}, over k = `start`, …, T − 1 − max H, as
-    /// [`crate::prediction_rms`] for a U-model.
+    /// The predictions ŷ_{k+H_ρ,ρ} of the logged y_{k+H_ρ,ρ} for k = `start`, …,
+    /// T − 1 − max H, row-major, as [`crate::predictions`] for a U-model.
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::predictions`].
+    pub fn predictions(
+        &self,
+        inputs: &[f64],
+        outputs: &[f64],
+        start: usize,
+    ) -> Result<Vec<f64>, IdentError> {
+        let orders = &self.orders;
+        let (r, q) = (orders.outputs, orders.regressor_len());
+        let length = log_length(orders.inputs, r, inputs, outputs)?;
+        let end = scored_end(length, orders.max_horizon(), start, q)?;
+        let mut phi = vec![0.0; q];
+        let mut predicted = Vec::with_capacity((end - start) * r);
+        for k in start..end {
+            orders.write_regressor(inputs, outputs, k, &mut phi);
+            predicted.extend(
+                (self.coefficients.chunks_exact(q))
+                    .map(|theta| theta.iter().zip(&phi).map(|(a, b)| a * b).sum::<f64>()),
+            );
+        }
+        Ok(predicted)
+    }
+
+    /// The root-mean-square error per output of the [`predictions`](Self::predictions)
+    /// against the logged y_{k+H_ρ,ρ}, as [`crate::prediction_rms`] for a U-model.
     ///
     /// # Errors
     ///
@@ -183,29 +210,14 @@ impl ArxFit {
         outputs: &[f64],
         start: usize,
     ) -> Result<Vec<f64>, IdentError> {
+        let predicted = self.predictions(inputs, outputs, start)?;
         let orders = &self.orders;
-        let (r, q) = (orders.outputs, orders.regressor_len());
-        let length = log_length(orders.inputs, r, inputs, outputs)?;
-        let end = length.saturating_sub(orders.max_horizon());
-        if end <= start {
-            return Err(IdentError::Batch {
-                reason: "no prediction to score: the scored part is not longer than the horizon",
-                samples: end.saturating_sub(start),
-                parameters: q,
-            });
-        }
-        let mut phi = vec![0.0; q];
-        let mut squares = vec![0.0; r];
-        for k in start..end {
-            orders.write_regressor(inputs, outputs, k, &mut phi);
-            let rows = self.coefficients.chunks_exact(q);
-            for (row, (theta, square)) in rows.zip(squares.iter_mut()).enumerate() {
-                let predicted: f64 = theta.iter().zip(&phi).map(|(a, b)| a * b).sum();
-                let later = k + orders.horizons[row];
-                *square += (outputs[later * r + row] - predicted).powi(2);
-            }
-        }
-        let scored = (end - start) as f64;
-        Ok(squares.iter().map(|s| (s / scored).sqrt()).collect())
+        Ok(rms_against_log(
+            &predicted,
+            outputs,
+            |row| orders.horizons[row],
+            orders.outputs,
+            start,
+        ))
     }
 }

@@ -152,20 +152,20 @@ pub(crate) fn log_length(
     Ok(length)
 }
 
-/// The root-mean-square error, per output and in the output's units, of `model`'s
-/// predictions ŷ_{k+H_ρ,ρ} = s_ρ θ_ρ Φ_{k,ρ} (Eq. 12 at the horizon) against the logged
-/// y_{k+H_ρ,ρ}, over k = `start`, …, T − 1 − max H (the same pairs for every row).
+/// `model`'s predictions ŷ_{k+H_ρ,ρ} = s_ρ θ_ρ Φ_{k,ρ} (Eq. 12 at the horizon) of the logged
+/// y_{k+H_ρ,ρ}, in the output's units, for k = `start`, …, T − 1 − max H (the same samples
+/// for every row): row-major, entry `(k − start) · r + ρ`.
 ///
 /// The log is replayed from its first row, so the free response of sample `start` sees the
-/// measurements before it, as online; only the pairs from `start` on are scored. With
-/// `start` at the end of the part a model was fitted on, this is its error on data it has
-/// not seen.
+/// measurements before it, as online; only the pairs from `start` on are predicted. With
+/// `start` at the end of the part a model was fitted on, these are its predictions of data
+/// it has not seen.
 ///
 /// # Errors
 ///
 /// As [`fit_batch`] for the log's shape and values, and [`IdentError::Batch`] when no pair
 /// is left from `start` on.
-pub fn prediction_rms(
+pub fn predictions(
     model: &UModel,
     inputs: &[f64],
     outputs: &[f64],
@@ -173,17 +173,10 @@ pub fn prediction_rms(
 ) -> Result<Vec<f64>, IdentError> {
     let (r, n) = (model.outputs(), model.inputs());
     let length = log_length(n, r, inputs, outputs)?;
-    let end = length.saturating_sub(model.max_horizon());
-    if end <= start {
-        return Err(IdentError::Batch {
-            reason: "no prediction to score: the scored part is not longer than the horizon",
-            samples: end.saturating_sub(start),
-            parameters: model.row_len(),
-        });
-    }
+    let end = scored_end(length, model.max_horizon(), start, model.row_len())?;
     let mut history = model.new_history();
     let mut phi = model.new_regressor();
-    let mut squares = vec![0.0; r];
+    let mut predicted = Vec::with_capacity((end - start) * r);
     for k in 0..end {
         history.push(&outputs[k * r..(k + 1) * r]);
         if k < start {
@@ -191,12 +184,74 @@ pub fn prediction_rms(
         }
         model.write_free_regressor(&history, &mut phi)?;
         model.write_input_regressor(&inputs[k * n..(k + 1) * n], &mut phi)?;
-        for (row, square) in squares.iter_mut().enumerate() {
-            let predicted = model.predict_row_scaled(row, &phi) * model.output_scale()[row];
-            let later = k + model.horizon(row);
-            *square += (outputs[later * r + row] - predicted).powi(2);
+        predicted.extend(
+            (0..r).map(|row| model.predict_row_scaled(row, &phi) * model.output_scale()[row]),
+        );
+    }
+    Ok(predicted)
+}
+
+/// The end (exclusive) of the predicted samples k of a log of `length` rows from `start`:
+/// T − max H.
+///
+/// # Errors
+///
+/// [`IdentError::Batch`] when no pair is left from `start` on.
+pub(crate) fn scored_end(
+    length: usize,
+    max_horizon: usize,
+    start: usize,
+    parameters: usize,
+) -> Result<usize, IdentError> {
+    let end = length.saturating_sub(max_horizon);
+    if end <= start {
+        return Err(IdentError::Batch {
+            reason: "no prediction to score: the scored part is not longer than the horizon",
+            samples: end.saturating_sub(start),
+            parameters,
+        });
+    }
+    Ok(end)
+}
+
+/// The root-mean-square error per output, in the output's units, of `predicted` (as
+/// [`predictions`] gives them, from sample `start`) against the logged y_{k+H_ρ,ρ}.
+pub(crate) fn rms_against_log(
+    predicted: &[f64],
+    outputs: &[f64],
+    horizons: impl Fn(usize) -> usize,
+    r: usize,
+    start: usize,
+) -> Vec<f64> {
+    let mut squares = vec![0.0; r];
+    for (i, sample) in predicted.chunks_exact(r).enumerate() {
+        let k = start + i;
+        for (row, (square, y_hat)) in squares.iter_mut().zip(sample).enumerate() {
+            *square += (outputs[(k + horizons(row)) * r + row] - y_hat).powi(2);
         }
     }
-    let scored = (end - start) as f64;
-    Ok(squares.iter().map(|s| (s / scored).sqrt()).collect())
+    let scored = (predicted.len() / r.max(1)) as f64;
+    squares.iter().map(|s| (s / scored).sqrt()).collect()
+}
+
+/// The root-mean-square error, per output and in the output's units, of `model`'s
+/// [`predictions`] from sample `start` against the logged y_{k+H_ρ,ρ}.
+///
+/// # Errors
+///
+/// As [`predictions`].
+pub fn prediction_rms(
+    model: &UModel,
+    inputs: &[f64],
+    outputs: &[f64],
+    start: usize,
+) -> Result<Vec<f64>, IdentError> {
+    let predicted = predictions(model, inputs, outputs, start)?;
+    Ok(rms_against_log(
+        &predicted,
+        outputs,
+        |row| model.horizon(row),
+        model.outputs(),
+        start,
+    ))
 }

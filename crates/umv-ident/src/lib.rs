@@ -82,7 +82,7 @@ mod rbf;
 #[cfg(feature = "std")]
 pub use arx::{ARX_MIN_PIVOT_RATIO, ArxFit, ArxOrders, fit_arx};
 #[cfg(feature = "std")]
-pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch, prediction_rms};
+pub use batch::{BatchFit, MIN_INVERSE_CONDITION, fit_batch, prediction_rms, predictions};
 pub use config::{
     FreeResponse, Horizon, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, MAX_HORIZON, MAX_LAGS,
     MAX_MAGNITUDE, MAX_NEURONS, MIN_SCALE, RbfConfig, UModelConfig,
