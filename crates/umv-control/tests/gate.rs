@@ -157,6 +157,30 @@ fn scattered_rejections_recentre_the_gate_too() {
     }
 }
 
+/// The gate's shortcut (a probe within threshold · floor of both ring extremes passes)
+/// needs both extremes: a probe next to one lone extreme but far from the median is judged
+/// by the median and MAD. Here the ring is one value at ∓10 and nine at 0: the median and
+/// the MAD are 0, so the scale is the floor and a probe at ∓10.3 (0.3 from the lone extreme)
+/// lies 10.3 from the centre, beyond 6 · 0.1.
+#[test]
+fn a_probe_near_one_lone_extreme_is_judged_by_the_median() {
+    let settings = GateSettings::default();
+    for side in [-1.0, 1.0] {
+        let mut history = vec![10.0 * side];
+        history.extend([0.0; 9]);
+        let mut gate = gate();
+        assert!(
+            feed(&mut gate, &history)
+                .iter()
+                .all(|v| *v == Verdict::Accepted)
+        );
+        let probe = 10.3 * side;
+        let (centre, half_width) = direct_bound(&history, &settings);
+        assert!((probe - centre).abs() > half_width);
+        assert_eq!(gate.judge(&[Some(probe)]), Verdict::Rejected, "probe {probe}");
+    }
+}
+
 #[test]
 fn warm_up_disabled_gate_non_finite_and_missing_channels() {
     let mut fresh = gate();
@@ -244,6 +268,18 @@ fn gate_settings_are_validated() {
         assert!(InnovationGate::new(settings, 1).is_err(), "{settings:?}");
     }
     assert!(InnovationGate::new(base, 7).is_err());
+    let custom = GateSettings {
+        threshold: 4.0,
+        floor: 0.25,
+        window: 16,
+        recentre_after: 9,
+        ..base
+    };
+    assert!(custom.validate().is_ok());
+    assert_eq!(
+        InnovationGate::new(custom, 2).expect("valid").settings(),
+        &custom
+    );
     let parsed: GateSettings = serde_json::from_str(r#"{"floor": 0.5}"#).expect("defaults");
     assert_eq!(parsed, GateSettings { floor: 0.5, ..base });
     assert!(serde_json::from_str::<GateSettings>(r#"{"flor": 0.5}"#).is_err());
@@ -315,6 +351,28 @@ proptest! {
         prop_assert_eq!(spiked.gate().rejected(), 1);
         let dropout = closed_loop(&mut umodel(adaptive), at, f64::NAN);
         prop_assert_eq!(harmed, dropout);
+    }
+
+    /// A sample the U-model cannot use (a NaN, or a spike the gate rejects) holds the last
+    /// command: it is written into the caller's buffer whatever that held before, frozen or
+    /// adapting.
+    #[test]
+    fn an_unusable_sample_writes_the_held_command(
+        at in 60usize..250,
+        corrupt in prop_oneof![Just(f64::NAN), Just(1e6), Just(-1e300)],
+        adaptive in any::<bool>(),
+    ) {
+        let mut controller = umodel(adaptive);
+        let (mut y, mut u) = (0.0, [0.0]);
+        for k in 0..at {
+            controller.step(&[1.0], &[y], &mut u).expect("one channel");
+            y = 0.9 * y + 0.1 * u[0];
+            prop_assert!(u[0].is_finite(), "sample {}", k);
+        }
+        let held = u[0];
+        let mut buffer = [f64::NAN];
+        controller.step(&[1.0], &[corrupt], &mut buffer).expect("one channel");
+        prop_assert_eq!(buffer[0].to_bits(), held.to_bits());
     }
 
     /// A spike on a PID channel leaves its integrator and derivative filter untouched: the

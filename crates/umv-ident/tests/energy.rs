@@ -136,19 +136,27 @@ proptest! {
         })?;
     }
 
-    /// Eqs. 40 and 42: for 0 < μ_k ≤ η_k the step and summed inequalities hold, and the step
-    /// gap equals μ(e_a + d)²(μ/η − 1) exactly.
+    /// Eqs. 40 and 42: for 0 < μ_k ≤ η_k the step and summed inequalities hold, the step
+    /// gap equals μ(e_a + d)²(μ/η − 1) exactly, and the summed gap is the sum of the step
+    /// gaps (the θ̃ energies telescope).
     #[test]
     fn robustness_bound_below_eta(
         (mut case, fractions) in (any::<u64>(), 1usize..=200).prop_flat_map(|(seed, length)| {
             (case(seed, length, 1.0), prop::collection::vec(1e-3f64..=1.0, length))
         }),
     ) {
+        let rows = case.model.outputs();
+        // Per row: Σ of the exact step gaps, and Σ of the step sides' magnitudes (the
+        // scale of the summed rounding).
+        let mut summed_gap = vec![0.0; rows];
+        let mut summed_scale = vec![0.0; rows];
         let monitor = run(&mut case, |k| fractions[k], |terms| {
-            for term in terms {
+            for (row, term) in terms.iter().enumerate() {
                 let (lhs, rhs) = term.robustness_sides();
                 let exact = term.step * (term.a_priori + term.disturbance).powi(2)
                     * (term.step / term.eta - 1.0);
+                summed_gap[row] += exact;
+                summed_scale[row] += lhs.abs().max(rhs.abs());
                 prop_assert!(lhs <= rhs + IDENTITY_TOLERANCE * rhs.abs().max(1e-12),
                     "Eq. 40 violated: {lhs} > {rhs}");
                 prop_assert!((lhs - rhs - exact).abs() <= IDENTITY_TOLERANCE * lhs.abs().max(rhs.abs()).max(1e-12),
@@ -156,9 +164,13 @@ proptest! {
             }
             Ok(())
         })?;
-        for row in 0..case.model.outputs() {
+        for row in 0..rows {
             let (lhs, rhs) = monitor.summed_sides(row);
             prop_assert!(lhs <= rhs * (1.0 + IDENTITY_TOLERANCE), "Eq. 42 violated: {lhs} > {rhs}");
+            prop_assert!(
+                (lhs - rhs - summed_gap[row]).abs() <= IDENTITY_TOLERANCE * summed_scale[row].max(1e-12),
+                "Eq. 42 gap {} differs from the summed step gaps {}", lhs - rhs, summed_gap[row]
+            );
         }
     }
 

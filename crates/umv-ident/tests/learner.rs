@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use umv_ident::{
     Adaptation, FreeResponse, LearningRate, Nlms, OnlineLearner, RobustAdaptation, UModel,
-    UModelConfig,
+    MAX_DIM, UModelConfig, UpdateReport,
 };
 
 use crate::support::{
@@ -307,4 +307,34 @@ proptest! {
             prop_assert!(distance <= 10.0 * size * (1.0 + 1e-12), "{distance} > 10 × {size}");
         }
     }
+}
+
+/// The Eq. 58 flags of an update report, by their definition: a row is within the bound
+/// when 0 < μ‖Φ‖² < 2, and the report is when every active row is (an inactive row, whose
+/// fields are zero, does not count).
+#[test]
+fn the_bound_flags_follow_their_definition() {
+    let mut report = UpdateReport {
+        rows: 2,
+        prediction: [0.0; MAX_DIM],
+        error: [0.0; MAX_DIM],
+        step: [0.0; MAX_DIM],
+        regressor_norm_sq: [0.0; MAX_DIM],
+        active: [false; MAX_DIM],
+        updated: [false; MAX_DIM],
+    };
+    // Row 0 active with μ‖Φ‖² = 0.5 · 3 = 1.5; row 1 inactive (all zero).
+    report.active[0] = true;
+    report.step[0] = 0.5;
+    report.regressor_norm_sq[0] = 3.0;
+    assert!(report.within_bound(0));
+    assert!(!report.within_bound(1));
+    assert!(report.all_within_bound());
+    // Row 1 active too, with μ‖Φ‖² = 2 (the bound itself, outside the open interval).
+    report.active[1] = true;
+    report.step[1] = 1.0;
+    report.regressor_norm_sq[1] = 2.0;
+    assert!(!report.all_within_bound());
+    report.step[1] = 0.9;
+    assert!(report.all_within_bound());
 }

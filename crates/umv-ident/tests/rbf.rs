@@ -18,13 +18,14 @@ fn direct(config: &RbfConfig, z: f64) -> Vec<f64> {
 /// Largest subnormal spacing, 2⁻¹⁰⁷⁴.
 const SUBNORMAL_ULP: f64 = f64::from_bits(1);
 
-/// Checks the network's activations at `z` against [`direct`]. The allowed error is
-/// relative, for the rounding of both formulas: that of the exponent x = (z − c)²/β² (about
-/// ε x), that of the difference z − c (about ε (|z| + |c|)·2√x/β), and a few ulp for each of
-/// the k steps from the centre nearest z; plus, once the activations are subnormal, a few
-/// subnormal ulp per step.
+/// Checks the network's neuron count K and its activations at `z` against [`direct`]. The
+/// allowed error is relative, for the rounding of both formulas: that of the exponent
+/// x = (z − c)²/β² (about ε x), that of the difference z − c (about ε (|z| + |c|)·2√x/β),
+/// and a few ulp for each of the k steps from the centre nearest z; plus, once the
+/// activations are subnormal, a few subnormal ulp per step.
 fn check(config: &RbfConfig, z: f64) -> Result<(), TestCaseError> {
     let rbf = Rbf::new(config);
+    prop_assert_eq!(rbf.neurons(), config.centres.len(), "K is the number of centres");
     let mut fast = vec![f64::NAN; config.centres.len()];
     rbf.activations(z, &mut fast);
     let expected = direct(config, z);

@@ -260,6 +260,11 @@ mod tests {
         assert!(lu_solve(&stiff, &b, 1e-12).is_some());
         assert!(cholesky_solve(&stiff, &b, 1e-6).is_none());
         assert!(cholesky_solve(&stiff, &b, 1e-12).is_some());
+        // A smallest pivot of exactly the ratio times the largest is not below it: the
+        // pivots of diag(1, 10⁻⁶) are 1 and 10⁻⁶ exactly.
+        let boundary = SMatrix::<f64, 2, 2>::from_diagonal(&SVector::from([1.0, 1e-6]));
+        let x = cholesky_solve(&boundary, &SVector::from([1.0, 1.0]), 1e-6).expect("at the ratio");
+        assert!((x - SVector::from([1.0, 1e6])).amax() <= 1e-9);
         // NaN never passes.
         let nan = SMatrix::<f64, 3, 3>::repeat(f64::NAN);
         assert!(lu_solve(&nan, &b, 0.0).is_none());

@@ -7,6 +7,8 @@ use umv_inverse::{
     Vector,
 };
 
+use crate::siso::scalar_model;
+
 /// A model with configurable dimensions and values, for the cases `PolynomialModel`'s own
 /// validation rules out.
 struct Custom {
@@ -115,6 +117,34 @@ fn non_finite_model_value_or_jacobian_is_an_error() {
             what: "residual x − G(u)",
             ..
         })
+    ));
+}
+
+/// The polynomial model's own evaluation (no padding) reports a non-finite value or
+/// Jacobian at the warm start with the same errors as the generic path above, and does not
+/// mistake one for the other: G(u) = 10³⁰⁸ u² at u = 0.9 is 8.1·10³⁰⁷ (finite) while
+/// G′(u) = 2 · 10³⁰⁸ · 0.9 exceeds `f64::MAX`; G(u) = 10³⁰⁸ u at u = 2 overflows while
+/// G′(u) = 10³⁰⁸ is finite.
+#[test]
+fn a_polynomial_model_reports_a_non_finite_value_or_jacobian_at_the_warm_start() {
+    let steep = scalar_model(0.0, &[0.0, 1e308]);
+    assert!(matches!(
+        solve(&steep, &Vector::zeros(), &Vector::repeat(0.9), 1),
+        Err(InverseError::NonFiniteMatrix {
+            what: "model Jacobian J(u)",
+            row: 0,
+            col: 0,
+            value,
+        }) if value == f64::INFINITY
+    ));
+    let linear = scalar_model(0.0, &[1e308]);
+    assert!(matches!(
+        solve(&linear, &Vector::zeros(), &Vector::repeat(2.0), 1),
+        Err(InverseError::NonFiniteVector {
+            what: "model value G(u)",
+            index: 0,
+            value,
+        }) if value == f64::INFINITY
     ));
 }
 
