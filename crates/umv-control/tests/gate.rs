@@ -355,7 +355,8 @@ proptest! {
 
     /// A sample the U-model cannot use (a NaN, or a spike the gate rejects) holds the last
     /// command: it is written into the caller's buffer whatever that held before, frozen or
-    /// adapting.
+    /// adapting. (The plant of [`closed_loop`], whose disturbance keeps the measurements
+    /// from repeating exactly: a repeated one is stale and not judged.)
     #[test]
     fn an_unusable_sample_writes_the_held_command(
         at in 60usize..250,
@@ -366,12 +367,12 @@ proptest! {
         let (mut y, mut u) = (0.0, [0.0]);
         for k in 0..at {
             controller.step(&[1.0], &[y], &mut u).expect("one channel");
-            y = 0.9 * y + 0.1 * u[0];
-            prop_assert!(u[0].is_finite(), "sample {}", k);
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
         }
         let held = u[0];
         let mut buffer = [f64::NAN];
         controller.step(&[1.0], &[corrupt], &mut buffer).expect("one channel");
+        prop_assert_eq!(controller.gate().rejected(), u64::from(corrupt.is_finite()));
         prop_assert_eq!(buffer[0].to_bits(), held.to_bits());
     }
 

@@ -5,7 +5,9 @@
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use umv_control::{CommandLimits, Controller, ImcFilter, UModelController, UModelSettings};
+use umv_control::{
+    CommandLimits, ControlError, Controller, ImcFilter, UModelController, UModelSettings,
+};
 use umv_ident::{
     Adaptation, FreeResponse, LearningRate, LinearTerms, OnlineLearner, RobustAdaptation, UModel,
     UModelConfig,
@@ -340,11 +342,27 @@ fn bad_settings_fail_at_construction() {
     };
     assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
     assert!(settings.validate().is_err());
-    settings.filter = ImcFilter::FirstOrder {
-        time_constants_s: vec![0.1, f64::NAN],
-    };
-    assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
-    assert!(settings.validate().is_err());
+    // τ must be finite and ≥ 0 (a = exp(−h/τ) is then a pole in [0, 1)).
+    for tau in [f64::NAN, -1.0, -1e-300, f64::INFINITY, f64::NEG_INFINITY] {
+        settings.filter = ImcFilter::FirstOrder {
+            time_constants_s: vec![0.1, tau],
+        };
+        for result in [
+            UModelController::new(settings.clone(), H, limits.clone()).map(|_| ()),
+            settings.validate(),
+        ] {
+            assert!(
+                matches!(
+                    result,
+                    Err(ControlError::Invalid {
+                        name: "filter.time_constants_s",
+                        ..
+                    })
+                ),
+                "τ = {tau}: {result:?}"
+            );
+        }
+    }
     settings.filter = ImcFilter::Identity;
     settings.model.degree = 0;
     assert!(UModelController::new(settings.clone(), H, limits).is_err());

@@ -97,3 +97,38 @@ fn unreachable_target_stops_on_the_limit() {
     assert!(report.converged, "{report:?}");
     assert!((report.residual_norm - 3.0).abs() < 1e-9, "{report:?}");
 }
+
+/// The step tolerance is relative to `√(1 + ‖u‖²)`: for `G(u) = u`, target 10⁶ and warm
+/// start 10⁶ − 10⁻³, the Newton step 10⁻³ is below `10⁻⁸ · √(1 + 10¹²) ≈ 10⁻²`, so the solve
+/// stops there with [`StopReason::StepTolerance`] (the residual and gradient tests are off);
+/// with an absolute tolerance of 10⁻⁸ it would take the step and meet the target exactly.
+#[test]
+fn the_step_tolerance_is_relative_to_the_iterate() {
+    let model = crate::siso::scalar_model(0.0, &[1.0]);
+    let settings = SolverSettings {
+        step_tolerance: 1e-8,
+        residual_tolerance: 0.0,
+        gradient_tolerance: 0.0,
+        ..SolverSettings::default()
+    };
+    let solver = Solver::new(settings).expect("valid settings");
+    let limits = Limits::unbounded(1).expect("valid");
+    let target = umv_inverse::Vector::repeat(1e6);
+    let warm_start = umv_inverse::Vector::repeat(1e6 - 1e-3);
+    let (u, report) = solver
+        .solve(&model, &target, &warm_start, &limits)
+        .expect("finite problem");
+    assert_eq!(report.stop, StopReason::StepTolerance);
+    assert_eq!(u[0], warm_start[0]);
+    // The same step from the origin's neighbourhood is far above 10⁻⁸ · √(1 + u²).
+    let (u, report) = solver
+        .solve(
+            &model,
+            &umv_inverse::Vector::repeat(1e-3),
+            &umv_inverse::Vector::zeros(),
+            &limits,
+        )
+        .expect("finite problem");
+    assert_eq!(report.stop, StopReason::ResidualTolerance);
+    assert_eq!(u[0], 1e-3);
+}
