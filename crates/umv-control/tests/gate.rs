@@ -285,8 +285,9 @@ fn gate_settings_are_validated() {
     assert!(serde_json::from_str::<GateSettings>(r#"{"flor": 0.5}"#).is_err());
 }
 
-/// A one-output, one-input linear U-model controller (frozen or adapting).
-fn umodel(adaptive: bool) -> UModelController {
+/// A one-output, one-input linear U-model controller (frozen or adapting): the model
+/// y⁺ = 0.9 y + 0.1 u, commands in [−5, 5].
+pub(crate) fn umodel(adaptive: bool) -> UModelController {
     let config = UModelConfig {
         outputs: 1,
         inputs: 1,

@@ -371,3 +371,51 @@ fn bad_settings_fail_at_construction() {
     let wrong = CommandLimits::symmetric(3, 1.0).expect("valid");
     assert!(UModelController::new(settings, H, wrong).is_err());
 }
+
+/// The commands of the first-order plant y⁺ = 0.9 y + 0.1 u + 0.002 sin(k/10), from y = 0,
+/// under `controller` for the reference 0.5 then 1.
+fn first_order_loop(controller: &mut UModelController, samples: usize) -> Vec<f64> {
+    let (mut y, mut u) = (0.0, [0.0]);
+    (0..samples)
+        .map(|k| {
+            let reference = if k < samples / 3 { 0.5 } else { 1.0 };
+            controller
+                .step(&[reference], &[y], &mut u)
+                .expect("one channel");
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+            u[0]
+        })
+        .collect()
+}
+
+/// `reset` returns the controller to its state after construction: a run after a reset
+/// gives bit for bit the commands of a fresh controller, frozen or adapting.
+#[test]
+fn a_reset_controller_repeats_a_fresh_one() {
+    for adaptive in [false, true] {
+        let fresh = first_order_loop(&mut crate::gate::umodel(adaptive), 150);
+        let mut used = crate::gate::umodel(adaptive);
+        let first = first_order_loop(&mut used, 150);
+        used.reset();
+        assert_eq!(first_order_loop(&mut used, 150), fresh, "adaptive {adaptive}");
+        assert_eq!(first, fresh);
+    }
+}
+
+/// The inverse starts from the previous command (the paper's warm start): once the loop
+/// of a perfect frozen model (the plant is the model) has settled on a constant
+/// reference, the previous command already solves G(u) = x, so no solver step is taken.
+#[test]
+fn at_a_steady_state_the_warm_start_is_the_solution() {
+    let mut controller = crate::gate::umodel(false);
+    let (mut y, mut u) = (0.0, [0.0]);
+    for _ in 0..200 {
+        controller.step(&[1.0], &[y], &mut u).expect("one channel");
+        y = 0.9 * y + 0.1 * u[0];
+    }
+    // The steady state y = 1 needs u = 1.
+    assert!((u[0] - 1.0).abs() < 1e-12, "{}", u[0]);
+    controller.step(&[1.0], &[y], &mut u).expect("one channel");
+    let diagnostics = controller.diagnostics().expect("a U-model reports");
+    assert_eq!(diagnostics.solver_iterations, 0);
+}

@@ -114,6 +114,37 @@ proptest! {
 
 /// Eq. 12 written out: the 2-input 3-output cubic U-model,
 /// `Y_ρ = B_0ρ + Σ_i (B_1ρi U_i + B_2ρi U_i² + B_3ρi U_i³)`.
+/// The padding is zero whatever `u` is: an infinite or NaN input makes the used rows
+/// non-finite, never the rows beyond r of `value` or of the written Jacobian columns.
+#[test]
+fn padding_stays_zero_for_non_finite_inputs() {
+    let mut rng = rng(7);
+    for r in 1..MAX_DIM {
+        for degree in 1..=MAX_DEGREE {
+            let n = 2;
+            let model = random_model(&mut rng, r, n, degree, 2.0);
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut u = Vector::zeros();
+                u[1] = bad;
+                let mut value = Vector::repeat(f64::NAN);
+                let mut jacobian = Matrix::repeat(f64::NAN);
+                model.value_and_jacobian(&u, &mut value, &mut jacobian);
+                assert!(
+                    value.rows(r, MAX_DIM - r).iter().all(|&x| x == 0.0),
+                    "r = {r}, degree {degree}, u = {bad}: {value}"
+                );
+                assert!(
+                    jacobian
+                        .view((r, 0), (MAX_DIM - r, n))
+                        .iter()
+                        .all(|&x| x == 0.0),
+                    "r = {r}, degree {degree}, u = {bad}: {jacobian}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn two_input_three_output_cubic_is_eq_12() {
     let mut model = PolynomialModel::new(3, 2, 3).expect("valid dimensions");
