@@ -177,7 +177,11 @@ fn a_probe_near_one_lone_extreme_is_judged_by_the_median() {
         let probe = 10.3 * side;
         let (centre, half_width) = direct_bound(&history, &settings);
         assert!((probe - centre).abs() > half_width);
-        assert_eq!(gate.judge(&[Some(probe)]), Verdict::Rejected, "probe {probe}");
+        assert_eq!(
+            gate.judge(&[Some(probe)]),
+            Verdict::Rejected,
+            "probe {probe}"
+        );
     }
 }
 

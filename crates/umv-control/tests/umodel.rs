@@ -397,7 +397,11 @@ fn a_reset_controller_repeats_a_fresh_one() {
         let mut used = crate::gate::umodel(adaptive);
         let first = first_order_loop(&mut used, 150);
         used.reset();
-        assert_eq!(first_order_loop(&mut used, 150), fresh, "adaptive {adaptive}");
+        assert_eq!(
+            first_order_loop(&mut used, 150),
+            fresh,
+            "adaptive {adaptive}"
+        );
         assert_eq!(first, fresh);
     }
 }
@@ -405,17 +409,20 @@ fn a_reset_controller_repeats_a_fresh_one() {
 /// The inverse starts from the previous command (the paper's warm start): once the loop
 /// of a perfect frozen model (the plant is the model) has settled on a constant
 /// reference, the previous command already solves G(u) = x, so no solver step is taken.
+/// (The steady command, 3, is beyond the input scale 1: a warm start that were not the
+/// previous command divided by the scale would have to move.)
 #[test]
 fn at_a_steady_state_the_warm_start_is_the_solution() {
     let mut controller = crate::gate::umodel(false);
     let (mut y, mut u) = (0.0, [0.0]);
     for _ in 0..200 {
-        controller.step(&[1.0], &[y], &mut u).expect("one channel");
+        controller.step(&[3.0], &[y], &mut u).expect("one channel");
         y = 0.9 * y + 0.1 * u[0];
     }
-    // The steady state y = 1 needs u = 1.
-    assert!((u[0] - 1.0).abs() < 1e-12, "{}", u[0]);
-    controller.step(&[1.0], &[y], &mut u).expect("one channel");
+    // The steady state y = 3 needs u = 3.
+    assert!((u[0] - 3.0).abs() < 1e-12, "{}", u[0]);
+    controller.step(&[3.0], &[y], &mut u).expect("one channel");
     let diagnostics = controller.diagnostics().expect("a U-model reports");
+    assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
 }

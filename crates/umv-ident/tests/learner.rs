@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use umv_ident::{
-    Adaptation, FreeResponse, LearningRate, Nlms, OnlineLearner, RobustAdaptation, UModel,
-    MAX_DIM, UModelConfig, UpdateReport,
+    Adaptation, FreeResponse, LearningRate, MAX_DIM, Nlms, OnlineLearner, RobustAdaptation, UModel,
+    UModelConfig, UpdateReport,
 };
 
 use crate::support::{

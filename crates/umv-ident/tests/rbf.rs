@@ -25,7 +25,11 @@ const SUBNORMAL_ULP: f64 = f64::from_bits(1);
 /// activations are subnormal, a few subnormal ulp per step.
 fn check(config: &RbfConfig, z: f64) -> Result<(), TestCaseError> {
     let rbf = Rbf::new(config);
-    prop_assert_eq!(rbf.neurons(), config.centres.len(), "K is the number of centres");
+    prop_assert_eq!(
+        rbf.neurons(),
+        config.centres.len(),
+        "K is the number of centres"
+    );
     let mut fast = vec![f64::NAN; config.centres.len()];
     rbf.activations(z, &mut fast);
     let expected = direct(config, z);
