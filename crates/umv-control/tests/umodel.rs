@@ -5,7 +5,9 @@
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use umv_control::{CommandLimits, Controller, ImcFilter, UModelController, UModelSettings};
+use umv_control::{
+    CommandLimits, ControlError, Controller, ImcFilter, UModelController, UModelSettings,
+};
 use umv_ident::{
     Adaptation, FreeResponse, LearningRate, LinearTerms, OnlineLearner, RobustAdaptation, UModel,
     UModelConfig,
@@ -340,11 +342,27 @@ fn bad_settings_fail_at_construction() {
     };
     assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
     assert!(settings.validate().is_err());
-    settings.filter = ImcFilter::FirstOrder {
-        time_constants_s: vec![0.1, f64::NAN],
-    };
-    assert!(UModelController::new(settings.clone(), H, limits.clone()).is_err());
-    assert!(settings.validate().is_err());
+    // τ must be finite and ≥ 0 (a = exp(−h/τ) is then a pole in [0, 1)).
+    for tau in [f64::NAN, -1.0, -1e-300, f64::INFINITY, f64::NEG_INFINITY] {
+        settings.filter = ImcFilter::FirstOrder {
+            time_constants_s: vec![0.1, tau],
+        };
+        for result in [
+            UModelController::new(settings.clone(), H, limits.clone()).map(|_| ()),
+            settings.validate(),
+        ] {
+            assert!(
+                matches!(
+                    result,
+                    Err(ControlError::Invalid {
+                        name: "filter.time_constants_s",
+                        ..
+                    })
+                ),
+                "τ = {tau}: {result:?}"
+            );
+        }
+    }
     settings.filter = ImcFilter::Identity;
     settings.model.degree = 0;
     assert!(UModelController::new(settings.clone(), H, limits).is_err());
@@ -352,4 +370,59 @@ fn bad_settings_fail_at_construction() {
     settings.model.degree = 3;
     let wrong = CommandLimits::symmetric(3, 1.0).expect("valid");
     assert!(UModelController::new(settings, H, wrong).is_err());
+}
+
+/// The commands of the first-order plant y⁺ = 0.9 y + 0.1 u + 0.002 sin(k/10), from y = 0,
+/// under `controller` for the reference 0.5 then 1.
+fn first_order_loop(controller: &mut UModelController, samples: usize) -> Vec<f64> {
+    let (mut y, mut u) = (0.0, [0.0]);
+    (0..samples)
+        .map(|k| {
+            let reference = if k < samples / 3 { 0.5 } else { 1.0 };
+            controller
+                .step(&[reference], &[y], &mut u)
+                .expect("one channel");
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+            u[0]
+        })
+        .collect()
+}
+
+/// `reset` returns the controller to its state after construction: a run after a reset
+/// gives bit for bit the commands of a fresh controller, frozen or adapting.
+#[test]
+fn a_reset_controller_repeats_a_fresh_one() {
+    for adaptive in [false, true] {
+        let fresh = first_order_loop(&mut crate::gate::umodel(adaptive), 150);
+        let mut used = crate::gate::umodel(adaptive);
+        let first = first_order_loop(&mut used, 150);
+        used.reset();
+        assert_eq!(
+            first_order_loop(&mut used, 150),
+            fresh,
+            "adaptive {adaptive}"
+        );
+        assert_eq!(first, fresh);
+    }
+}
+
+/// The inverse starts from the previous command (the paper's warm start): once the loop
+/// of a perfect frozen model (the plant is the model) has settled on a constant
+/// reference, the previous command already solves G(u) = x, so no solver step is taken.
+/// (The steady command, 3, is beyond the input scale 1: a warm start that were not the
+/// previous command divided by the scale would have to move.)
+#[test]
+fn at_a_steady_state_the_warm_start_is_the_solution() {
+    let mut controller = crate::gate::umodel(false);
+    let (mut y, mut u) = (0.0, [0.0]);
+    for _ in 0..200 {
+        controller.step(&[3.0], &[y], &mut u).expect("one channel");
+        y = 0.9 * y + 0.1 * u[0];
+    }
+    // The steady state y = 3 needs u = 3.
+    assert!((u[0] - 3.0).abs() < 1e-12, "{}", u[0]);
+    controller.step(&[3.0], &[y], &mut u).expect("one channel");
+    let diagnostics = controller.diagnostics().expect("a U-model reports");
+    assert_eq!(diagnostics.channels, 1, "one tracked channel");
+    assert_eq!(diagnostics.solver_iterations, 0);
 }
