@@ -354,8 +354,8 @@ fn bad_settings_fail_at_construction() {
             assert!(
                 matches!(
                     result,
-                    Err(ControlError::Invalid {
-                        name: "filter.time_constants_s",
+                    Err(ControlError::OutOfRange {
+                        what: "filter.time_constants_s",
                         ..
                     })
                 ),
