@@ -31,6 +31,8 @@ pub const IDENTIFY_WORKFLOW: &[&[&str]] = &[
         "psi_rad,u_mps",
         "--out",
         "results/identify/usv_identify_model.json",
+        "--plot",
+        "results/identify/usv_identify_fit.svg",
     ],
     &[
         "run",

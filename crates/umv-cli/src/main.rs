@@ -173,6 +173,9 @@ struct IdentifyArgs {
     /// The model file written (JSON).
     #[arg(long)]
     out: PathBuf,
+    /// Also draw the held-out part of the log with both models' predictions (SVG).
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 /// How to spread a sweep over machines, for `umv sweep --help`.
@@ -610,6 +613,56 @@ fn identify(args: IdentifyArgs) -> Result<()> {
         column.set_cell_alignment(CellAlignment::Right);
     }
     println!("{table}\n\nmodel -> {}", args.out.display());
+    if let Some(path) = &args.plot {
+        plot_held_out(&model, &result, &log, &spec.columns.outputs, path)?;
+        println!("figure -> {}", path.display());
+    }
+    Ok(())
+}
+
+/// The figure of `umv identify --plot`: each output's held-out samples with the fitted
+/// U-model's and the ARX baseline's predictions of them.
+fn plot_held_out(
+    model: &UModel,
+    result: &umv_ident::Identification,
+    log: &umv_report::log::Log,
+    names: &[String],
+    path: &Path,
+) -> Result<()> {
+    let mut fitted = model.clone();
+    fitted.set_parameters(&result.fit.parameters)?;
+    let start = result.training_rows;
+    let umodel = umv_ident::predictions(&fitted, &log.commands, &log.outputs, start)?;
+    let arx = result.arx.predictions(&log.commands, &log.outputs, start)?;
+    let r = model.outputs();
+    let samples = umodel.len() / r;
+    let times: Vec<Vec<f64>> = (0..r)
+        .map(|row| {
+            (0..samples)
+                .map(|i| log.time_s[start + i + model.horizon(row)])
+                .collect()
+        })
+        .collect();
+    let outputs: Vec<umv_report::plots::HeldOut> = (0..r)
+        .map(|row| {
+            let column = |values: &[f64]| (0..samples).map(|i| values[i * r + row]).collect();
+            umv_report::plots::HeldOut {
+                name: &names[row],
+                horizon_s: model.horizon(row) as f64 * log.sample_period_s,
+                times_s: &times[row],
+                measured: (0..samples)
+                    .map(|i| log.outputs[(start + i + model.horizon(row)) * r + row])
+                    .collect(),
+                umodel: column(&umodel),
+                arx: column(&arx),
+            }
+        })
+        .collect();
+    umv_report::plots::held_out_predictions(
+        "Held-out predictions at each output's horizon",
+        &outputs,
+        path,
+    )?;
     Ok(())
 }
 

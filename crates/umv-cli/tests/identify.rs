@@ -103,6 +103,13 @@ fn a_logged_run_identifies_a_model_that_runs_again() {
     let table = String::from_utf8_lossy(&output.stdout).to_string();
     printed.push(table.clone());
     assert!(table.contains("12000 rows at h = 0.01 s"), "{table}");
+    // The figure of the held-out part: an SVG with a panel per output.
+    let figure = std::fs::read_to_string(dir.path().join(value_of(identify, "--plot")))
+        .expect("identify --plot writes its figure");
+    assert!(figure.trim_start().starts_with("<svg"), "not an SVG");
+    for caption in ["(a) ψ, predicted 0.2 s ahead", "(b) u, predicted 2 s ahead"] {
+        assert!(figure.contains(caption), "the figure lacks `{caption}`");
+    }
     let noise = noise_std();
     for name in ["psi_rad", "u_mps"] {
         let (umodel, arx) = rms_of(&table, name);

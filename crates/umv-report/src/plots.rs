@@ -662,6 +662,91 @@ pub fn learning_rates(
     })
 }
 
+/// One output of an identification's held-out part, for [`held_out_predictions`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldOut<'a> {
+    /// The output's log column name, e.g. `psi_rad` (symbol and unit are read from it).
+    pub name: &'a str,
+    /// The model's horizon for this output, s.
+    pub horizon_s: f64,
+    /// The times t_{k+H} of the predicted samples, s.
+    pub times_s: &'a [f64],
+    /// The logged y_{k+H}, in the column's units (an angle in rad is drawn in degrees).
+    pub measured: Vec<f64>,
+    /// The U-model's prediction of it, made at sample k.
+    pub umodel: Vec<f64>,
+    /// The ARX baseline's prediction of it.
+    pub arx: Vec<f64>,
+}
+
+/// For `umv identify`: per output, the held-out part of the log (black) with the U-model's
+/// and the ARX baseline's predictions of each sample from H samples earlier, over time.
+///
+/// # Errors
+///
+/// [`ReportError::Output`] if the figure cannot be drawn, [`ReportError::Io`] if it cannot be
+/// written.
+pub fn held_out_predictions(
+    title: &str,
+    outputs: &[HeldOut<'_>],
+    path: &Path,
+) -> Result<(), ReportError> {
+    let series: Vec<Vec<Series<2>>> = outputs
+        .iter()
+        .map(|output| {
+            [
+                (Ink::Controller(1), &output.arx),
+                (Ink::Controller(0), &output.umodel),
+                (Ink::Reference, &output.measured),
+            ]
+            .into_iter()
+            .map(|(ink, values)| {
+                let scale = display_scale(output.name);
+                time_series(
+                    ink,
+                    output.times_s,
+                    values.iter().map(|v| v * scale),
+                    plottable,
+                )
+            })
+            .collect()
+        })
+        .collect();
+    let panels: Vec<Panel> = outputs
+        .iter()
+        .zip(&series)
+        .enumerate()
+        .map(|(i, (output, series))| {
+            let (symbol, unit) = symbol_and_unit(output.name, i);
+            let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+            let times = output.times_s.iter().copied();
+            Panel {
+                caption: format!(
+                    "({}) {symbol}, predicted {} s ahead",
+                    panel_letter(i),
+                    crate::log::seconds(output.horizon_s)
+                ),
+                x_label: "t (s)".into(),
+                y_label: with_unit(&symbol, unit.as_deref()),
+                x_range: linear_range(times, 0.0),
+                y_range: linear_range(values, 0.05),
+                y_log: false,
+                series,
+                markers: Vec::new(),
+            }
+        })
+        .collect();
+    let legend = vec![
+        ("measured (held out)".to_string(), Ink::Reference),
+        ("U-model".to_string(), Ink::Controller(0)),
+        ("ARX, same orders".to_string(), Ink::Controller(1)),
+    ];
+    let size = grid_size(1, outputs.len(), &legend);
+    render(path, size, title, &legend, |area| {
+        draw_panels(area, 1, outputs.len(), &panels)
+    })
+}
+
 /// For Monte Carlo sweeps: a box plot of a metric per controller (box: quartiles; line:
 /// median; whiskers: the most extreme samples within 1.5 interquartile ranges of the box;
 /// circles: the samples beyond). The i-th entry of `samples` gets the i-th colour, as the
