@@ -629,11 +629,11 @@ fn plot_held_out(
     names: &[String],
     path: &Path,
 ) -> Result<()> {
-    let mut fitted = model.clone();
-    fitted.set_parameters(&result.fit.parameters)?;
-    let start = result.training_rows;
-    let umodel = umv_ident::predictions(&fitted, &log.commands, &log.outputs, start)?;
-    let arx = result.arx.predictions(&log.commands, &log.outputs, start)?;
+    let (start, umodel, arx) = (
+        result.training_rows,
+        &result.predictions,
+        &result.arx_predictions,
+    );
     let r = model.outputs();
     let samples = umodel.len() / r;
     let times: Vec<Vec<f64>> = (0..r)
@@ -653,8 +653,8 @@ fn plot_held_out(
                 measured: (0..samples)
                     .map(|i| log.outputs[(start + i + model.horizon(row)) * r + row])
                     .collect(),
-                umodel: column(&umodel),
-                arx: column(&arx),
+                umodel: column(umodel),
+                arx: column(arx),
             }
         })
         .collect();

@@ -4,7 +4,7 @@
 use alloc::vec::Vec;
 
 use crate::arx::{ArxFit, ArxOrders, fit_arx};
-use crate::batch::{BatchFit, fit_batch, log_length, prediction_rms};
+use crate::batch::{BatchFit, fit_batch, log_length, predictions, rms_against_log};
 use crate::{IdentError, UModel};
 
 /// The result of [`identify`].
@@ -16,11 +16,17 @@ pub struct Identification {
     pub training_rows: usize,
     /// Rows held out (the last ones); their predictions are scored.
     pub held_out_rows: usize,
+    /// The fitted U-model's predictions of the held-out part ([`predictions`] from the
+    /// first held-out row: row-major, `(k − training_rows) · r + ρ`).
+    pub predictions: Vec<f64>,
     /// Root-mean-square prediction error per output at the model's horizon on the held-out
-    /// part, in the output's units ([`prediction_rms`]).
+    /// part, in the output's units (as [`crate::prediction_rms`]).
     pub prediction_rms: Vec<f64>,
     /// The ARX baseline of the same orders ([`ArxOrders::of`]), fitted on the same rows.
     pub arx: ArxFit,
+    /// The ARX baseline's predictions of the same held-out pairs, laid out as
+    /// `predictions`.
+    pub arx_predictions: Vec<f64>,
     /// The ARX baseline's prediction RMS on the same held-out pairs.
     pub arx_prediction_rms: Vec<f64>,
 }
@@ -62,14 +68,30 @@ pub fn identify(
     let arx = fit_arx(&ArxOrders::of(model), train_inputs, train_outputs)?;
     let mut fitted = model.clone();
     fitted.set_parameters(&fit.parameters)?;
-    let prediction_rms = prediction_rms(&fitted, inputs, outputs, training_rows)?;
-    let arx_prediction_rms = arx.prediction_rms(inputs, outputs, training_rows)?;
+    let predictions = predictions(&fitted, inputs, outputs, training_rows)?;
+    let prediction_rms = rms_against_log(
+        &predictions,
+        outputs,
+        |row| model.horizon(row),
+        r,
+        training_rows,
+    );
+    let arx_predictions = arx.predictions(inputs, outputs, training_rows)?;
+    let arx_prediction_rms = rms_against_log(
+        &arx_predictions,
+        outputs,
+        |row| arx.orders.horizons[row],
+        r,
+        training_rows,
+    );
     Ok(Identification {
         fit,
         training_rows,
         held_out_rows,
+        predictions,
         prediction_rms,
         arx,
+        arx_predictions,
         arx_prediction_rms,
     })
 }

@@ -350,6 +350,11 @@ impl<const M: usize> Allocator<M> {
         &self.efficiency
     }
 
+    /// Whether no thruster is declared weak or dead: P is then the closed formula.
+    fn is_healthy(&self) -> bool {
+        self.efficiency.iter().all(|e| *e == 1.0)
+    }
+
     fn update_efficiency(&mut self) {
         let mut effective = self.configuration;
         for (j, e) in self.efficiency.iter().enumerate() {
@@ -361,7 +366,7 @@ impl<const M: usize> Allocator<M> {
         }
         self.effective = effective;
         self.selected = selected;
-        self.pseudo_inverse = if self.efficiency.iter().all(|e| *e == 1.0) {
+        self.pseudo_inverse = if self.is_healthy() {
             self.nominal_pseudo_inverse
         } else {
             // The weighted minimum-norm solution map of D T_s f = D τ_s, applied to D τ_s
@@ -424,7 +429,7 @@ impl<const M: usize> Allocator<M> {
         let lower = self.lower_n * scale;
         let upper = self.upper_n * scale;
         let mut f = self.pseudo_inverse * b;
-        if self.efficiency.iter().any(|e| *e != 1.0) {
+        if !self.is_healthy() {
             // A faulted set's P comes from the eigen-decomposition of its Gram matrix, which
             // is accurate to about cond(A_s)²·ε: with dead thrusters A_s can be ill-conditioned
             // enough that τ − A_s P τ is far above rounding (10⁻⁷ N seen). One step of
