@@ -231,8 +231,8 @@ impl UModel {
         for (i, (&ui, &scale)) in u.iter().zip(&self.input_scale).enumerate() {
             let us = ui / scale;
             let mut power = us;
-            for power_j in powers.iter_mut().skip(i).step_by(n) {
-                *power_j = power;
+            for j in 0..self.layout.degree {
+                powers[j * n + i] = power;
                 power *= us;
             }
         }

@@ -244,17 +244,19 @@ impl Nlms {
             if skip {
                 continue;
             }
-            let step = report.step[row];
             let block = row * p..(row + 1) * p;
-            let candidate = &mut self.candidate[block.clone()];
-            let theta = &model.parameters()[block.clone()];
-            let anchor = &self.anchor[block.clone()];
-            let phi_row = &phi[block];
-            for (((c, &t), &a), &f) in candidate.iter_mut().zip(theta).zip(anchor).zip(phi_row) {
-                *c = t + step * (error * f - leakage * (t - a));
-            }
-            project_onto_ball(candidate, anchor, self.radius[row]);
-            finite &= all_finite(candidate);
+            finite &= update_row(
+                RowUpdate {
+                    step: report.step[row],
+                    error,
+                    leakage,
+                    radius: self.radius[row],
+                },
+                &model.parameters()[block.clone()],
+                &self.anchor[block.clone()],
+                &phi[block.clone()],
+                &mut self.candidate[block],
+            );
             report.updated[row] = true;
         }
         if !finite {
@@ -289,13 +291,64 @@ fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-/// Moves `theta` onto the ball ‖θ − centre‖ ≤ radius if it lies outside.
-fn project_onto_ball(theta: &mut [f64], centre: &[f64], radius: f64) {
-    let distance = Float::sqrt(squared_distance(theta, centre));
-    if distance > radius {
-        let shrink = radius / distance;
-        for (t, &c) in theta.iter_mut().zip(centre) {
-            *t = c + (*t - c) * shrink;
+/// The constants of one row's update in [`update_row`].
+#[derive(Clone, Copy)]
+struct RowUpdate {
+    /// μ_k of the row.
+    step: f64,
+    /// The scaled a-priori error e_k of the row.
+    error: f64,
+    /// σ of the σ-modification (0 without leakage).
+    leakage: f64,
+    /// The projection radius around θ₀.
+    radius: f64,
+}
+
+/// Eq. 16 for one row, θ_{k+1} = θ_k + μ_k (e_k Φ_k − σ (θ_k − θ₀)), into `candidate`, then
+/// moved onto the ball ‖θ − θ₀‖ ≤ radius if it lies outside; whether every entry of the
+/// unprojected candidate is finite.
+///
+/// One pass computes the entries and ‖θ_{k+1} − θ₀‖² (in [`LANES`] independent partial
+/// sums), which also tells their finiteness; the square root is taken only when the
+/// candidate lies outside the ball.
+fn update_row(
+    row: RowUpdate,
+    theta: &[f64],
+    anchor: &[f64],
+    phi: &[f64],
+    candidate: &mut [f64],
+) -> bool {
+    let entry = |t: f64, a: f64, f: f64| t + row.step * (row.error * f - row.leakage * (t - a));
+    let mut distance_sq = [0.0; LANES];
+    let mut lanes = candidate
+        .chunks_exact_mut(LANES)
+        .zip(theta.chunks_exact(LANES))
+        .zip(anchor.chunks_exact(LANES))
+        .zip(phi.chunks_exact(LANES));
+    for (((c, t), a), f) in &mut lanes {
+        for lane in 0..LANES {
+            c[lane] = entry(t[lane], a[lane], f[lane]);
+            distance_sq[lane] += (c[lane] - a[lane]) * (c[lane] - a[lane]);
         }
     }
+    let tail = candidate.len() / LANES * LANES;
+    for (lane, i) in (tail..candidate.len()).enumerate() {
+        candidate[i] = entry(theta[i], anchor[i], phi[i]);
+        distance_sq[lane] += (candidate[i] - anchor[i]) * (candidate[i] - anchor[i]);
+    }
+    let distance_sq = (distance_sq[0] + distance_sq[1]) + (distance_sq[2] + distance_sq[3]);
+    // A sum of squares is finite only if every entry is (θ₀ is finite); an infinite or NaN
+    // sum is a non-finite entry or an overflow, told apart by looking.
+    let finite = distance_sq.is_finite() || all_finite(candidate);
+    // An overflowed ‖θ_{k+1} − θ₀‖² of finite entries lies outside any finite radius.
+    if distance_sq > row.radius * row.radius || distance_sq == f64::INFINITY {
+        let shrink = row.radius / Float::sqrt(distance_sq);
+        for (c, &a) in candidate.iter_mut().zip(anchor) {
+            *c = a + (*c - a) * shrink;
+        }
+    }
+    finite
 }
+
+/// Partial sums in [`update_row`].
+const LANES: usize = 4;

@@ -210,6 +210,34 @@ fn non_finite_data_leave_the_parameters_untouched() {
     assert!(matches!(err, IdentError::NonFinite { .. }), "{err:?}");
     assert_eq!(model.parameters(), &before[..]);
 
+    // A finite update whose distance from θ₀ overflows (‖θ' − θ₀‖² > f64::MAX) lies
+    // outside the ball: it is taken, and projected onto the ball's boundary.
+    let mut finite_but_far = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::Fixed { rate: 1e150 },
+            robust: RobustAdaptation {
+                projection_radius: Some(1.0),
+                ..RobustAdaptation::default()
+            },
+        },
+        &model,
+    )
+    .expect("valid");
+    let mut far = model.clone();
+    finite_but_far
+        .update(&mut far, &phi, &[1e150, 1e150])
+        .expect("finite parameters");
+    let p = far.row_len();
+    for (row, centre) in far.parameters().chunks_exact(p).zip(before.chunks_exact(p)) {
+        let distance = row
+            .iter()
+            .zip(centre)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        assert!(distance <= 1.0 + 1e-12, "distance {distance} from θ₀");
+    }
+
     // The learner refuses a non-finite measurement or command and changes nothing.
     let mut learner = OnlineLearner::new(model.clone(), Adaptation::paper()).expect("valid");
     learner.observe(&[0.1, 0.2]).expect("finite");

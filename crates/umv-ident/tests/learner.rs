@@ -132,6 +132,59 @@ proptest! {
         }
     }
 
+    /// One update is Eq. 16 with the σ-modification, θ' = θ + μ(eΦ − σ(θ − θ₀)), then
+    /// θ₀ + (θ' − θ₀)·R/‖θ' − θ₀‖ when θ' lies outside the ball of radius R, row by row,
+    /// written here directly (sequential sums, the square root always taken) against the
+    /// library's fused pass; outputs of both signs and sizes so the ball is left and not.
+    #[test]
+    fn an_update_is_eq_16_with_leakage_then_the_projection(
+        config in config(),
+        seed in any::<u64>(),
+        radius in 0.01f64..10.0,
+        sigma in 0.0f64..0.5,
+        output_scale in 0.01f64..1e3,
+    ) {
+        let mut rng = rng(seed);
+        let mut model = UModel::new(config).expect("valid");
+        let anchor = model.parameters().to_vec();
+        let mut nlms = Nlms::new(
+            Adaptation {
+                learning_rate: LearningRate::Normalised { rate: 0.7, epsilon: 1e-9 },
+                robust: RobustAdaptation {
+                    projection_radius: Some(radius),
+                    leakage: Some(sigma),
+                    ..RobustAdaptation::default()
+                },
+            },
+            &model,
+        ).expect("valid");
+        let p = model.row_len();
+        for _ in 0..20 {
+            let phi = uniform(&mut rng, model.parameters().len(), 1.0);
+            let y = uniform(&mut rng, model.outputs(), output_scale);
+            let before = model.parameters().to_vec();
+            let report = nlms.update(&mut model, &phi, &y).expect("finite");
+            for row in 0..model.outputs() {
+                let block = row * p..(row + 1) * p;
+                let (theta, centre, f) = (&before[block.clone()], &anchor[block.clone()], &phi[block.clone()]);
+                let (mu, e) = (report.step[row], report.error[row]);
+                let mut expected: Vec<f64> = (0..p)
+                    .map(|i| theta[i] + mu * (e * f[i] - sigma * (theta[i] - centre[i])))
+                    .collect();
+                let distance = expected.iter().zip(centre).map(|(t, c)| (t - c) * (t - c)).sum::<f64>().sqrt();
+                if distance > radius {
+                    for (t, c) in expected.iter_mut().zip(centre) {
+                        *t = c + (*t - c) * radius / distance;
+                    }
+                }
+                let got = &model.parameters()[block];
+                for (g, x) in got.iter().zip(&expected) {
+                    prop_assert!((g - x).abs() <= 1e-12 * (1.0 + x.abs()), "row {row}: {g} against {x}");
+                }
+            }
+        }
+    }
+
     /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ).
     #[test]
     fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0) {
