@@ -218,6 +218,7 @@ fn docs() -> Result<()> {
             "report",
             "scenarios/bluerov2_mission.toml",
             "scenarios/bluerov2_current.toml",
+            "scenarios/bluerov2_turns.toml",
             "--title",
             "BlueROV2 Heavy missions",
             "--out",

@@ -1,4 +1,4 @@
-//! The committed docs/BLUEROV2.md is the report `umv report` writes for the two BlueROV2
+//! The committed docs/BLUEROV2.md is the report `umv report` writes for the three BlueROV2
 //! scenarios (regenerate it with `cargo xtask docs`).
 
 use umv_report::report::scenarios_markdown;
@@ -7,20 +7,25 @@ use umv_sim::reproduction::{Reproduction, run_experiment};
 
 /// The command docs/BLUEROV2.md says wrote it (and `cargo xtask docs` runs).
 const COMMAND: &str = "cargo run --release -- report scenarios/bluerov2_mission.toml \
-                       scenarios/bluerov2_current.toml --title \"BlueROV2 Heavy missions\" \
-                       --out results/bluerov2 --docs docs/BLUEROV2.md";
+                       scenarios/bluerov2_current.toml scenarios/bluerov2_turns.toml \
+                       --title \"BlueROV2 Heavy missions\" --out results/bluerov2 \
+                       --docs docs/BLUEROV2.md";
 
 #[test]
 fn the_committed_bluerov2_report_is_current() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let experiments = ["bluerov2_mission.toml", "bluerov2_current.toml"]
-        .iter()
-        .map(|file| {
-            let scenario = Scenario::from_file(&root.join("scenarios").join(file))
-                .expect("the shipped scenario");
-            run_experiment(scenario, &format!("scenarios/{file}")).expect("runs")
-        })
-        .collect();
+    let experiments = [
+        "bluerov2_mission.toml",
+        "bluerov2_current.toml",
+        "bluerov2_turns.toml",
+    ]
+    .iter()
+    .map(|file| {
+        let scenario =
+            Scenario::from_file(&root.join("scenarios").join(file)).expect("the shipped scenario");
+        run_experiment(scenario, &format!("scenarios/{file}")).expect("runs")
+    })
+    .collect();
     let reproduction = Reproduction { experiments };
     let current = scenarios_markdown(
         "BlueROV2 Heavy missions",

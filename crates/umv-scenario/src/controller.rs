@@ -81,9 +81,29 @@ pub enum CommandInterface {
     /// forces already make, is allocated on its own (a pattern that makes no body force)
     /// and added.
     Thrusters,
+    /// As [`CommandInterface::Body`], but the horizontal demand is earth-fixed: the
+    /// controller commands (X_e, Y_e, Z), N, along north, east and down, and the vehicle
+    /// rotates (X_e, Y_e) into its body axes at its heading before allocating,
+    /// (X, Y) = R_z(ψ)ᵀ (X_e, Y_e) (Fossen 2011, Eq. 2.18 with φ = θ = 0). The map from
+    /// these commands to the earth-fixed position then does not turn with the vehicle, so a
+    /// model with constant input gains holds on a mission that changes heading.
+    Earth,
+    /// [`CommandInterface::Earth`] and the yaw moment (X_e, Y_e, Z, N), with no heading
+    /// loop; tracks (x, y, z, ψ) as [`CommandInterface::BodyYaw`].
+    EarthYaw,
 }
 
 impl CommandInterface {
+    /// Whether the controller commands the yaw moment itself (and tracks ψ).
+    pub fn has_yaw(self) -> bool {
+        matches!(self, Self::BodyYaw | Self::EarthYaw)
+    }
+
+    /// Whether the horizontal demand is earth-fixed (rotated into the body by the vehicle).
+    pub fn is_earth_frame(self) -> bool {
+        matches!(self, Self::Earth | Self::EarthYaw)
+    }
+
     /// Whether it is [`CommandInterface::Body`] (the default, not written back to files).
     #[allow(clippy::trivially_copy_pass_by_ref)]
     pub fn is_body(&self) -> bool {
@@ -96,6 +116,8 @@ impl CommandInterface {
             Self::Body => "body",
             Self::BodyYaw => "body_yaw",
             Self::Thrusters => "thrusters",
+            Self::Earth => "earth",
+            Self::EarthYaw => "earth_yaw",
         }
     }
 }

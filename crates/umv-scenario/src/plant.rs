@@ -357,8 +357,10 @@ impl PlantSpec {
             ));
         }
         match commands {
-            CommandInterface::Body => Ok((tracked, tracked)),
-            CommandInterface::BodyYaw => Ok((tracked + 1, tracked + 1)),
+            CommandInterface::Body | CommandInterface::Earth => Ok((tracked, tracked)),
+            CommandInterface::BodyYaw | CommandInterface::EarthYaw => {
+                Ok((tracked + 1, tracked + 1))
+            }
             CommandInterface::Thrusters => {
                 let thrusters = self.thrusters();
                 if thrusters > MAX_CHANNELS {

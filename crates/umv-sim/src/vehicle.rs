@@ -4,7 +4,7 @@
 //! (docs/DESIGN.md §8.5).
 
 use nalgebra::{SVector, Vector3, Vector6};
-use umv_control::{CommandLimits, UNLIMITED_BOUND};
+use umv_control::{CommandLimits, UNLIMITED_BOUND, earth_to_body};
 use umv_plant::{
     ActuatorParams, Allocator, Bilinear, PayloadChange, Plant, Rov, RovParams, RovUncertainty,
     ThrusterActuators, Usv3Dof, UsvPaper, VehicleDescription,
@@ -215,7 +215,7 @@ impl Vehicle {
             }
             None if commands != CommandInterface::Body => {
                 return Err(refuse(
-                    "only a 6-DOF vehicle takes a yaw moment or thruster forces".to_string(),
+                    "only a 6-DOF vehicle takes an earth-fixed demand, a yaw moment or thruster forces".to_string(),
                 ));
             }
             None => {}
@@ -269,7 +269,7 @@ impl Vehicle {
     /// moment, which carries the heading loop's moment too.
     pub fn applied_commands(&self, command: &mut [f64]) {
         if let Some(rov) = self.underwater()
-            && rov.commands() == CommandInterface::BodyYaw
+            && rov.commands().has_yaw()
             // (X, Y, Z, N): the yaw moment is the fourth command.
             && let Some(yaw) = command.get_mut(3)
         {
@@ -282,7 +282,7 @@ impl Vehicle {
     pub fn tracked(&self) -> usize {
         match self {
             Self::Rov(_) | Self::Rov6(_) | Self::Rov8(_) => {
-                if self.commands() == CommandInterface::BodyYaw {
+                if self.commands().has_yaw() {
                     4
                 } else {
                     3
@@ -297,8 +297,8 @@ impl Vehicle {
     pub fn command_count(&self) -> usize {
         match self.underwater() {
             Some(rov) => match rov.commands() {
-                CommandInterface::Body => 3,
-                CommandInterface::BodyYaw => 4,
+                CommandInterface::Body | CommandInterface::Earth => 3,
+                CommandInterface::BodyYaw | CommandInterface::EarthYaw => 4,
                 CommandInterface::Thrusters => rov.thrusters(),
             },
             None => 2,
@@ -330,6 +330,8 @@ impl Vehicle {
             return match rov.commands() {
                 CommandInterface::Body => &["X_n", "Y_n", "Z_n"],
                 CommandInterface::BodyYaw => &["X_n", "Y_n", "Z_n", "N_nm"],
+                CommandInterface::Earth => &["X_earth_n", "Y_earth_n", "Z_n"],
+                CommandInterface::EarthYaw => &["X_earth_n", "Y_earth_n", "Z_n", "N_nm"],
                 CommandInterface::Thrusters => &THRUSTER_NAMES[..rov.thrusters()],
             };
         }
@@ -612,11 +614,11 @@ impl<const M: usize> Underwater for RovVehicle<M> {
 
     fn command_bounds(&self) -> (Vec<f64>, Vec<f64>) {
         match self.commands {
-            CommandInterface::Body => (
+            CommandInterface::Body | CommandInterface::Earth => (
                 self.demand_limits_n.iter().map(|l| -l).collect(),
                 self.demand_limits_n.to_vec(),
             ),
-            CommandInterface::BodyYaw => {
+            CommandInterface::BodyYaw | CommandInterface::EarthYaw => {
                 // The yaw moment the thrusters make alone (with no body demand).
                 let yaw = axis_reach_n(&self.allocator, 5);
                 let upper: Vec<f64> = self.demand_limits_n.iter().copied().chain([yaw]).collect();
@@ -681,10 +683,18 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             (-a.kp * y[3] - a.kd * y[9], -a.kp * y[4] - a.kd * y[10])
         });
         let thrusters = self.commands == CommandInterface::Thrusters;
+        // An earth-fixed horizontal demand is turned into body axes at the heading ψ.
+        let (x, y_force) = if self.commands.is_earth_frame() {
+            earth_to_body(y[5], command[0], command[1])
+        } else {
+            (command[0], command[1])
+        };
         let (body, yaw_moment) = match self.commands {
-            CommandInterface::Body => ([command[0], command[1], command[2]], heading_loop),
-            CommandInterface::BodyYaw => (
-                [command[0], command[1], command[2]],
+            CommandInterface::Body | CommandInterface::Earth => {
+                ([x, y_force, command[2]], heading_loop)
+            }
+            CommandInterface::BodyYaw | CommandInterface::EarthYaw => (
+                [x, y_force, command[2]],
                 command[3]
                     + if self.heading_assist {
                         heading_loop

@@ -203,7 +203,12 @@ fn the_4dof_umodel_turns_the_short_way_across_south() {
 /// (the three axes move at once and share thrusters: a move up to twice as long as each
 /// axis's fastest). Returns the run.
 fn flies_the_bluerov2_mission_near_the_floor(name: &str) -> umv_sim::RunResult {
-    let scenario = scenario("bluerov2_mission.toml");
+    flies_near_the_floor("bluerov2_mission.toml", name)
+}
+
+/// [`flies_the_bluerov2_mission_near_the_floor`] on the mission of scenario `file`.
+fn flies_near_the_floor(file: &str, name: &str) -> umv_sim::RunResult {
+    let scenario = scenario(file);
     let run = umv_sim::run_one(&scenario, name, &RunOptions::default()).expect("runs");
     assert!(run.scores.summary.completed, "{:?}", run.record.failure);
     let axes = umv_sim::reproduction::floor_axes(&scenario)
@@ -255,6 +260,86 @@ fn the_4dof_umodel_flies_the_bluerov2_mission_holding_its_heading() {
         .fold(0.0_f64, |m, e| m.max(e.abs()))
         .to_degrees();
     assert!(worst <= 2.0, "heading error up to {worst}°");
+}
+
+/// An earth-fixed demand is the body demand turned by the heading: from rest at headings
+/// around the circle, a vehicle commanded (X_e, Y_e, Z) with `commands = "earth"` follows,
+/// to round-off, the trajectory of one commanded the body demand
+/// (X, Y) = (cos ψ X_e + sin ψ Y_e, −sin ψ X_e + cos ψ Y_e) computed here from its measured ψ
+/// (Fossen 2011, Eq. 2.18); and a northward demand moves it north whatever way it faces.
+/// (The trajectories are not bit for bit the same: the vehicle turns at its state's yaw
+/// angle, the test at the measured, unwrapped heading.)
+#[test]
+fn an_earth_fixed_demand_is_the_body_demand_turned_by_the_heading() {
+    let scenario = scenario("bluerov2_turns.toml");
+    let demand = [20.0, 0.0, 5.0];
+    for heading_deg in [0.0_f64, 30.0, 90.0, 180.0, -135.0] {
+        let at_heading = |commands| {
+            let mut vehicle = Vehicle::new(&scenario.plant, None)
+                .and_then(|v| v.with_commands(commands))
+                .expect("builds");
+            vehicle
+                .set_initial_heading(heading_deg.to_radians())
+                .expect("finite");
+            vehicle.set_heading_reference(heading_deg.to_radians());
+            vehicle
+        };
+        let (mut earth, mut body) = (
+            at_heading(CommandInterface::Earth),
+            at_heading(CommandInterface::Body),
+        );
+        let (mut y_earth, mut y_body) = ([0.0; 4], [0.0; 4]);
+        for _ in 0..200 {
+            body.measure(&mut y_body);
+            let (sin, cos) = y_body[HEADING_CHANNEL].sin_cos();
+            let turned = [
+                cos * demand[0] + sin * demand[1],
+                -sin * demand[0] + cos * demand[1],
+                demand[2],
+            ];
+            earth.step(0.01, &demand).expect("steps");
+            body.step(0.01, &turned).expect("steps");
+            earth.measure(&mut y_earth);
+            body.measure(&mut y_body);
+            for (a, b) in y_earth.iter().zip(&y_body) {
+                assert!(
+                    (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                    "{heading_deg}°: {y_earth:?} vs {y_body:?}"
+                );
+            }
+        }
+        // Facing along a body axis the force is along one principal axis of the added mass
+        // and damping, so the path is straight north; at an oblique heading surge and sway
+        // answer differently (the vehicle's M_A and D differ between them) and it leans.
+        let (north, east) = (y_earth[0], y_earth[1]);
+        let lean = if heading_deg % 90.0 == 0.0 { 0.02 } else { 0.1 };
+        assert!(north > 0.3, "{heading_deg}°: moved {north} m north in 2 s");
+        assert!(
+            east.abs() < lean * north,
+            "{heading_deg}°: {east} m east for {north} m north"
+        );
+    }
+}
+
+/// On the mission that turns at every waypoint (north, east, south), the U-model whose
+/// input gains are those of north fails once the vehicle faces south (its body demand then
+/// pushes the wrong way), and the same model commanding the earth-fixed demand flies it as
+/// the still-water mission ([`flies_the_bluerov2_mission_near_the_floor`]), with the
+/// 3-DOF model behind the heading loop and the 4-DOF one steering itself.
+#[test]
+fn with_an_earth_fixed_demand_the_umodel_flies_a_mission_that_turns() {
+    for name in ["u-model-earth", "u-model-4dof-earth"] {
+        flies_near_the_floor("bluerov2_turns.toml", name);
+    }
+    let scenario = scenario("bluerov2_turns.toml");
+    let body = umv_sim::run_one(&scenario, "u-model", &RunOptions::default()).expect("runs");
+    let facing_south = &body.scores.tables[0][2];
+    assert!(
+        facing_south[0] > 10.0 * body.scores.tables[0][0][0],
+        "body demand facing south: x MSE {} against {} facing north",
+        facing_south[0],
+        body.scores.tables[0][0][0]
+    );
 }
 
 /// `wrap_angle` gives the representative in (−π, π]: within it, and a whole number of

@@ -174,7 +174,11 @@ fn declared_thruster_faults_reach_the_allocator() {
 /// leaving 2.6 N·m.
 #[test]
 fn the_bluerov2_command_box_is_within_the_thrusters_reach() {
-    for file in ["bluerov2_mission.toml", "bluerov2_current.toml"] {
+    for file in [
+        "bluerov2_mission.toml",
+        "bluerov2_current.toml",
+        "bluerov2_turns.toml",
+    ] {
         let scenario = crate::support::scenario(file);
         let vehicle = Vehicle::new(&scenario.plant, None).expect("builds");
         let limits = vehicle.command_limits(&scenario.plant).expect("a box");
