@@ -392,7 +392,10 @@ fn report(
                 .with_context(|| format!("running {file}"))
         })
         .collect::<Result<Vec<_>>>()?;
-    let reproduction = umv_sim::reproduction::Reproduction { experiments };
+    let reproduction = umv_sim::reproduction::Reproduction {
+        experiments,
+        energy: None,
+    };
     let mut written = umv_report::figures::write_runs(&reproduction, out, !no_plots)?;
     let files: Vec<String> = scenarios
         .iter()

@@ -15,6 +15,10 @@ use crate::output::{json, record_csv, write_atomic};
 use crate::plots;
 use crate::report::report_markdown;
 
+/// The figure of the energy study (Eq. 42 on a model with a known θ*), relative to the
+/// results folder.
+pub const ENERGY_FIGURE: &str = "energy/eq42.svg";
+
 /// The JSON summary of a run.
 #[derive(Debug, Serialize)]
 struct RunJson<'a> {
@@ -74,7 +78,8 @@ pub fn write(
     Ok(written)
 }
 
-/// Writes per experiment a folder with one CSV per run and the figures (when `plots`), and
+/// Writes per experiment a folder with one CSV per run and the figures (when `plots`), the
+/// energy study's figure [`ENERGY_FIGURE`] (when `plots` and the reproduction has one), and
 /// `summary.json` at the top of `out`. Returns the files written.
 ///
 /// # Errors
@@ -142,6 +147,11 @@ pub fn write_runs(
                 })
                 .collect(),
         });
+    }
+    if let (Some(energy), true) = (&reproduction.energy, with_plots) {
+        let figure = out.join(ENERGY_FIGURE);
+        plots::energy_eq42(energy, &figure)?;
+        written.push(figure);
     }
     let summary = out.join("summary.json");
     write_atomic(&summary, &json(&summaries)?)?;

@@ -29,6 +29,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use umv_scenario::{PlantSpec, Scenario};
+use umv_sim::energy::{EnergyCase, EnergyPoint, EnergyStudy};
 use umv_sim::{Record, Reference, RunResult, metrics};
 
 use crate::ReportError;
@@ -99,14 +100,21 @@ enum Ink {
     Reference,
     /// A controller, by its palette index.
     Controller(usize),
+    /// A controller's colour, dashed: a second quantity of the same case.
+    Dashed(usize),
 }
 
 impl Ink {
     fn style(self) -> ShapeStyle {
         match self {
             Self::Reference => BLACK.stroke_width(2),
-            Self::Controller(i) => PALETTE[i % PALETTE.len()].stroke_width(2),
+            Self::Controller(i) | Self::Dashed(i) => PALETTE[i % PALETTE.len()].stroke_width(2),
         }
+    }
+
+    /// Whether the line is dashed.
+    fn dashed(self) -> bool {
+        matches!(self, Self::Reference | Self::Dashed(_))
     }
 }
 
@@ -662,6 +670,102 @@ pub fn learning_rates(
     })
 }
 
+/// The energy study of Section III (`umv_sim::energy`): per step rule, one panel with both
+/// sides of Eq. 42 over the updates, LHS = ‖θ̃_{M+1}‖² + Σ μ e_a² (solid) and
+/// RHS = ‖θ̃_0‖² + Σ μ d² (dashed), in the rule's colour; a last panel with every rule's
+/// parameter-error energy ‖θ̃_k‖² on a log axis. Update 0 is the start, where both sides and
+/// ‖θ̃‖² equal ‖θ̃_0‖².
+///
+/// # Errors
+///
+/// [`ReportError::Output`] if the figure cannot be drawn, [`ReportError::Io`] if it cannot be
+/// written.
+pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> {
+    let samples = |case: &EnergyCase| -> Vec<f64> {
+        std::iter::once(0.0)
+            .chain(case.points.iter().map(|p| p.sample as f64))
+            .collect()
+    };
+    let with_start = |case: &EnergyCase, value: fn(&EnergyPoint) -> f64| {
+        std::iter::once(case.initial_error_energy).chain(case.points.iter().map(value))
+    };
+    let sides: Vec<Vec<Series<2>>> = study
+        .cases
+        .iter()
+        .enumerate()
+        .map(|(i, case)| {
+            let k = samples(case);
+            vec![
+                time_series(Ink::Controller(i), &k, with_start(case, |p| p.lhs), plottable),
+                time_series(Ink::Dashed(i), &k, with_start(case, |p| p.rhs), plottable),
+            ]
+        })
+        .collect();
+    let errors: Vec<Series<2>> = study
+        .cases
+        .iter()
+        .enumerate()
+        .map(|(i, case)| {
+            let k = samples(case);
+            let values = with_start(case, |p| p.error_energy);
+            time_series(Ink::Controller(i), &k, values, log_plottable)
+        })
+        .collect();
+    let last = study
+        .cases
+        .iter()
+        .filter_map(|case| case.last().map(|p| p.sample as f64))
+        .fold(1.0, f64::max);
+    let mut panels: Vec<Panel> = study
+        .cases
+        .iter()
+        .zip(&sides)
+        .enumerate()
+        .map(|(i, (case, series))| {
+            let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+            Panel {
+                caption: format!("({}) {}", panel_letter(i), case.name),
+                x_label: "update k (samples)".into(),
+                y_label: "LHS, RHS of Eq. 42 (dimensionless)".into(),
+                x_range: linear_range([0.0, last], 0.0),
+                y_range: linear_range(values.chain([0.0]), 0.05),
+                y_log: false,
+                series,
+                markers: Vec::new(),
+            }
+        })
+        .collect();
+    let values = errors.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+    panels.push(Panel {
+        caption: format!("({}) parameter error ‖θ̃_k‖²", panel_letter(study.cases.len())),
+        x_label: "update k (samples)".into(),
+        y_label: "‖θ* − θ_k‖² (dimensionless)".into(),
+        x_range: linear_range([0.0, last], 0.0),
+        y_range: log_range(values),
+        y_log: true,
+        series: &errors,
+        markers: Vec::new(),
+    });
+    let legend: Vec<(String, Ink)> = study
+        .cases
+        .iter()
+        .enumerate()
+        .flat_map(|(i, case)| {
+            [
+                (format!("{}: LHS", case.name), Ink::Controller(i)),
+                (format!("{}: RHS", case.name), Ink::Dashed(i)),
+            ]
+        })
+        .collect();
+    let cols = 2;
+    let rows = panels.len().div_ceil(cols);
+    let title = "Eq. 42 on a known U-model: ‖θ̃_{M+1}‖² + Σμe_a² ≤ ‖θ̃_0‖² + Σμd² ?";
+    let size = grid_size(rows, cols, &legend);
+    render(path, size, title, &legend, |area| {
+        draw_panels(area, rows, cols, &panels)
+    })
+}
+
 /// One output of an identification's held-out part, for [`held_out_predictions`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldOut<'a> {
@@ -908,9 +1012,10 @@ fn draw_legend(strip: &Area<'_>, rows: &[&[(String, Ink)]]) -> Drawn {
         let mut x = (width.saturating_sub(total) / 2) as i32;
         for (label, ink) in entries.iter() {
             let sample = vec![(x, y), (x + 28, y)];
-            match ink {
-                Ink::Reference => strip.draw(&DashedPathElement::new(sample, 6, 4, ink.style()))?,
-                Ink::Controller(_) => strip.draw(&PathElement::new(sample, ink.style()))?,
+            if ink.dashed() {
+                strip.draw(&DashedPathElement::new(sample, 6, 4, ink.style()))?;
+            } else {
+                strip.draw(&PathElement::new(sample, ink.style()))?;
             }
             strip.draw(&Text::new(label.as_str(), (x + 36, y), label_style.clone()))?;
             x = x.saturating_add(legend_entry_width(label) as i32);
@@ -1042,10 +1147,11 @@ where
             let piece = thin(piece, |p| chart.as_coord_spec().translate(&coord(*p)));
             let points = piece.into_iter().map(coord);
             let style = s.ink.style();
-            match s.ink {
-                Ink::Reference => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
-                Ink::Controller(_) => chart.draw_series(LineSeries::new(points, style))?,
-            };
+            if s.ink.dashed() {
+                chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?;
+            } else {
+                chart.draw_series(LineSeries::new(points, style))?;
+            }
         }
     }
     Ok(())

@@ -21,7 +21,10 @@ fn the_committed_bluerov2_report_is_current() {
             run_experiment(scenario, &format!("scenarios/{file}")).expect("runs")
         })
         .collect();
-    let reproduction = Reproduction { experiments };
+    let reproduction = Reproduction {
+        experiments,
+        energy: None,
+    };
     let current = scenarios_markdown(
         "BlueROV2 Heavy missions",
         COMMAND,

@@ -10,6 +10,7 @@
 //! - [`tuning`]: the documented pattern search every controller gets.
 //! - [`sweep`]: the Monte Carlo runner (draws, shards, one row per run).
 //! - [`reproduction`]: the paper's experiments and their floors.
+//! - [`energy`]: the energy relations of Section III (Eq. 42) on a model with a known θ*.
 //! - [`ablation`]: which part of our U-model design makes the paper's structure track.
 //! - [`check`]: what a scenario's data checks cannot see (building its plant and
 //!   controllers).
@@ -18,6 +19,7 @@ pub mod ablation;
 mod check;
 mod compare;
 mod controllers;
+pub mod energy;
 mod error;
 pub mod floor;
 mod harness;

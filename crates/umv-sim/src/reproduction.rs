@@ -1,13 +1,15 @@
 //! The reproduction of the paper's experiments (`umv reproduce`): its two experiments, each
 //! in the paper's mode (no thrust or rudder limit) and a realistic one, the USV experiment
 //! again on the coupled 3-DOF vessel of Eqs. 71–76 in both modes, and the bilinear check
-//! plant, with every controller and the physical floors. Running only: `umv_report` writes
+//! plant, with every controller and the physical floors; and the energy study of Eq. 42 on
+//! a model with a known θ* ([`crate::energy`]). Running only: `umv_report` writes
 //! the files.
 
 use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
+use crate::energy::{self, EnergyStudy};
 use crate::ablation::{Ablation, BASELINES, TRACKING_FACTOR, ablate};
 use crate::compare::{Comparison, compare};
 use crate::floor::{Axis, rov_floor, zero_floor_table};
@@ -141,6 +143,9 @@ impl Experiment {
 pub struct Reproduction {
     /// The experiments, in [`REPRODUCTION_SCENARIOS`] order.
     pub experiments: Vec<Experiment>,
+    /// The energy study of Eq. 42 on a model with a known θ* ([`crate::energy`]); `None` in
+    /// a report of other scenarios (`umv report`).
+    pub energy: Option<EnergyStudy>,
 }
 
 /// Runs every experiment (no file is written).
@@ -156,7 +161,10 @@ pub fn run() -> Result<Reproduction, SimError> {
             run_experiment(scenario, file)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(Reproduction { experiments })
+    Ok(Reproduction {
+        experiments,
+        energy: Some(energy::run()?),
+    })
 }
 
 /// The controllers the reproduction ablates: the paper's structure and ours.

@@ -1,6 +1,7 @@
 //! Integration tests of umv-sim, one module per concept.
 
 mod commands;
+mod energy;
 mod floor;
 mod fuzz;
 mod metrics;
