@@ -686,8 +686,10 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
             .chain(case.points.iter().map(|p| p.sample as f64))
             .collect()
     };
-    let with_start = |case: &EnergyCase, value: fn(&EnergyPoint) -> f64| {
-        std::iter::once(case.initial_error_energy).chain(case.points.iter().map(value))
+    let with_start = |case: &EnergyCase, value: fn(&EnergyPoint) -> f64| -> Vec<f64> {
+        std::iter::once(case.initial_error_energy)
+            .chain(case.points.iter().map(value))
+            .collect()
     };
     let sides: Vec<Vec<Series<2>>> = study
         .cases
@@ -696,8 +698,18 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
         .map(|(i, case)| {
             let k = samples(case);
             vec![
-                time_series(Ink::Controller(i), &k, with_start(case, |p| p.lhs), plottable),
-                time_series(Ink::Dashed(i), &k, with_start(case, |p| p.rhs), plottable),
+                time_series(
+                    Ink::Controller(i),
+                    &k,
+                    with_start(case, |p| p.lhs).into_iter(),
+                    plottable,
+                ),
+                time_series(
+                    Ink::Dashed(i),
+                    &k,
+                    with_start(case, |p| p.rhs).into_iter(),
+                    plottable,
+                ),
             ]
         })
         .collect();
@@ -708,7 +720,7 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
         .map(|(i, case)| {
             let k = samples(case);
             let values = with_start(case, |p| p.error_energy);
-            time_series(Ink::Controller(i), &k, values, log_plottable)
+            time_series(Ink::Controller(i), &k, values.into_iter(), log_plottable)
         })
         .collect();
     let last = study
@@ -723,8 +735,19 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
         .enumerate()
         .map(|(i, (case, series))| {
             let values = series.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
+            // Where the two sides stay within 0.1 % of each other the dashed line hides
+            // under the solid one: the caption says so.
+            let coincide = case
+                .points
+                .iter()
+                .all(|p| (p.lhs - p.rhs).abs() <= 1e-3 * p.rhs.abs());
             Panel {
-                caption: format!("({}) {}", panel_letter(i), case.name),
+                caption: format!(
+                    "({}) {}{}",
+                    panel_letter(i),
+                    case.name,
+                    if coincide { ": the sides coincide" } else { "" }
+                ),
                 x_label: "update k (samples)".into(),
                 y_label: "LHS, RHS of Eq. 42 (dimensionless)".into(),
                 x_range: linear_range([0.0, last], 0.0),
@@ -737,7 +760,10 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
         .collect();
     let values = errors.iter().flat_map(|s| s.points.iter().map(|p| p[1]));
     panels.push(Panel {
-        caption: format!("({}) parameter error ‖θ̃_k‖²", panel_letter(study.cases.len())),
+        caption: format!(
+            "({}) parameter error ‖θ̃_k‖²",
+            panel_letter(study.cases.len())
+        ),
         x_label: "update k (samples)".into(),
         y_label: "‖θ* − θ_k‖² (dimensionless)".into(),
         x_range: linear_range([0.0, last], 0.0),
@@ -759,7 +785,7 @@ pub fn energy_eq42(study: &EnergyStudy, path: &Path) -> Result<(), ReportError> 
         .collect();
     let cols = 2;
     let rows = panels.len().div_ceil(cols);
-    let title = "Eq. 42 on a known U-model: ‖θ̃_{M+1}‖² + Σμe_a² ≤ ‖θ̃_0‖² + Σμd² ?";
+    let title = "Eq. 42 on a known U-model: LHS ‖θ̃ₖ₊₁‖² + Σμeₐ² against RHS ‖θ̃₀‖² + Σμd²";
     let size = grid_size(rows, cols, &legend);
     render(path, size, title, &legend, |area| {
         draw_panels(area, rows, cols, &panels)

@@ -50,6 +50,12 @@ fn every_promised_file_exists_and_parses() {
         summary.as_array().map(Vec::len),
         Some(reproduction().experiments.len())
     );
+    // The energy study's figure (Eq. 42 on a model with a known θ*).
+    assert!(
+        written.contains(&out.path().join(figures::ENERGY_FIGURE)),
+        "{} not written",
+        figures::ENERGY_FIGURE
+    );
     let report = std::fs::read_to_string(out.path().join("REPORT.md")).expect("report");
     for table in ["Table 6", "Table 7", "Table 8"] {
         assert!(report.contains(table), "REPORT.md lacks {table}");

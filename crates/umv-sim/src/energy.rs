@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use umv_control::{CommandLimits, Excitation, ExcitationSignal};
 use umv_ident::energy::{EnergyMonitor, RowEnergy};
 use umv_ident::{
-    Adaptation, FreeResponse, Horizon, LearningRate, LinearTerms, OnlineLearner,
+    Adaptation, FreeResponse, LearningRate, LinearTerms, OnlineLearner, RbfConfig,
     RobustAdaptation, UModel, UModelConfig,
 };
 
@@ -69,9 +69,9 @@ pub const ROWS: usize = 2;
 /// The structure of the data model and of the learner: 2 × 2, degree 1, a coupled linear
 /// free response in y_k and a bias, H = 1, unit scales, θ_0 = 0.1.
 pub fn model_config() -> UModelConfig {
+    // The paper's structure (H = 1, unit scales, θ_0 = 0.1) with N = 1 and a linear free
+    // response in place of the RBF network.
     UModelConfig {
-        outputs: ROWS,
-        inputs: 2,
         degree: 1,
         free_response: FreeResponse {
             rbf: None,
@@ -82,10 +82,8 @@ pub fn model_config() -> UModelConfig {
             }),
             bias: true,
         },
-        horizon: Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
         initial_parameter: INITIAL_PARAMETER,
+        ..UModelConfig::paper(ROWS, 2, RbfConfig::paper_usv())
     }
 }
 
@@ -107,8 +105,10 @@ pub struct EnergyPoint {
 /// One step rule's run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnergyCase {
-    /// The rule's short name.
+    /// The rule's short name (as the figure's legend shows it).
     pub name: &'static str,
+    /// What the rule is.
+    pub note: &'static str,
     /// The rule.
     pub learning_rate: LearningRate,
     /// ‖θ̃_0‖² (summed over rows).
@@ -158,28 +158,32 @@ pub struct EnergyStudy {
 }
 
 impl EnergyStudy {
-    /// The step rules compared (ε = 10⁻⁶, the library's default):
+    /// The step rules compared, each with a short name and what it is (ε = 10⁻⁶, the
+    /// library's default):
     /// - the paper's fixed rate μ̄ = 0.3 (μ‖Φ‖² ≈ 0.3 < 1, μ < η);
     /// - μ̄ = 1, the largest step Eq. 42 covers (μ‖Φ‖² just below 1, μ ≈ η);
     /// - the paper's adaptive rate at κ = 0.9 of the Eq. 58 bound (μ‖Φ‖² ≈ 1.8: stable by
     ///   Eq. 58 but μ > η, outside Eq. 42).
-    pub const RULES: [(&'static str, LearningRate); 3] = [
+    pub const RULES: [(&'static str, &'static str, LearningRate); 3] = [
         (
-            "μ̄ = 0.3 (the paper's fixed rate)",
+            "μ̄ = 0.3",
+            "the paper's fixed rate",
             LearningRate::Normalised {
                 rate: 0.3,
                 epsilon: 1e-6,
             },
         ),
         (
-            "μ̄ = 1 (μ ≈ η)",
+            "μ̄ = 1",
+            "μ ≈ η, the largest step Eq. 42 covers",
             LearningRate::Normalised {
                 rate: 1.0,
                 epsilon: 1e-6,
             },
         ),
         (
-            "κ = 0.9 (the paper's adaptive rate)",
+            "κ = 0.9",
+            "the paper's adaptive rate, μ ≈ 1.8 η",
             LearningRate::Bounded {
                 fraction: 0.9,
                 epsilon: 1e-6,
@@ -198,7 +202,7 @@ impl EnergyStudy {
 pub fn run() -> Result<EnergyStudy, SimError> {
     let cases = EnergyStudy::RULES
         .iter()
-        .map(|&(name, learning_rate)| run_case(name, learning_rate))
+        .map(|&(name, note, learning_rate)| run_case(name, note, learning_rate))
         .collect::<Result<_, _>>()?;
     Ok(EnergyStudy { cases })
 }
@@ -208,7 +212,11 @@ pub fn run() -> Result<EnergyStudy, SimError> {
 /// # Errors
 ///
 /// As [`run`].
-pub fn run_case(name: &'static str, learning_rate: LearningRate) -> Result<EnergyCase, SimError> {
+pub fn run_case(
+    name: &'static str,
+    note: &'static str,
+    learning_rate: LearningRate,
+) -> Result<EnergyCase, SimError> {
     let mut truth = UModel::new(model_config())?;
     truth.set_parameters(&TRUTH)?;
     let adaptation = Adaptation {
@@ -243,6 +251,7 @@ pub fn run_case(name: &'static str, learning_rate: LearningRate) -> Result<Energ
     let mut row_terms = [RowEnergy::default(); ROWS];
     let mut case = EnergyCase {
         name,
+        note,
         learning_rate,
         initial_error_energy,
         points: Vec::with_capacity(SAMPLES),
@@ -267,7 +276,10 @@ pub fn run_case(name: &'static str, learning_rate: LearningRate) -> Result<Energ
                 lhs += l;
                 rhs += r;
                 let product = update.step_times_norm(row);
-                case.step_range = (case.step_range.0.min(product), case.step_range.1.max(product));
+                case.step_range = (
+                    case.step_range.0.min(product),
+                    case.step_range.1.max(product),
+                );
             }
             case.points.push(EnergyPoint {
                 sample,

@@ -9,9 +9,9 @@ use rayon::prelude::*;
 use umv_scenario::{Cells, PlantSpec, Scenario};
 
 use crate::SimError;
-use crate::energy::{self, EnergyStudy};
 use crate::ablation::{Ablation, BASELINES, TRACKING_FACTOR, ablate};
 use crate::compare::{Comparison, compare};
+use crate::energy::{self, EnergyStudy};
 use crate::floor::{Axis, rov_floor, zero_floor_table};
 use crate::harness::RunOptions;
 use crate::metrics::Reading;

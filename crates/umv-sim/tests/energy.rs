@@ -81,7 +81,10 @@ fn eq42_sides_match_the_closed_form_identity() {
         }
     }
     assert!(below_eta >= 1, "a rule with μ ≤ η");
-    assert!(above_eta >= 1, "a rule with μ > η (the paper's adaptive rate)");
+    assert!(
+        above_eta >= 1,
+        "a rule with μ > η (the paper's adaptive rate)"
+    );
 }
 
 /// The study's data model is stable and the learner identifies it: every rule ends far
@@ -90,14 +93,18 @@ fn eq42_sides_match_the_closed_form_identity() {
 #[test]
 fn every_rule_identifies_the_known_model() {
     assert!(energy::truth_spectral_radius() < 1.0);
-    for (case, (_, rule)) in study().iter().zip(energy::EnergyStudy::RULES) {
+    for (case, (_, _, rule)) in study().iter().zip(energy::EnergyStudy::RULES) {
         let nominal = match rule {
             umv_ident::LearningRate::Normalised { rate, .. } => rate,
             umv_ident::LearningRate::Bounded { fraction, .. } => 2.0 * fraction,
             umv_ident::LearningRate::Fixed { .. } => continue,
         };
         let (low, high) = case.step_range;
-        assert!(high <= nominal && low >= nominal * (1.0 - 1e-5), "{}", case.name);
+        assert!(
+            high <= nominal && low >= nominal * (1.0 - 1e-5),
+            "{}",
+            case.name
+        );
         assert!(
             case.final_error_ratio() < 1e-2,
             "{}: ‖θ̃‖² fell only to {} of its start",
