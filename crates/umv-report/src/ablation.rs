@@ -79,6 +79,13 @@ pub fn ablation_markdown(ablation: &Ablation, floor: Option<f64>) -> String {
             );
         }
     }
+    let _ = writeln!(
+        out,
+        "A cell far above the bound is a run that does not track, and such runs of the paper's \
+         structure are sensitive to round-off (as the tables' sensitive runs above): \
+         reordering one sum in the learner moved some of these cells by more than ten times. \
+         Whether a variant tracks is what these cells reproduce, not their size.\n"
+    );
     let ours = &ablation.reverse[0];
     let _ = writeln!(
         out,
