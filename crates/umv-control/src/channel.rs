@@ -59,9 +59,10 @@ pub trait ChannelController: Sized {
 /// sets [`crate::StepFlags::gated`]; the innovation is the change of the measurement since
 /// the channel's last accepted one, in output units (an exact repeat, a frozen sensor, is
 /// not judged). So a spike never enters a derivative filter or an integrator. When the
-/// gate re-centres (a jump that persisted), or lets a jump through because it is still
-/// warming up ([`InnovationGate::is_unjudged_jump`]: e.g. the measurement's return after a
-/// re-centring), the channel's rate estimator restarts at the new level
+/// gate re-centres (a jump that persisted), or lets through a jump it has not judged
+/// against sane data ([`InnovationGate::is_jump`]: e.g. while it warms up, or the
+/// measurement's return after a held offset the gate re-centred on), the channel's rate
+/// estimator restarts at the new level
 /// ([`ChannelController::restart_rates`]), so the jump does not enter the derivative
 /// either.
 /// Every command passes through [`CommandLimits::apply`], so it is finite and inside the
@@ -202,14 +203,14 @@ impl<C: ChannelController> Controller for PerAxis<C> {
             }
             let accepted = self.accepted[i];
             let innovation = (accepted.is_finite() && y_i != accepted).then_some(y_i - accepted);
-            let unjudged_jump = innovation.is_some_and(|nu| self.gates[i].is_unjudged_jump(0, nu));
+            let jump = innovation.is_some_and(|nu| self.gates[i].is_jump(0, nu));
             let verdict = self.gates[i].judge(&[innovation]);
             recentred |= verdict == Verdict::Recentred;
             if !verdict.passes() {
                 gated = true;
                 continue;
             }
-            if verdict == Verdict::Recentred || unjudged_jump {
+            if verdict == Verdict::Recentred || jump {
                 self.channels[i].restart_rates();
             }
             self.accepted[i] = y_i;

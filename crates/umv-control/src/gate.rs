@@ -141,6 +141,10 @@ pub struct InnovationGate {
     /// come and go, so that the medians need no sort.
     sorted: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
     consecutive: u32,
+    /// Per channel, the centre and robust scale of the ring the last re-centring forgot
+    /// (centre 0 and the floor before any): the gate the channel had while it last judged
+    /// sane data, against which [`InnovationGate::is_jump`] tells a jump.
+    before_recentring: [(f64, f64); MAX_CHANNELS],
     /// Bit j set: the sample j judgements ago was rejected (the last [`RECENTRE_SPAN`]).
     recent: u64,
     rejected: u64,
@@ -171,6 +175,7 @@ impl InnovationGate {
             head: [0; MAX_CHANNELS],
             sorted: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
             consecutive: 0,
+            before_recentring: [(0.0, settings.floor); MAX_CHANNELS],
             recent: 0,
             rejected: 0,
             recentred: 0,
@@ -192,14 +197,25 @@ impl InnovationGate {
         self.recentred
     }
 
-    /// Whether the finite innovation `nu` of channel `i` is a jump the gate cannot judge
-    /// yet: the channel is warming up (fewer than [`WARM_UP`] innovations, e.g. just after
-    /// a re-centring), so `nu` will pass, although it lies beyond `threshold · floor`, the
-    /// narrowest gate the channel can have. Always `false` for a disabled gate.
-    pub fn is_unjudged_jump(&self, i: usize, nu: f64) -> bool {
+    /// Whether the finite innovation `nu` of channel `i` is a jump that the gate lets
+    /// through without having judged it against sane data: while the channel warms up
+    /// (fewer than [`WARM_UP`] innovations, e.g. just after a re-centring), or at any time
+    /// after a re-centring, `nu` lies beyond the gate the channel had before it
+    /// (`threshold` robust scales of that ring's median; before any re-centring, the
+    /// narrowest gate `threshold · floor` around 0). After a re-centring the ring describes
+    /// whatever got through (a held offset's innovations can be of its size), so its own
+    /// verdict does not tell the offset's return from motion; the gate of the sane data
+    /// does. Always `false` for a disabled gate, and for a warm gate that never re-centred
+    /// (its verdict judged every innovation).
+    pub fn is_jump(&self, i: usize, nu: f64) -> bool {
+        let (Some(&filled), Some(&(centre, scale))) =
+            (self.filled.get(i), self.before_recentring.get(i))
+        else {
+            return false;
+        };
         self.settings.enabled
-            && self.filled.get(i).is_some_and(|&filled| filled < WARM_UP)
-            && Float::abs(nu) > self.settings.threshold * self.settings.floor
+            && (filled < WARM_UP || self.recentred > 0)
+            && Float::abs(nu - centre) > self.settings.threshold * scale
     }
 
     /// Rejections in a row up to now.
@@ -229,6 +245,11 @@ impl InnovationGate {
             self.consecutive = 0;
             self.recent = 0;
             self.recentred += 1;
+            for i in 0..channels {
+                if let Some(gate) = self.centre_and_scale(i) {
+                    self.before_recentring[i] = gate;
+                }
+            }
             self.forget_rings();
             Verdict::Recentred
         };
@@ -244,6 +265,7 @@ impl InnovationGate {
     pub fn reset(&mut self) {
         self.forget_rings();
         self.consecutive = 0;
+        self.before_recentring = [(0.0, self.settings.floor); MAX_CHANNELS];
         self.recent = 0;
         self.rejected = 0;
         self.recentred = 0;
@@ -263,11 +285,24 @@ impl InnovationGate {
         if (nu - sorted[0]).abs() <= narrowest && (nu - sorted[filled - 1]).abs() <= narrowest {
             return false;
         }
-        let middle = filled / 2;
-        let centre = sorted[middle];
-        let scale = (MAD_TO_SIGMA * kth_deviation(sorted, middle, middle)).max(self.settings.floor);
+        let (centre, scale) = self
+            .centre_and_scale(i)
+            .unwrap_or((0.0, self.settings.floor));
         // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
         (nu - centre).abs() > self.settings.threshold * scale
+    }
+
+    /// The median m_i of channel `i`'s ring and its robust scale
+    /// s_i = max(1.4826 · MAD, floor), once the ring holds [`WARM_UP`] innovations.
+    fn centre_and_scale(&self, i: usize) -> Option<(f64, f64)> {
+        let filled = self.filled[i];
+        if filled < WARM_UP {
+            return None;
+        }
+        let sorted = &self.sorted[i][..filled];
+        let middle = filled / 2;
+        let scale = (MAD_TO_SIGMA * kth_deviation(sorted, middle, middle)).max(self.settings.floor);
+        Some((sorted[middle], scale))
     }
 
     /// Records an accepted innovation: until the ring is full `head == filled`, so the

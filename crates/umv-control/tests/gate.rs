@@ -221,20 +221,55 @@ fn warm_up_disabled_gate_non_finite_and_missing_channels() {
     assert_eq!(warmed.judge(&[Some(1e300)]), Verdict::Accepted);
 }
 
-/// A jump is unjudged exactly while the channel holds fewer than WARM_UP innovations and
-/// the jump exceeds threshold · floor (0.6 with the defaults); never on a disabled gate.
+/// Before any re-centring a jump is one beyond the narrowest gate threshold · floor (0.6
+/// with the defaults) while the channel warms up, and never once it is warm (its verdict
+/// judged it); never on a disabled gate.
 #[test]
-fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
+fn before_a_recentring_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
     let mut g = gate();
     for recorded in 0..=WARM_UP {
         let warming = recorded < WARM_UP;
-        assert_eq!(g.is_unjudged_jump(0, 0.61), warming, "{recorded} recorded");
-        assert_eq!(g.is_unjudged_jump(0, -0.61), warming, "{recorded} recorded");
-        assert!(!g.is_unjudged_jump(0, 0.59));
+        assert_eq!(g.is_jump(0, 0.61), warming, "{recorded} recorded");
+        assert_eq!(g.is_jump(0, -0.61), warming, "{recorded} recorded");
+        assert!(!g.is_jump(0, 0.59));
         assert_eq!(g.judge(&[Some(0.0)]), Verdict::Accepted);
     }
     let off = InnovationGate::new(GateSettings::disabled(), 1).expect("valid");
-    assert!(!off.is_unjudged_jump(0, 1e300));
+    assert!(!off.is_jump(0, 1e300));
+}
+
+/// After a re-centring, jumps are told against the gate the channel had on sane data. An
+/// offset of 1e8 held past the re-centring, whose innovations then alternate by ±5e7,
+/// fills the ring with a scale of about 1.5e8, so its return (−1e8) passes that ring's
+/// verdict; it is a jump (beyond 6 × the sane scale 0.1 around the sane median 0.01), and
+/// a small move at the new level is not.
+#[test]
+fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
+    let mut g = gate();
+    feed(&mut g, &[0.01, -0.01].repeat(16));
+    let mut verdict = Verdict::Rejected;
+    for _ in 0..64 {
+        verdict = g.judge(&[Some(1e8)]);
+        if verdict == Verdict::Recentred {
+            break;
+        }
+    }
+    assert_eq!(verdict, Verdict::Recentred);
+    feed(&mut g, &[5e7, -5e7].repeat(16));
+    assert!(g.is_jump(0, -1e8));
+    assert_eq!(
+        g.judge(&[Some(-1e8)]),
+        Verdict::Accepted,
+        "the held offset's ring passes it"
+    );
+    assert!(!g.is_jump(0, 0.05));
+    assert!(g.is_jump(0, 0.7), "beyond 0.01 ± 6 × 0.1");
+    g.reset();
+    feed(&mut g, &[0.0; WARM_UP]);
+    assert!(
+        !g.is_jump(0, 1e8),
+        "a reset gate that never re-centred judges every innovation"
+    );
 }
 
 #[test]

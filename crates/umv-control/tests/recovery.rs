@@ -510,8 +510,9 @@ impl Phase {
     /// Whether `kind` must recover within the bound after this phase. Every phase but a
     /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
     /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s. The
-    /// PID on the ROV does not always recover from that within the bound
-    /// (docs/ROBUSTNESS.md, below the recovery table): for it only the finite, in-limit
+    /// PID does not always recover from that within the bound, on either vehicle, through
+    /// its own dynamics (its integrator's memory, the USV surge loop's ringing;
+    /// docs/ROBUSTNESS.md, below the recovery table): for it only the finite, in-limit
     /// commands are properties after a stretch.
     fn recovery_required(&self, kind: Kind) -> bool {
         !matches!(self, Self::Stretch { .. }) || kind != Kind::Pid
