@@ -132,3 +132,62 @@ fn the_step_tolerance_is_relative_to_the_iterate() {
     assert_eq!(report.stop, StopReason::ResidualTolerance);
     assert_eq!(u[0], 1e-3);
 }
+
+/// Damping does not outlive its need (the reset to μ = 0 once it falls below
+/// `damping_min`): on a square problem whose first Newton step from u = 0 is rejected
+/// (B₁ = [[1, 1], [1, 1 + 10⁻⁷]] sends it 10⁷ times too far along the weak direction,
+/// where the quadratic terms 0.01 u² make the residual grow), the solver damps, and the
+/// last two steps of its converged solve are Newton steps again, J(u)Δ = x − G(u)
+/// (Eq. 17), as nalgebra's LU computes them. A shift that never returned to 0, however
+/// small, would leave the weak direction (σ_min² ≈ 2.5·10⁻¹⁵ against μ ≥ 10⁻¹⁰ s) nearly
+/// unmoved: its steps differ from Newton's by about the whole step.
+#[test]
+fn after_the_damping_decays_the_steps_are_newton_steps() {
+    use umv_inverse::{
+        InputModel, Limits, Matrix, PolynomialModel, Solver, SolverSettings, Vector,
+    };
+    let mut model = PolynomialModel::new(2, 2, 2).expect("valid");
+    model
+        .set_row(0, 0.0, &[1.0, 1.0, 0.01, 0.0])
+        .expect("finite");
+    model
+        .set_row(1, 0.0, &[1.0, 1.0 + 1e-7, 0.0, 0.01])
+        .expect("finite");
+    let u_star = Vector::from_fn(|i, _| [0.3, -0.2].get(i).copied().unwrap_or(0.0));
+    let mut target = Vector::zeros();
+    model.value(&u_star, &mut target);
+    let limits = Limits::new(&[-10.0, -10.0], &[10.0, 10.0]).expect("valid");
+    let solver = Solver::new(SolverSettings::default()).expect("valid");
+    let after = |k| {
+        solver
+            .solve_within(&model, &target, &Vector::zeros(), &limits, k)
+            .expect("solves")
+    };
+    let (_, full) = solver
+        .solve(&model, &target, &Vector::zeros(), &limits)
+        .expect("solves");
+    assert!(full.converged, "{full:?}");
+    assert_eq!(
+        after(1).1.residual_norm,
+        after(0).1.residual_norm,
+        "the first step is rejected"
+    );
+    for k in [full.iterations - 2, full.iterations - 1] {
+        let (u, next) = (after(k).0, after(k + 1).0);
+        let (mut value, mut jacobian) = (Vector::zeros(), Matrix::zeros());
+        model.value_and_jacobian(&u, &mut value, &mut jacobian);
+        let j = nalgebra::Matrix2::new(
+            jacobian[(0, 0)],
+            jacobian[(0, 1)],
+            jacobian[(1, 0)],
+            jacobian[(1, 1)],
+        );
+        let e = nalgebra::Vector2::new(target[0] - value[0], target[1] - value[1]);
+        let newton = j.lu().solve(&e).expect("J is invertible");
+        let step = nalgebra::Vector2::new(next[0] - u[0], next[1] - u[1]);
+        assert!(
+            (step - newton).norm() <= 1e-6 * newton.norm(),
+            "step {k}: {step:?} against the Newton step {newton:?}"
+        );
+    }
+}
