@@ -244,8 +244,8 @@ settings.model = {{ outputs = {}, inputs = {} }}
 }
 
 #[test]
-fn a_yaw_moment_or_thrusters_on_a_surface_plant_are_refused_at_commands() {
-    for commands in ["body_yaw", "thrusters"] {
+fn a_yaw_moment_thrusters_or_an_earth_fixed_demand_on_a_surface_plant_are_refused_at_commands() {
+    for commands in ["body_yaw", "thrusters", "earth", "earth_yaw"] {
         let (field, line_column, reason) =
             refusal(&commanded("kind = \"bilinear\"", 2, commands, (2, 2)));
         assert_eq!(field, "controllers[0].commands");
@@ -264,6 +264,8 @@ fn each_command_interface_of_the_rov_has_its_own_model_shape() {
         ("body", (3, 3)),
         ("body_yaw", (4, 4)),
         ("thrusters", (3, 4)),
+        ("earth", (3, 3)),
+        ("earth_yaw", (4, 4)),
     ] {
         Scenario::from_toml(&commanded(rov, 3, commands, shape), "t.toml")
             .unwrap_or_else(|err| panic!("{commands}: {err}"));
