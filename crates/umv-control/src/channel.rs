@@ -9,6 +9,8 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
+use num_traits::Float;
+
 use crate::gate::{GateSettings, InnovationGate, Verdict};
 use crate::{CommandLimits, ControlError, Controller, Diagnostics, MAX_CHANNELS, check_len};
 
@@ -59,10 +61,13 @@ pub trait ChannelController: Sized {
 /// sets [`crate::StepFlags::gated`]; the innovation is the change of the measurement since
 /// the channel's last accepted one, in output units (an exact repeat, a frozen sensor, is
 /// not judged). So a spike never enters a derivative filter or an integrator. When the
-/// gate re-centres (a jump that persisted), or lets through a jump it has not judged
-/// against sane data ([`InnovationGate::is_jump`]: e.g. while it warms up, or the
-/// measurement's return after a held offset the gate re-centred on), the channel's rate
-/// estimator restarts at the new level
+/// gate re-centres (a jump that persisted), lets a jump through because it is still
+/// warming up ([`InnovationGate::is_unjudged_jump`]), or lets through the measurement's
+/// return to the level it had before the last re-centring (an innovation beyond the gate
+/// of the sane data, [`InnovationGate::is_beyond_the_sane_gate`], that brings the
+/// measurement nearer that level than the jump is long: an offset held past the
+/// re-centring, whose own innovations made its ring wide enough to pass the return), the
+/// channel's rate estimator restarts at the new level
 /// ([`ChannelController::restart_rates`]), so the jump does not enter the derivative
 /// either.
 /// Every command passes through [`CommandLimits::apply`], so it is finite and inside the
@@ -78,6 +83,9 @@ pub struct PerAxis<C> {
     gates: Vec<InnovationGate>,
     /// Each channel's last accepted measurement (NaN before the first).
     accepted: Vec<f64>,
+    /// Per channel, the measurement accepted last before the gate's last re-centring (NaN
+    /// before any): the level a return after a held offset comes back to.
+    before_recentring: Vec<f64>,
     diagnostics: Diagnostics,
 }
 
@@ -120,6 +128,7 @@ impl<C: ChannelController> PerAxis<C> {
             name: String::from(C::NAME),
             gates: alloc::vec![gate; channels.len()],
             accepted: alloc::vec![f64::NAN; channels.len()],
+            before_recentring: alloc::vec![f64::NAN; channels.len()],
             channels,
             limits,
             last_command,
@@ -203,12 +212,20 @@ impl<C: ChannelController> Controller for PerAxis<C> {
             }
             let accepted = self.accepted[i];
             let innovation = (accepted.is_finite() && y_i != accepted).then_some(y_i - accepted);
-            let jump = innovation.is_some_and(|nu| self.gates[i].is_jump(0, nu));
+            let gate = &self.gates[i];
+            let jump = innovation.is_some_and(|nu| {
+                gate.is_unjudged_jump(0, nu)
+                    || (gate.is_beyond_the_sane_gate(0, nu)
+                        && Float::abs(y_i - self.before_recentring[i]) < 0.5 * Float::abs(nu))
+            });
             let verdict = self.gates[i].judge(&[innovation]);
             recentred |= verdict == Verdict::Recentred;
             if !verdict.passes() {
                 gated = true;
                 continue;
+            }
+            if verdict == Verdict::Recentred {
+                self.before_recentring[i] = accepted;
             }
             if verdict == Verdict::Recentred || jump {
                 self.channels[i].restart_rates();
@@ -237,6 +254,7 @@ impl<C: ChannelController> Controller for PerAxis<C> {
             gate.reset();
         }
         self.accepted.fill(f64::NAN);
+        self.before_recentring.fill(f64::NAN);
         self.limits.zero_command(&mut self.last_command);
         let channels = self.diagnostics.channels;
         self.diagnostics = Diagnostics {

@@ -143,7 +143,7 @@ pub struct InnovationGate {
     consecutive: u32,
     /// Per channel, the centre and robust scale of the ring the last re-centring forgot
     /// (centre 0 and the floor before any): the gate the channel had while it last judged
-    /// sane data, against which [`InnovationGate::is_jump`] tells a jump.
+    /// sane data ([`InnovationGate::is_beyond_the_sane_gate`]).
     before_recentring: [(f64, f64); MAX_CHANNELS],
     /// Bit j set: the sample j judgements ago was rejected (the last [`RECENTRE_SPAN`]).
     recent: u64,
@@ -197,25 +197,32 @@ impl InnovationGate {
         self.recentred
     }
 
-    /// Whether the finite innovation `nu` of channel `i` is a jump that the gate lets
-    /// through without having judged it against sane data: while the channel warms up
-    /// (fewer than [`WARM_UP`] innovations, e.g. just after a re-centring), or at any time
-    /// after a re-centring, `nu` lies beyond the gate the channel had before it
-    /// (`threshold` robust scales of that ring's median; before any re-centring, the
-    /// narrowest gate `threshold · floor` around 0). After a re-centring the ring describes
-    /// whatever got through (a held offset's innovations can be of its size), so its own
-    /// verdict does not tell the offset's return from motion; the gate of the sane data
-    /// does. Always `false` for a disabled gate, and for a warm gate that never re-centred
-    /// (its verdict judged every innovation).
-    pub fn is_jump(&self, i: usize, nu: f64) -> bool {
-        let (Some(&filled), Some(&(centre, scale))) =
-            (self.filled.get(i), self.before_recentring.get(i))
-        else {
-            return false;
-        };
+    /// Whether the finite innovation `nu` of channel `i` is a jump the gate cannot judge
+    /// yet: the channel is warming up (fewer than [`WARM_UP`] innovations, e.g. just after
+    /// a re-centring), so `nu` will pass, although it lies beyond `threshold · floor`, the
+    /// narrowest gate the channel can have. Always `false` for a disabled gate.
+    pub fn is_unjudged_jump(&self, i: usize, nu: f64) -> bool {
         self.settings.enabled
-            && (filled < WARM_UP || self.recentred > 0)
-            && Float::abs(nu - centre) > self.settings.threshold * scale
+            && self.filled.get(i).is_some_and(|&filled| filled < WARM_UP)
+            && Float::abs(nu) > self.settings.threshold * self.settings.floor
+    }
+
+    /// Whether the gate has re-centred and the finite innovation `nu` of channel `i` lies
+    /// beyond the gate the channel had before its last re-centring (`threshold` robust
+    /// scales of the median of the ring it forgot). After a re-centring the ring describes
+    /// whatever got through: an offset held past the re-centring can have innovations of
+    /// its own size, and then its return passes the ring's verdict; against the gate of
+    /// the sane data before it, the return is a jump. Always `false` for a disabled gate
+    /// and before any re-centring.
+    pub fn is_beyond_the_sane_gate(&self, i: usize, nu: f64) -> bool {
+        self.settings.enabled
+            && self.recentred > 0
+            && self
+                .before_recentring
+                .get(i)
+                .is_some_and(|&(centre, scale)| {
+                    Float::abs(nu - centre) > self.settings.threshold * scale
+                })
     }
 
     /// Rejections in a row up to now.

@@ -221,21 +221,20 @@ fn warm_up_disabled_gate_non_finite_and_missing_channels() {
     assert_eq!(warmed.judge(&[Some(1e300)]), Verdict::Accepted);
 }
 
-/// Before any re-centring a jump is one beyond the narrowest gate threshold · floor (0.6
-/// with the defaults) while the channel warms up, and never once it is warm (its verdict
-/// judged it); never on a disabled gate.
+/// A jump is unjudged exactly while the channel holds fewer than WARM_UP innovations and
+/// the jump exceeds threshold · floor (0.6 with the defaults); never on a disabled gate.
 #[test]
-fn before_a_recentring_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
+fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
     let mut g = gate();
     for recorded in 0..=WARM_UP {
         let warming = recorded < WARM_UP;
-        assert_eq!(g.is_jump(0, 0.61), warming, "{recorded} recorded");
-        assert_eq!(g.is_jump(0, -0.61), warming, "{recorded} recorded");
-        assert!(!g.is_jump(0, 0.59));
+        assert_eq!(g.is_unjudged_jump(0, 0.61), warming, "{recorded} recorded");
+        assert_eq!(g.is_unjudged_jump(0, -0.61), warming, "{recorded} recorded");
+        assert!(!g.is_unjudged_jump(0, 0.59));
         assert_eq!(g.judge(&[Some(0.0)]), Verdict::Accepted);
     }
     let off = InnovationGate::new(GateSettings::disabled(), 1).expect("valid");
-    assert!(!off.is_jump(0, 1e300));
+    assert!(!off.is_unjudged_jump(0, 1e300));
 }
 
 /// After a re-centring, jumps are told against the gate the channel had on sane data. An
@@ -256,19 +255,19 @@ fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     }
     assert_eq!(verdict, Verdict::Recentred);
     feed(&mut g, &[5e7, -5e7].repeat(16));
-    assert!(g.is_jump(0, -1e8));
+    assert!(g.is_beyond_the_sane_gate(0, -1e8));
     assert_eq!(
         g.judge(&[Some(-1e8)]),
         Verdict::Accepted,
         "the held offset's ring passes it"
     );
-    assert!(!g.is_jump(0, 0.05));
-    assert!(g.is_jump(0, 0.7), "beyond 0.01 ± 6 × 0.1");
+    assert!(!g.is_beyond_the_sane_gate(0, 0.05));
+    assert!(g.is_beyond_the_sane_gate(0, 0.7), "beyond 0.01 ± 6 × 0.1");
     g.reset();
     feed(&mut g, &[0.0; WARM_UP]);
     assert!(
-        !g.is_jump(0, 1e8),
-        "a reset gate that never re-centred judges every innovation"
+        !g.is_beyond_the_sane_gate(0, 1e8),
+        "a reset gate has not re-centred"
     );
 }
 
@@ -463,6 +462,39 @@ proptest! {
             let y = 1e-3 * (k as f64).sin() + if (at..at + length).contains(&k) { offset } else { 0.0 };
             pid.step(&[0.0], &[y], &mut u).expect("one channel");
             prop_assert!(u[0].abs() <= 1.0, "u = {} at sample {}", u[0], k);
+        }
+    }
+
+    /// The return from an offset held past the re-centring never kicks the derivative, even
+    /// when the offset's own innovations are of its size (it alternates in sign, ±10^e, so
+    /// after the re-centring the ring's scale is several times the offset and the return
+    /// passes the ring's verdict): the return lies beyond the gate of the sane data before
+    /// the re-centring and brings the measurement back to that level, so the rate estimator
+    /// restarts. From the return on, the filtered derivative stays below 0.1 in magnitude as
+    /// in [`a_persistent_jump_never_kicks_the_derivative`] (inside the offset it is the
+    /// offset's own: it got through, by design); a jump of 10^e through the 0.05 s filter
+    /// would give at least 166.
+    #[test]
+    fn the_return_from_a_wide_offset_never_kicks_the_derivative(
+        exponent in 1.0..300.0f64,
+        at in 20usize..100,
+        length in 50usize..300,
+    ) {
+        let settings = PidSettings { kp: 0.0, ki: 0.0, kd: 1.0, derivative_filter_s: 0.05, ..PidSettings::default() };
+        let mut pid = PidController::new(&[settings], 0.01, CommandLimits::unlimited(1)).expect("valid");
+        let offset = 10f64.powf(exponent);
+        let mut u = [0.0];
+        for k in 0..at + length + 200 {
+            let sane = 1e-3 * (k as f64).sin();
+            let y = if (at..at + length).contains(&k) {
+                sane + if k % 2 == 0 { offset } else { -offset }
+            } else {
+                sane
+            };
+            pid.step(&[0.0], &[y], &mut u).expect("one channel");
+            if k >= at + length {
+                prop_assert!(u[0].abs() <= 1.0, "u = {} at sample {}", u[0], k);
+            }
         }
     }
 

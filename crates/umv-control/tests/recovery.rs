@@ -17,7 +17,8 @@
 //!   block (plus a stated floor, for blocks where the unharmed error is near zero) for the
 //!   rest of a 10 s check window — is at most 30 s on the USV and 20 s on the ROV; after a
 //!   stretch of outliers longer than the gate's re-centring count (which the gate lets
-//!   through by design) this is not required of the PID ([`Phase::recovery_required`]).
+//!   through by design) this is not required of the PID on the USV
+//!   ([`Phase::recovery_required`]).
 //!
 //! The paper's U-model presets are not included: their unharmed copies do not track in
 //! the realistic mode (docs/REPRODUCTION.md, docs/ROBUSTNESS.md), so there is no tracking
@@ -507,15 +508,15 @@ impl Phase {
         }
     }
 
-    /// Whether `kind` must recover within the bound after this phase. Every phase but a
-    /// stretch is held out by the gate or the non-finite guard. A stretch gets through the
-    /// re-centred gate, so the controller really acts on the outliers for up to 1.7 s. The
-    /// PID does not always recover from that within the bound, on either vehicle, through
-    /// its own dynamics (its integrator's memory, the USV surge loop's ringing;
-    /// docs/ROBUSTNESS.md, below the recovery table): for it only the finite, in-limit
-    /// commands are properties after a stretch.
-    fn recovery_required(&self, kind: Kind) -> bool {
-        !matches!(self, Self::Stretch { .. }) || kind != Kind::Pid
+    /// Whether `kind` must recover within the bound on `vehicle` after this phase. Every
+    /// phase but a stretch is held out by the gate or the non-finite guard. A stretch gets
+    /// through the re-centred gate, so the controller really acts on the outliers for up
+    /// to 1.7 s. The PID on the USV does not always recover from that within the bound:
+    /// its surge channel rings for more than 30 s after such a kick (docs/ROBUSTNESS.md,
+    /// below the recovery table); for it only the finite, in-limit commands are properties
+    /// after a stretch.
+    fn recovery_required(&self, vehicle: Vehicle, kind: Kind) -> bool {
+        !(matches!(self, Self::Stretch { .. }) && kind == Kind::Pid && vehicle == Vehicle::Usv)
     }
 
     /// Corrupts `y` at sample `j` of the phase (`frozen`: the last sane measurement).
@@ -715,7 +716,7 @@ fn check(vehicle: Vehicle, kind: Kind, phase: &Phase, start_s: f64) -> Result<()
         "{:?}: θ left its projection set",
         kind
     );
-    if !phase.recovery_required(kind) {
+    if !phase.recovery_required(vehicle, kind) {
         return Ok(());
     }
     let end = start + phase.samples();
