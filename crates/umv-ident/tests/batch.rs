@@ -7,8 +7,8 @@ use umv_ident::{
 
 use crate::learner::replay;
 use crate::support::{
-    config_with_rbf_width, normalised_excitation, relative_distance, rng, simulate_truth,
-    stable_truth,
+    config_with_rbf_width, for_each_regressor_row, normalised_excitation, relative_distance, rng,
+    simulate_truth, stable_truth,
 };
 
 proptest! {
@@ -28,6 +28,13 @@ proptest! {
         let error = relative_distance(&fit.parameters, &truth);
         prop_assert!(error < 1e-8, "batch relative error {error:e} (condition {:?})", fit.condition);
         prop_assert!(fit.residual_rms.iter().all(|&rms| rms < 1e-9));
+        let expected = scaled_conditions(&model, &inputs, &outputs);
+        for (row, (&condition, &expected)) in fit.condition.iter().zip(&expected).enumerate() {
+            prop_assert!(
+                (condition - expected).abs() <= 1e-6 * expected,
+                "row {}: condition {:e}, σ_max/σ_min of the scaled regressor {:e}", row, condition, expected
+            );
+        }
 
         let mut learner = OnlineLearner::new(
             model,
@@ -43,6 +50,29 @@ proptest! {
         let gap = relative_distance(learner.model().parameters(), &fit.parameters);
         prop_assert!(gap < 1e-6, "online limit differs from the batch fit by {gap:e}");
     }
+}
+
+/// σ_max/σ_min of each row's regressor matrix (one Φ_k row per sample) with its columns
+/// scaled to unit norm, by nalgebra's SVD: the condition number `fit_batch` documents.
+fn scaled_conditions(model: &UModel, inputs: &[f64], outputs: &[f64]) -> Vec<f64> {
+    let mut rows = vec![Vec::new(); model.outputs()];
+    for_each_regressor_row(model, inputs, outputs, |row, phi| {
+        rows[row].push(phi.to_vec())
+    });
+    rows.into_iter()
+        .map(|phis| {
+            let mut matrix =
+                nalgebra::DMatrix::from_fn(phis.len(), model.row_len(), |k, col| phis[k][col]);
+            for mut column in matrix.column_iter_mut() {
+                let norm = column.norm();
+                if norm > 0.0 {
+                    column /= norm;
+                }
+            }
+            let singular = matrix.singular_values();
+            singular.max() / singular.min()
+        })
+        .collect()
 }
 
 #[test]

@@ -391,3 +391,30 @@ fn the_bound_flags_follow_their_definition() {
     report.step[1] = 0.9;
     assert!(report.all_within_bound());
 }
+
+/// A frozen learner (`set_adapting(false)`) predicts but keeps θ bit for bit on data from
+/// another model; once adaptation is back on, noise-free nLMS with μ̄ = 1 moves θ towards the
+/// true model (each update projects θ onto a hyperplane through θ*, so the distance to θ*
+/// cannot grow, and it shrinks on the first update with a non-zero error).
+#[test]
+fn a_frozen_learner_keeps_its_parameters_until_adaptation_resumes() {
+    let mut rng = rng(14);
+    let model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let truth = stable_truth(&model, &mut rng);
+    let (inputs, outputs) = simulate_truth(&model, &truth, 500, &mut rng);
+    let initial = model.parameters().to_vec();
+    let mut learner = OnlineLearner::new(model, normalised(1.0)).expect("valid");
+    assert!(learner.is_adapting());
+    learner.set_adapting(false);
+    assert!(!learner.is_adapting());
+    replay(&mut learner, &inputs, &outputs);
+    assert_eq!(learner.model().parameters(), &initial[..]);
+
+    learner.set_adapting(true);
+    assert!(learner.is_adapting());
+    replay(&mut learner, &inputs, &outputs);
+    let before = relative_distance(&initial, &truth);
+    let after = relative_distance(learner.model().parameters(), &truth);
+    assert!(after < before, "distance to θ* {before:e} -> {after:e}");
+}

@@ -311,6 +311,23 @@ fn finds_a_double_root() {
 }
 
 #[test]
+fn a_small_root_beside_a_large_one_is_polished() {
+    // G(u) = (u − 10⁻⁸)(u − 10⁸) = u² − (10⁸ + 10⁻⁸) u + 1, target 0. The companion
+    // matrix's eigenvalues are accurate to about ε times its norm (10⁸), about 10⁻⁸ for the
+    // small root: as large as the root itself. Newton steps on the real line recover it.
+    let (small, large) = (1e-8, 1e8);
+    let model = scalar_model(small * large, &[-(small + large), 1.0]);
+    let limits = Limits::new(&[-1.0], &[1.0]).expect("valid");
+    let solution = siso::solve(&model, 0.0, 0.0, &limits).expect("finite");
+    assert_eq!(solution.choice, SisoChoice::NearestRoot);
+    assert!(
+        (solution.input - small).abs() <= 1e-12 * small,
+        "u = {:e}",
+        solution.input
+    );
+}
+
+#[test]
 fn without_an_admissible_root_minimises_the_residual() {
     // G(u) = u², target −1: the minimum of |G − x| is 1, at u = 0 (a critical point)...
     let square = scalar_model(0.0, &[0.0, 1.0]);

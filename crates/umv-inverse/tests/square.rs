@@ -191,3 +191,40 @@ fn after_the_damping_decays_the_steps_are_newton_steps() {
         );
     }
 }
+
+/// The iteration is a descent method: an accepted step reduces `‖G(u) − x‖²`, or changes it
+/// only at round-off level (and reduces the gradient). For `G(u) = u³ − 3u`, `x = 0` from
+/// `u₀ = −0.8` (`G = 1.888`), the undamped Newton step lands at `u ≈ 0.948`, near the local
+/// minimum of `G` at 1, where `|G| ≈ 1.992` is larger although the gradient `G′·G` is smaller
+/// (0.61 against 2.04); it must be refused. Budgets of 0 to 12 iterations give residuals
+/// that never grow, and the solve ends at one of the roots 0, ±√3.
+#[test]
+fn no_accepted_step_increases_the_residual() {
+    let model = crate::siso::scalar_model(0.0, &[-3.0, 0.0, 1.0]);
+    let limits = Limits::unbounded(1).expect("valid");
+    let target = umv_inverse::Vector::zeros();
+    let warm_start = umv_inverse::Vector::repeat(-0.8);
+    let solver = Solver::default();
+    let mut previous = f64::INFINITY;
+    for budget in 0..=12 {
+        let (u, _) = solver
+            .solve_within(&model, &target, &warm_start, &limits, budget)
+            .expect("finite problem");
+        let residual = (u[0].powi(3) - 3.0 * u[0]).abs();
+        assert!(
+            residual <= previous * (1.0 + 1e-12),
+            "{budget} iterations: |G(u)| = {residual} at u = {}, after {previous}",
+            u[0]
+        );
+        previous = residual;
+    }
+    let (u, report) = solver
+        .solve(&model, &target, &warm_start, &limits)
+        .expect("finite problem");
+    assert!(report.converged, "{report:?}");
+    let nearest_root = [0.0, 3.0_f64.sqrt(), -(3.0_f64.sqrt())]
+        .into_iter()
+        .map(|root| (u[0] - root).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest_root < 1e-10, "u = {}", u[0]);
+}
