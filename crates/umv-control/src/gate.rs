@@ -292,24 +292,16 @@ impl InnovationGate {
         if (nu - sorted[0]).abs() <= narrowest && (nu - sorted[filled - 1]).abs() <= narrowest {
             return false;
         }
-        let (centre, scale) = self
-            .centre_and_scale(i)
-            .unwrap_or((0.0, self.settings.floor));
+        let (centre, scale) = median_and_scale(sorted, self.settings.floor);
         // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
         (nu - centre).abs() > self.settings.threshold * scale
     }
 
-    /// The median m_i of channel `i`'s ring and its robust scale
-    /// s_i = max(1.4826 · MAD, floor), once the ring holds [`WARM_UP`] innovations.
+    /// [`median_and_scale`] of channel `i`'s ring, once it holds [`WARM_UP`] innovations.
     fn centre_and_scale(&self, i: usize) -> Option<(f64, f64)> {
         let filled = self.filled[i];
-        if filled < WARM_UP {
-            return None;
-        }
-        let sorted = &self.sorted[i][..filled];
-        let middle = filled / 2;
-        let scale = (MAD_TO_SIGMA * kth_deviation(sorted, middle, middle)).max(self.settings.floor);
-        Some((sorted[middle], scale))
+        (filled >= WARM_UP)
+            .then(|| median_and_scale(&self.sorted[i][..filled], self.settings.floor))
     }
 
     /// Records an accepted innovation: until the ring is full `head == filled`, so the
@@ -348,6 +340,14 @@ impl InnovationGate {
         self.filled = [0; MAX_CHANNELS];
         self.head = [0; MAX_CHANNELS];
     }
+}
+
+/// The median m of an ascending, non-empty slice and its robust scale
+/// s = max(1.4826 · median(|v − m|), `floor`).
+fn median_and_scale(sorted: &[f64], floor: f64) -> (f64, f64) {
+    let middle = sorted.len() / 2;
+    let scale = (MAD_TO_SIGMA * kth_deviation(sorted, middle, middle)).max(floor);
+    (sorted[middle], scale)
 }
 
 /// The `k`-th smallest (from 0) of the deviations |v − c| of an ascending slice from its

@@ -683,26 +683,25 @@ impl<const M: usize> Underwater for RovVehicle<M> {
             (-a.kp * y[3] - a.kd * y[9], -a.kp * y[4] - a.kd * y[10])
         });
         let thrusters = self.commands == CommandInterface::Thrusters;
-        // An earth-fixed horizontal demand is turned into body axes at the heading ψ.
-        let (x, y_force) = if self.commands.is_earth_frame() {
-            earth_to_body(y[5], command[0], command[1])
+        // An earth-fixed horizontal demand is turned into body axes at the heading ψ
+        // (Fossen 2011, Eq. 2.18 with φ = θ = 0).
+        let body = if thrusters {
+            [0.0; 3]
+        } else if self.commands.is_earth_frame() {
+            let (surge, sway) = earth_to_body(y[5], command[0], command[1]);
+            [surge, sway, command[2]]
         } else {
-            (command[0], command[1])
+            [command[0], command[1], command[2]]
         };
-        let (body, yaw_moment) = match self.commands {
-            CommandInterface::Body | CommandInterface::Earth => {
-                ([x, y_force, command[2]], heading_loop)
-            }
-            CommandInterface::BodyYaw | CommandInterface::EarthYaw => (
-                [x, y_force, command[2]],
-                command[3]
-                    + if self.heading_assist {
-                        heading_loop
-                    } else {
-                        0.0
-                    },
-            ),
-            CommandInterface::Thrusters => ([0.0; 3], heading_loop),
+        let yaw_moment = if self.commands.has_yaw() {
+            command[3]
+                + if self.heading_assist {
+                    heading_loop
+                } else {
+                    0.0
+                }
+        } else {
+            heading_loop
         };
         self.applied_yaw_moment_nm = yaw_moment;
         let mut demand = Vector6::new(
