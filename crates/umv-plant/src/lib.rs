@@ -127,7 +127,10 @@ pub use rov::{
     Rov, RovParams, RovStateVector, RovUncertainty,
 };
 pub use thruster_faults::ThrusterFaults;
-pub use thrusters::{Allocation, Allocator, DofSelection, RANK_TOLERANCE, paper_rov_configuration};
+pub use thrusters::{
+    Allocation, Allocator, DofSelection, MAX_TABULATED_THRUSTERS, RANK_TOLERANCE,
+    paper_rov_configuration,
+};
 pub use usv_paper::{NomotoFirstOrder, NomotoSecondOrder, UsvPaper, UsvPaperParams, YawModel};
 pub use usv3dof::{Usv3Dof, Usv3DofParams};
 pub use vehicle_description::{

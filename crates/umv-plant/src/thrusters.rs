@@ -42,7 +42,9 @@
 //! back inside. So a demand that some forces within the limits can produce is met, and an
 //! infeasible one leaves the least unmet demand it can; what is left is reported. The
 //! iteration count is bounded (4m + 6 active-set changes) and every iterate stays within the
-//! limits.
+//! limits. The free set's map is one of at most 2ᵐ; for m ≤ [`MAX_TABULATED_THRUSTERS`] all of
+//! them are tabulated whenever the plan changes, so an iteration costs one 6-column product
+//! instead of a 6 × 6 symmetric eigendecomposition.
 //!
 //! A weak or dead thruster can be declared ([`Allocator::set_thruster_efficiency`]): the
 //! allocator then plans with T diag(e). Infinite limits stand for the largest force whose
@@ -198,7 +200,17 @@ pub struct Allocator<const M: usize = 4> {
     /// The limits used: as given, but at most the representable bound in magnitude.
     lower_n: SVector<f64, M>,
     upper_n: SVector<f64, M>,
+    /// The active set's solution map of every set of free thrusters,
+    /// [`weighted_pseudo_inverse`] of `selected` restricted to them, indexed by the set's
+    /// bits (bit j: thruster j free); tabulated when the plan changes (construction and
+    /// [`Allocator::set_thruster_efficiency`]) for at most [`MAX_TABULATED_THRUSTERS`]
+    /// thrusters, empty (computed per iteration) for more.
+    free_set_maps: Vec<SMatrix<f64, M, 6>>,
 }
+
+/// The most thrusters for which an [`Allocator`] tabulates the solution map of every set of
+/// free thrusters: 2⁸ = 256 maps of 8 × 6 entries (96 kB).
+pub const MAX_TABULATED_THRUSTERS: usize = 8;
 
 impl Allocator<4> {
     /// The paper ROV's allocator: Table 2's T, surge/sway/heave/yaw, equal weights, each
@@ -319,6 +331,7 @@ impl<const M: usize> Allocator<M> {
             max_force_n: *max_force_n,
             lower_n,
             upper_n,
+            free_set_maps: Vec::new(),
         };
         allocator.update_efficiency();
         Ok(allocator)
@@ -366,6 +379,14 @@ impl<const M: usize> Allocator<M> {
         }
         self.effective = effective;
         self.selected = selected;
+        if M <= MAX_TABULATED_THRUSTERS {
+            // Sized once (at construction); later plans overwrite the maps in place.
+            self.free_set_maps.resize(1 << M, SMatrix::zeros());
+            for (set, map) in self.free_set_maps.iter_mut().enumerate() {
+                let free = core::array::from_fn(|j| (set >> j) & 1 == 1);
+                *map = weighted_pseudo_inverse(&selected, &self.inverse_weights, &free);
+            }
+        }
         self.pseudo_inverse = if self.is_healthy() {
             self.nominal_pseudo_inverse
         } else {
@@ -459,8 +480,7 @@ impl<const M: usize> Allocator<M> {
             for j in (0..M).filter(|&j| !free[j]) {
                 residual -= self.selected.column(j) * f[j];
             }
-            let target =
-                weighted_pseudo_inverse(&self.selected, &self.inverse_weights, &free) * residual;
+            let target = self.free_set_map(&free) * residual;
             // Move the free thrusters towards their target, stopping at the first limit.
             let mut step = 1.0;
             let mut blocking = None;
@@ -512,6 +532,19 @@ impl<const M: usize> Allocator<M> {
             }
         }
         (f, held)
+    }
+
+    /// The weighted minimum-norm least-squares map of the `free` thrusters (zero rows for
+    /// the others): from the table when there is one, otherwise computed.
+    fn free_set_map(&self, free: &[bool; M]) -> SMatrix<f64, M, 6> {
+        if self.free_set_maps.is_empty() {
+            return weighted_pseudo_inverse(&self.selected, &self.inverse_weights, free);
+        }
+        let set = free
+            .iter()
+            .enumerate()
+            .fold(0, |set, (j, &is_free)| set | (usize::from(is_free) << j));
+        self.free_set_maps[set]
     }
 
     /// Allocates a demand given as a slice of length 6.

@@ -396,6 +396,51 @@ proptest! {
     }
 }
 
+proptest! {
+    /// Beyond [`umv_plant::MAX_TABULATED_THRUSTERS`] the free sets' maps are computed per
+    /// iteration instead of tabulated, and the optimum is the same: nine thrusters whose
+    /// ninth duplicates the first leave exactly the unmet demand of the eight with the first
+    /// one's limits doubled (the same reachable set and the same metric D; the optimal
+    /// D T_s f of the bounded least-squares problem is unique).
+    #[test]
+    fn without_the_table_the_optimum_is_the_same(
+        raw in prop::collection::vec(-1.0..1.0f64, 48),
+        upper in prop::collection::vec(1.0..50.0f64, 8),
+        weights in prop::collection::vec(0.2..5.0f64, 8),
+        demand in prop::collection::vec(-200.0..200.0f64, 6),
+        selection in selection_strategy(),
+    ) {
+        let lower: Vec<f64> = upper.iter().map(|u| -u).collect();
+        let mut doubled_lower = lower.clone();
+        let mut doubled_upper = upper.clone();
+        doubled_lower[0] *= 2.0;
+        doubled_upper[0] *= 2.0;
+        let Some(eight) =
+            random_allocator(&raw, &doubled_lower, &doubled_upper, &weights, selection)
+        else {
+            return Err(TestCaseError::reject("degenerate selection"));
+        };
+        let t8 = random_configuration::<8>(&raw);
+        let t9 = SMatrix::<f64, 6, 9>::from_fn(|i, j| t8[(i, if j == 8 { 0 } else { j })]);
+        let column = |v: &[f64]| SVector::<f64, 9>::from_fn(|j, _| v[if j == 8 { 0 } else { j }]);
+        let nine = Allocator::new(
+            &t9,
+            DofSelection { dofs: selection },
+            &column(&weights),
+            &column(&lower),
+            &column(&upper),
+        )
+        .expect("the columns of the eight, one repeated");
+        let tau = Vector6::from_column_slice(&demand);
+        let (a8, a9) = (eight.allocate(&tau).expect("finite"), nine.allocate(&tau).expect("finite"));
+        let (u8, u9) = (weighted_unmet(&eight, &a8.unmet), weighted_unmet(&nine, &a9.unmet));
+        prop_assert!((u8 - u9).abs() <= 1e-9 * (1.0 + tau.amax()), "eight {u8}, nine {u9}");
+        for j in 0..9 {
+            prop_assert!(a9.forces_n[j] >= -upper[j % 8] && a9.forces_n[j] <= upper[j % 8]);
+        }
+    }
+}
+
 #[test]
 fn the_paper_square_selection_is_the_inverse_of_the_square_block() {
     let t = paper_rov_configuration();
