@@ -849,3 +849,43 @@ fn recovery_table() {
         }
     }
 }
+
+/// The stretch survey of docs/ROBUSTNESS.md: 60 stretches per vehicle drawn as the recovery
+/// property draws them, from a fixed seed, and each per-axis baseline's recovery time after
+/// them: how many miss the bound, and the worst (`cargo test -p umv-control --test lib
+/// stretch_survey --release -- --ignored --nocapture`).
+#[test]
+#[ignore = "prints the stretch survey of docs/ROBUSTNESS.md"]
+fn stretch_survey() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    for vehicle in [Vehicle::Usv, Vehicle::Rov] {
+        let channels = if vehicle == Vehicle::Usv { 2 } else { 4 };
+        let (earliest, latest) = vehicle.phase_start_s();
+        let draw = (spike(channels), 33..=200usize, earliest..latest);
+        let mut runner = TestRunner::new_with_rng(
+            Config::default(),
+            TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
+        );
+        let cases: Vec<_> = (0..60)
+            .map(|_| draw.new_tree(&mut runner).expect("a draw").current())
+            .collect();
+        for kind in [Kind::Fuzzy, Kind::SlidingMode, Kind::Pid] {
+            let times: Vec<f64> = cases
+                .iter()
+                .map(|&(spike, samples, start_s)| {
+                    let phase = Phase::Stretch { spike, samples };
+                    let start = (start_s / H).round() as usize;
+                    let harmed = run(vehicle, kind, Some((&phase, start)));
+                    recovery_time_s(vehicle, &harmed, unharmed(vehicle, kind), start + samples)
+                })
+                .collect();
+            let missed = times
+                .iter()
+                .filter(|&&t| t > vehicle.recovery_bound_s())
+                .count();
+            let worst = times.iter().copied().fold(0.0, f64::max);
+            println!("{vehicle:?} {kind:?}: {missed} of 60 over the bound, worst {worst:.0} s");
+        }
+    }
+}
