@@ -339,7 +339,9 @@ impl<const M: usize> Allocator<M> {
 
     /// Declares thruster `thruster`'s efficiency e ∈ [0, 1] (1 = healthy, 0 = dead): the
     /// allocator then plans with T diag(e), so the other thrusters make up for a weak or
-    /// dead one. Allocates no heap memory.
+    /// dead one. Allocates no heap memory, but recomputes the plan: P and the 2ᵐ free-set
+    /// maps of the active set (for m = 8, 256 small eigendecompositions, about 1.7 M
+    /// instructions), so it is meant for declaring a fault, not for every sample.
     ///
     /// # Errors
     /// [`PlantError::Dimension`] for a thruster index out of range; [`PlantError::NonFinite`]
