@@ -271,6 +271,39 @@ fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     );
 }
 
+/// The sane gate is the gate itself as it stood at the re-centring: after an offset of 1e3
+/// re-centres it, an innovation is beyond the sane gate exactly when the gate would have
+/// rejected it just before the offset, up to its boundary. Two sane rings: zeros (median
+/// 0, scale the floor) and 5 + (−1, −0.5, 0, 0.5, 1) (median 5, scale 1.4826 × 0.5 above
+/// the floor, by the direct formula), probed from the centre to three half-widths out.
+#[test]
+fn the_sane_gate_is_the_gate_before_the_recentring() {
+    let offset = [1e3; 64];
+    for sane in [
+        vec![0.0; 32],
+        (0..32)
+            .map(|k| 5.0 + [-1.0, -0.5, 0.0, 0.5, 1.0][k % 5])
+            .collect::<Vec<f64>>(),
+    ] {
+        let mut g = gate();
+        assert!(feed(&mut g, &sane).iter().all(|v| *v == Verdict::Accepted));
+        let before = g.clone();
+        let (centre, half_width) = direct_bound(&sane, g.settings());
+        assert!(feed(&mut g, &offset).contains(&Verdict::Recentred));
+        for side in [-1.0, 1.0] {
+            for reach in [0.0, 0.5, 0.99, 1.0, 1.01, 3.0] {
+                let nu = centre + side * reach * half_width;
+                let rejected = before.clone().judge(&[Some(nu)]) == Verdict::Rejected;
+                assert_eq!(
+                    g.is_beyond_the_sane_gate(0, nu),
+                    rejected,
+                    "centre {centre}, innovation {nu}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn gate_settings_are_validated() {
     let base = GateSettings::default();

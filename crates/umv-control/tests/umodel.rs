@@ -426,3 +426,33 @@ fn at_a_steady_state_the_warm_start_is_the_solution() {
     assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
 }
+
+/// The solver works on `u / input_scale`, so it gets the command limits divided by the input
+/// scales. With an input scale of 0.5 and limits ±5, a perfect frozen model of
+/// y⁺ = 0.9 y + 0.1 u (θ = (0.9, 0, 0.05) in scaled units) settles on a reference of 3 with
+/// the steady command u = y = 3, and a reference of 8, which would need u = 8, with the
+/// command on its limit 5.
+#[test]
+fn the_limits_are_scaled_with_the_inputs() {
+    let mut settings = crate::gate::umodel(false).settings().clone();
+    settings.model.input_scale = vec![0.5];
+    let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+    let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+    controller
+        .set_initial_parameters(&[0.9, 0.0, 0.05])
+        .expect("finite");
+    let (mut y, mut u) = (0.0, [0.0]);
+    for (reference, steady_command) in [(3.0, 3.0), (8.0, 5.0)] {
+        for _ in 0..300 {
+            controller
+                .step(&[reference], &[y], &mut u)
+                .expect("one channel");
+            y = 0.9 * y + 0.1 * u[0];
+        }
+        assert!(
+            (u[0] - steady_command).abs() < 1e-9,
+            "reference {reference}: u = {}",
+            u[0]
+        );
+    }
+}

@@ -297,6 +297,94 @@ fn saved_models_are_validated_on_load() {
     let mut saved = SavedModel::from(&model);
     saved.parameters[3] = 1e300;
     assert_eq!(out_of_range(UModel::try_from(saved)), ("parameters", 1e300));
+    // A sample period, when given, is finite and positive.
+    for h in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        let saved = SavedModel {
+            sample_period_s: Some(h),
+            ..SavedModel::from(&model)
+        };
+        let (what, value) = out_of_range(UModel::try_from(saved));
+        assert_eq!((what, value.to_bits()), ("sample_period_s", h.to_bits()));
+    }
+    let saved = SavedModel {
+        sample_period_s: Some(0.01),
+        ..SavedModel::from(&model)
+    };
+    assert_eq!(UModel::try_from(saved).expect("a positive period"), model);
+}
+
+/// Every adaptation constant that must be finite and ≥ 0 (the projection radius: > 0) is
+/// refused otherwise, naming its field with the value: ε of both normalised rules and each
+/// robust setting.
+#[test]
+fn negative_or_non_finite_adaptation_constants_name_the_field() {
+    let model = UModel::new(paper()).expect("valid");
+    let rate = |learning_rate| Adaptation {
+        learning_rate,
+        robust: RobustAdaptation::default(),
+    };
+    let robust = |robust| Adaptation {
+        learning_rate: LearningRate::paper(),
+        robust,
+    };
+    for value in [-1e-3, f64::NAN, f64::INFINITY] {
+        let cases = [
+            (
+                rate(LearningRate::Normalised {
+                    rate: 0.3,
+                    epsilon: value,
+                }),
+                "learning_rate.epsilon",
+            ),
+            (
+                rate(LearningRate::Bounded {
+                    fraction: 0.9,
+                    epsilon: value,
+                }),
+                "learning_rate.epsilon",
+            ),
+            (
+                robust(RobustAdaptation {
+                    dead_zone: Some(value),
+                    ..RobustAdaptation::default()
+                }),
+                "robust.dead_zone",
+            ),
+            (
+                robust(RobustAdaptation {
+                    leakage: Some(value),
+                    ..RobustAdaptation::default()
+                }),
+                "robust.leakage",
+            ),
+            (
+                robust(RobustAdaptation {
+                    excitation_threshold: Some(value),
+                    ..RobustAdaptation::default()
+                }),
+                "robust.excitation_threshold",
+            ),
+            (
+                robust(RobustAdaptation {
+                    hold_tolerance: Some(value),
+                    ..RobustAdaptation::default()
+                }),
+                "robust.hold_tolerance",
+            ),
+            (
+                robust(RobustAdaptation {
+                    projection_radius: Some(value),
+                    ..RobustAdaptation::default()
+                }),
+                "robust.projection_radius",
+            ),
+        ];
+        for (adaptation, field) in cases {
+            let (what, got) = out_of_range(Nlms::new(adaptation, &model));
+            assert_eq!(what, field);
+            assert_eq!(got.to_bits(), value.to_bits(), "{field}");
+        }
+    }
 }
 
 /// The field and value of an `OutOfRange` error.

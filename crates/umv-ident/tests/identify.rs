@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use umv_ident::{
     ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel, UModelConfig,
-    fit_arx, fit_batch, identify,
+    fit_arx, fit_batch, identify, prediction_rms,
 };
 
 use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth};
@@ -158,6 +158,39 @@ fn the_arx_baseline_matches_a_u_model_of_the_same_span() {
                 "velocity {velocity}: ARX {arx}, U-model {umodel}"
             );
         }
+    }
+}
+
+/// Where the truth is itself linear in what the ARX baseline reads (a U-model of its span),
+/// the baseline fitted on the first 3 000 rows predicts the last 1 000 at the noise level,
+/// and so does the truth itself: one RMS per output, each within 10 % of the noise's
+/// standard deviation.
+#[test]
+fn the_arx_baseline_of_a_linear_truth_and_the_truth_score_the_noise_level() {
+    let sigma = NOISE / 3f64.sqrt();
+    let mut rng = rng(7);
+    let model = UModel::new(arx_like(false)).expect("valid");
+    let truth = stable_truth(&model, &mut rng);
+    let (inputs, outputs) = simulate_noisy_truth(&model, &truth, 4_000, NOISE, &mut rng);
+    let (r, n) = (model.outputs(), model.inputs());
+    let arx = fit_arx(
+        &ArxOrders::of(&model),
+        &inputs[..3_000 * n],
+        &outputs[..3_000 * r],
+    )
+    .expect("an exciting log");
+    let rms = arx
+        .prediction_rms(&inputs, &outputs, 3_000)
+        .expect("a held-out part");
+    let mut true_model = model.clone();
+    true_model.set_parameters(&truth).expect("finite");
+    let true_rms = prediction_rms(&true_model, &inputs, &outputs, 3_000).expect("a held-out part");
+    assert_eq!((rms.len(), true_rms.len()), (r, r));
+    for value in rms.iter().chain(&true_rms) {
+        assert!(
+            (value / sigma - 1.0).abs() < 0.1,
+            "held-out RMS {value} against the noise's {sigma}"
+        );
     }
 }
 

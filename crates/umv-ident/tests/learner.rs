@@ -58,14 +58,24 @@ fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     let mut phis = Vec::new();
     for (k, y) in [0.1, 0.2, 0.3, 0.4].into_iter().enumerate() {
+        let theta = learner.model().parameters().to_vec();
+        let output_scale = learner.model().output_scale()[0];
         let observation = learner.observe(&[y]).expect("finite");
         if k < 2 {
             assert!(observation.prediction[0].is_none() && observation.update.is_none());
         } else {
-            // The error is y_k minus the prediction from Φ_{k−2} with the current θ.
+            // The prediction is θ·Φ_{k−2} with θ before this update (the regressor
+            // committed two samples ago), and the error is y_k minus it.
             let phi: &Vec<f64> = &phis[k - 2];
+            assert_eq!(phi.len(), theta.len(), "one row: Φ as long as θ");
+            let expected =
+                output_scale * theta.iter().zip(phi).map(|(t, f)| t * f).sum::<f64>();
             let report = observation.update.expect("updated");
             let before = report.prediction[0];
+            assert!(
+                (before - expected).abs() <= 1e-12 * (1.0 + expected.abs()),
+                "k = {k}: predicted {before}, θ·Φ_(k−2) = {expected}"
+            );
             assert!((report.error[0] - (y - before)).abs() < 1e-15);
             assert!(phi.iter().all(|v| v.is_finite()));
         }
@@ -417,4 +427,62 @@ fn a_frozen_learner_keeps_its_parameters_until_adaptation_resumes() {
     let before = relative_distance(&initial, &truth);
     let after = relative_distance(learner.model().parameters(), &truth);
     assert!(after < before, "distance to θ* {before:e} -> {after:e}");
+}
+
+/// The normalised rules are their stated fractions of the Eq. 58 bound μ‖Φ‖² < 2: with
+/// ε = 0, μ‖Φ‖² = μ̄ for `Normalised` and 2κ for `Bounded` whatever ‖Φ‖², ε adds to ‖Φ‖²,
+/// and `Fixed` ignores the regressor.
+#[test]
+fn the_normalised_rates_are_their_fractions_of_the_eq58_bound() {
+    let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs();
+    for norm_sq in [1e-6, 0.5, 3.0, 1e6] {
+        let step = |rule: LearningRate| rule.step(norm_sq, 0).expect("a non-zero regressor");
+        let normalised = step(LearningRate::Normalised {
+            rate: 0.3,
+            epsilon: 0.0,
+        });
+        assert!(close(normalised * norm_sq, 0.3), "‖Φ‖² = {norm_sq}");
+        let bounded = step(LearningRate::Bounded {
+            fraction: 0.9,
+            epsilon: 0.0,
+        });
+        assert!(close(bounded * norm_sq, 1.8), "‖Φ‖² = {norm_sq}");
+        let regularised = step(LearningRate::Bounded {
+            fraction: 0.9,
+            epsilon: 0.25,
+        });
+        assert!(close(regularised * (0.25 + norm_sq), 1.8), "‖Φ‖² = {norm_sq}");
+        assert_eq!(step(LearningRate::Fixed { rate: 0.7 }), 0.7);
+    }
+}
+
+/// The paper's presets are the normalised rules with a negligible regularisation: for
+/// regressors of ordinary size (‖Φ‖² from 10⁻² to 10⁴) μ‖Φ‖² is μ̄ = 0.3 (`paper`) and
+/// 2κ = 1.8 (`paper_adaptive`) to 10⁻³, a zero regressor still gets a finite step (ε > 0),
+/// and a rule read without `epsilon` is the preset's.
+#[test]
+fn the_paper_rates_are_unregularised_for_ordinary_regressors() {
+    for (rule, product) in [
+        (LearningRate::paper(), 0.3),
+        (LearningRate::paper_adaptive(), 1.8),
+    ] {
+        for norm_sq in [1e-2, 1.0, 1e4] {
+            let mu = rule.step(norm_sq, 0).expect("a non-zero regressor");
+            assert!(
+                (mu * norm_sq / product - 1.0).abs() < 1e-3,
+                "{rule:?}, ‖Φ‖² = {norm_sq}: μ‖Φ‖² = {}",
+                mu * norm_sq
+            );
+        }
+        assert!(rule.step(0.0, 0).expect("ε > 0").is_finite());
+    }
+    let read = |json| serde_json::from_str::<LearningRate>(json).expect("a valid rule");
+    assert_eq!(
+        read(r#"{"mode": "normalised", "rate": 0.3}"#),
+        LearningRate::paper()
+    );
+    assert_eq!(
+        read(r#"{"mode": "bounded", "fraction": 0.9}"#),
+        LearningRate::paper_adaptive()
+    );
 }

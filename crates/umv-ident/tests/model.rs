@@ -2,7 +2,9 @@
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
-use umv_ident::{FreeResponse, LinearTerms, RbfConfig, SavedModel, UModel, UModelConfig};
+use umv_ident::{
+    FreeResponse, LinearTerms, MAX_DEGREE, MAX_DIM, RbfConfig, SavedModel, UModel, UModelConfig,
+};
 
 use crate::support::{config, rng, uniform};
 
@@ -63,6 +65,44 @@ fn regressor_follows_eq_12_layout() {
     let row1 = &phi[11..];
     assert_eq!(&row1[2..5], &[-2.0, -4.0, 1.0]);
     assert_eq!(&row1[5..11], &row0[5..11]);
+}
+
+/// At the largest dimensions (degree `MAX_DEGREE`, `MAX_DIM` inputs and outputs) every
+/// row's input part holds every power u_s^j, j = 1..N, of every scaled input u_s = u / 2
+/// (Eq. 6), each at its layout index. The inputs are multiples of 1/8, so every power is
+/// exact.
+#[test]
+fn the_largest_model_carries_every_input_power() {
+    let model = UModel::new(UModelConfig {
+        outputs: MAX_DIM,
+        inputs: MAX_DIM,
+        degree: MAX_DEGREE,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: None,
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: vec![2.0; MAX_DIM],
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    })
+    .expect("valid configuration");
+    let u: Vec<f64> = (0..MAX_DIM).map(|i| 0.5 + 0.25 * i as f64).collect();
+    let mut phi = model.new_regressor();
+    model.write_input_regressor(&u, &mut phi).expect("sizes");
+    let layout = model.layout();
+    for row in phi.chunks_exact(layout.row_len()) {
+        for power in 1..=MAX_DEGREE {
+            for (i, &ui) in u.iter().enumerate() {
+                assert_eq!(
+                    row[layout.input_power_index(power, i)],
+                    (ui / 2.0).powi(power as i32),
+                    "u_{i}^{power}"
+                );
+            }
+        }
+    }
 }
 
 #[test]

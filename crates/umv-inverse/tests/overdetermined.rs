@@ -108,3 +108,56 @@ fn consistent_two_input_three_output_target_is_met_exactly() {
     assert!((u - u_star).amax() < 1e-9, "u = {u:?}");
     assert!(report.residual_norm <= 1e-10, "{report:?}");
 }
+
+/// A least-squares minimum with a non-zero residual is found to full precision, not only to
+/// the √ε (about 10⁻⁸) within which ‖e‖² is flat to round-off: `G(u) = (u, u²)` with
+/// unreachable targets `x`. The minimisers of `‖x − G(u)‖²` are the roots of its half
+/// derivative `2u³ + (1 − 2x₂)u − x₁` where it changes sign upwards, found here by bisection
+/// on a grid; the solution must lie within 10⁻¹¹ of one of them.
+#[test]
+fn a_non_zero_residual_minimum_is_found_beyond_the_round_off_of_the_residual() {
+    let mut model = PolynomialModel::new(2, 1, 2).expect("valid");
+    let (mut b1, mut b2) = (Matrix::zeros(), Matrix::zeros());
+    b1[(0, 0)] = 1.0;
+    b2[(1, 0)] = 1.0;
+    model.set_coefficient(1, &b1).expect("finite");
+    model.set_coefficient(2, &b2).expect("finite");
+    let limits = Limits::unbounded(1).expect("valid");
+    for (x1, x2, warm_start) in [
+        (1.5, 2.5, 1.0),
+        (1.25, 2.5, 2.0),
+        (0.25, 0.25, 0.0),
+        (1.25, 1.0, 0.0),
+        (1.5, 1.5, 2.0),
+    ] {
+        let slope = |u: f64| 2.0 * u.powi(3) + (1.0 - 2.0 * x2) * u - x1;
+        let minimisers: Vec<f64> = (-400..400)
+            .map(|i| (f64::from(i) * 0.01, f64::from(i + 1) * 0.01))
+            .filter(|&(a, b)| slope(a) < 0.0 && slope(b) >= 0.0)
+            .map(|(mut a, mut b)| {
+                for _ in 0..200 {
+                    let m = 0.5 * (a + b);
+                    if slope(m) < 0.0 { a = m } else { b = m }
+                }
+                0.5 * (a + b)
+            })
+            .collect();
+        let mut target = Vector::zeros();
+        target[0] = x1;
+        target[1] = x2;
+        let (u, report) = Solver::default()
+            .solve(&model, &target, &Vector::repeat(warm_start), &limits)
+            .expect("finite problem");
+        assert!(report.converged, "x = ({x1}, {x2}): {report:?}");
+        assert!(report.residual_norm > 0.02, "x = ({x1}, {x2}) is unreachable");
+        let error = minimisers
+            .iter()
+            .map(|m| (u[0] - m).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            error < 1e-11,
+            "x = ({x1}, {x2}): u = {}, minimisers {minimisers:?}",
+            u[0]
+        );
+    }
+}
