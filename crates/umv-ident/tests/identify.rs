@@ -220,4 +220,32 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let orders = ArxOrders::of(&model);
     let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
     assert!(err.to_string().contains("does not excite"), "{err}");
+    // Orders without outputs, inputs or one horizon of at least 1 per output.
+    for bad in [
+        ArxOrders {
+            outputs: 0,
+            horizons: Vec::new(),
+            ..orders.clone()
+        },
+        ArxOrders {
+            inputs: 0,
+            ..orders.clone()
+        },
+        ArxOrders {
+            horizons: vec![2],
+            ..orders.clone()
+        },
+        ArxOrders {
+            horizons: vec![2, 0],
+            ..orders.clone()
+        },
+    ] {
+        assert!(
+            matches!(
+                fit_arx(&bad, &inputs, &outputs),
+                Err(IdentError::Invalid { what: "arx", .. })
+            ),
+            "{bad:?}"
+        );
+    }
 }

@@ -84,6 +84,30 @@ fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
     }
 }
 
+/// With μ̄ = 1 and ε = 0 one nLMS step interpolates the sample it learns from: afterwards
+/// the model predicts exactly the measured y on the same regressor, in physical units, for
+/// an output scale of 4 (the step's error is in scaled units, y/4 − θΦ).
+#[test]
+fn a_unit_normalised_step_interpolates_its_sample_in_physical_units() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.output_scale = vec![4.0];
+    let mut model = UModel::new(config).expect("valid");
+    let mut nlms = Nlms::new(normalised(1.0), &model).expect("valid");
+    let phi: Vec<f64> = (0..model.parameters().len())
+        .map(|j| 0.5 + 0.1 * j as f64)
+        .collect();
+    let y = 3.0;
+    let report = nlms.update(&mut model, &phi, &[y]).expect("finite");
+    assert!(report.updated[0]);
+    let mut predicted = [0.0];
+    model.predict(&phi, &mut predicted).expect("sizes");
+    assert!(
+        (predicted[0] - y).abs() <= 1e-12 * y,
+        "predicted {}",
+        predicted[0]
+    );
+}
+
 #[test]
 fn dead_zone_skips_small_errors() {
     let model =
@@ -254,6 +278,22 @@ fn excitation_gate_skips_a_repeated_regressor() {
     let moved: Vec<f64> = phi.iter().map(|v| v + 0.01).collect();
     assert!(
         nlms.update(&mut model, &moved, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    // The gate compares ‖Φ_k − Φ_{k−1}‖² with the threshold: a move of 10⁻⁴ in each of the
+    // P < 100 entries (P · 10⁻⁸ < 10⁻⁶) is skipped, one of −10⁻² (P · 10⁻⁴) is learned.
+    assert!(phi.len() < 100);
+    let nudged: Vec<f64> = moved.iter().map(|v| v + 1e-4).collect();
+    assert!(
+        !nlms
+            .update(&mut model, &nudged, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    let back: Vec<f64> = nudged.iter().map(|v| v - 0.01).collect();
+    assert!(
+        nlms.update(&mut model, &back, &[1.0])
             .expect("finite")
             .updated[0]
     );

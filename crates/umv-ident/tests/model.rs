@@ -3,7 +3,7 @@
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use umv_ident::{
-    FreeResponse, LinearTerms, MAX_DEGREE, MAX_DIM, RbfConfig, SavedModel, UModel, UModelConfig,
+    FreeResponse, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, RbfConfig, SavedModel, UModel, UModelConfig,
 };
 
 use crate::support::{config, rng, uniform};
@@ -65,6 +65,25 @@ fn regressor_follows_eq_12_layout() {
     let row1 = &phi[11..];
     assert_eq!(&row1[2..5], &[-2.0, -4.0, 1.0]);
     assert_eq!(&row1[5..11], &row0[5..11]);
+    // r·P = 22 entries; a layout without outputs, or without any entry in a row, has none.
+    assert_eq!((layout.len(), layout.is_empty()), (22, false));
+    assert!(
+        Layout {
+            outputs: 0,
+            ..layout
+        }
+        .is_empty()
+    );
+    assert!(
+        Layout {
+            degree: 0,
+            neurons: 0,
+            features: 0,
+            bias: false,
+            ..layout
+        }
+        .is_empty()
+    );
 }
 
 /// At the largest dimensions (degree `MAX_DEGREE`, `MAX_DIM` inputs and outputs) every

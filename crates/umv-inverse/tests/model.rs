@@ -294,5 +294,20 @@ fn set_row_rejects_bad_rows_lengths_and_non_finite_entries_and_leaves_the_model_
         model.set_row(1, 0.0, &bad),
         Err(InverseError::NonFiniteMatrix { row: 1, col: 1, .. })
     ));
+    // Every entry names its input: entry j·n + i is B_{j+1}[(1, i)].
+    for power in 0..2 {
+        for input in 0..3 {
+            let mut bad = [0.0; 6];
+            bad[power * 3 + input] = f64::NAN;
+            assert!(
+                matches!(
+                    model.set_row(1, 0.0, &bad),
+                    Err(InverseError::NonFiniteMatrix { row: 1, col, .. }) if col == input
+                ),
+                "B_{}, input {input}",
+                power + 1
+            );
+        }
+    }
     assert_eq!(model, before);
 }
