@@ -526,3 +526,41 @@ fn the_paper_rates_are_unregularised_for_ordinary_regressors() {
         LearningRate::paper_adaptive()
     );
 }
+
+/// After a dropout of two samples between y = 0 and y = 3, the velocity feature of the next
+/// regressor sees the average rate over the gap, (3 − 0)/3 = 1 per sample (the history is
+/// bridged by a straight line), not one jump of 3.
+#[test]
+fn a_dropout_is_bridged_in_the_velocity_feature() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 0,
+                difference_scale: vec![0.5],
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    };
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    learner.observe(&[0.0]).expect("finite");
+    learner.commit(&[0.0]).expect("finite");
+    for _ in 0..2 {
+        learner.observe_missing();
+        learner.commit(&[0.0]).expect("finite");
+    }
+    learner.observe(&[3.0]).expect("finite");
+    // Φ = [y_k, (y_k − y_{k−1}) / 0.5, 1, u_k].
+    let phi = learner.current_regressor();
+    assert_eq!(phi[0], 3.0);
+    assert!((phi[1] - 1.0 / 0.5).abs() < 1e-12, "velocity feature {}", phi[1]);
+}

@@ -194,6 +194,46 @@ fn unreachable_scalar_target_ends_at_the_residual_minimum() {
     );
 }
 
+/// The same unreachable `u₁²` = −1 beside a second input held at its limit:
+/// `G(u) = (u₁², u₂)` with target (−1, 3) and `u₂ ≤ 1`. The held input carries no step
+/// however large the damping grows (the scalar problem needs it far above ‖J‖²), so the
+/// free input still reaches the residual's minimum `u₁ = 0`, with `u₂ = 1` and the residual
+/// norm √(1 + 2²).
+#[test]
+fn a_held_input_does_not_stop_the_damped_steps_of_the_others() {
+    let mut model = PolynomialModel::new(2, 2, 2).expect("valid");
+    let (mut b1, mut b2) = (Matrix::zeros(), Matrix::zeros());
+    b1[(1, 1)] = 1.0;
+    b2[(0, 0)] = 1.0;
+    model.set_coefficient(1, &b1).expect("finite");
+    model.set_coefficient(2, &b2).expect("finite");
+    let mut target = Vector::zeros();
+    target[0] = -1.0;
+    target[1] = 3.0;
+    let mut warm_start = Vector::zeros();
+    warm_start[0] = 0.7;
+    warm_start[1] = 1.0;
+    let (u, report) = Solver::new(SolverSettings {
+        max_iterations: 300,
+        ..SolverSettings::default()
+    })
+    .expect("valid settings")
+    .solve(
+        &model,
+        &target,
+        &warm_start,
+        &Limits::new(&[-2.0, -1.0], &[2.0, 1.0]).expect("valid"),
+    )
+    .expect("finite problem");
+    assert!(report.converged, "{report:?}");
+    assert_eq!(u[1], 1.0);
+    assert!(u[0].abs() < 1e-6, "u = {}", u[0]);
+    assert!(
+        (report.residual_norm - 5f64.sqrt()).abs() < 1e-12,
+        "{report:?}"
+    );
+}
+
 /// A model that returns NaN away from the warm start: trial steps there are rejected and
 /// damped, never an error or a NaN output.
 #[test]
