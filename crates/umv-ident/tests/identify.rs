@@ -218,13 +218,24 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     assert!(err.to_string().contains("no prediction to score"), "{err}");
     let constant = vec![0.5; inputs.len()];
     let orders = ArxOrders::of(&model);
-    // The rank test is relative: the verdicts do not depend on the units of the log.
+    let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
+    assert!(err.to_string().contains("does not excite"), "{err}");
+    // The rank test is relative, so its verdicts do not depend on the units of the log:
+    // inputs that vary by 10⁻¹⁴ around 0.5 (collinear with the bias to round-off) are
+    // refused, the exciting ones accepted, in any units.
+    let nearly_constant: Vec<f64> = inputs.iter().map(|v| 0.5 + 1e-14 * v).collect();
     for units in [1.0, 1e-6, 1e6] {
         let scaled = |signal: &[f64]| signal.iter().map(|v| v * units).collect::<Vec<f64>>();
-        let err = fit_arx(&orders, &scaled(&constant), &scaled(&outputs))
-            .expect_err("constant inputs");
-        assert!(err.to_string().contains("does not excite"), "{units}: {err}");
-        assert!(fit_arx(&orders, &scaled(&inputs), &scaled(&outputs)).is_ok(), "{units}");
+        let err = fit_arx(&orders, &scaled(&nearly_constant), &scaled(&outputs))
+            .expect_err("inputs collinear with the bias");
+        assert!(
+            err.to_string().contains("does not excite"),
+            "{units}: {err}"
+        );
+        assert!(
+            fit_arx(&orders, &scaled(&inputs), &scaled(&outputs)).is_ok(),
+            "{units}"
+        );
     }
     // Orders without outputs, inputs or one horizon of at least 1 per output.
     for bad in [

@@ -68,8 +68,7 @@ fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
             // committed two samples ago), and the error is y_k minus it.
             let phi: &Vec<f64> = &phis[k - 2];
             assert_eq!(phi.len(), theta.len(), "one row: Φ as long as θ");
-            let expected =
-                output_scale * theta.iter().zip(phi).map(|(t, f)| t * f).sum::<f64>();
+            let expected = output_scale * theta.iter().zip(phi).map(|(t, f)| t * f).sum::<f64>();
             let report = observation.update.expect("updated");
             let before = report.prediction[0];
             assert!(
@@ -491,7 +490,10 @@ fn the_normalised_rates_are_their_fractions_of_the_eq58_bound() {
             fraction: 0.9,
             epsilon: 0.25,
         });
-        assert!(close(regularised * (0.25 + norm_sq), 1.8), "‖Φ‖² = {norm_sq}");
+        assert!(
+            close(regularised * (0.25 + norm_sq), 1.8),
+            "‖Φ‖² = {norm_sq}"
+        );
         assert_eq!(step(LearningRate::Fixed { rate: 0.7 }), 0.7);
     }
 }
@@ -562,5 +564,9 @@ fn a_dropout_is_bridged_in_the_velocity_feature() {
     // Φ = [y_k, (y_k − y_{k−1}) / 0.5, 1, u_k].
     let phi = learner.current_regressor();
     assert_eq!(phi[0], 3.0);
-    assert!((phi[1] - 1.0 / 0.5).abs() < 1e-12, "velocity feature {}", phi[1]);
+    assert!(
+        (phi[1] - 1.0 / 0.5).abs() < 1e-12,
+        "velocity feature {}",
+        phi[1]
+    );
 }

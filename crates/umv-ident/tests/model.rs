@@ -3,7 +3,8 @@
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use umv_ident::{
-    FreeResponse, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, RbfConfig, SavedModel, UModel, UModelConfig,
+    FreeResponse, Layout, LinearTerms, MAX_DEGREE, MAX_DIM, RbfConfig, SavedModel, UModel,
+    UModelConfig,
 };
 
 use crate::support::{config, rng, uniform};

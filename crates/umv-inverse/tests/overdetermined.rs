@@ -149,7 +149,10 @@ fn a_non_zero_residual_minimum_is_found_beyond_the_round_off_of_the_residual() {
             .solve(&model, &target, &Vector::repeat(warm_start), &limits)
             .expect("finite problem");
         assert!(report.converged, "x = ({x1}, {x2}): {report:?}");
-        assert!(report.residual_norm > 0.02, "x = ({x1}, {x2}) is unreachable");
+        assert!(
+            report.residual_norm > 0.02,
+            "x = ({x1}, {x2}) is unreachable"
+        );
         let error = minimisers
             .iter()
             .map(|m| (u[0] - m).abs())
