@@ -58,20 +58,53 @@ fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     let mut phis = Vec::new();
     for (k, y) in [0.1, 0.2, 0.3, 0.4].into_iter().enumerate() {
+        let theta = learner.model().parameters().to_vec();
+        let output_scale = learner.model().output_scale()[0];
         let observation = learner.observe(&[y]).expect("finite");
         if k < 2 {
             assert!(observation.prediction[0].is_none() && observation.update.is_none());
         } else {
-            // The error is y_k minus the prediction from Φ_{k−2} with the current θ.
+            // The prediction is θ·Φ_{k−2} with θ before this update (the regressor
+            // committed two samples ago), and the error is y_k minus it.
             let phi: &Vec<f64> = &phis[k - 2];
+            assert_eq!(phi.len(), theta.len(), "one row: Φ as long as θ");
+            let expected = output_scale * theta.iter().zip(phi).map(|(t, f)| t * f).sum::<f64>();
             let report = observation.update.expect("updated");
             let before = report.prediction[0];
+            assert!(
+                (before - expected).abs() <= 1e-12 * (1.0 + expected.abs()),
+                "k = {k}: predicted {before}, θ·Φ_(k−2) = {expected}"
+            );
             assert!((report.error[0] - (y - before)).abs() < 1e-15);
             assert!(phi.iter().all(|v| v.is_finite()));
         }
         learner.commit(&[0.5 * k as f64]).expect("finite");
         phis.push(learner.current_regressor().to_vec());
     }
+}
+
+/// With μ̄ = 1 and ε = 0 one nLMS step interpolates the sample it learns from: afterwards
+/// the model predicts exactly the measured y on the same regressor, in physical units, for
+/// an output scale of 4 (the step's error is in scaled units, y/4 − θΦ).
+#[test]
+fn a_unit_normalised_step_interpolates_its_sample_in_physical_units() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.output_scale = vec![4.0];
+    let mut model = UModel::new(config).expect("valid");
+    let mut nlms = Nlms::new(normalised(1.0), &model).expect("valid");
+    let phi: Vec<f64> = (0..model.parameters().len())
+        .map(|j| 0.5 + 0.1 * j as f64)
+        .collect();
+    let y = 3.0;
+    let report = nlms.update(&mut model, &phi, &[y]).expect("finite");
+    assert!(report.updated[0]);
+    let mut predicted = [0.0];
+    model.predict(&phi, &mut predicted).expect("sizes");
+    assert!(
+        (predicted[0] - y).abs() <= 1e-12 * y,
+        "predicted {}",
+        predicted[0]
+    );
 }
 
 #[test]
@@ -247,6 +280,22 @@ fn excitation_gate_skips_a_repeated_regressor() {
             .expect("finite")
             .updated[0]
     );
+    // The gate compares ‖Φ_k − Φ_{k−1}‖² with the threshold: a move of 10⁻⁴ in each of the
+    // P < 100 entries (P · 10⁻⁸ < 10⁻⁶) is skipped, one of −10⁻² (P · 10⁻⁴) is learned.
+    assert!(phi.len() < 100);
+    let nudged: Vec<f64> = moved.iter().map(|v| v + 1e-4).collect();
+    assert!(
+        !nlms
+            .update(&mut model, &nudged, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    let back: Vec<f64> = nudged.iter().map(|v| v - 0.01).collect();
+    assert!(
+        nlms.update(&mut model, &back, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
 }
 
 #[test]
@@ -417,4 +466,107 @@ fn a_frozen_learner_keeps_its_parameters_until_adaptation_resumes() {
     let before = relative_distance(&initial, &truth);
     let after = relative_distance(learner.model().parameters(), &truth);
     assert!(after < before, "distance to θ* {before:e} -> {after:e}");
+}
+
+/// The normalised rules are their stated fractions of the Eq. 58 bound μ‖Φ‖² < 2: with
+/// ε = 0, μ‖Φ‖² = μ̄ for `Normalised` and 2κ for `Bounded` whatever ‖Φ‖², ε adds to ‖Φ‖²,
+/// and `Fixed` ignores the regressor.
+#[test]
+fn the_normalised_rates_are_their_fractions_of_the_eq58_bound() {
+    let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs();
+    for norm_sq in [1e-6, 0.5, 3.0, 1e6] {
+        let step = |rule: LearningRate| rule.step(norm_sq, 0).expect("a non-zero regressor");
+        let normalised = step(LearningRate::Normalised {
+            rate: 0.3,
+            epsilon: 0.0,
+        });
+        assert!(close(normalised * norm_sq, 0.3), "‖Φ‖² = {norm_sq}");
+        let bounded = step(LearningRate::Bounded {
+            fraction: 0.9,
+            epsilon: 0.0,
+        });
+        assert!(close(bounded * norm_sq, 1.8), "‖Φ‖² = {norm_sq}");
+        let regularised = step(LearningRate::Bounded {
+            fraction: 0.9,
+            epsilon: 0.25,
+        });
+        assert!(
+            close(regularised * (0.25 + norm_sq), 1.8),
+            "‖Φ‖² = {norm_sq}"
+        );
+        assert_eq!(step(LearningRate::Fixed { rate: 0.7 }), 0.7);
+    }
+}
+
+/// The paper's presets are the normalised rules with a negligible regularisation: for
+/// regressors of ordinary size (‖Φ‖² from 10⁻² to 10⁴) μ‖Φ‖² is μ̄ = 0.3 (`paper`) and
+/// 2κ = 1.8 (`paper_adaptive`) to 10⁻³, a zero regressor still gets a finite step (ε > 0),
+/// and a rule read without `epsilon` is the preset's.
+#[test]
+fn the_paper_rates_are_unregularised_for_ordinary_regressors() {
+    for (rule, product) in [
+        (LearningRate::paper(), 0.3),
+        (LearningRate::paper_adaptive(), 1.8),
+    ] {
+        for norm_sq in [1e-2, 1.0, 1e4] {
+            let mu = rule.step(norm_sq, 0).expect("a non-zero regressor");
+            assert!(
+                (mu * norm_sq / product - 1.0).abs() < 1e-3,
+                "{rule:?}, ‖Φ‖² = {norm_sq}: μ‖Φ‖² = {}",
+                mu * norm_sq
+            );
+        }
+        assert!(rule.step(0.0, 0).expect("ε > 0").is_finite());
+    }
+    let read = |json| serde_json::from_str::<LearningRate>(json).expect("a valid rule");
+    assert_eq!(
+        read(r#"{"mode": "normalised", "rate": 0.3}"#),
+        LearningRate::paper()
+    );
+    assert_eq!(
+        read(r#"{"mode": "bounded", "fraction": 0.9}"#),
+        LearningRate::paper_adaptive()
+    );
+}
+
+/// After a dropout of two samples between y = 0 and y = 3, the velocity feature of the next
+/// regressor sees the average rate over the gap, (3 − 0)/3 = 1 per sample (the history is
+/// bridged by a straight line), not one jump of 3.
+#[test]
+fn a_dropout_is_bridged_in_the_velocity_feature() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 0,
+                difference_scale: vec![0.5],
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    };
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    learner.observe(&[0.0]).expect("finite");
+    learner.commit(&[0.0]).expect("finite");
+    for _ in 0..2 {
+        learner.observe_missing();
+        learner.commit(&[0.0]).expect("finite");
+    }
+    learner.observe(&[3.0]).expect("finite");
+    // Φ = [y_k, (y_k − y_{k−1}) / 0.5, 1, u_k].
+    let phi = learner.current_regressor();
+    assert_eq!(phi[0], 3.0);
+    assert!(
+        (phi[1] - 1.0 / 0.5).abs() < 1e-12,
+        "velocity feature {}",
+        phi[1]
+    );
 }
