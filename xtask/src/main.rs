@@ -341,7 +341,12 @@ fn mutants() -> Result<()> {
         }
     }
     args.extend(extra.iter().map(String::as_str));
-    step(&root, "mutation testing", &args, &[])
+    // cargo-mutants builds its mutated copies of the tree in the target directory: a
+    // shared `CARGO_TARGET_DIR` would leave a mutant's artifacts there, newer than the real
+    // sources, for the next `cargo test` to run. Without it each copy builds in its own.
+    let mut command = cargo(&root, &args, &[]);
+    command.env_remove("CARGO_TARGET_DIR");
+    run_step("mutation testing", &args, command)
 }
 
 /// Finds every `new/estimates.json` under `dir` written since `since`, with its benchmark's
@@ -401,9 +406,14 @@ fn format_duration(ns: f64) -> String {
 
 /// Runs one cargo step, streaming its output; fails if it fails.
 fn step(root: &Path, name: &str, args: &[&str], envs: &[(&str, &str)]) -> Result<()> {
+    run_step(name, args, cargo(root, args, envs))
+}
+
+/// Runs a prepared cargo `command` (its arguments `args`, for the log) as step `name`.
+fn run_step(name: &str, args: &[&str], mut command: Command) -> Result<()> {
     println!("==> {name}: cargo {}", args.join(" "));
     let started = Instant::now();
-    let status = cargo(root, args, envs)
+    let status = command
         .status()
         .with_context(|| format!("could not start cargo for step `{name}`"))?;
     report_duration(name, started);
