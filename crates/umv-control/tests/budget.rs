@@ -74,3 +74,51 @@ fn more_budget_is_never_worse() {
         previous = residual;
     }
 }
+
+/// A wide model (two commands, one output) starts its solve from the centre of the limits,
+/// so when the target is out of reach there is no restart from there: it would repeat the
+/// same solve. For G(u) = 0.1 u₁ + 0.1 u₂ (y = 0, the model y⁺ = 0.9 y + 0.1 u₁ + 0.1 u₂),
+/// limits ±5 and the target 10: the minimum-norm step from 0 is (50, 50), projected onto the
+/// corner (5, 5), where G = 1 < 10 and both inputs are held (the descent direction points
+/// out of the box): stationary after one step, and the sample reports one step, not two.
+#[test]
+fn a_wide_model_does_not_restart_from_where_it_started() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 2,
+        degree: 1,
+        free_response: umv_ident::FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 0,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    };
+    let mut settings = UModelSettings::paper(config);
+    settings.adaptive = false;
+    let mut controller = UModelController::new(
+        settings,
+        H,
+        umv_control::CommandLimits::symmetric(2, 5.0).expect("limits"),
+    )
+    .expect("valid");
+    controller
+        .set_initial_parameters(&[0.9, 0.0, 0.1, 0.1])
+        .expect("finite");
+    let mut u = [0.0; 2];
+    controller
+        .step(&[10.0], &[0.0], &mut u)
+        .expect("one output");
+    assert_eq!(u, [5.0, 5.0]);
+    let diagnostics = controller.diagnostics().expect("diagnostics");
+    assert!((diagnostics.solver_residual - 9.0).abs() < 1e-12);
+    assert_eq!(diagnostics.solver_iterations, 1);
+    assert!(!diagnostics.flags.inverse_budget_exhausted);
+}

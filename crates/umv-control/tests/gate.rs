@@ -237,6 +237,25 @@ fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
     assert!(!off.is_unjudged_jump(0, 1e300));
 }
 
+/// The sane gate is centred on the sane data's median, not on 0: for sane innovations
+/// 2 ± 0.01 (median 2.01, scale the floor 0.1) it spans 2.01 ± 0.6 after a re-centring.
+#[test]
+fn the_sane_gate_is_centred_on_the_sane_median() {
+    let mut g = gate();
+    feed(&mut g, &[2.01, 1.99].repeat(16));
+    let verdicts = feed(&mut g, &[1e8; 32]);
+    assert_eq!(verdicts.last(), Some(&Verdict::Recentred));
+    for (nu, beyond) in [
+        (2.5, false),
+        (1.5, false),
+        (2.7, true),
+        (1.3, true),
+        (0.0, true),
+    ] {
+        assert_eq!(g.is_beyond_the_sane_gate(0, nu), beyond, "ν = {nu}");
+    }
+}
+
 /// After a re-centring, jumps are told against the gate the channel had on sane data. An
 /// offset of 1e8 held past the re-centring, whose innovations then alternate by ±5e7,
 /// fills the ring with a scale of about 1.5e8, so its return (−1e8) passes that ring's

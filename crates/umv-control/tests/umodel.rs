@@ -426,3 +426,76 @@ fn at_a_steady_state_the_warm_start_is_the_solution() {
     assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
 }
+
+/// A finite reference beyond the filter's state bound (10⁶ output scales) is no target: the
+/// state is re-initialised from the measurement, so the perfect frozen model of
+/// y⁺ = 0.9 y + 0.1 u commands what keeps the output where it is (G(u) = y: u = y), not the
+/// limit that an absurd target would demand. A reference just inside the bound is pursued
+/// (the command saturates at the limit 5).
+#[test]
+fn a_reference_beyond_the_state_bound_holds_the_output() {
+    let mut controller = crate::gate::umodel(false);
+    let (mut y, mut u) = (0.0, [0.0]);
+    for _ in 0..100 {
+        controller.step(&[0.5], &[y], &mut u).expect("one channel");
+        y = 0.9 * y + 0.1 * u[0];
+    }
+    assert!((y - 0.5).abs() < 1e-12, "settled at {y}");
+    for reference in [1.5e6, -1e7, 1e300] {
+        controller
+            .step(&[reference], &[y], &mut u)
+            .expect("one channel");
+        assert!((u[0] - y).abs() < 1e-9, "r = {reference:e}: u = {}", u[0]);
+        let flags = controller.diagnostics().expect("a U-model reports").flags;
+        assert!(!flags.saturated, "r = {reference:e}");
+    }
+    controller.step(&[9e5], &[y], &mut u).expect("one channel");
+    assert_eq!(u[0], 5.0, "a reference inside the bound is pursued");
+}
+
+/// The controller's name in reports: "u-model" unless renamed.
+#[test]
+fn the_controller_is_named_u_model_unless_renamed() {
+    assert_eq!(crate::gate::umodel(false).name(), "u-model");
+    let renamed = crate::gate::umodel(false).with_name("u-model-paper");
+    assert_eq!(renamed.name(), "u-model-paper");
+}
+
+/// Which samples the adapting controller learns from around an unusable one, on the plant
+/// y⁺ = 0.9 y + 0.1 u + 0.002 sin(k/10) (H = 1, the free response reads y_k only): the
+/// pair (Φ_{k−1}, y_k) is learned at sample k. A non-finite measurement at sample k is a
+/// missing sample: nothing is learned at k, nor at k + 1 (Φ_k was formed without y_k);
+/// learning resumes at k + 2. A non-finite reference at k leaves y_k usable: the pair
+/// (Φ_{k−1}, y_k) is learned at k, and (Φ_k, y_{k+1}) at k + 1 (Φ_k holds y_k and the held
+/// command, which is what the plant received).
+#[test]
+fn an_unusable_sample_is_learned_around_exactly() {
+    for bad_measurement in [true, false] {
+        let mut controller = crate::gate::umodel(true);
+        let (mut y, mut u) = (0.0, [0.0]);
+        let at = 40;
+        let mut adapted = Vec::new();
+        for k in 0..at + 3 {
+            let (reference, measured) = match (k == at, bad_measurement) {
+                (true, true) => (0.5, f64::NAN),
+                (true, false) => (f64::NAN, y),
+                _ => (0.5, y),
+            };
+            controller
+                .step(&[reference], &[measured], &mut u)
+                .expect("one channel");
+            adapted.push(controller.diagnostics().expect("reports").flags.adapted);
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+        }
+        let expected = if bad_measurement {
+            [true, false, false, true]
+        } else {
+            [true, true, true, true]
+        };
+        assert_eq!(
+            adapted[at - 1..],
+            expected,
+            "non-finite measurement: {bad_measurement}"
+        );
+    }
+}

@@ -163,6 +163,40 @@ fn invalid_configurations_name_the_field() {
         out_of_range(Nlms::new(bad_rate, &model)),
         ("learning_rate.rate", -0.3)
     );
+    // The constants that may be zero must be finite and ≥ 0: a negative one is refused,
+    // and so is +∞; 0 is accepted.
+    for value in [-1e-3, f64::INFINITY] {
+        let epsilon = Adaptation {
+            learning_rate: LearningRate::Bounded {
+                fraction: 0.9,
+                epsilon: value,
+            },
+            robust: RobustAdaptation::default(),
+        };
+        assert_eq!(
+            out_of_range(Nlms::new(epsilon, &model)),
+            ("learning_rate.epsilon", value)
+        );
+        let dead_zone = Adaptation {
+            robust: RobustAdaptation {
+                dead_zone: Some(value),
+                ..RobustAdaptation::default()
+            },
+            ..Adaptation::paper()
+        };
+        assert_eq!(
+            out_of_range(Nlms::new(dead_zone, &model)),
+            ("robust.dead_zone", value)
+        );
+    }
+    let zero = Adaptation {
+        robust: RobustAdaptation {
+            dead_zone: Some(0.0),
+            ..RobustAdaptation::default()
+        },
+        ..Adaptation::paper()
+    };
+    assert!(Nlms::new(zero, &model).is_ok());
 }
 
 #[test]
@@ -297,6 +331,16 @@ fn saved_models_are_validated_on_load() {
     let mut saved = SavedModel::from(&model);
     saved.parameters[3] = 1e300;
     assert_eq!(out_of_range(UModel::try_from(saved)), ("parameters", 1e300));
+    // A sample period, when given, is finite and positive: zero (of either sign) is not.
+    for h in [0.0, -0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let mut saved = SavedModel::from(&model);
+        saved.sample_period_s = Some(h);
+        let (what, value) = out_of_range(UModel::try_from(saved));
+        assert_eq!((what, value.to_bits()), ("sample_period_s", h.to_bits()));
+    }
+    let mut saved = SavedModel::from(&model);
+    saved.sample_period_s = Some(0.05);
+    assert!(UModel::try_from(saved).is_ok());
 }
 
 /// The field and value of an `OutOfRange` error.

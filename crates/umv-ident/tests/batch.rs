@@ -85,8 +85,28 @@ fn an_unexciting_log_is_refused() {
     .expect("valid");
     let inputs = vec![0.5; 500];
     let outputs = vec![0.2; 500];
+    // A constant log makes every regressor column constant: rank one, refused by its
+    // singular values (not merely because some later step fails).
     let err = fit_batch(&model, &inputs, &outputs).expect_err("constant log");
-    assert!(matches!(err, IdentError::Batch { .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            IdentError::Batch {
+                reason: "the log does not excite every parameter (rank deficient)",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
     let err = fit_batch(&model, &inputs[..3], &outputs[..3]).expect_err("short log");
-    assert!(matches!(err, IdentError::Batch { .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            IdentError::Batch {
+                reason: "fewer samples than parameters",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
 }

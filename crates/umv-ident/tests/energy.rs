@@ -73,6 +73,7 @@ fn run(
     mut check: impl FnMut(&[RowEnergy]) -> Result<(), TestCaseError>,
 ) -> Result<EnergyMonitor, TestCaseError> {
     let mut monitor = EnergyMonitor::new(&case.model, &case.truth).expect("valid truth");
+    prop_assert_eq!(monitor.truth(), &case.truth[..], "the monitor keeps θ*");
     let adaptation = Adaptation {
         learning_rate: LearningRate::Normalised {
             rate: fraction(0),

@@ -5,10 +5,12 @@
 use nalgebra::DMatrix;
 use umv_ident::{
     ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel, UModelConfig,
-    fit_arx, fit_batch, identify,
+    fit_arx, fit_batch, identify, prediction_rms,
 };
 
-use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth};
+use crate::support::{
+    for_each_regressor_row, rng, simulate_noisy_truth, simulate_truth, stable_truth,
+};
 
 /// Amplitude of the uniform equation error; its standard deviation is this / √3.
 const NOISE: f64 = 0.05;
@@ -187,4 +189,87 @@ fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let orders = ArxOrders::of(&model);
     let err = fit_arx(&orders, &constant, &outputs).expect_err("constant inputs");
     assert!(err.to_string().contains("does not excite"), "{err}");
+}
+
+/// The prediction RMS of a model that is the truth but for its constant term: on a
+/// noise-free log of an ARX-like U-model (output scales 0.3 and 3), raising row ρ's bias by
+/// δ_ρ (scaled units) moves every prediction by δ_ρ s_ρ, so the RMS is |δ_ρ| s_ρ: 0.03 and
+/// 0.6 for δ = (0.1, −0.2), from any start. The ARX fit of the same log is exact (its
+/// regressor spans the truth's), and shifting its constant c_ρ by the same amount in output
+/// units gives the same RMS.
+#[test]
+fn the_prediction_rms_of_a_shifted_bias_is_the_shift() {
+    let model = UModel::new(arx_like(false)).expect("valid");
+    let truth = stable_truth(&model, &mut rng(5));
+    let (inputs, outputs) = simulate_truth(&model, &truth, 400, &mut rng(6));
+    let layout = model.layout();
+    let bias = layout.neurons + layout.features;
+    let shift = [0.1, -0.2];
+    let expected = [0.03, 0.6];
+    let mut shifted = truth.clone();
+    for (row, delta) in shift.iter().enumerate() {
+        shifted[row * layout.row_len() + bias] += delta;
+    }
+    let mut exact = model.clone();
+    exact.set_parameters(&truth).expect("finite");
+    let mut biased = model.clone();
+    biased.set_parameters(&shifted).expect("finite");
+    let mut arx = fit_arx(&ArxOrders::of(&model), &inputs, &outputs).expect("an exciting log");
+    let q = arx.orders.regressor_len();
+    let arx_exact = arx.clone();
+    for (row, theta) in arx.coefficients.chunks_exact_mut(q).enumerate() {
+        theta[q - 1] += if row == 0 { 0.03 } else { -0.6 };
+    }
+    for start in [0, 250] {
+        let zero = prediction_rms(&exact, &inputs, &outputs, start).expect("a long log");
+        let arx_zero = arx_exact
+            .prediction_rms(&inputs, &outputs, start)
+            .expect("a long log");
+        let rms = prediction_rms(&biased, &inputs, &outputs, start).expect("a long log");
+        let arx_rms = arx
+            .prediction_rms(&inputs, &outputs, start)
+            .expect("a long log");
+        for values in [&zero, &arx_zero, &rms, &arx_rms] {
+            assert_eq!(values.len(), 2, "start {start}: one RMS per output");
+        }
+        for row in 0..2 {
+            assert!(
+                zero[row] < 1e-12 && arx_zero[row] < 1e-9,
+                "start {start}, row {row}"
+            );
+            assert!(
+                (rms[row] - expected[row]).abs() < 1e-12,
+                "start {start}: {rms:?}"
+            );
+            assert!(
+                (arx_rms[row] - expected[row]).abs() < 1e-9,
+                "start {start}: {arx_rms:?}"
+            );
+        }
+    }
+}
+
+/// ARX orders without an output or without an input are refused by name, before the log is
+/// read.
+#[test]
+fn arx_orders_need_an_output_and_an_input() {
+    for (outputs, inputs) in [(0, 1), (1, 0), (0, 0)] {
+        let orders = ArxOrders {
+            outputs,
+            inputs,
+            output_lags: 0,
+            horizons: vec![1; outputs],
+        };
+        let err = fit_arx(&orders, &[0.0; 8], &[0.0; 8]).expect_err("no output or input");
+        assert!(
+            matches!(
+                err,
+                IdentError::Invalid {
+                    what: "arx",
+                    reason: "needs at least one output and one input"
+                }
+            ),
+            "r = {outputs}, n = {inputs}: {err:?}"
+        );
+    }
 }

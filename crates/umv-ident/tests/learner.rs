@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use umv_ident::{
-    Adaptation, FreeResponse, LearningRate, MAX_DIM, Nlms, OnlineLearner, RobustAdaptation, UModel,
-    UModelConfig, UpdateReport,
+    Adaptation, FreeResponse, LearningRate, LinearTerms, MAX_DIM, Nlms, OnlineLearner,
+    RobustAdaptation, UModel, UModelConfig, UpdateReport,
 };
 
 use crate::support::{
@@ -58,16 +58,23 @@ fn the_horizon_ring_pairs_phi_k_with_y_k_plus_h() {
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     let mut phis = Vec::new();
     for (k, y) in [0.1, 0.2, 0.3, 0.4].into_iter().enumerate() {
+        let theta = learner.model().parameters().to_vec();
         let observation = learner.observe(&[y]).expect("finite");
         if k < 2 {
             assert!(observation.prediction[0].is_none() && observation.update.is_none());
         } else {
-            // The error is y_k minus the prediction from Φ_{k−2} with the current θ.
+            // The prediction is θ Φ_{k−2} with the θ before this update (output scale 1),
+            // and the error is y_k minus it.
             let phi: &Vec<f64> = &phis[k - 2];
+            assert_eq!(phi.len(), theta.len());
+            let expected: f64 = theta.iter().zip(phi).map(|(t, f)| t * f).sum();
             let report = observation.update.expect("updated");
             let before = report.prediction[0];
+            assert!(
+                (before - expected).abs() < 1e-14,
+                "{before} vs θΦ = {expected}"
+            );
             assert!((report.error[0] - (y - before)).abs() < 1e-15);
-            assert!(phi.iter().all(|v| v.is_finite()));
         }
         learner.commit(&[0.5 * k as f64]).expect("finite");
         phis.push(learner.current_regressor().to_vec());
@@ -247,6 +254,17 @@ fn excitation_gate_skips_a_repeated_regressor() {
             .expect("finite")
             .updated[0]
     );
+    // The gate measures the distance ‖Φ_k − Φ_{k−1}‖², not a change of norm: −Φ (the
+    // same norm, at distance 2‖Φ‖) and a shorter regressor are new excitation too.
+    let flipped: Vec<f64> = moved.iter().map(|v| -v).collect();
+    let shorter: Vec<f64> = flipped.iter().map(|v| 0.5 * v).collect();
+    for phi in [flipped, shorter] {
+        assert!(
+            nlms.update(&mut model, &phi, &[1.0])
+                .expect("finite")
+                .updated[0]
+        );
+    }
 }
 
 #[test]
@@ -417,4 +435,117 @@ fn a_frozen_learner_keeps_its_parameters_until_adaptation_resumes() {
     let before = relative_distance(&initial, &truth);
     let after = relative_distance(learner.model().parameters(), &truth);
     assert!(after < before, "distance to θ* {before:e} -> {after:e}");
+}
+
+/// `reset` returns a learner to its state after construction: every parameter is the
+/// configured initial value again (0.1 for the paper's preset), and a replay after the
+/// reset ends bit for bit where a fresh learner's replay of the same log does.
+#[test]
+fn a_reset_learner_repeats_a_fresh_one() {
+    let model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let inputs: Vec<f64> = (0..60).map(|k| (k as f64 * 0.3).sin()).collect();
+    let outputs: Vec<f64> = (0..60).map(|k| 0.5 * (k as f64 * 0.2).cos()).collect();
+    let mut fresh = OnlineLearner::new(model.clone(), normalised(0.5)).expect("valid");
+    replay(&mut fresh, &inputs, &outputs);
+    let mut used = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    replay(&mut used, &inputs, &outputs);
+    assert!(
+        used.model().parameters().iter().any(|&t| t != 0.1),
+        "the replay moved θ"
+    );
+    used.reset();
+    assert!(used.model().parameters().iter().all(|&t| t == 0.1));
+    replay(&mut used, &inputs, &outputs);
+    assert_eq!(used.model().parameters(), fresh.model().parameters());
+}
+
+/// After a dropout of two samples between y = 0 and y = 3, the regressor reads the straight
+/// line across the gap, 3, 2, 1 (newest first), not the held 3, 0, 0.
+#[test]
+fn a_dropout_is_bridged_in_the_regressor() {
+    let model = UModel::new(UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags: 2,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: false,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    })
+    .expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    learner.observe(&[0.0]).expect("finite");
+    learner.commit(&[0.0]).expect("finite");
+    for _ in 0..2 {
+        learner.observe_missing();
+        learner.commit(&[0.0]).expect("finite");
+    }
+    learner.observe(&[3.0]).expect("finite");
+    assert_eq!(&learner.current_regressor()[..3], &[3.0, 2.0, 1.0]);
+}
+
+/// With an output scale s the model predicts s · θ Φ in physical units: `next_prediction`
+/// and `observe` both report 4 θ Φ_{k−1} for s = 4.
+#[test]
+fn predictions_are_in_physical_units() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.output_scale = vec![4.0];
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    for k in 0..20 {
+        let phi = learner.current_regressor().to_vec();
+        let theta = learner.model().parameters().to_vec();
+        let predicted = learner.next_prediction()[0];
+        let y = 0.3 * (k as f64 * 0.4).sin();
+        let observed = learner.observe(&[y]).expect("finite").prediction[0];
+        if k == 0 {
+            assert_eq!((predicted, observed), (None, None));
+        } else {
+            let expected = 4.0 * theta.iter().zip(&phi).map(|(t, f)| t * f).sum::<f64>();
+            for value in [predicted, observed] {
+                let value = value.expect("a prediction");
+                assert!(
+                    (value - expected).abs() < 1e-12,
+                    "sample {k}: {value} vs {expected}"
+                );
+            }
+        }
+        learner.commit(&[(k as f64 * 0.7).cos()]).expect("finite");
+    }
+}
+
+/// `set_learning_rate` replaces the rule (the next update takes its step) and refuses an
+/// invalid one, keeping the old rule.
+#[test]
+fn the_learning_rate_can_be_replaced() {
+    let mut model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(Adaptation::paper(), &model).expect("valid");
+    nlms.set_learning_rate(LearningRate::Fixed { rate: 0.01 })
+        .expect("valid rate");
+    assert_eq!(
+        nlms.adaptation().learning_rate,
+        LearningRate::Fixed { rate: 0.01 }
+    );
+    let phi = vec![0.5; model.parameters().len()];
+    let report = nlms.update(&mut model, &phi, &[1.0]).expect("finite");
+    assert_eq!(report.step[0], 0.01);
+    assert!(
+        nlms.set_learning_rate(LearningRate::Fixed { rate: -1.0 })
+            .is_err()
+    );
+    assert_eq!(
+        nlms.adaptation().learning_rate,
+        LearningRate::Fixed { rate: 0.01 }
+    );
 }

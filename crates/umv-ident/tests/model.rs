@@ -42,6 +42,13 @@ fn regressor_follows_eq_12_layout() {
         (layout.neurons, layout.features, layout.row_len()),
         (2, 2, 11)
     );
+    // r·P = 22 parameters; a layout is empty exactly when it has none (no outputs, here).
+    assert_eq!((layout.len(), layout.is_empty()), (22, false));
+    let no_outputs = umv_ident::Layout {
+        outputs: 0,
+        ..layout
+    };
+    assert_eq!((no_outputs.len(), no_outputs.is_empty()), (0, true));
     let mut history = model.new_history();
     history.push(&[3.0, -1.0]);
     history.push(&[4.0, -2.0]);
@@ -258,4 +265,38 @@ fn a_gap_in_the_history_is_bridged_by_a_straight_line() {
     history.push_bridging(&[14.0], &[4.0], 9);
     let values: Vec<f64> = (0..4).map(|lag| history.get(lag, 0)).collect();
     assert_eq!(values, [14.0, 13.0, 12.0, 11.0]);
+}
+
+/// A lag beyond the depth wraps around the ring (lag mod depth) instead of panicking.
+#[test]
+fn a_lag_beyond_the_depth_wraps_around_the_ring() {
+    let mut history = umv_ident::OutputHistory::new(1, 3);
+    for y in 1..=5 {
+        history.push(&[f64::from(y)]);
+    }
+    // Newest first: 5, 4, 3.
+    for lag in 0..40 {
+        assert_eq!(history.get(lag, 0), [5.0, 4.0, 3.0][lag % 3], "lag {lag}");
+    }
+}
+
+/// The bridge is drawn per output: with two outputs, from (0, 10) across a gap of three
+/// samples to (4, 14), each output's entries step by 1.
+#[test]
+fn a_gap_is_bridged_in_every_output() {
+    let mut history = umv_ident::OutputHistory::new(2, 4);
+    history.push(&[0.0, 10.0]);
+    for _ in 0..3 {
+        history.push(&[0.0, 10.0]);
+    }
+    history.push_bridging(&[4.0, 14.0], &[0.0, 10.0], 3);
+    for output in 0..2 {
+        let values: Vec<f64> = (0..4).map(|lag| history.get(lag, output)).collect();
+        let base = 10.0 * output as f64;
+        assert_eq!(
+            values,
+            [4.0, 3.0, 2.0, 1.0].map(|v| v + base),
+            "output {output}"
+        );
+    }
 }

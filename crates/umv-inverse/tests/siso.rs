@@ -315,16 +315,20 @@ fn a_small_root_beside_a_large_one_is_polished() {
     // G(u) = (u − 10⁻⁸)(u − 10⁸) = u² − (10⁸ + 10⁻⁸) u + 1, target 0. The companion
     // matrix's eigenvalues are accurate to about ε times its norm (10⁸), about 10⁻⁸ for the
     // small root: as large as the root itself. Newton steps on the real line recover it.
+    // The roots do not depend on a scale s of the whole polynomial, nor do Newton's steps
+    // q/q′: with s = 10⁻²⁰ a wrong derivative (not scaled with q) would show.
     let (small, large) = (1e-8, 1e8);
-    let model = scalar_model(small * large, &[-(small + large), 1.0]);
-    let limits = Limits::new(&[-1.0], &[1.0]).expect("valid");
-    let solution = siso::solve(&model, 0.0, 0.0, &limits).expect("finite");
-    assert_eq!(solution.choice, SisoChoice::NearestRoot);
-    assert!(
-        (solution.input - small).abs() <= 1e-12 * small,
-        "u = {:e}",
-        solution.input
-    );
+    for scale in [1.0, 1e-20, 1e20] {
+        let model = scalar_model(scale * small * large, &[-scale * (small + large), scale]);
+        let limits = Limits::new(&[-1.0], &[1.0]).expect("valid");
+        let solution = siso::solve(&model, 0.0, 0.0, &limits).expect("finite");
+        assert_eq!(solution.choice, SisoChoice::NearestRoot, "s = {scale:e}");
+        assert!(
+            (solution.input - small).abs() <= 1e-12 * small,
+            "s = {scale:e}: u = {:e}",
+            solution.input
+        );
+    }
 }
 
 #[test]

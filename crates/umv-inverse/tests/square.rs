@@ -1,7 +1,10 @@
 //! Square models (`r = n`): Newton's method (Eq. 17) from a warm start.
 
 use proptest::prelude::*;
-use umv_inverse::{Limits, MAX_DEGREE, MAX_DIM, Solver, SolverSettings, StopReason};
+use umv_inverse::{
+    Limits, MAX_DEGREE, MAX_DIM, Matrix, PolynomialModel, Solver, SolverSettings, StopReason,
+    Vector,
+};
 
 use crate::common::{
     check_admissible, check_padding, check_square_solution, naive_residual_norm, naive_value,
@@ -227,4 +230,34 @@ fn no_accepted_step_increases_the_residual() {
         .map(|root| (u[0] - root).abs())
         .fold(f64::INFINITY, f64::min);
     assert!(nearest_root < 1e-10, "u = {}", u[0]);
+}
+
+/// With an input held at its limit, the undamped Gauss–Newton step on the free inputs solves
+/// a linear model's constrained least squares exactly. G(u) = A u with A = [[1, ½], [½, 1]],
+/// x = (3, 0), u ∈ [−1, 1]²: the Newton step from 0 is A⁻¹x = (4, −2), projected to (1, −1);
+/// there u₁ is held (its descent direction (Aᵀe)₁ = 2.75 points out of the box) and least
+/// squares in u₂ alone gives u₂ = a₂·(x − a₁)/‖a₂‖² = 0.4 (a_i the columns of A), where the
+/// free gradient vanishes: stationary after exactly two steps, with ‖e‖ = √4.05.
+#[test]
+fn a_held_input_leaves_an_exact_gauss_newton_step() {
+    let mut model = PolynomialModel::new(2, 2, 1).expect("valid degree");
+    let mut a = Matrix::zeros();
+    a[(0, 0)] = 1.0;
+    a[(0, 1)] = 0.5;
+    a[(1, 0)] = 0.5;
+    a[(1, 1)] = 1.0;
+    model.set_coefficient(1, &a).expect("finite");
+    let mut target = Vector::zeros();
+    target[0] = 3.0;
+    let limits = Limits::symmetric(2, 1.0).expect("valid");
+    let (u, report) = Solver::default()
+        .solve(&model, &target, &Vector::zeros(), &limits)
+        .expect("finite problem");
+    assert_eq!(
+        (report.stop, report.iterations),
+        (StopReason::Stationary, 2)
+    );
+    assert_eq!(u[0], 1.0);
+    assert!((u[1] - 0.4).abs() < 1e-15, "u₂ = {}", u[1]);
+    assert!((report.residual_norm - 4.05f64.sqrt()).abs() < 1e-14);
 }
