@@ -108,3 +108,40 @@ fn consistent_two_input_three_output_target_is_met_exactly() {
     assert!((u - u_star).amax() < 1e-9, "u = {u:?}");
     assert!(report.residual_norm <= 1e-10, "{report:?}");
 }
+
+/// A least-squares minimum with a non-zero residual is found beyond √ε: near it ‖e‖² is flat
+/// to round-off, and the steps are told by the free gradient. G(u) = (u, u²), x = (1, 0):
+/// the gradient of ½‖e‖² vanishes where 2u³ + u − 1 = 0, at Cardano's
+/// u* = ∛(¼ + √(1/16 + 1/216)) + ∛(¼ − √(1/16 + 1/216)) ≈ 0.5898, where ‖e‖² ≈ 0.29.
+/// Gauss–Newton converges linearly there with ratio ≈ −0.29, alternating about u*; the
+/// solve must end within 10⁻¹¹ of u*, far closer than the √ε ≈ 1.5 · 10⁻⁸ at which the
+/// residual stops resolving the steps.
+#[test]
+fn a_minimum_with_a_residual_is_found_beyond_the_square_root_of_epsilon() {
+    let mut model = PolynomialModel::new(2, 1, 2).expect("valid degree");
+    let mut linear = Matrix::zeros();
+    linear[(0, 0)] = 1.0;
+    let mut quadratic = Matrix::zeros();
+    quadratic[(1, 0)] = 1.0;
+    model.set_coefficient(1, &linear).expect("finite");
+    model.set_coefficient(2, &quadratic).expect("finite");
+    let mut target = Vector::zeros();
+    target[0] = 1.0;
+    let root = (1.0f64 / 16.0 + 1.0 / 216.0).sqrt();
+    let u_star = (0.25 + root).cbrt() + (0.25 - root).cbrt();
+    assert!((2.0 * u_star.powi(3) + u_star - 1.0).abs() < 1e-15);
+    let limits = Limits::symmetric(1, 2.0).expect("valid");
+    for warm in [0.3, 0.9, -0.5] {
+        let mut warm_start = Vector::zeros();
+        warm_start[0] = warm;
+        let (u, report) = Solver::default()
+            .solve(&model, &target, &warm_start, &limits)
+            .expect("finite problem");
+        assert!(report.converged, "from {warm}: {report:?}");
+        assert!(
+            (u[0] - u_star).abs() < 1e-11,
+            "from {warm}: u = {}, u* = {u_star}, {report:?}",
+            u[0]
+        );
+    }
+}
