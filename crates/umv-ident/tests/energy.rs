@@ -203,10 +203,13 @@ proptest! {
         fraction in 1e-3f64..1.999,
     ) {
         let truth_energy: f64 = case.truth.iter().map(|t| t * t).sum();
+        let entries = case.truth.len() as f64;
         run(&mut case, |_| fraction, |terms| {
             for term in terms {
-                // Rounding of θ̃ = θ* − θ is about ε‖θ*‖ per entry.
-                let rounding = 1e-28 * truth_energy;
+                // Rounding of θ̃ = θ* − θ is about ε‖θ*‖ per entry δ, so ‖θ̃ + δ‖² may exceed
+                // ‖θ̃‖² by 2‖θ̃‖‖δ‖ + ‖δ‖²: near convergence the cross term dominates.
+                let delta = 4.0 * f64::EPSILON * (entries * truth_energy).sqrt();
+                let rounding = 2.0 * term.error_energy_before.sqrt() * delta + delta * delta;
                 prop_assert!(
                     term.error_energy_after <= term.error_energy_before * (1.0 + 1e-12) + rounding,
                     "‖θ̃‖² grew from {} to {}", term.error_energy_before, term.error_energy_after
