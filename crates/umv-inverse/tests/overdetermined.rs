@@ -129,6 +129,9 @@ fn a_non_zero_residual_minimum_is_found_beyond_the_round_off_of_the_residual() {
         (0.25, 0.25, 0.0),
         (1.25, 1.0, 0.0),
         (1.5, 1.5, 2.0),
+        (1.0, 0.0, 0.3),
+        (1.0, 0.0, 0.9),
+        (1.0, 0.0, -0.5),
     ] {
         let slope = |u: f64| 2.0 * u.powi(3) + (1.0 - 2.0 * x2) * u - x1;
         let minimisers: Vec<f64> = (-400..400)
