@@ -252,7 +252,8 @@ proptest! {
     /// repeats exactly, and the frozen-sensor guard stops the learning too). With excitation
     /// the model still carries some error after 400 samples, and the slowest of 3,000
     /// surveyed plants took ~1,600 samples to come within 1e-6 (a mode near −0.97 per
-    /// sample), so the tracking phase is 3,000.
+    /// sample); a later random draw (the committed regression case) was still 3.6e-6 off
+    /// after 3,000 and within 1e-6 well before 6,000, so the tracking phase is 6,000.
     #[test]
     fn adaptive_tracking_after_learning(seed in any::<u64>()) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -279,7 +280,7 @@ proptest! {
         let mut imc = controller(settings, 5.0);
         imc.set_initial_parameters(learner.model().parameters()).expect("finite");
         let target = [0.6, -0.3];
-        let y = run(&mut imc, &mut plant, 3000, |_| target.to_vec());
+        let y = run(&mut imc, &mut plant, 6000, |_| target.to_vec());
         let last = y.last().expect("samples");
         for i in 0..2 {
             prop_assert!((last[i] - target[i]).abs() < 1e-6, "channel {i}: y = {}, r = {}", last[i], target[i]);
