@@ -253,7 +253,7 @@ proptest! {
     /// the model still carries some error after 400 samples, and the slowest of 3,000
     /// surveyed plants took ~1,600 samples to come within 1e-6 (a mode near −0.97 per
     /// sample); a later random draw (the committed regression case) was still 3.6e-6 off
-    /// after 3,000 and within 1e-6 well before 6,000, so the tracking phase is 6,000.
+    /// after 3,000 and within 1e-6 after 6,000, so the tracking phase is 6,000.
     #[test]
     fn adaptive_tracking_after_learning(seed in any::<u64>()) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
