@@ -240,8 +240,8 @@ fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
 /// After a re-centring, jumps are told against the gate the channel had on sane data. An
 /// offset of 1e8 held past the re-centring, whose innovations then alternate by ±5e7,
 /// fills the ring with a scale of about 1.5e8, so its return (−1e8) passes that ring's
-/// verdict; it is a jump (beyond 6 × the sane scale 0.1 around the sane median 0.01), and
-/// a small move at the new level is not.
+/// verdict; it is a jump (beyond 6 × the sane scale 0.1 around the sane median 0.01: the
+/// upper median of the ring of ±0.01), and a small move at the new level is not.
 #[test]
 fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     let mut g = gate();
@@ -263,6 +263,10 @@ fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     );
     assert!(!g.is_beyond_the_sane_gate(0, 0.05));
     assert!(g.is_beyond_the_sane_gate(0, 0.7), "beyond 0.01 ± 6 × 0.1");
+    // Centred on the sane median 0.01, not on 0: 0.605 lies inside 0.01 ± 0.6, −0.595
+    // beyond it.
+    assert!(!g.is_beyond_the_sane_gate(0, 0.605));
+    assert!(g.is_beyond_the_sane_gate(0, -0.595));
     g.reset();
     feed(&mut g, &[0.0; WARM_UP]);
     assert!(

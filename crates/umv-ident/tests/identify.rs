@@ -4,11 +4,11 @@
 
 use nalgebra::DMatrix;
 use umv_ident::{
-    ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel, UModelConfig,
-    fit_arx, fit_batch, identify,
+    ArxFit, ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel,
+    UModelConfig, fit_arx, fit_batch, identify, prediction_rms,
 };
 
-use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth};
+use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth, uniform};
 
 /// Amplitude of the uniform equation error; its standard deviation is this / √3.
 const NOISE: f64 = 0.05;
@@ -114,7 +114,8 @@ fn the_held_out_error_of_an_exact_structure_is_the_noise_level() {
 }
 
 /// A linear U-model whose regressor spans what the ARX baseline of its orders reads:
-/// every output's y_k and y_{k−1} (as lags, or as y_k and a velocity), u_k and a bias.
+/// every output's y_k and y_{k−1} (as lags, or as y_k and a velocity), u_k and a bias
+/// (more lags: more of the outputs' past).
 fn arx_like(velocity: bool) -> UModelConfig {
     UModelConfig {
         outputs: 2,
@@ -146,19 +147,100 @@ fn the_arx_baseline_matches_a_u_model_of_the_same_span() {
     let truth_model = UModel::new(nonlinear_config()).expect("valid");
     let truth = stable_truth(&truth_model, &mut rng);
     let (inputs, outputs) = simulate_noisy_truth(&truth_model, &truth, 3_000, NOISE, &mut rng);
-    for velocity in [false, true] {
-        let model = UModel::new(arx_like(velocity)).expect("valid");
-        assert_eq!(ArxOrders::of(&model).output_lags, 1);
+    // n_a = 1 (y_{k−1} as a lag, or through a velocity) and n_a = 2 (two lags).
+    let mut two_lags = arx_like(false);
+    if let Some(linear) = &mut two_lags.free_response.linear {
+        linear.lags = 2;
+    }
+    for (label, config, lags) in [
+        ("one lag", arx_like(false), 1),
+        ("velocity", arx_like(true), 1),
+        ("two lags", two_lags, 2),
+    ] {
+        let model = UModel::new(config).expect("valid");
+        let orders = ArxOrders::of(&model);
+        assert_eq!(orders.output_lags, lags, "{label}");
+        // r (n_a + 1) + n + 1 coefficients per row: the U-model's row of the same span.
+        assert_eq!(orders.regressor_len(), model.row_len(), "{label}");
         let result = identify(&model, &inputs, &outputs, 0.3).expect("an exciting log");
         // Two independent implementations (OutputHistory and scaled columns against raw
         // lags) of the same least-squares problem.
         for (arx, umodel) in result.arx_prediction_rms.iter().zip(&result.prediction_rms) {
             assert!(
                 (arx / umodel - 1.0).abs() < 1e-8,
-                "velocity {velocity}: ARX {arx}, U-model {umodel}"
+                "{label}: ARX {arx}, U-model {umodel}"
             );
         }
     }
+}
+
+/// A predictor of constants scores the RMS of the logged outputs about them, per output and
+/// in the output's units: a U-model whose only non-zero parameters are its biases b_ρ (it
+/// predicts b_ρ s_ρ, with output scales s = (2, 0.5)) and an ARX model whose only non-zero
+/// coefficients are its constants c_ρ, scored on a random log of 600 rows from sample 200,
+/// against the RMS of y_{k+H_ρ,ρ} minus the constant over k = 200, …, T − 1 − max H,
+/// computed directly from the log.
+#[test]
+fn a_constant_predictor_scores_the_rms_of_the_outputs_about_it() {
+    let mut config = nonlinear_config();
+    config.output_scale = vec![2.0, 0.5];
+    let mut model = UModel::new(config).expect("valid");
+    let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
+    let (length, start) = (600, 200);
+    let mut rng = rng(13);
+    let inputs = uniform(&mut rng, length * n, 1.0);
+    let outputs = uniform(&mut rng, length * r, 1.0);
+    let horizons: Vec<usize> = (0..r).map(|row| model.horizon(row)).collect();
+    let end = length - model.max_horizon();
+    let direct = |constant: &[f64]| -> Vec<f64> {
+        (0..r)
+            .map(|row| {
+                let sum: f64 = (start..end)
+                    .map(|k| (outputs[(k + horizons[row]) * r + row] - constant[row]).powi(2))
+                    .sum();
+                (sum / (end - start) as f64).sqrt()
+            })
+            .collect()
+    };
+    let close = |got: &[f64], expected: &[f64], what: &str| {
+        assert_eq!(got.len(), expected.len(), "{what}: one RMS per output");
+        for (g, e) in got.iter().zip(expected) {
+            assert!((g / e - 1.0).abs() < 1e-12, "{what}: {g} against {e}");
+        }
+    };
+
+    let bias = [0.3, -0.4];
+    let layout = model.layout();
+    let mut theta = vec![0.0; r * p];
+    for (row, b) in bias.iter().enumerate() {
+        theta[row * p + layout.neurons + layout.features] = *b;
+    }
+    model.set_parameters(&theta).expect("finite");
+    let scaled: Vec<f64> = bias.iter().zip(model.output_scale()).map(|(b, s)| b * s).collect();
+    close(
+        &prediction_rms(&model, &inputs, &outputs, start).expect("a scored part"),
+        &direct(&scaled),
+        "U-model",
+    );
+
+    let orders = ArxOrders::of(&model);
+    let q = orders.regressor_len();
+    let constants = [0.25, -0.1];
+    let mut coefficients = vec![0.0; r * q];
+    for (row, c) in constants.iter().enumerate() {
+        coefficients[row * q + q - 1] = *c;
+    }
+    let arx = ArxFit {
+        orders,
+        coefficients,
+        samples: 0,
+    };
+    close(
+        &arx.prediction_rms(&inputs, &outputs, start)
+            .expect("a scored part"),
+        &direct(&constants),
+        "ARX",
+    );
 }
 
 #[test]

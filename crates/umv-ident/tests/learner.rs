@@ -267,6 +267,47 @@ fn a_dropout_is_never_paired_with_a_measurement() {
     assert!(observation.update.is_none() && observation.prediction[0].is_none());
 }
 
+/// During a dropout the history repeats its newest entry, and the regressor under
+/// construction and the free response are those of the held history: with the features
+/// y_k and the velocity (y_k − y_{k−1})/0.5 and a bias, after y = 0.1, 0.4 and a missing
+/// sample the free part is (0.4, 0, 1), not (0.4, 0.6, 1), and c = θ_free · (0.4, 0, 1).
+#[test]
+fn a_dropout_holds_the_newest_output_in_the_regressor() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 0,
+                difference_scale: vec![0.5],
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.0,
+    };
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
+    learner
+        .set_parameters(&[0.2, 0.7, 0.1, 0.5])
+        .expect("finite");
+    learner.set_adapting(false);
+    for y in [0.1, 0.4] {
+        learner.observe(&[y]).expect("finite");
+        learner.commit(&[0.2]).expect("finite");
+    }
+    learner.observe_missing();
+    let held = [0.4, 0.0, 1.0];
+    assert_eq!(&learner.current_regressor()[..3], &held);
+    let c: f64 = [0.2, 0.7, 0.1].iter().zip(&held).map(|(t, f)| t * f).sum();
+    assert!((learner.free_response_scaled()[0] - c).abs() < 1e-15);
+}
+
 #[test]
 fn hold_consistent_learning_skips_pairs_whose_input_moved() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());

@@ -341,6 +341,11 @@ fn settings_round_trip_through_json_with_defaults_and_no_unknown_fields() {
         serde_json::from_str::<SolverSettings>(&json).expect("parses"),
         settings
     );
+    // A solver reports the settings it was built with (not the defaults).
+    assert_eq!(
+        Solver::new(settings).expect("valid settings").settings(),
+        &settings
+    );
     assert!(serde_json::from_str::<SolverSettings>(r#"{ "max_iteration": 7 }"#).is_err());
 }
 
