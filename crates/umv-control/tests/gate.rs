@@ -113,6 +113,8 @@ fn a_persistent_change_recentres_the_gate_after_the_stated_count() {
     let step = 100.0;
     for k in 1..settings.recentre_after {
         assert_eq!(gate.judge(&[Some(step)]), Verdict::Rejected, "sample {k}");
+        assert_eq!(gate.consecutive_rejections(), k, "rejections in a row");
+        assert_eq!(gate.rejected(), u64::from(k));
     }
     assert_eq!(gate.judge(&[Some(step)]), Verdict::Recentred);
     assert_eq!(gate.recentred(), 1);

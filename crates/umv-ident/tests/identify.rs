@@ -243,6 +243,39 @@ fn a_constant_predictor_scores_the_rms_of_the_outputs_about_it() {
     );
 }
 
+/// The ARX fit needs as many (regressor, target) pairs as coefficients: with q = 7 per row
+/// (two outputs with one lag each, two inputs, a constant) and a longest horizon of 5, a
+/// random log of 11 rows (6 pairs) is refused, and one of 12 rows (7 pairs) is fitted
+/// exactly: a square, non-singular least-squares problem, so the fit predicts its own
+/// targets to round-off.
+#[test]
+fn an_arx_fit_needs_as_many_pairs_as_coefficients() {
+    let model = UModel::new(arx_like(false)).expect("valid");
+    let orders = ArxOrders::of(&model);
+    let (r, n, q) = (orders.outputs, orders.inputs, orders.regressor_len());
+    assert_eq!(q, 7);
+    let mut rng = rng(17);
+    let inputs = uniform(&mut rng, 12 * n, 1.0);
+    let outputs = uniform(&mut rng, 12 * r, 1.0);
+    let err = fit_arx(&orders, &inputs[..11 * n], &outputs[..11 * r]).expect_err("6 pairs");
+    assert!(
+        matches!(
+            err,
+            IdentError::Batch {
+                samples: 6,
+                parameters: 7,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let fit = fit_arx(&orders, &inputs, &outputs).expect("7 pairs");
+    assert_eq!(fit.samples, 7);
+    for rms in fit.prediction_rms(&inputs, &outputs, 0).expect("7 pairs") {
+        assert!(rms < 1e-10, "{rms}");
+    }
+}
+
 #[test]
 fn identification_refuses_a_bad_split_and_an_unexciting_log() {
     let model = UModel::new(arx_like(false)).expect("valid");

@@ -104,20 +104,28 @@ fn non_finite_model_value_or_jacobian_is_an_error() {
             ..
         })
     ));
-    // A residual x − G(u) that overflows.
+    // A residual x − G(u) that overflows, named by its entry: G = (MAX, MAX) and
+    // x = (0, −MAX) give e = (−MAX, −∞).
     let huge = Custom {
-        r: 1,
-        n: 1,
+        r: 2,
+        n: 2,
         value: f64::MAX,
         jacobian: 1.0,
     };
-    assert!(matches!(
-        solve(&huge, &Vector::repeat(-f64::MAX), &Vector::zeros(), 1),
-        Err(InverseError::NonFiniteVector {
-            what: "residual x − G(u)",
-            ..
-        })
-    ));
+    let mut target = Vector::zeros();
+    target[1] = -f64::MAX;
+    let err = solve(&huge, &target, &Vector::zeros(), 2);
+    assert!(
+        matches!(
+            err,
+            Err(InverseError::NonFiniteVector {
+                what: "residual x − G(u)",
+                index: 1,
+                value,
+            }) if value == f64::NEG_INFINITY
+        ),
+        "{err:?}"
+    );
 }
 
 /// The polynomial model's own evaluation (no padding) reports a non-finite value or

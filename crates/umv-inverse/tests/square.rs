@@ -228,3 +228,27 @@ fn no_accepted_step_increases_the_residual() {
         .fold(f64::INFINITY, f64::min);
     assert!(nearest_root < 1e-10, "u = {}", u[0]);
 }
+
+/// Newton's method solves a linear square system in one step (Eq. 17 with a constant J),
+/// also an ill-conditioned one: for G(u) = B₁u with B₁ = [[1, 1], [1, 1 + 10⁻⁷]]
+/// (κ ≈ 4·10⁷) and x = B₁u*, the first step from u = 0 lands on u* = (0.3, −0.2) to
+/// κε, and the solve stops on the residual after it. The normal equations B₁ᵀB₁Δ = B₁ᵀx
+/// (κ² ≈ 10¹⁵, pivot ratio below the singular ratio 10⁻¹²) would call the system singular
+/// and fall back on damped steps that hardly move along the weak direction.
+#[test]
+fn a_linear_ill_conditioned_square_system_takes_one_newton_step() {
+    use umv_inverse::{InputModel, PolynomialModel, Vector};
+    let mut model = PolynomialModel::new(2, 2, 1).expect("valid");
+    model.set_row(0, 0.0, &[1.0, 1.0]).expect("finite");
+    model.set_row(1, 0.0, &[1.0, 1.0 + 1e-7]).expect("finite");
+    let u_star = Vector::from_fn(|i, _| [0.3, -0.2].get(i).copied().unwrap_or(0.0));
+    let mut target = Vector::zeros();
+    model.value(&u_star, &mut target);
+    let limits = Limits::new(&[-10.0, -10.0], &[10.0, 10.0]).expect("valid");
+    let (u, report) = Solver::default()
+        .solve(&model, &target, &Vector::zeros(), &limits)
+        .expect("finite problem");
+    assert_eq!(report.stop, StopReason::ResidualTolerance, "{report:?}");
+    assert_eq!(report.iterations, 1, "{report:?}");
+    assert!((u - u_star).norm() < 1e-7, "u = {u:?}");
+}
