@@ -185,13 +185,14 @@ proptest! {
         }
     }
 
-    /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ).
+    /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ), θ₀ the
+    /// parameters at construction or the anchor set later.
     #[test]
-    fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0) {
+    fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0, reanchor in any::<bool>()) {
         let mut rng = rng(seed);
         let config = UModelConfig { free_response: FreeResponse { bias: true, ..FreeResponse::default() }, ..UModelConfig::paper(1, 2, umv_ident::RbfConfig::paper_usv()) };
         let mut model = UModel::new(config).expect("valid");
-        let anchor = model.parameters().to_vec();
+        let mut anchor = model.parameters().to_vec();
         let len = anchor.len();
         let mut nlms = Nlms::new(
             Adaptation {
@@ -200,6 +201,10 @@ proptest! {
             },
             &model,
         ).expect("valid");
+        if reanchor {
+            anchor = uniform(&mut rng, len, 1.0);
+            nlms.set_anchor(&anchor).expect("finite");
+        }
         let start = uniform(&mut rng, len, 1.0);
         model.set_parameters(&start).expect("finite");
         let phi = uniform(&mut rng, len, 1.0);

@@ -218,6 +218,19 @@ proptest! {
         let restored = UModel::try_from(saved).expect("valid");
         prop_assert_eq!(restored, model);
     }
+
+    /// `reset_parameters` puts every parameter back at the configured initial value, after
+    /// any change.
+    #[test]
+    fn reset_parameters_restores_the_initial_value(config in config(), initial in -2.0f64..2.0, seed in any::<u64>()) {
+        let config = UModelConfig { initial_parameter: initial, ..config };
+        let mut model = UModel::new(config).expect("valid");
+        prop_assert!(model.parameters().iter().all(|&t| t == initial));
+        let len = model.parameters().len();
+        model.set_parameters(&uniform(&mut rng(seed), len, 3.0)).expect("finite");
+        model.reset_parameters();
+        prop_assert!(model.parameters().iter().all(|&t| t == initial));
+    }
 }
 
 #[test]
