@@ -362,6 +362,34 @@ pub(crate) fn umodel(adaptive: bool) -> UModelController {
     c
 }
 
+/// The U-model's gate judges the mismatch in the model's scaled output units, where the
+/// narrowest gate is threshold · floor = 0.6: for an output scale s, 0.6 s in the output's
+/// units. A perfect frozen model (θ = (0.9, 0, 0.1) in scaled units, i.e. the plant
+/// y⁺ = 0.9 y + 0.1 s u) tracks a moving reference with a mismatch at round-off, so the
+/// ring's MAD is 0 and its scale the floor; then a spike of 0.5 s on the measurement
+/// passes and one of 0.7 s is gated, for s = 10 and s = 0.1.
+#[test]
+fn the_umodel_gate_judges_the_mismatch_in_scaled_units() {
+    for scale in [10.0, 0.1] {
+        for (spike, gated) in [(0.5, false), (0.7, true)] {
+            let mut settings = umodel(false).settings().clone();
+            settings.model.output_scale = vec![scale];
+            let limits = CommandLimits::symmetric(1, 5.0).expect("limits");
+            let mut c = UModelController::new(settings, 0.01, limits).expect("valid");
+            c.set_initial_parameters(&[0.9, 0.0, 0.1]).expect("finite");
+            let (mut y, mut u) = (0.0, [0.0]);
+            for k in 0..=60 {
+                let reference = scale * (0.5 + 0.2 * (k as f64 / 7.0).sin());
+                let measured = if k == 60 { y + spike * scale } else { y };
+                c.step(&[reference], &[measured], &mut u).expect("one channel");
+                y = 0.9 * y + 0.1 * scale * u[0];
+            }
+            let flags = c.diagnostics().expect("a U-model reports").flags;
+            assert_eq!(flags.gated, gated, "scale {scale}, spike {spike} scales");
+        }
+    }
+}
+
 /// The measurements of a first-order plant y⁺ = 0.9 y + 0.1 u under `controller`, with
 /// sample `at` replaced by `corrupt`; returns the commands and the final parameters.
 fn closed_loop(controller: &mut UModelController, at: usize, corrupt: f64) -> (Vec<f64>, Vec<f64>) {

@@ -426,3 +426,14 @@ fn at_a_steady_state_the_warm_start_is_the_solution() {
     assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
 }
+
+/// A U-model controller reports itself as `u-model`, or by the name it was given.
+#[test]
+fn the_controller_reports_its_name() {
+    let controller = crate::gate::umodel(false);
+    assert_eq!(controller.name(), "u-model");
+    assert_eq!(
+        controller.with_name("u-model-paper").name(),
+        "u-model-paper"
+    );
+}

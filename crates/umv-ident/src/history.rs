@@ -94,7 +94,8 @@ impl OutputHistory {
         }
     }
 
-    /// Output `output` measured `lag` samples before the newest (`lag < depth`).
+    /// Output `output` measured `lag` samples before the newest (`lag < depth`; a larger
+    /// lag counts round the ring, modulo the depth).
     pub fn get(&self, lag: usize, output: usize) -> f64 {
         self.data[self.slot(lag) * self.outputs + output]
     }

@@ -255,6 +255,22 @@ fn paper_preset_is_the_papers_structure() {
     );
 }
 
+/// A lag of the depth or more counts round the ring (no panic on a lag beyond the window):
+/// lag `depth + j` is lag j, for every slot of the newest entry.
+#[test]
+fn a_lag_beyond_the_depth_wraps_round_the_ring() {
+    let mut history = umv_ident::OutputHistory::new(1, 3);
+    for value in 1..=7 {
+        history.push(&[f64::from(value)]);
+        for lag in 0..3 {
+            for turns in 1..3 {
+                assert_eq!(history.get(lag + turns * 3, 0), history.get(lag, 0));
+            }
+        }
+    }
+    assert_eq!(history.get(4, 0), 6.0);
+}
+
 #[test]
 fn a_gap_in_the_history_is_bridged_by_a_straight_line() {
     let mut history = umv_ident::OutputHistory::new(1, 4);
