@@ -252,6 +252,25 @@ fn excitation_gate_skips_a_repeated_regressor() {
             .expect("finite")
             .updated[0]
     );
+    // The test is on ‖Φ_k − Φ_{k−1}‖² against the threshold 10⁻⁶: a move of 0.8·10⁻⁶ is
+    // gated, a further one of 1.25·10⁻⁶ is not.
+    let len = phi.len() as f64;
+    let shift = |from: &[f64], distance_sq: f64| -> Vec<f64> {
+        from.iter().map(|v| v + (distance_sq / len).sqrt()).collect()
+    };
+    let near = shift(&moved, 0.8e-6);
+    assert!(
+        !nlms
+            .update(&mut model, &near, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    let far = shift(&near, 1.25e-6);
+    assert!(
+        nlms.update(&mut model, &far, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
 }
 
 #[test]
