@@ -273,6 +273,30 @@ fn excitation_gate_skips_a_repeated_regressor() {
     );
 }
 
+/// A row the update leaves out keeps its parameters bit for bit, whatever the rule saw
+/// before: θ set after the rule was built, then an update of row 1 only (Nlms::update_rows:
+/// the other rows are neither changed nor reported).
+#[test]
+fn an_inactive_row_keeps_its_parameters() {
+    let mut model =
+        UModel::new(UModelConfig::paper(2, 2, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(normalised(0.5), &model).expect("valid");
+    let mut rng = rng(3);
+    let len = model.parameters().len();
+    let theta = uniform(&mut rng, len, 1.0);
+    model.set_parameters(&theta).expect("finite");
+    let phi = uniform(&mut rng, len, 1.0);
+    let mut active = [false; MAX_DIM];
+    active[1] = true;
+    let report = nlms
+        .update_rows(&mut model, &phi, &[0.5, -0.5], &active)
+        .expect("finite");
+    assert!(!report.updated[0] && report.updated[1]);
+    let p = model.row_len();
+    assert_eq!(&model.parameters()[..p], &theta[..p]);
+    assert_ne!(&model.parameters()[p..], &theta[p..]);
+}
+
 #[test]
 fn a_dropout_is_never_paired_with_a_measurement() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
