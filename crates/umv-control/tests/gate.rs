@@ -110,6 +110,7 @@ fn a_persistent_change_recentres_the_gate_after_the_stated_count() {
     let settings = GateSettings::default();
     let mut gate = gate();
     feed(&mut gate, &[0.0; 32]);
+    assert_eq!(gate.recentred(), 0);
     let step = 100.0;
     for k in 1..settings.recentre_after {
         assert_eq!(gate.judge(&[Some(step)]), Verdict::Rejected, "sample {k}");

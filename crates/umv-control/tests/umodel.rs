@@ -409,19 +409,27 @@ fn a_reset_controller_repeats_a_fresh_one() {
 /// The inverse starts from the previous command (the paper's warm start): once the loop
 /// of a perfect frozen model (the plant is the model) has settled on a constant
 /// reference, the previous command already solves G(u) = x, so no solver step is taken.
-/// (The steady command, 3, is beyond the input scale 1: a warm start that were not the
-/// previous command divided by the scale would have to move.)
+/// (With the input scale 2, θ = (0.9, 0, 0.1) in scaled units is the plant
+/// y⁺ = 0.9 y + 0.05 u, and the steady command 4 is twice the scale: a warm start that
+/// were not the previous command divided by the scale, e.g. multiplied by it or taken
+/// modulo it, would have to move.)
 #[test]
 fn at_a_steady_state_the_warm_start_is_the_solution() {
-    let mut controller = crate::gate::umodel(false);
+    let mut settings = crate::gate::umodel(false).settings().clone();
+    settings.model.input_scale = vec![2.0];
+    let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+    let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+    controller
+        .set_initial_parameters(&[0.9, 0.0, 0.1])
+        .expect("finite");
     let (mut y, mut u) = (0.0, [0.0]);
     for _ in 0..200 {
-        controller.step(&[3.0], &[y], &mut u).expect("one channel");
-        y = 0.9 * y + 0.1 * u[0];
+        controller.step(&[2.0], &[y], &mut u).expect("one channel");
+        y = 0.9 * y + 0.05 * u[0];
     }
-    // The steady state y = 3 needs u = 3.
-    assert!((u[0] - 3.0).abs() < 1e-12, "{}", u[0]);
-    controller.step(&[3.0], &[y], &mut u).expect("one channel");
+    // The steady state y = 2 needs u = 4.
+    assert!((u[0] - 4.0).abs() < 1e-12, "{}", u[0]);
+    controller.step(&[2.0], &[y], &mut u).expect("one channel");
     let diagnostics = controller.diagnostics().expect("a U-model reports");
     assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
@@ -436,4 +444,46 @@ fn the_controller_reports_its_name() {
         controller.with_name("u-model-paper").name(),
         "u-model-paper"
     );
+}
+
+/// When the previous command sits on a flat point of G, Newton cannot leave it, and the
+/// inverse solves again from the centre of the limits (the zero command). The perfect
+/// frozen model y_{k+1} = 0.3 − 2u + u² (a bias and B₁ = −2, B₂ = 1; no output feedback)
+/// under limits [−5, 1]: the first reference 0.3 − 1.5 lies below the minimum 0.3 − 1 of G,
+/// so the command ends on the limit u = 1, the minimiser, where G′ = 0; the next reference
+/// 0.3 + 0.44 is reached at (u − 1)² = 1.44, by the root u = −0.2 inside the limits, which
+/// only the restart from 0 finds.
+#[test]
+fn from_a_flat_warm_start_the_inverse_restarts_from_the_centre() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 2,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: None,
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    };
+    let mut settings = UModelSettings::paper(config);
+    settings.adaptive = false;
+    let limits = CommandLimits::new(vec![-5.0], vec![1.0]).expect("valid");
+    let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+    controller
+        .set_initial_parameters(&[0.3, -2.0, 1.0])
+        .expect("finite");
+    let plant = |u: f64| 0.3 - 2.0 * u + u * u;
+    let mut u = [0.0];
+    controller
+        .step(&[0.3 - 1.5], &[0.0], &mut u)
+        .expect("one channel");
+    assert_eq!(u[0], 1.0, "the minimiser, on the limit");
+    controller
+        .step(&[0.3 + 0.44], &[plant(u[0])], &mut u)
+        .expect("one channel");
+    assert!((u[0] + 0.2).abs() < 1e-9, "u = {}", u[0]);
 }
