@@ -163,3 +163,22 @@ fn narrow_widths_match_the_direct_formula() {
         }
     }
 }
+
+/// Centres off an even grid by more than the rounding of their values take the direct
+/// formula, not the recurrence of the grid: with c = 10⁴ · (1, 2, 3, 4, 5) and the middle
+/// centre moved by 10⁻⁸ (its rounding allowance is 2ε (10⁴ + 2 · 10⁴) ≈ 1.3·10⁻¹¹), the
+/// recurrence would compute the middle activation at 3·10⁴, off by a relative 6·10⁻¹² at
+/// z = 3·10⁴ + 300 (β = 10³), far above the rounding `check` allows.
+#[test]
+fn centres_off_the_grid_beyond_rounding_take_the_direct_formula() {
+    let config = RbfConfig {
+        centres: vec![1e4, 2e4, 3e4 + 1e-8, 4e4, 5e4],
+        width: Some(1e3),
+        lag: 0,
+    };
+    for z in [3e4 + 300.0, 3e4 - 300.0, 2.5e4, 3e4] {
+        if let Err(err) = check(&config, z) {
+            panic!("{err}");
+        }
+    }
+}
