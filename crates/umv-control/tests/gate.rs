@@ -382,7 +382,8 @@ fn the_umodel_gate_judges_the_mismatch_in_scaled_units() {
             for k in 0..=60 {
                 let reference = scale * (0.5 + 0.2 * (k as f64 / 7.0).sin());
                 let measured = if k == 60 { y + spike * scale } else { y };
-                c.step(&[reference], &[measured], &mut u).expect("one channel");
+                c.step(&[reference], &[measured], &mut u)
+                    .expect("one channel");
                 y = 0.9 * y + 0.1 * scale * u[0];
             }
             let flags = c.diagnostics().expect("a U-model reports").flags;

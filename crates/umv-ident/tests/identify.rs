@@ -216,7 +216,11 @@ fn a_constant_predictor_scores_the_rms_of_the_outputs_about_it() {
         theta[row * p + layout.neurons + layout.features] = *b;
     }
     model.set_parameters(&theta).expect("finite");
-    let scaled: Vec<f64> = bias.iter().zip(model.output_scale()).map(|(b, s)| b * s).collect();
+    let scaled: Vec<f64> = bias
+        .iter()
+        .zip(model.output_scale())
+        .map(|(b, s)| b * s)
+        .collect();
     close(
         &prediction_rms(&model, &inputs, &outputs, start).expect("a scored part"),
         &direct(&scaled),

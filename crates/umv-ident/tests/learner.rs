@@ -256,7 +256,9 @@ fn excitation_gate_skips_a_repeated_regressor() {
     // gated, a further one of 1.25·10⁻⁶ is not.
     let len = phi.len() as f64;
     let shift = |from: &[f64], distance_sq: f64| -> Vec<f64> {
-        from.iter().map(|v| v + (distance_sq / len).sqrt()).collect()
+        from.iter()
+            .map(|v| v + (distance_sq / len).sqrt())
+            .collect()
     };
     let near = shift(&moved, 0.8e-6);
     assert!(
