@@ -110,9 +110,12 @@ fn a_persistent_change_recentres_the_gate_after_the_stated_count() {
     let settings = GateSettings::default();
     let mut gate = gate();
     feed(&mut gate, &[0.0; 32]);
+    assert_eq!(gate.recentred(), 0);
     let step = 100.0;
     for k in 1..settings.recentre_after {
         assert_eq!(gate.judge(&[Some(step)]), Verdict::Rejected, "sample {k}");
+        assert_eq!(gate.consecutive_rejections(), k, "rejections in a row");
+        assert_eq!(gate.rejected(), u64::from(k));
     }
     assert_eq!(gate.judge(&[Some(step)]), Verdict::Recentred);
     assert_eq!(gate.recentred(), 1);
@@ -259,8 +262,8 @@ fn the_sane_gate_is_centred_on_the_sane_median() {
 /// After a re-centring, jumps are told against the gate the channel had on sane data. An
 /// offset of 1e8 held past the re-centring, whose innovations then alternate by ±5e7,
 /// fills the ring with a scale of about 1.5e8, so its return (−1e8) passes that ring's
-/// verdict; it is a jump (beyond 6 × the sane scale 0.1 around the sane median 0.01), and
-/// a small move at the new level is not.
+/// verdict; it is a jump (beyond 6 × the sane scale 0.1 around the sane median 0.01: the
+/// upper median of the ring of ±0.01), and a small move at the new level is not.
 #[test]
 fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     let mut g = gate();
@@ -282,6 +285,10 @@ fn after_a_recentring_jumps_are_told_against_the_sane_gate() {
     );
     assert!(!g.is_beyond_the_sane_gate(0, 0.05));
     assert!(g.is_beyond_the_sane_gate(0, 0.7), "beyond 0.01 ± 6 × 0.1");
+    // Centred on the sane median 0.01, not on 0: 0.605 lies inside 0.01 ± 0.6, −0.595
+    // beyond it.
+    assert!(!g.is_beyond_the_sane_gate(0, 0.605));
+    assert!(g.is_beyond_the_sane_gate(0, -0.595));
     g.reset();
     feed(&mut g, &[0.0; WARM_UP]);
     assert!(
@@ -406,6 +413,35 @@ pub(crate) fn umodel(adaptive: bool) -> UModelController {
     .expect("valid");
     c.set_initial_parameters(&[0.9, 0.0, 0.1]).expect("finite");
     c
+}
+
+/// The U-model's gate judges the mismatch in the model's scaled output units, where the
+/// narrowest gate is threshold · floor = 0.6: for an output scale s, 0.6 s in the output's
+/// units. A perfect frozen model (θ = (0.9, 0, 0.1) in scaled units, i.e. the plant
+/// y⁺ = 0.9 y + 0.1 s u) tracks a moving reference with a mismatch at round-off, so the
+/// ring's MAD is 0 and its scale the floor; then a spike of 0.5 s on the measurement
+/// passes and one of 0.7 s is gated, for s = 10 and s = 0.1.
+#[test]
+fn the_umodel_gate_judges_the_mismatch_in_scaled_units() {
+    for scale in [10.0, 0.1] {
+        for (spike, gated) in [(0.5, false), (0.7, true)] {
+            let mut settings = umodel(false).settings().clone();
+            settings.model.output_scale = vec![scale];
+            let limits = CommandLimits::symmetric(1, 5.0).expect("limits");
+            let mut c = UModelController::new(settings, 0.01, limits).expect("valid");
+            c.set_initial_parameters(&[0.9, 0.0, 0.1]).expect("finite");
+            let (mut y, mut u) = (0.0, [0.0]);
+            for k in 0..=60 {
+                let reference = scale * (0.5 + 0.2 * (k as f64 / 7.0).sin());
+                let measured = if k == 60 { y + spike * scale } else { y };
+                c.step(&[reference], &[measured], &mut u)
+                    .expect("one channel");
+                y = 0.9 * y + 0.1 * scale * u[0];
+            }
+            let flags = c.diagnostics().expect("a U-model reports").flags;
+            assert_eq!(flags.gated, gated, "scale {scale}, spike {spike} scales");
+        }
+    }
 }
 
 /// The measurements of a first-order plant y⁺ = 0.9 y + 0.1 u under `controller`, with

@@ -218,13 +218,14 @@ proptest! {
         }
     }
 
-    /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ).
+    /// With zero prediction error, leakage contracts θ − θ₀ by exactly (1 − μσ), θ₀ the
+    /// parameters at construction or the anchor set later.
     #[test]
-    fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0) {
+    fn leakage_pulls_towards_the_anchor(seed in any::<u64>(), sigma in 0.01f64..1.0, reanchor in any::<bool>()) {
         let mut rng = rng(seed);
         let config = UModelConfig { free_response: FreeResponse { bias: true, ..FreeResponse::default() }, ..UModelConfig::paper(1, 2, umv_ident::RbfConfig::paper_usv()) };
         let mut model = UModel::new(config).expect("valid");
-        let anchor = model.parameters().to_vec();
+        let mut anchor = model.parameters().to_vec();
         let len = anchor.len();
         let mut nlms = Nlms::new(
             Adaptation {
@@ -233,6 +234,10 @@ proptest! {
             },
             &model,
         ).expect("valid");
+        if reanchor {
+            anchor = uniform(&mut rng, len, 1.0);
+            nlms.set_anchor(&anchor).expect("finite");
+        }
         let start = uniform(&mut rng, len, 1.0);
         model.set_parameters(&start).expect("finite");
         let phi = uniform(&mut rng, len, 1.0);
@@ -300,13 +305,58 @@ fn excitation_gate_skips_a_repeated_regressor() {
     // same norm, at distance 2‖Φ‖) and a shorter regressor are new excitation too.
     let flipped: Vec<f64> = moved.iter().map(|v| -v).collect();
     let shorter: Vec<f64> = flipped.iter().map(|v| 0.5 * v).collect();
-    for phi in [flipped, shorter] {
+    for phi in [&flipped, &shorter] {
         assert!(
-            nlms.update(&mut model, &phi, &[1.0])
+            nlms.update(&mut model, phi, &[1.0])
                 .expect("finite")
                 .updated[0]
         );
     }
+    // The test is on ‖Φ_k − Φ_{k−1}‖² against the threshold 10⁻⁶: a move of 0.8·10⁻⁶ is
+    // gated, a further one of 1.25·10⁻⁶ is not.
+    let len = phi.len() as f64;
+    let shift = |from: &[f64], distance_sq: f64| -> Vec<f64> {
+        from.iter()
+            .map(|v| v + (distance_sq / len).sqrt())
+            .collect()
+    };
+    let near = shift(&shorter, 0.8e-6);
+    assert!(
+        !nlms
+            .update(&mut model, &near, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+    let far = shift(&near, 1.25e-6);
+    assert!(
+        nlms.update(&mut model, &far, &[1.0])
+            .expect("finite")
+            .updated[0]
+    );
+}
+
+/// A row the update leaves out keeps its parameters bit for bit, whatever the rule saw
+/// before: θ set after the rule was built, then an update of row 1 only (Nlms::update_rows:
+/// the other rows are neither changed nor reported).
+#[test]
+fn an_inactive_row_keeps_its_parameters() {
+    let mut model =
+        UModel::new(UModelConfig::paper(2, 2, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(normalised(0.5), &model).expect("valid");
+    let mut rng = rng(3);
+    let len = model.parameters().len();
+    let theta = uniform(&mut rng, len, 1.0);
+    model.set_parameters(&theta).expect("finite");
+    let phi = uniform(&mut rng, len, 1.0);
+    let mut active = [false; MAX_DIM];
+    active[1] = true;
+    let report = nlms
+        .update_rows(&mut model, &phi, &[0.5, -0.5], &active)
+        .expect("finite");
+    assert!(!report.updated[0] && report.updated[1]);
+    let p = model.row_len();
+    assert_eq!(&model.parameters()[..p], &theta[..p]);
+    assert_ne!(&model.parameters()[p..], &theta[p..]);
 }
 
 #[test]
@@ -325,6 +375,47 @@ fn a_dropout_is_never_paired_with_a_measurement() {
     // y_3 would pair with Φ_1, made from the missing sample: no update, no prediction.
     let observation = learner.observe(&[0.4]).expect("finite");
     assert!(observation.update.is_none() && observation.prediction[0].is_none());
+}
+
+/// During a dropout the history repeats its newest entry, and the regressor under
+/// construction and the free response are those of the held history: with the features
+/// y_k and the velocity (y_k − y_{k−1})/0.5 and a bias, after y = 0.1, 0.4 and a missing
+/// sample the free part is (0.4, 0, 1), not (0.4, 0.6, 1), and c = θ_free · (0.4, 0, 1).
+#[test]
+fn a_dropout_holds_the_newest_output_in_the_regressor() {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 0,
+                difference_scale: vec![0.5],
+                coupled: false,
+            }),
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.0,
+    };
+    let model = UModel::new(config).expect("valid");
+    let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
+    learner
+        .set_parameters(&[0.2, 0.7, 0.1, 0.5])
+        .expect("finite");
+    learner.set_adapting(false);
+    for y in [0.1, 0.4] {
+        learner.observe(&[y]).expect("finite");
+        learner.commit(&[0.2]).expect("finite");
+    }
+    learner.observe_missing();
+    let held = [0.4, 0.0, 1.0];
+    assert_eq!(&learner.current_regressor()[..3], &held);
+    let c: f64 = [0.2, 0.7, 0.1].iter().zip(&held).map(|(t, f)| t * f).sum();
+    assert!((learner.free_response_scaled()[0] - c).abs() < 1e-15);
 }
 
 #[test]
