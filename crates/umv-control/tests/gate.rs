@@ -185,6 +185,64 @@ fn a_probe_near_one_lone_extreme_is_judged_by_the_median() {
     }
 }
 
+/// The same with a lone extreme on each side, {∓20, ±10, 0 × 8}: a probe at ±10.3, 0.3
+/// from the near extreme and 30.3 from the far one, is still judged by the median (0) and
+/// the floor, and rejected.
+#[test]
+fn a_probe_near_one_of_two_lone_extremes_is_judged_by_the_median() {
+    let settings = GateSettings::default();
+    for side in [-1.0, 1.0] {
+        let mut history = vec![-20.0 * side, 10.0 * side];
+        history.extend([0.0; 8]);
+        let mut gate = gate();
+        assert!(
+            feed(&mut gate, &history)
+                .iter()
+                .all(|v| *v == Verdict::Accepted)
+        );
+        let probe = 10.3 * side;
+        let (centre, half_width) = direct_bound(&history, &settings);
+        assert!((probe - centre).abs() > half_width);
+        assert_eq!(
+            gate.judge(&[Some(probe)]),
+            Verdict::Rejected,
+            "probe {probe}"
+        );
+    }
+}
+
+/// The gate is closed (module docs: reject when |ν − m| > threshold · s): a probe exactly
+/// threshold · s from the median passes. Ring {∓10, 0 × 9}: m = 0, s = the floor, and the
+/// probe ±threshold · floor lies beyond the shortcut's reach of the lone extreme.
+#[test]
+fn a_probe_exactly_on_the_gate_passes() {
+    let settings = GateSettings::default();
+    for side in [-1.0, 1.0] {
+        let mut history = vec![-10.0 * side];
+        history.extend([0.0; 9]);
+        let mut gate = gate();
+        assert!(
+            feed(&mut gate, &history)
+                .iter()
+                .all(|v| *v == Verdict::Accepted)
+        );
+        let (centre, half_width) = direct_bound(&history, &settings);
+        assert_eq!(centre, 0.0);
+        let probe = half_width * side;
+        assert_eq!(
+            gate.judge(&[Some(probe)]),
+            Verdict::Accepted,
+            "probe {probe}"
+        );
+        let beyond = probe + side * 1e-12;
+        assert_eq!(
+            gate.judge(&[Some(beyond)]),
+            Verdict::Rejected,
+            "probe {beyond}"
+        );
+    }
+}
+
 #[test]
 fn warm_up_disabled_gate_non_finite_and_missing_channels() {
     let mut fresh = gate();

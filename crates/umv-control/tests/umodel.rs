@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use umv_control::{
-    CommandLimits, ControlError, Controller, ImcFilter, UModelController, UModelSettings,
+    CommandLimits, ControlError, Controller, ImcFilter, UModelController, UModelSettings, WARM_UP,
 };
 use umv_ident::{
     Adaptation, FreeResponse, LearningRate, LinearTerms, OnlineLearner, RobustAdaptation, UModel,
@@ -425,4 +425,144 @@ fn at_a_steady_state_the_warm_start_is_the_solution() {
     let diagnostics = controller.diagnostics().expect("a U-model reports");
     assert_eq!(diagnostics.channels, 1, "one tracked channel");
     assert_eq!(diagnostics.solver_iterations, 0);
+}
+
+/// After a re-centring the model learns again only from pairs whose regressor was formed
+/// once the gate judges again: H samples refill the history, [`WARM_UP`] warm the gate and
+/// H more complete the pair. So adaptation stays off for exactly 2H + WARM_UP admitted
+/// samples, the re-centring one included, and is back on at the next.
+#[test]
+fn learning_resumes_two_horizons_and_a_warm_up_after_a_recentring() {
+    let mut controller = crate::gate::umodel(true);
+    let suspended = 2 * controller.learner().model().max_horizon() + WARM_UP;
+    let (mut y, mut u) = (0.0, [0.0]);
+    // Admitted samples since the first re-centring.
+    let mut since = None;
+    for k in 0..400 {
+        // From sample 100 on the sensor reads 50 more: a persistent step.
+        let measured = if k < 100 { y } else { y + 50.0 };
+        controller
+            .step(&[0.5], &[measured], &mut u)
+            .expect("one channel");
+        let flags = controller.diagnostics().expect("a U-model reports").flags;
+        if flags.gate_recentred && since.is_none() {
+            since = Some(0);
+        }
+        if let Some(j) = since
+            && !flags.gated
+        {
+            assert_eq!(
+                controller.learner().is_adapting(),
+                j >= suspended,
+                "admitted sample {j} after the re-centring"
+            );
+            if j > suspended + 3 {
+                return;
+            }
+            since = Some(j + 1);
+        }
+        // A small disturbance keeps the measurements from repeating (a stale sample is
+        // not judged).
+        y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+    }
+    panic!("the step never re-centred the gate, or learning never resumed");
+}
+
+/// A filter state beyond `STATE_BOUND_SCALED` output scales (here from the finite reference
+/// 10³⁰⁰) is re-initialised from the measurement: the target becomes y, and a perfect frozen
+/// model of y⁺ = 0.9 y + 0.1 u commands the u that holds it, u = y (not the limit the
+/// huge target would ask for), with the identity filter and with a first-order one.
+#[test]
+fn a_runaway_filter_state_restarts_from_the_measurement() {
+    for filter in [
+        ImcFilter::Identity,
+        ImcFilter::FirstOrder {
+            time_constants_s: vec![0.05],
+        },
+    ] {
+        let mut settings = crate::gate::umodel(false).settings().clone();
+        settings.filter = filter;
+        let mut controller = UModelController::new(
+            settings,
+            0.01,
+            CommandLimits::symmetric(1, 5.0).expect("limits"),
+        )
+        .expect("valid");
+        controller
+            .set_initial_parameters(&[0.9, 0.0, 0.1])
+            .expect("finite");
+        let mut u = [0.0];
+        controller
+            .step(&[1e300], &[2.0], &mut u)
+            .expect("one channel");
+        assert!((u[0] - 2.0).abs() < 1e-9, "u = {}", u[0]);
+    }
+}
+
+/// A frozen model with G(u) = u³ − 3u (scaled units, a zero bias) under the limits [−1, 1]
+/// and a per-sample budget: after a first sample that leaves the command at u = 1, the
+/// command and diagnostics of a second sample whose target is −1 (measurement −2 = G(1), as
+/// predicted, and reference −1).
+fn second_sample_of_the_cubic(budget: u32) -> (f64, umv_control::Diagnostics) {
+    let config = UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 3,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: None,
+            bias: true,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.0,
+    };
+    let mut settings = UModelSettings::paper(config);
+    settings.adaptive = false;
+    settings.solver.sample_budget = budget;
+    let mut controller = UModelController::new(
+        settings,
+        H,
+        CommandLimits::symmetric(1, 1.0).expect("valid"),
+    )
+    .expect("valid");
+    controller
+        .set_initial_parameters(&[0.0, -3.0, 0.0, 1.0])
+        .expect("finite");
+    let mut u = [0.0];
+    // Below the least value G(1) = −2 on the limits: Newton from 0 lands on u = 1, where
+    // G′ = 0.
+    controller
+        .step(&[-3.0], &[0.0], &mut u)
+        .expect("one channel");
+    assert_eq!(u[0], 1.0);
+    controller
+        .step(&[-1.0], &[-2.0], &mut u)
+        .expect("one channel");
+    (u[0], *controller.diagnostics().expect("a U-model reports"))
+}
+
+/// When the warm start sits where G′ = 0 (the previous command u = 1, at the limit), the
+/// first solve stops at once and the inverse restarts from the centre of the limits: with
+/// the default budget it finds the root of u³ − 3u + 1 in [−1, 1], 2 cos(4π/9); with a
+/// budget of one step the restart spends it without converging, and says so.
+#[test]
+fn a_stalled_warm_start_restarts_from_the_centre_within_the_budget() {
+    let (u, diagnostics) = second_sample_of_the_cubic(10);
+    let root = 2.0 * (4.0 * std::f64::consts::PI / 9.0).cos();
+    assert!((u - root).abs() < 1e-9, "u = {u}, root {root}");
+    assert!(
+        !diagnostics.flags.inverse_budget_exhausted,
+        "{diagnostics:?}"
+    );
+
+    let (u, diagnostics) = second_sample_of_the_cubic(1);
+    // One Newton step from 0: Δ = (−1 − G(0)) / G′(0) = 1/3.
+    assert!((u - 1.0 / 3.0).abs() < 1e-15, "u = {u}");
+    assert_eq!(diagnostics.solver_iterations, 1);
+    assert!(
+        diagnostics.flags.inverse_budget_exhausted,
+        "{diagnostics:?}"
+    );
 }

@@ -172,6 +172,38 @@ fn unknown_fields_are_rejected() {
     assert!(err.to_string().contains("degre"), "{err}");
 }
 
+/// A log that is not whole rows is refused naming the longest whole-row length below it:
+/// 7 input entries for n = 2 are 3 rows and one left over, so 6 were expected.
+#[test]
+fn a_log_of_partial_rows_names_the_whole_row_length() {
+    let model = UModel::new(paper()).expect("valid");
+    let err = umv_ident::fit_batch(&model, &[0.5; 7], &[0.0; 6]).expect_err("a partial row");
+    assert!(
+        matches!(
+            err,
+            IdentError::Dimension {
+                what: "input log (whole rows of n)",
+                expected: 6,
+                got: 7,
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+/// A configuration that leaves out the degree, the horizon and the initial parameter gets
+/// the paper's (Section IV-D.3): N = 3, H = 1, every parameter 0.1.
+#[test]
+fn omitted_fields_take_the_paper_values() {
+    let config: UModelConfig =
+        serde_json::from_str(r#"{"outputs":2,"inputs":1}"#).expect("the rest has defaults");
+    assert_eq!(config.degree, 3);
+    assert_eq!(config.horizon, Horizon::Uniform(1));
+    assert_eq!(config.initial_parameter, 0.1);
+    let model = UModel::new(config).expect("valid");
+    assert!(model.parameters().iter().all(|&t| t == 0.1));
+}
+
 #[test]
 fn non_finite_data_leave_the_parameters_untouched() {
     let mut model = UModel::new(paper()).expect("valid");

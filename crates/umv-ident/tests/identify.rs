@@ -4,8 +4,8 @@
 
 use nalgebra::DMatrix;
 use umv_ident::{
-    ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel, UModelConfig,
-    fit_arx, fit_batch, identify,
+    ArxFit, ArxOrders, FreeResponse, Horizon, IdentError, LinearTerms, RbfConfig, UModel,
+    UModelConfig, fit_arx, fit_batch, identify, prediction_rms,
 };
 
 use crate::support::{for_each_regressor_row, rng, simulate_noisy_truth, stable_truth};
@@ -156,6 +156,65 @@ fn the_arx_baseline_matches_a_u_model_of_the_same_span() {
             assert!(
                 (arx / umodel - 1.0).abs() < 1e-8,
                 "velocity {velocity}: ARX {arx}, U-model {umodel}"
+            );
+        }
+    }
+}
+
+/// `prediction_rms` (of a U-model and of an ARX fit) is the root-mean-square error of the
+/// predictions against the logged y_{k+H_ρ,ρ}: for a model that predicts a constant c_ρ per
+/// row (every parameter 0 but the bias), √(mean (y_{k+H_ρ,ρ} − c_ρ)²) over k = start …
+/// T − 1 − max H, computed here from the log alone.
+#[test]
+fn the_prediction_rms_of_a_constant_predictor_is_the_log_deviation_from_it() {
+    let mut rng = rng(7);
+    let truth_model = UModel::new(nonlinear_config()).expect("valid");
+    let truth = stable_truth(&truth_model, &mut rng);
+    let (inputs, outputs) = simulate_noisy_truth(&truth_model, &truth, 300, NOISE, &mut rng);
+    let model = UModel::new(arx_like(false)).expect("valid");
+    let (r, start, horizons, constants) = (2, 120, [2, 5], [0.4, -2.5]);
+    // The last pair is (Φ_{T−1−max H}, y_{T−1}) for the longest horizon.
+    let end = outputs.len() / r - 5;
+    let expected: Vec<f64> = (0..r)
+        .map(|row| {
+            let squares: f64 = (start..end)
+                .map(|k| (outputs[(k + horizons[row]) * r + row] - constants[row]).powi(2))
+                .sum();
+            (squares / (end - start) as f64).sqrt()
+        })
+        .collect();
+
+    let layout = model.layout();
+    let mut theta = vec![0.0; layout.len()];
+    for row in 0..r {
+        // The bias is the last free entry; predictions are scaled by the output scale.
+        theta[row * layout.row_len() + layout.free_len() - 1] =
+            constants[row] / model.output_scale()[row];
+    }
+    let mut constant = model.clone();
+    constant.set_parameters(&theta).expect("finite");
+    let umodel = prediction_rms(&constant, &inputs, &outputs, start).expect("a long log");
+
+    let orders = ArxOrders::of(&model);
+    let q = orders.regressor_len();
+    let mut coefficients = vec![0.0; r * q];
+    for row in 0..r {
+        coefficients[row * q + q - 1] = constants[row];
+    }
+    let arx = ArxFit {
+        orders,
+        coefficients,
+        samples: end,
+    }
+    .prediction_rms(&inputs, &outputs, start)
+    .expect("a long log");
+
+    for (name, rms) in [("U-model", umodel), ("ARX", arx)] {
+        assert_eq!(rms.len(), r, "{name}");
+        for (row, (got, want)) in rms.iter().zip(&expected).enumerate() {
+            assert!(
+                (got / want - 1.0).abs() < 1e-12,
+                "{name} row {row}: {got} against {want}"
             );
         }
     }

@@ -247,6 +247,14 @@ fn excitation_gate_skips_a_repeated_regressor() {
             .expect("finite")
             .updated[0]
     );
+    // A reset forgets the previous regressor: the same one is learned from again.
+    nlms.reset();
+    assert!(
+        nlms.update(&mut model, &moved, &[1.0])
+            .expect("finite")
+            .updated[0],
+        "the gate starts afresh after a reset"
+    );
 }
 
 #[test]
@@ -265,6 +273,47 @@ fn a_dropout_is_never_paired_with_a_measurement() {
     // y_3 would pair with Φ_1, made from the missing sample: no update, no prediction.
     let observation = learner.observe(&[0.4]).expect("finite");
     assert!(observation.update.is_none() && observation.prediction[0].is_none());
+}
+
+/// A frozen stretch is bridged like a dropout: after y = 1 and two stale repeats of it, the
+/// fresh y = 4 turns the history into the straight line 4, 3, 2 (seen in the regressor's
+/// lag features), and a second stretch is bridged the same way from the new last good one.
+#[test]
+fn a_frozen_stretch_is_bridged_by_a_straight_line() {
+    let model = UModel::new(UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(umv_ident::LinearTerms {
+                lags: 2,
+                difference_scale: Vec::new(),
+                coupled: false,
+            }),
+            bias: false,
+        },
+        horizon: umv_ident::Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    })
+    .expect("valid");
+    let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
+    for (good, fresh, line) in [(1.0, 4.0, [4.0, 3.0, 2.0]), (7.0, 1.0, [1.0, 3.0, 5.0])] {
+        learner.observe(&[good]).expect("finite");
+        learner.commit(&[0.2]).expect("finite");
+        for _ in 0..2 {
+            learner.observe_stale(&[good]).expect("finite");
+            learner.commit(&[0.2]).expect("finite");
+        }
+        learner.observe(&[fresh]).expect("finite");
+        let lags = &learner.current_regressor()[..3];
+        for (got, want) in lags.iter().zip(line) {
+            assert!((got - want).abs() < 1e-12, "{lags:?} against {line:?}");
+        }
+        learner.commit(&[0.2]).expect("finite");
+    }
 }
 
 #[test]
@@ -304,6 +353,44 @@ fn hold_consistent_learning_skips_pairs_whose_input_moved() {
             false, false, false, true, true, true, true, true, true, true
         ]
     );
+}
+
+/// The hold tolerance is in scaled input units: with an input scale of 100 and a tolerance
+/// of 0.01, commands that wander by up to 0.8 from the hold's start (0.008 scaled) still
+/// hold, and a jump of 2 (0.02 scaled) starts a new hold, whose pairs are learned from once
+/// it covers the horizon (3 samples).
+#[test]
+fn the_hold_tolerance_is_in_scaled_input_units() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.horizon = umv_ident::Horizon::Uniform(3);
+    config.input_scale = vec![100.0];
+    let model = UModel::new(config).expect("valid");
+    let adaptation = Adaptation {
+        learning_rate: LearningRate::paper(),
+        robust: RobustAdaptation {
+            hold_tolerance: Some(0.01),
+            ..RobustAdaptation::default()
+        },
+    };
+    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    let mut updates = Vec::new();
+    for k in 0..18 {
+        updates.push(
+            learner
+                .observe(&[0.1 * k as f64])
+                .expect("finite")
+                .update
+                .is_some(),
+        );
+        let command = if k < 12 {
+            10.0 + 0.4 * (k % 3) as f64
+        } else {
+            12.0
+        };
+        learner.commit(&[command]).expect("finite");
+    }
+    let expected: Vec<bool> = (0..18).map(|k| (3..=12).contains(&k) || k >= 15).collect();
+    assert_eq!(updates, expected);
 }
 
 proptest! {
@@ -417,4 +504,36 @@ fn a_frozen_learner_keeps_its_parameters_until_adaptation_resumes() {
     let before = relative_distance(&initial, &truth);
     let after = relative_distance(learner.model().parameters(), &truth);
     assert!(after < before, "distance to θ* {before:e} -> {after:e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// After each observe/commit pair the learner's Φ_k is the regressor the model writes
+    /// from the same measurements (its own history, `write_free_regressor`) and the applied
+    /// command (`write_input_regressor`), and the free response it hands the inverse is the
+    /// model's c = θ_free·Φ_free of that regressor, for every structure.
+    #[test]
+    fn the_learner_regressor_and_free_response_are_the_model_ones(config in config(), seed in any::<u64>()) {
+        let mut rng = rng(seed);
+        let model = UModel::new(config).expect("valid");
+        let truth = stable_truth(&model, &mut rng);
+        let (inputs, outputs) = simulate_truth(&model, &truth, 40, &mut rng);
+        let (r, n) = (model.outputs(), model.inputs());
+        let mut history = model.new_history();
+        let mut phi = model.new_regressor();
+        let mut free = vec![0.0; r];
+        let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+        for (k, (u, y)) in inputs.chunks_exact(n).zip(outputs.chunks_exact(r)).enumerate() {
+            learner.observe(y).expect("finite data");
+            learner.commit(u).expect("finite input");
+            history.push(y);
+            let model = learner.model();
+            model.write_free_regressor(&history, &mut phi).expect("sizes");
+            model.write_input_regressor(u, &mut phi).expect("sizes");
+            model.free_response_scaled(&phi, &mut free).expect("sizes");
+            prop_assert_eq!(learner.current_regressor(), &phi[..], "sample {}", k);
+            prop_assert_eq!(learner.free_response_scaled(), &free[..], "sample {}", k);
+        }
+    }
 }

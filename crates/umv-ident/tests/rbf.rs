@@ -127,6 +127,24 @@ proptest! {
     }
 }
 
+/// Centres a thousand ulps off an equal spacing are farther from it than the rounding of
+/// configured values (2ε(|c₀| + m|Δ|)), so they take the direct formula: the recurrence,
+/// which would put the last centre on the grid, would be off by about 4δ/β relative there
+/// (δ = 10ε, β = Δ = 10⁻³: 10⁻¹¹, beyond the check's bound).
+#[test]
+fn nearly_equally_spaced_centres_match_the_direct_formula() {
+    let mut centres: Vec<f64> = (0..16).map(|m| f64::from(m) * 1e-3).collect();
+    centres[15] += 10.0 * f64::EPSILON;
+    let config = RbfConfig {
+        centres,
+        width: None,
+        lag: 0,
+    };
+    for z in [0.0155, 0.017, 0.013, 0.008] {
+        check(&config, z).expect("within the rounding of the direct formula");
+    }
+}
+
 /// Subnormal activations, exactly: with centres 0, 1, 2, …, width 1 and z = 27, the
 /// activation of centre 0 is exp(−729) ≈ 2.5e−317, subnormal, and those below are 0.
 #[test]

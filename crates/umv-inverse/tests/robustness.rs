@@ -194,6 +194,57 @@ fn unreachable_scalar_target_ends_at_the_residual_minimum() {
     );
 }
 
+/// The round-off band of the acceptance test is closed: a trial whose ‖e‖² rises by exactly
+/// 8ε(‖e‖² + ‖e′‖²), the band's edge, is accepted when it reduces the free gradient, as one
+/// at round-off level (module docs of the solver, step 3).
+#[test]
+fn a_step_at_the_edge_of_the_round_off_band_is_judged_by_the_gradient() {
+    /// Two outputs, one input: G(0) = (−1, −1) with J = (1, 0)ᵀ; anywhere else
+    /// G = (−1 − 16ε, −1), flat. For x = 0 the Gauss–Newton step from 0 is Δ = 1.
+    struct Shelf;
+    impl InputModel for Shelf {
+        fn output_dim(&self) -> usize {
+            2
+        }
+        fn input_dim(&self) -> usize {
+            1
+        }
+        fn value(&self, u: &Vector, value: &mut Vector) {
+            value[0] = if u[0] == 0.0 {
+                -1.0
+            } else {
+                -1.0 - 16.0 * f64::EPSILON
+            };
+            value[1] = -1.0;
+        }
+        fn value_and_jacobian(&self, u: &Vector, value: &mut Vector, jacobian: &mut Matrix) {
+            self.value(u, value);
+            jacobian[(0, 0)] = if u[0] == 0.0 { 1.0 } else { 0.0 };
+            jacobian[(1, 0)] = 0.0;
+        }
+    }
+    // The residuals e = (1, 1) and e′ = (1 + 16ε, 1) lie exactly on the band's edge.
+    let (e, t) = ([1.0, 1.0], [1.0 + 16.0 * f64::EPSILON, 1.0]);
+    let reduction: f64 = e.iter().zip(&t).map(|(a, b)| (a - b) * (a + b)).sum();
+    let norms: f64 = e.iter().chain(&t).map(|v| v * v).sum();
+    assert_eq!(reduction, -8.0 * f64::EPSILON * norms);
+
+    let (u, report) = Solver::default()
+        .solve(
+            &Shelf,
+            &Vector::zeros(),
+            &Vector::zeros(),
+            &Limits::symmetric(1, 10.0).expect("valid"),
+        )
+        .expect("finite");
+    // Accepted: u = 1, where the gradient Jᵀe′ = 0 stops the iteration.
+    assert_eq!(u[0], 1.0, "{report:?}");
+    assert_eq!(
+        (report.iterations, report.stop),
+        (1, StopReason::Stationary)
+    );
+}
+
 /// A model that returns NaN away from the warm start: trial steps there are rejected and
 /// damped, never an error or a NaN output.
 #[test]
