@@ -83,24 +83,7 @@ fn more_budget_is_never_worse() {
 /// out of the box): stationary after one step, and the sample reports one step, not two.
 #[test]
 fn a_wide_model_does_not_restart_from_where_it_started() {
-    let config = UModelConfig {
-        outputs: 1,
-        inputs: 2,
-        degree: 1,
-        free_response: umv_ident::FreeResponse {
-            rbf: None,
-            linear: Some(umv_ident::LinearTerms {
-                lags: 0,
-                difference_scale: Vec::new(),
-                coupled: false,
-            }),
-            bias: true,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    };
+    let config = crate::gate::one_output_config(2, 1, true, 0.1);
     let mut settings = UModelSettings::paper(config);
     settings.adaptive = false;
     let mut controller = UModelController::new(

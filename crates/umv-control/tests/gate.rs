@@ -440,16 +440,22 @@ fn gate_settings_are_validated() {
     assert!(serde_json::from_str::<GateSettings>(r#"{"flor": 0.5}"#).is_err());
 }
 
-/// A one-output, one-input linear U-model controller (frozen or adapting): the model
-/// y⁺ = 0.9 y + 0.1 u, commands in [−5, 5].
-pub(crate) fn umodel(adaptive: bool) -> UModelController {
-    let config = UModelConfig {
+/// A one-output U-model over `inputs` inputs, polynomial of `degree` in the command, with a
+/// bias and, if `linear`, y_k in its free response (no RBF, H = 1, unit scales, θ₀ =
+/// `initial_parameter`): the small models the controller tests set θ of by hand.
+pub(crate) fn one_output_config(
+    inputs: usize,
+    degree: usize,
+    linear: bool,
+    initial_parameter: f64,
+) -> UModelConfig {
+    UModelConfig {
         outputs: 1,
-        inputs: 1,
-        degree: 1,
+        inputs,
+        degree,
         free_response: FreeResponse {
             rbf: None,
-            linear: Some(LinearTerms {
+            linear: linear.then(|| LinearTerms {
                 lags: 0,
                 difference_scale: Vec::new(),
                 coupled: false,
@@ -459,8 +465,14 @@ pub(crate) fn umodel(adaptive: bool) -> UModelController {
         horizon: umv_ident::Horizon::Uniform(1),
         input_scale: Vec::new(),
         output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    };
+        initial_parameter,
+    }
+}
+
+/// A one-output, one-input linear U-model controller (frozen or adapting): the model
+/// y⁺ = 0.9 y + 0.1 u, commands in [−5, 5].
+pub(crate) fn umodel(adaptive: bool) -> UModelController {
+    let config = one_output_config(1, 1, true, 0.1);
     let mut settings = UModelSettings::paper(config);
     settings.adaptive = adaptive;
     let mut c = UModelController::new(

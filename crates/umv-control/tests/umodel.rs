@@ -548,20 +548,7 @@ fn an_unusable_sample_is_learned_around_exactly() {
 /// only the restart from 0 finds.
 #[test]
 fn from_a_flat_warm_start_the_inverse_restarts_from_the_centre() {
-    let config = UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 2,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: None,
-            bias: true,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    };
+    let config = crate::gate::one_output_config(1, 2, false, 0.1);
     let mut settings = UModelSettings::paper(config);
     settings.adaptive = false;
     let limits = CommandLimits::new(vec![-5.0], vec![1.0]).expect("valid");
@@ -658,20 +645,7 @@ fn a_runaway_filter_state_restarts_from_the_measurement() {
 /// command and diagnostics of a second sample whose target is −1 (measurement −2 = G(1), as
 /// predicted, and reference −1).
 fn second_sample_of_the_cubic(budget: u32) -> (f64, umv_control::Diagnostics) {
-    let config = UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 3,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: None,
-            bias: true,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.0,
-    };
+    let config = crate::gate::one_output_config(1, 3, false, 0.0);
     let mut settings = UModelSettings::paper(config);
     settings.adaptive = false;
     settings.solver.sample_budget = budget;

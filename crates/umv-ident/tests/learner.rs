@@ -3,13 +3,13 @@
 
 use proptest::prelude::*;
 use umv_ident::{
-    Adaptation, FreeResponse, LearningRate, LinearTerms, MAX_DIM, Nlms, OnlineLearner,
-    RobustAdaptation, UModel, UModelConfig, UpdateReport,
+    Adaptation, FreeResponse, LearningRate, MAX_DIM, Nlms, OnlineLearner, RobustAdaptation, UModel,
+    UModelConfig, UpdateReport,
 };
 
 use crate::support::{
     config, config_with_rbf_width, normalised_excitation, relative_distance, rng, simulate_truth,
-    stable_truth, uniform,
+    siso_linear, stable_truth, uniform,
 };
 
 /// Runs `learner` over a logged sequence as the controller would: observe y_k, commit u_k.
@@ -392,22 +392,8 @@ fn a_dropout_is_never_paired_with_a_measurement() {
 #[test]
 fn a_dropout_holds_the_newest_output_in_the_regressor() {
     let config = UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 1,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: Some(umv_ident::LinearTerms {
-                lags: 0,
-                difference_scale: vec![0.5],
-                coupled: false,
-            }),
-            bias: true,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
         initial_parameter: 0.0,
+        ..siso_linear(0, vec![0.5], true)
     };
     let model = UModel::new(config).expect("valid");
     let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
@@ -644,24 +630,7 @@ fn the_paper_rates_are_unregularised_for_ordinary_regressors() {
 /// bridged by a straight line), not one jump of 3.
 #[test]
 fn a_dropout_is_bridged_in_the_velocity_feature() {
-    let config = UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 1,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: Some(umv_ident::LinearTerms {
-                lags: 0,
-                difference_scale: vec![0.5],
-                coupled: false,
-            }),
-            bias: true,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    };
+    let config = siso_linear(0, vec![0.5], true);
     let model = UModel::new(config).expect("valid");
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     learner.observe(&[0.0]).expect("finite");
@@ -708,25 +677,7 @@ fn a_reset_learner_repeats_a_fresh_one() {
 /// line across the gap, 3, 2, 1 (newest first), not the held 3, 0, 0.
 #[test]
 fn a_dropout_is_bridged_in_the_regressor() {
-    let model = UModel::new(UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 1,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: Some(LinearTerms {
-                lags: 2,
-                difference_scale: Vec::new(),
-                coupled: false,
-            }),
-            bias: false,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    })
-    .expect("valid");
+    let model = UModel::new(siso_linear(2, Vec::new(), false)).expect("valid");
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
     learner.observe(&[0.0]).expect("finite");
     learner.commit(&[0.0]).expect("finite");
@@ -799,25 +750,7 @@ fn the_learning_rate_can_be_replaced() {
 /// lag features), and a second stretch is bridged the same way from the new last good one.
 #[test]
 fn a_frozen_stretch_is_bridged_by_a_straight_line() {
-    let model = UModel::new(UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 1,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: Some(umv_ident::LinearTerms {
-                lags: 2,
-                difference_scale: Vec::new(),
-                coupled: false,
-            }),
-            bias: false,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
-        output_scale: Vec::new(),
-        initial_parameter: 0.1,
-    })
-    .expect("valid");
+    let model = UModel::new(siso_linear(2, Vec::new(), false)).expect("valid");
     let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
     for (good, fresh, line) in [(1.0, 4.0, [4.0, 3.0, 2.0]), (7.0, 1.0, [1.0, 3.0, 5.0])] {
         learner.observe(&[good]).expect("finite");

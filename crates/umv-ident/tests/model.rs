@@ -7,7 +7,7 @@ use umv_ident::{
     UModelConfig,
 };
 
-use crate::support::{config, rng, uniform};
+use crate::support::{config, rng, siso_linear, uniform};
 
 /// A 2-output, 2-input cubic model with every free-response part, for hand checks.
 fn full_model() -> UModel {
@@ -135,22 +135,8 @@ fn the_largest_model_carries_every_input_power() {
 #[test]
 fn lags_enter_newest_first() {
     let model = UModel::new(UModelConfig {
-        outputs: 1,
-        inputs: 1,
-        degree: 1,
-        free_response: FreeResponse {
-            rbf: None,
-            linear: Some(LinearTerms {
-                lags: 2,
-                difference_scale: Vec::new(),
-                coupled: false,
-            }),
-            bias: false,
-        },
-        horizon: umv_ident::Horizon::Uniform(1),
-        input_scale: Vec::new(),
         output_scale: vec![2.0],
-        initial_parameter: 0.1,
+        ..siso_linear(2, Vec::new(), false)
     })
     .expect("valid");
     let mut history = model.new_history();

@@ -5,6 +5,30 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use umv_ident::{FreeResponse, Horizon, LinearTerms, RbfConfig, UModel, UModelConfig};
 
+/// One output, one input, degree 1, H = 1, unit scales, θ₀ = 0.1: the free response is
+/// y_k and `lags` past outputs, a velocity feature per entry of `difference_scale` (empty:
+/// none), and a bias if `bias` — the small model the hand-checked tests read entries of.
+pub fn siso_linear(lags: usize, difference_scale: Vec<f64>, bias: bool) -> UModelConfig {
+    UModelConfig {
+        outputs: 1,
+        inputs: 1,
+        degree: 1,
+        free_response: FreeResponse {
+            rbf: None,
+            linear: Some(LinearTerms {
+                lags,
+                difference_scale,
+                coupled: false,
+            }),
+            bias,
+        },
+        horizon: Horizon::Uniform(1),
+        input_scale: Vec::new(),
+        output_scale: Vec::new(),
+        initial_parameter: 0.1,
+    }
+}
+
 /// A random but valid model structure: r, n ≤ 3, N ≤ 3, RBF with 0–5 neurons (centres 0.5
 /// apart around 0, where the simulated outputs live; width the spacing), optional linear
 /// term (with lags or velocity) and bias, horizon 1–3 for every row or per row.
