@@ -392,14 +392,13 @@ impl UModelController {
         // measurement that repeats the previous one exactly is taken as a frozen sensor: it
         // drives the loop, but the model learns neither from it nor from regressors built on
         // it.
-        let observation = if stale {
+        let observed = if stale {
             self.learner.observe_stale(measurement)
         } else {
             self.learner.observe(measurement)
-        }
-        .ok();
+        };
         let mut mismatch = [0.0; MAX_CHANNELS];
-        if let Some(observation) = observation {
+        if let Ok(observation) = &observed {
             for (i, prediction) in observation.prediction[..r].iter().enumerate() {
                 if let Some(prediction) = prediction {
                     // An overflowing mismatch (only after a re-centring) is no correction.
@@ -410,7 +409,7 @@ impl UModelController {
                     self.diagnostics.model_output[i] = *prediction;
                 }
             }
-            if let Some(update) = observation.update {
+            if let Some(update) = &observation.update {
                 self.diagnostics.flags.adapted = update.updated[..r].iter().any(|&u| u);
                 for i in 0..r {
                     self.diagnostics.learning_rate[i] = update.step[i];

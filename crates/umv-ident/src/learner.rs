@@ -70,6 +70,21 @@ pub struct OnlineLearner {
     /// The sample at which the current input hold began, and the scaled input then.
     hold_start: u64,
     hold_input: [f64; MAX_DIM],
+    /// The pairs of the next measurement, valid once [`next_prediction`](Self::next_prediction)
+    /// has computed them (`pairs_valid`, cleared by anything that changes θ or the ring).
+    pairs: PastPairs,
+    pairs_valid: bool,
+}
+
+/// What the rows learn from at the next measurement y_k: per row ρ, the slot of Φ_{k−H_ρ}
+/// in the ring, whether it can predict y_k, and the scaled prediction θ_ρ Φ_{k−H_ρ} and
+/// ‖Φ_{k−H_ρ}‖² (values of rows that cannot predict are never used).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PastPairs {
+    slots: [usize; MAX_DIM],
+    predicted: [bool; MAX_DIM],
+    predictions: [f64; MAX_DIM],
+    norms: [f64; MAX_DIM],
 }
 
 impl OnlineLearner {
@@ -104,6 +119,13 @@ impl OnlineLearner {
             sample: 0,
             hold_start: 0,
             hold_input: [0.0; MAX_DIM],
+            pairs: PastPairs {
+                slots: [0; MAX_DIM],
+                predicted: [false; MAX_DIM],
+                predictions: [0.0; MAX_DIM],
+                norms: [0.0; MAX_DIM],
+            },
+            pairs_valid: false,
             nlms,
             model,
         })
@@ -126,6 +148,7 @@ impl OnlineLearner {
     ///
     /// [`IdentError::Dimension`] or [`IdentError::NonFinite`]; nothing changes then.
     pub fn set_parameters(&mut self, theta: &[f64]) -> Result<(), IdentError> {
+        self.pairs_valid = false;
         self.nlms.set_anchor(theta)?;
         self.model.set_parameters(theta)
     }
@@ -149,6 +172,7 @@ impl OnlineLearner {
 
     /// Forgets every signal but keeps the parameters.
     pub fn clear_signals(&mut self) {
+        self.pairs_valid = false;
         self.history.clear();
         self.ring_missing.fill(true);
         self.ring_filled = 0;
@@ -179,49 +203,24 @@ impl OnlineLearner {
             prediction: [None; MAX_DIM],
             update: None,
         };
-        let (rows, p, depth) = (
-            self.model.outputs(),
-            self.model.row_len(),
-            self.model.max_horizon(),
-        );
-        let len = self.current.len();
-        // With one horizon for every row, all rows learn from the same past regressor: its
-        // ring slot is the regressor. Otherwise each row's block is gathered into
-        // `composite`.
-        let shared = self.shared_horizon;
+        self.prepare_pairs();
+        self.pairs_valid = false;
+        let pairs = &self.pairs;
         let mut active = [false; MAX_DIM];
-        let mut predicted = [false; MAX_DIM];
-        let mut slot = 0;
-        for row in 0..rows {
-            let horizon = self.model.horizon(row);
-            // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod depth.
-            slot = if horizon <= self.head {
-                self.head - horizon
-            } else {
-                self.head + depth - horizon
-            };
-            if self.ring_filled < horizon || self.ring_missing[slot] {
-                continue;
-            }
-            if !shared {
-                let block = row * p..(row + 1) * p;
-                self.composite[block.clone()]
-                    .copy_from_slice(&self.ring[slot * len..(slot + 1) * len][block]);
-            }
-            predicted[row] = true;
-            active[row] = self.adapting && self.hold_covers(horizon) && !self.ring_stale[slot];
-        }
-        let phi = if shared {
-            &self.ring[slot * len..(slot + 1) * len]
-        } else {
-            &self.composite[..]
-        };
-        // Rows without a usable past regressor get values from stale entries: never used.
-        let (predictions, norms) = self.model.predictions_and_norms(phi);
-        for row in (0..rows).filter(|&row| predicted[row]) {
+        for row in (0..self.model.outputs()).filter(|&row| pairs.predicted[row]) {
             let scale = self.model.output_scale()[row];
-            observation.prediction[row] = Some(predictions[row] * scale);
+            observation.prediction[row] = Some(pairs.predictions[row] * scale);
+            active[row] = self.adapting
+                && self.hold_covers(self.model.horizon(row))
+                && !self.ring_stale[pairs.slots[row]];
         }
+        let rows = self.model.outputs();
+        let phi = past_regressor(
+            &self.ring,
+            &self.composite,
+            self.shared_horizon,
+            pairs.slots[0],
+        );
         let mut result = Ok(());
         if active.iter().any(|&a| a) {
             match self.nlms.update_predicted(
@@ -229,7 +228,7 @@ impl OnlineLearner {
                 phi,
                 y,
                 &active,
-                (&predictions, &norms),
+                (&pairs.predictions, &pairs.norms),
             ) {
                 Ok(report) => observation.update = Some(report),
                 Err(err) => result = Err(err),
@@ -252,29 +251,64 @@ impl OnlineLearner {
 
     /// The prediction ŷ_{k|k−H_ρ} = θ_ρ Φ_{k−H_ρ} of the next measurement per row, physical
     /// units, with the current parameters: what [`observe`](Self::observe) will report in
-    /// [`Observation::prediction`], computed without taking the measurement (for gating it
-    /// first). `None` where `observe` reports none.
-    pub fn next_prediction(&self) -> [Option<f64>; MAX_DIM] {
-        let (p, depth, len) = (
+    /// [`Observation::prediction`] (bit for bit: `observe` takes the sums computed here),
+    /// computed without taking the measurement (for gating it first). `None` where
+    /// `observe` reports none.
+    pub fn next_prediction(&mut self) -> [Option<f64>; MAX_DIM] {
+        self.prepare_pairs();
+        let pairs = &self.pairs;
+        let rows = self.model.outputs();
+        let scales = self.model.output_scale();
+        core::array::from_fn(|row| {
+            (row < rows && pairs.predicted[row]).then(|| pairs.predictions[row] * scales[row])
+        })
+    }
+
+    /// Computes `pairs`, the pairs the rows learn from at the next measurement, unless
+    /// they are valid (computed once per sample: [`next_prediction`](Self::next_prediction)
+    /// keeps them for [`observe`](Self::observe)). With rows of different horizons, each
+    /// row's block of its Φ_{k−H_ρ} is gathered into `composite`.
+    fn prepare_pairs(&mut self) {
+        if self.pairs_valid {
+            return;
+        }
+        let (rows, p, depth) = (
+            self.model.outputs(),
             self.model.row_len(),
             self.model.max_horizon(),
-            self.current.len(),
         );
-        core::array::from_fn(|row| {
-            if row >= self.model.outputs() {
-                return None;
-            }
+        let len = self.current.len();
+        let mut slots = [0; MAX_DIM];
+        let mut predicted = [false; MAX_DIM];
+        for row in 0..rows {
             let horizon = self.model.horizon(row);
-            let slot = (self.head + depth - horizon) % depth;
+            // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod depth.
+            let slot = if horizon <= self.head {
+                self.head - horizon
+            } else {
+                self.head + depth - horizon
+            };
+            slots[row] = slot;
             if self.ring_filled < horizon || self.ring_missing[slot] {
-                return None;
+                continue;
             }
-            let start = slot * len + row * p;
-            let phi = &self.ring[start..start + p];
-            let theta = self.model.row_parameters(row);
-            let dot: f64 = theta.iter().zip(phi).map(|(t, f)| t * f).sum();
-            Some(dot * self.model.output_scale()[row])
-        })
+            if !self.shared_horizon {
+                let block = row * p..(row + 1) * p;
+                self.composite[block.clone()]
+                    .copy_from_slice(&self.ring[slot * len..(slot + 1) * len][block]);
+            }
+            predicted[row] = true;
+        }
+        let phi = past_regressor(&self.ring, &self.composite, self.shared_horizon, slots[0]);
+        // Rows without a usable past regressor get values from stale entries: never used.
+        let (predictions, norms) = self.model.predictions_and_norms(phi);
+        self.pairs = PastPairs {
+            slots,
+            predicted,
+            predictions,
+            norms,
+        };
+        self.pairs_valid = true;
     }
 
     /// Takes a measurement that is finite but known to be stale (a frozen sensor repeating
@@ -360,6 +394,7 @@ impl OnlineLearner {
     pub fn commit(&mut self, u: &[f64]) -> Result<(), IdentError> {
         check_finite("input", u)?;
         self.model.write_input_regressor(u, &mut self.current)?;
+        self.pairs_valid = false;
         if let Some(tolerance) = self.nlms.adaptation().robust.hold_tolerance {
             let scales = self.model.input_scale();
             let moved = u
@@ -388,5 +423,22 @@ impl OnlineLearner {
         };
         self.ring_filled = (self.ring_filled + 1).min(depth);
         Ok(())
+    }
+}
+
+/// The regressor the rows learn from: with one horizon for every row, all rows learn from
+/// the same past regressor, and its ring slot is the regressor; otherwise each row's block
+/// was gathered into `composite`.
+fn past_regressor<'a>(
+    ring: &'a [f64],
+    composite: &'a [f64],
+    shared: bool,
+    slot: usize,
+) -> &'a [f64] {
+    if shared {
+        let len = composite.len();
+        &ring[slot * len..(slot + 1) * len]
+    } else {
+        composite
     }
 }

@@ -452,35 +452,72 @@ fn hold_consistent_learning_skips_pairs_whose_input_moved() {
 }
 
 proptest! {
-    /// `next_prediction` is what the next `observe` reports (to rounding), sample after
-    /// sample (with dropouts mixed in), for every horizon and structure.
+    /// `next_prediction` is θ_ρ Φ_{k−H_ρ} in physical units, from the regressor committed
+    /// H_ρ samples before and the parameters of the moment (none before H_ρ commits, or
+    /// when that regressor was formed at a dropout), to the rounding of the sum; and the
+    /// next `observe` reports exactly it. Sample after sample, with dropouts, with
+    /// predictions also asked for before a commit, and with the parameters replaced
+    /// between a prediction and the measurement (what is kept for `observe` must follow
+    /// both), and with the signals cleared after a prediction (the ring then refills
+    /// from the next commit).
     #[test]
-    fn next_prediction_is_what_observe_reports(config in config(), seed in any::<u64>()) {
+    fn next_prediction_is_the_prediction_from_the_committed_regressor(
+        config in config(),
+        seed in any::<u64>(),
+    ) {
         let mut rng = rng(seed);
         let model = UModel::new(config).expect("valid");
         let truth = stable_truth(&model, &mut rng);
         let (inputs, outputs) = simulate_truth(&model, &truth, 300, &mut rng);
-        let (r, n) = (model.outputs(), model.inputs());
+        let (r, n, p) = (model.outputs(), model.inputs(), model.row_len());
         let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+        // Φ_k as committed at sample k, and whether it was formed at a dropout.
+        let mut regressors: Vec<Vec<f64>> = Vec::new();
+        let mut dropped: Vec<bool> = Vec::new();
+        // The first sample after the latest clearing of the signals.
+        let mut since = 0;
         for (k, (u, y)) in inputs.chunks_exact(n).zip(outputs.chunks_exact(r)).enumerate() {
+            if k % 101 == 60 {
+                let _ = learner.next_prediction();
+                learner.clear_signals();
+                since = k;
+            }
+            if k % 29 == 3 {
+                let _ = learner.next_prediction();
+                let theta: Vec<f64> =
+                    learner.model().parameters().iter().map(|t| 0.9 * t + 0.01).collect();
+                learner.set_parameters(&theta).expect("finite");
+            }
             let predicted = learner.next_prediction();
+            let model = learner.model();
+            for row in 0..r {
+                let horizon = model.horizon(row);
+                let due = k >= since + horizon && !dropped[k - horizon];
+                prop_assert_eq!(predicted[row].is_some(), due, "sample {} row {}", k, row);
+                if let Some(prediction) = predicted[row] {
+                    let phi = &regressors[k - horizon][row * p..(row + 1) * p];
+                    let theta = model.row_parameters(row);
+                    let exact: f64 = theta.iter().zip(phi).map(|(t, f)| t * f).sum();
+                    let magnitude: f64 = theta.iter().zip(phi).map(|(t, f)| (t * f).abs()).sum();
+                    let scale = model.output_scale()[row];
+                    prop_assert!(
+                        (prediction - exact * scale).abs() <= 1e-12 * magnitude * scale.abs(),
+                        "sample {} row {}: {} against {}", k, row, prediction, exact * scale
+                    );
+                }
+            }
             if k % 37 == 5 {
                 learner.observe_missing();
             } else {
                 let observed = learner.observe(y).expect("finite data").prediction;
-                // The two paths sum the regressor in different orders (the prediction in
-                // independent lanes): equal to a few ulp, not bit for bit.
-                for (p, o) in predicted.iter().zip(&observed) {
-                    match (p, o) {
-                        (Some(p), Some(o)) => prop_assert!(
-                            (p - o).abs() <= 1e-12 * (1.0 + p.abs().max(o.abs())),
-                            "sample {}: {} against {}", k, p, o
-                        ),
-                        (p, o) => prop_assert_eq!(p, o, "sample {}", k),
-                    }
-                }
+                prop_assert_eq!(&observed[..r], &predicted[..r], "sample {}", k);
+            }
+            dropped.push(k % 37 == 5);
+            if k % 3 == 0 {
+                let _ = learner.next_prediction();
             }
             learner.commit(u).expect("finite input");
+            regressors.push(learner.current_regressor().to_vec());
         }
     }
 
