@@ -418,3 +418,59 @@ pub(crate) fn solve<const R: usize, const N: usize>(
         },
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{SMatrix, SVector};
+
+    use super::{ActiveSet, Evaluation, accepts};
+
+    /// An evaluation of one output and one input: residual `e`, Jacobian `j`.
+    fn evaluation(e: f64, j: f64) -> Evaluation<1, 1> {
+        Evaluation {
+            residual: SVector::from([e]),
+            residual_norm_sq: e * e,
+            jacobian: SMatrix::from([[j]]),
+        }
+    }
+
+    /// The acceptance test as [`accepts`] documents it: a trial that reduces ‖e‖² beyond
+    /// round-off is accepted and one that increases it beyond round-off is refused, whatever
+    /// the gradients; within the round-off band 8ε(‖e‖² + ‖e′‖²) the trial is accepted
+    /// exactly when its free gradient is smaller, ‖(J′ᵀe′)_F‖² < ‖(Jᵀe)_F‖².
+    #[test]
+    fn within_the_round_off_band_the_free_gradient_decides() {
+        // At the current point g = Jᵀe = 0.5, so ‖g_F‖² = 0.25 (the input is free).
+        let current = evaluation(1.0, 0.5);
+        let (u, lower, upper) = (
+            SVector::from([0.0]),
+            SVector::from([-1.0]),
+            SVector::from([1.0]),
+        );
+        let set = ActiveSet::new(&current, &u, &lower, &upper);
+        assert_eq!(set.gradient_sq, 0.25);
+        // Trials in the band: the same residual (no change), and one larger by 2ε (a change
+        // of about −4ε against a band of about 16ε).
+        for e in [1.0, 1.0 + 2.0 * f64::EPSILON] {
+            // g′ = 0.2: g′² = 0.04 < 0.25, accepted (a positive g′ with 2g′ > 0.25, so a sum
+            // of 2g′ in place of g′² would refuse it).
+            assert!(
+                accepts(&current, &evaluation(e, 0.2), &set),
+                "e′ = {e}, g′ = 0.2"
+            );
+            // g′ = −0.6: g′² = 0.36 > 0.25, refused (a negative g′: a sum of 2g′ would accept).
+            assert!(
+                !accepts(&current, &evaluation(e, -0.6), &set),
+                "e′ = {e}, g′ = −0.6"
+            );
+            // Equal gradients are no reduction.
+            assert!(
+                !accepts(&current, &evaluation(e, 0.5), &set),
+                "e′ = {e}, g′ = 0.5"
+            );
+        }
+        // Beyond the band the residual decides alone.
+        assert!(accepts(&current, &evaluation(0.9, 10.0), &set));
+        assert!(!accepts(&current, &evaluation(1.0 + 1e-12, 0.0), &set));
+    }
+}
