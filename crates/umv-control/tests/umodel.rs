@@ -571,42 +571,54 @@ fn from_a_flat_warm_start_the_inverse_restarts_from_the_centre() {
 /// After a re-centring the model learns again only from pairs whose regressor was formed
 /// once the gate judges again: H samples refill the history, [`WARM_UP`] warm the gate and
 /// H more complete the pair. So adaptation stays off for exactly 2H + WARM_UP admitted
-/// samples, the re-centring one included, and is back on at the next.
+/// samples, the re-centring one included, and is back on at the next: for H = 1, and for
+/// H = 2 (θ = (0.81, 0, 0.19): y_{k+2} of the plant under a held command).
 #[test]
 fn learning_resumes_two_horizons_and_a_warm_up_after_a_recentring() {
-    let mut controller = crate::gate::umodel(true);
-    let suspended = 2 * controller.learner().model().max_horizon() + WARM_UP;
-    let (mut y, mut u) = (0.0, [0.0]);
-    // Admitted samples since the first re-centring.
-    let mut since = None;
-    for k in 0..400 {
-        // From sample 100 on the sensor reads 50 more: a persistent step.
-        let measured = if k < 100 { y } else { y + 50.0 };
-        controller
-            .step(&[0.5], &[measured], &mut u)
-            .expect("one channel");
-        let flags = controller.diagnostics().expect("a U-model reports").flags;
-        if flags.gate_recentred && since.is_none() {
-            since = Some(0);
-        }
-        if let Some(j) = since
-            && !flags.gated
-        {
-            assert_eq!(
-                controller.learner().is_adapting(),
-                j >= suspended,
-                "admitted sample {j} after the re-centring"
-            );
-            if j > suspended + 3 {
-                return;
+    for (horizon, theta) in [(1, [0.9, 0.0, 0.1]), (2, [0.81, 0.0, 0.19])] {
+        let mut settings = crate::gate::umodel(true).settings().clone();
+        settings.model.horizon = umv_ident::Horizon::Uniform(horizon);
+        let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+        let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+        controller.set_initial_parameters(&theta).expect("finite");
+        let suspended = 2 * horizon + WARM_UP;
+        let (mut y, mut u) = (0.0, [0.0]);
+        // Admitted samples since the first re-centring.
+        let mut since = None;
+        let mut resumed = false;
+        for k in 0..400 {
+            // From sample 100 on the sensor reads 50 more: a persistent step.
+            let measured = if k < 100 { y } else { y + 50.0 };
+            controller
+                .step(&[0.5], &[measured], &mut u)
+                .expect("one channel");
+            let flags = controller.diagnostics().expect("a U-model reports").flags;
+            if flags.gate_recentred && since.is_none() {
+                since = Some(0);
             }
-            since = Some(j + 1);
+            if let Some(j) = since
+                && !flags.gated
+            {
+                assert_eq!(
+                    controller.learner().is_adapting(),
+                    j >= suspended,
+                    "H = {horizon}: admitted sample {j} after the re-centring"
+                );
+                if j > suspended + 3 {
+                    resumed = true;
+                    break;
+                }
+                since = Some(j + 1);
+            }
+            // A small disturbance keeps the measurements from repeating (a stale sample is
+            // not judged).
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
         }
-        // A small disturbance keeps the measurements from repeating (a stale sample is
-        // not judged).
-        y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+        assert!(
+            resumed,
+            "H = {horizon}: the step never re-centred the gate, or learning never resumed"
+        );
     }
-    panic!("the step never re-centred the gate, or learning never resumed");
 }
 
 /// A filter state beyond `STATE_BOUND_SCALED` output scales (here from the finite reference

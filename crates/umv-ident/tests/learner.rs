@@ -837,3 +837,18 @@ proptest! {
         }
     }
 }
+
+/// The default projection radius is its definition, R_ρ = 10 · max(‖θ₀,ρ‖, √P): for the
+/// anchor (3, 4) it is 10 · 5 = 50 (the norm is the larger), for (0.1, 0.1, 0.1, 0.1)
+/// 10 · √4 = 20 (√P is the larger); a configured radius is returned as it is.
+#[test]
+fn the_default_projection_radius_is_ten_times_the_larger_of_the_anchor_norm_and_root_p() {
+    let robust = RobustAdaptation::default();
+    assert_eq!(robust.radius(&[3.0, 4.0]), 50.0);
+    assert_eq!(robust.radius(&[0.1; 4]), 20.0);
+    let configured = RobustAdaptation {
+        projection_radius: Some(0.7),
+        ..RobustAdaptation::default()
+    };
+    assert_eq!(configured.radius(&[3.0, 4.0]), 0.7);
+}

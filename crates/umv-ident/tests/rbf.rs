@@ -166,9 +166,12 @@ fn subnormal_and_zero_activations() {
 
 /// A width far below the spacing (Δ²/β² above the recurrence's limit) takes the direct
 /// formula, and neighbours of the nearest centre are the direct values, not a premature 0.
+/// (At β = 0.03, Δ²/β² ≈ 1111: for z halfway between centres the recurrence's factor
+/// exp(±2dΔ/β²) would be 0 or ∞, and ∞ · g₀ = ∞ · 0 a NaN where the direct value is
+/// exp(−277.8).)
 #[test]
 fn narrow_widths_match_the_direct_formula() {
-    for width in [0.05, 0.066, 0.07, 0.1] {
+    for width in [0.03, 0.05, 0.066, 0.07, 0.1] {
         let config = RbfConfig {
             centres: vec![0.0, 1.0, 2.0, 3.0, 4.0],
             width: Some(width),

@@ -434,3 +434,23 @@ fn an_overflowing_leading_coefficient_lowers_the_degree() {
     assert_eq!(roots.len(), 1, "{roots:?}");
     assert_eq!((roots[0].re, roots[0].im), (-1e300, 0.0));
 }
+
+/// `damping_min` lies in [0, damping_initial) (its documented range): equal to
+/// `damping_initial` it is refused by name, and just below it accepted.
+#[test]
+fn the_smallest_damping_lies_below_the_initial_one() {
+    let defaults = SolverSettings::default();
+    let equal = SolverSettings {
+        damping_min: defaults.damping_initial,
+        ..defaults
+    };
+    match Solver::new(equal) {
+        Err(InverseError::OutOfRange { what, .. }) => assert_eq!(what, "damping_min"),
+        other => panic!("damping_min = damping_initial: expected OutOfRange, got {other:?}"),
+    }
+    let below = SolverSettings {
+        damping_min: defaults.damping_initial * (1.0 - f64::EPSILON),
+        ..defaults
+    };
+    assert!(Solver::new(below).is_ok());
+}

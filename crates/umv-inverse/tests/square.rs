@@ -285,3 +285,45 @@ fn a_linear_ill_conditioned_square_system_takes_one_newton_step() {
     assert_eq!(report.iterations, 1, "{report:?}");
     assert!((u - u_star).norm() < 1e-7, "u = {u:?}");
 }
+
+/// An undamped factorisation whose pivot ratio is below `singular_pivot_ratio` counts as
+/// singular, and the step is damped instead (the setting's documentation). G(u) = B₁u with
+/// B₁ = [[1, 1], [1, 1 + δ]], δ = 2⁻⁴⁵ ≈ 2.8·10⁻¹⁴: Gaussian elimination's pivots are 1 and δ
+/// exactly, a ratio below the default 10⁻¹². For x = (2, 2) from u = 0 the damped steps
+/// move only along the strong direction (1, 1) (the weak singular value is about δ/2, and
+/// x's component along it about δ/√2), so the solve ends near u = (1, 1), whose residual
+/// (about δ/√2) is below the tolerance. With the ratio 0 the Newton step is taken instead:
+/// the elimination is exact here, so it lands on B₁⁻¹x = (2, 0) in one step.
+#[test]
+fn below_the_singular_pivot_ratio_the_newton_step_is_damped() {
+    use umv_inverse::{InputModel, PolynomialModel};
+    let delta = 2f64.powi(-45);
+    let mut model = PolynomialModel::new(2, 2, 1).expect("valid");
+    model.set_row(0, 0.0, &[1.0, 1.0]).expect("finite");
+    model.set_row(1, 0.0, &[1.0, 1.0 + delta]).expect("finite");
+    let target = Vector::from_fn(|i, _| if i < 2 { 2.0 } else { 0.0 });
+    let limits = Limits::new(&[-10.0, -10.0], &[10.0, 10.0]).expect("valid");
+    let solve = |singular_pivot_ratio| {
+        let settings = SolverSettings {
+            singular_pivot_ratio,
+            ..SolverSettings::default()
+        };
+        Solver::new(settings)
+            .expect("valid settings")
+            .solve(&model, &target, &Vector::zeros(), &limits)
+            .expect("finite problem")
+    };
+    let (u, report) = solve(SolverSettings::default().singular_pivot_ratio);
+    assert!(report.converged, "{report:?}");
+    assert!(
+        (u[0] - 1.0).abs() < 1e-9 && (u[1] - 1.0).abs() < 1e-9,
+        "u = {u:?}"
+    );
+    let mut value = Vector::zeros();
+    model.value(&u, &mut value);
+    assert!((value - target).norm() < 1e-10, "{value:?}");
+
+    let (u, report) = solve(0.0);
+    assert_eq!(report.iterations, 1, "{report:?}");
+    assert_eq!((u[0], u[1]), (2.0, 0.0));
+}
