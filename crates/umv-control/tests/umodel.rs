@@ -469,8 +469,8 @@ fn the_limits_are_scaled_with_the_inputs() {
 /// A finite reference beyond the filter's state bound (10⁶ output scales) is no target: the
 /// state is re-initialised from the measurement, so the perfect frozen model of
 /// y⁺ = 0.9 y + 0.1 u commands what keeps the output where it is (G(u) = y: u = y), not the
-/// limit that an absurd target would demand. A reference just inside the bound is pursued
-/// (the command saturates at the limit 5).
+/// limit that an absurd target would demand. A reference inside the bound, or on it, is
+/// pursued (the command saturates at the limit 5).
 #[test]
 fn a_reference_beyond_the_state_bound_holds_the_output() {
     let mut controller = crate::gate::umodel(false);
@@ -488,8 +488,15 @@ fn a_reference_beyond_the_state_bound_holds_the_output() {
         let flags = controller.diagnostics().expect("a U-model reports").flags;
         assert!(!flags.saturated, "r = {reference:e}");
     }
-    controller.step(&[9e5], &[y], &mut u).expect("one channel");
-    assert_eq!(u[0], 5.0, "a reference inside the bound is pursued");
+    // Only a state beyond the bound is re-initialised: one on it (10⁶ exactly, the
+    // mismatch of the perfect model being at round-off) is pursued too.
+    for reference in [9e5, 1e6] {
+        controller
+            .step(&[reference], &[y], &mut u)
+            .expect("one channel");
+        assert_eq!(u[0], 5.0, "a reference of {reference:e} is pursued");
+        y = 0.9 * y + 0.1 * u[0];
+    }
 }
 
 /// The controller's name in reports: "u-model" unless renamed.

@@ -852,3 +852,30 @@ fn the_default_projection_radius_is_ten_times_the_larger_of_the_anchor_norm_and_
     };
     assert_eq!(configured.radius(&[3.0, 4.0]), 0.7);
 }
+
+/// A regressor whose history holds a sample that was not measured is never learned from
+/// (`observe_missing`): with y_k and y_{k−1} in the free response (a history of depth 2)
+/// and H = 1, after a dropout at sample 2 the pair (Φ₂, y₃) is not learned (Φ₂ was formed
+/// without y₂), nor (Φ₃, y₄) (Φ₃ carries the bridged y₂ as its lag); (Φ₄, y₅) is again.
+#[test]
+fn a_regressor_over_a_bridged_sample_is_not_learned_from() {
+    let model = UModel::new(siso_linear(1, Vec::new(), false)).expect("valid");
+    let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
+    let measurements = [Some(0.3), Some(-0.2), None, Some(0.5), Some(0.1), Some(-0.4)];
+    let updated: Vec<bool> = measurements
+        .iter()
+        .enumerate()
+        .map(|(k, y)| {
+            let updated = match y {
+                Some(y) => learner.observe(&[*y]).expect("finite").update.is_some(),
+                None => {
+                    learner.observe_missing();
+                    false
+                }
+            };
+            learner.commit(&[0.1 * k as f64]).expect("finite");
+            updated
+        })
+        .collect();
+    assert_eq!(updated, [false, true, false, false, false, true]);
+}
