@@ -713,3 +713,47 @@ fn a_stalled_warm_start_restarts_from_the_centre_within_the_budget() {
         "{diagnostics:?}"
     );
 }
+
+/// The Eq. 58 flag of an adapting step is its definition, "some updated row has
+/// μ‖Φ‖² ∉ (0, 2)", from the step's own learning rate and regressor norm: a fixed μ = 10
+/// violates it at every update (the bias alone makes ‖Φ‖² ≥ 1), nLMS with μ̄ = 0.3 never
+/// (μ‖Φ‖² = 0.3 ‖Φ‖²/(ε + ‖Φ‖²) < 0.3). On the plant y⁺ = 0.9 y + 0.1 u + 0.002 sin(k/10).
+#[test]
+fn the_learning_rate_bound_flag_follows_eq_58() {
+    for (learning_rate, violated) in [
+        (LearningRate::Fixed { rate: 10.0 }, true),
+        (
+            LearningRate::Normalised {
+                rate: 0.3,
+                epsilon: 1e-6,
+            },
+            false,
+        ),
+    ] {
+        let mut settings = crate::gate::umodel(true).settings().clone();
+        settings.adaptation.learning_rate = learning_rate;
+        let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+        let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+        let (mut y, mut u) = (0.0, [0.0]);
+        let mut updates = 0;
+        for k in 0..30 {
+            controller.step(&[0.5], &[y], &mut u).expect("one channel");
+            let diagnostics = controller.diagnostics().expect("a U-model reports");
+            if diagnostics.flags.adapted {
+                updates += 1;
+                let product = diagnostics.learning_rate[0] * diagnostics.regressor_norm_sq[0];
+                assert_eq!(
+                    diagnostics.flags.learning_rate_bound_violated,
+                    !(product > 0.0 && product < 2.0),
+                    "{learning_rate:?}, sample {k}: μ‖Φ‖² = {product}"
+                );
+                assert_eq!(
+                    diagnostics.flags.learning_rate_bound_violated, violated,
+                    "{learning_rate:?}, sample {k}"
+                );
+            }
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+        }
+        assert!(updates > 20, "{learning_rate:?}: {updates} updates");
+    }
+}
