@@ -757,3 +757,16 @@ fn the_learning_rate_bound_flag_follows_eq_58() {
         assert!(updates > 20, "{learning_rate:?}: {updates} updates");
     }
 }
+
+/// Settings that name only the model are the paper's structure, `UModelSettings::paper`
+/// (Section IV-D.3): the model adapts online (an omitted `adaptive` is `true`; a frozen
+/// model is asked for by name), with the paper's nLMS, no IMC filter, and the default solver
+/// and gate.
+#[test]
+fn settings_that_name_only_the_model_are_the_papers() {
+    let config = crate::gate::one_output_config(1, 3, true, 0.1);
+    let json = serde_json::json!({ "model": serde_json::to_value(&config).expect("serialises") });
+    let settings: UModelSettings = serde_json::from_value(json).expect("parses");
+    assert!(settings.adaptive);
+    assert_eq!(settings, UModelSettings::paper(config));
+}
