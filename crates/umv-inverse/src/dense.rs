@@ -265,6 +265,8 @@ mod tests {
         let boundary = SMatrix::<f64, 2, 2>::from_diagonal(&SVector::from([1.0, 1e-6]));
         let x = cholesky_solve(&boundary, &SVector::from([1.0, 1.0]), 1e-6).expect("at the ratio");
         assert!((x - SVector::from([1.0, 1e6])).amax() <= 1e-9);
+        let x = lu_solve(&boundary, &SVector::from([1.0, 1.0]), 1e-6).expect("at the ratio");
+        assert_eq!(x, SVector::from([1.0, 1e6]));
         // NaN never passes.
         let nan = SMatrix::<f64, 3, 3>::repeat(f64::NAN);
         assert!(lu_solve(&nan, &b, 0.0).is_none());
