@@ -435,22 +435,41 @@ fn an_overflowing_leading_coefficient_lowers_the_degree() {
     assert_eq!((roots[0].re, roots[0].im), (-1e300, 0.0));
 }
 
-/// `damping_min` lies in [0, damping_initial) (its documented range): equal to
-/// `damping_initial` it is refused by name, and just below it accepted.
+/// The open ends of the damping ranges are refused by name: `damping_min` in
+/// [0, damping_initial) equal to `damping_initial`, `damping_decrease` in (0, 1) at 0; just
+/// inside each, the settings are accepted.
 #[test]
-fn the_smallest_damping_lies_below_the_initial_one() {
+fn the_open_ends_of_the_damping_ranges_are_refused() {
     let defaults = SolverSettings::default();
-    let equal = SolverSettings {
-        damping_min: defaults.damping_initial,
-        ..defaults
-    };
-    match Solver::new(equal) {
-        Err(InverseError::OutOfRange { what, .. }) => assert_eq!(what, "damping_min"),
-        other => panic!("damping_min = damping_initial: expected OutOfRange, got {other:?}"),
+    let cases = [
+        (
+            SolverSettings {
+                damping_min: defaults.damping_initial,
+                ..defaults
+            },
+            SolverSettings {
+                damping_min: defaults.damping_initial * (1.0 - f64::EPSILON),
+                ..defaults
+            },
+            "damping_min",
+        ),
+        (
+            SolverSettings {
+                damping_decrease: 0.0,
+                ..defaults
+            },
+            SolverSettings {
+                damping_decrease: f64::MIN_POSITIVE,
+                ..defaults
+            },
+            "damping_decrease",
+        ),
+    ];
+    for (outside, inside, field) in cases {
+        match Solver::new(outside) {
+            Err(InverseError::OutOfRange { what, .. }) => assert_eq!(what, field),
+            other => panic!("{field}: expected OutOfRange, got {other:?}"),
+        }
+        assert!(Solver::new(inside).is_ok(), "{field}");
     }
-    let below = SolverSettings {
-        damping_min: defaults.damping_initial * (1.0 - f64::EPSILON),
-        ..defaults
-    };
-    assert!(Solver::new(below).is_ok());
 }

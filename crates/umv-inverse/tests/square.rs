@@ -237,29 +237,35 @@ fn no_accepted_step_increases_the_residual() {
 /// x = (3, 0), u ∈ [−1, 1]²: the Newton step from 0 is A⁻¹x = (4, −2), projected to (1, −1);
 /// there u₁ is held (its descent direction (Aᵀe)₁ = 2.75 points out of the box) and least
 /// squares in u₂ alone gives u₂ = a₂·(x − a₁)/‖a₂‖² = 0.4 (a_i the columns of A), where the
-/// free gradient vanishes: stationary after exactly two steps, with ‖e‖ = √4.05.
+/// free gradient vanishes: stationary after exactly two steps, with ‖e‖ = √4.05. The same
+/// for A and x scaled by c = 10⁷ (u is unchanged, ‖e‖ = c√4.05): the held row's diagonal
+/// carries the scale of J (s = ‖a₂‖²c² = 1.25·10¹⁴), where a unit diagonal would make the
+/// pivot ratio 8·10⁻¹⁵, below the singular ratio, and the step damped.
 #[test]
 fn a_held_input_leaves_an_exact_gauss_newton_step() {
-    let mut model = PolynomialModel::new(2, 2, 1).expect("valid degree");
-    let mut a = Matrix::zeros();
-    a[(0, 0)] = 1.0;
-    a[(0, 1)] = 0.5;
-    a[(1, 0)] = 0.5;
-    a[(1, 1)] = 1.0;
-    model.set_coefficient(1, &a).expect("finite");
-    let mut target = Vector::zeros();
-    target[0] = 3.0;
-    let limits = Limits::symmetric(2, 1.0).expect("valid");
-    let (u, report) = Solver::default()
-        .solve(&model, &target, &Vector::zeros(), &limits)
-        .expect("finite problem");
-    assert_eq!(
-        (report.stop, report.iterations),
-        (StopReason::Stationary, 2)
-    );
-    assert_eq!(u[0], 1.0);
-    assert!((u[1] - 0.4).abs() < 1e-15, "u₂ = {}", u[1]);
-    assert!((report.residual_norm - 4.05f64.sqrt()).abs() < 1e-14);
+    for scale in [1.0, 1e7] {
+        let mut model = PolynomialModel::new(2, 2, 1).expect("valid degree");
+        let mut a = Matrix::zeros();
+        a[(0, 0)] = scale;
+        a[(0, 1)] = 0.5 * scale;
+        a[(1, 0)] = 0.5 * scale;
+        a[(1, 1)] = scale;
+        model.set_coefficient(1, &a).expect("finite");
+        let mut target = Vector::zeros();
+        target[0] = 3.0 * scale;
+        let limits = Limits::symmetric(2, 1.0).expect("valid");
+        let (u, report) = Solver::default()
+            .solve(&model, &target, &Vector::zeros(), &limits)
+            .expect("finite problem");
+        assert_eq!(
+            (report.stop, report.iterations),
+            (StopReason::Stationary, 2),
+            "scale {scale:e}"
+        );
+        assert_eq!(u[0], 1.0);
+        assert!((u[1] - 0.4).abs() < 1e-15, "scale {scale:e}: u₂ = {}", u[1]);
+        assert!((report.residual_norm / scale - 4.05f64.sqrt()).abs() < 1e-14);
+    }
 }
 
 /// Newton's method solves a linear square system in one step (Eq. 17 with a constant J),
