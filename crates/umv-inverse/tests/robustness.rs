@@ -335,3 +335,29 @@ fn a_step_at_the_edge_of_the_round_off_band_is_judged_by_the_gradient() {
         (1, StopReason::Stationary)
     );
 }
+
+/// A trial that changes neither ‖e‖² nor the free gradient is no progress and is rejected
+/// (the round-off band accepts a step only if it reduces the gradient). G(u) = u², x = −3,
+/// from u = 1: the Gauss–Newton step (x − 1)/2 = −2 lands exactly on the mirror point −1,
+/// with the same residual −4 and the same gradient² (2u e)² = 64. Accepting it would bounce
+/// between ±1 for ever; rejected, the damped steps go down to the least-squares minimiser
+/// u = 0 of (u² + 3)², where ‖e‖ = 3.
+#[test]
+fn a_mirror_step_that_changes_nothing_is_rejected() {
+    let mut model = PolynomialModel::new(1, 1, 2).expect("valid");
+    model.set_row(0, 0.0, &[0.0, 1.0]).expect("finite");
+    let mut target = Vector::zeros();
+    target[0] = -3.0;
+    let mut warm_start = Vector::zeros();
+    warm_start[0] = 1.0;
+    let (u, report) = Solver::default()
+        .solve(
+            &model,
+            &target,
+            &warm_start,
+            &Limits::symmetric(1, 2.0).expect("valid"),
+        )
+        .expect("finite");
+    assert!(u[0].abs() < 0.1, "u = {}, {report:?}", u[0]);
+    assert!(report.residual_norm < 3.0 + 0.01, "{report:?}");
+}
