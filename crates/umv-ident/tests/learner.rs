@@ -861,7 +861,14 @@ fn the_default_projection_radius_is_ten_times_the_larger_of_the_anchor_norm_and_
 fn a_regressor_over_a_bridged_sample_is_not_learned_from() {
     let model = UModel::new(siso_linear(1, Vec::new(), false)).expect("valid");
     let mut learner = OnlineLearner::new(model, normalised(0.5)).expect("valid");
-    let measurements = [Some(0.3), Some(-0.2), None, Some(0.5), Some(0.1), Some(-0.4)];
+    let measurements = [
+        Some(0.3),
+        Some(-0.2),
+        None,
+        Some(0.5),
+        Some(0.1),
+        Some(-0.4),
+    ];
     let updated: Vec<bool> = measurements
         .iter()
         .enumerate()
