@@ -469,8 +469,8 @@ fn the_limits_are_scaled_with_the_inputs() {
 /// A finite reference beyond the filter's state bound (10⁶ output scales) is no target: the
 /// state is re-initialised from the measurement, so the perfect frozen model of
 /// y⁺ = 0.9 y + 0.1 u commands what keeps the output where it is (G(u) = y: u = y), not the
-/// limit that an absurd target would demand. A reference just inside the bound is pursued
-/// (the command saturates at the limit 5).
+/// limit that an absurd target would demand. A reference inside the bound, or on it, is
+/// pursued (the command saturates at the limit 5).
 #[test]
 fn a_reference_beyond_the_state_bound_holds_the_output() {
     let mut controller = crate::gate::umodel(false);
@@ -488,8 +488,15 @@ fn a_reference_beyond_the_state_bound_holds_the_output() {
         let flags = controller.diagnostics().expect("a U-model reports").flags;
         assert!(!flags.saturated, "r = {reference:e}");
     }
-    controller.step(&[9e5], &[y], &mut u).expect("one channel");
-    assert_eq!(u[0], 5.0, "a reference inside the bound is pursued");
+    // Only a state beyond the bound is re-initialised: one on it (10⁶ exactly, the
+    // mismatch of the perfect model being at round-off) is pursued too.
+    for reference in [9e5, 1e6] {
+        controller
+            .step(&[reference], &[y], &mut u)
+            .expect("one channel");
+        assert_eq!(u[0], 5.0, "a reference of {reference:e} is pursued");
+        y = 0.9 * y + 0.1 * u[0];
+    }
 }
 
 /// The controller's name in reports: "u-model" unless renamed.
@@ -571,42 +578,54 @@ fn from_a_flat_warm_start_the_inverse_restarts_from_the_centre() {
 /// After a re-centring the model learns again only from pairs whose regressor was formed
 /// once the gate judges again: H samples refill the history, [`WARM_UP`] warm the gate and
 /// H more complete the pair. So adaptation stays off for exactly 2H + WARM_UP admitted
-/// samples, the re-centring one included, and is back on at the next.
+/// samples, the re-centring one included, and is back on at the next: for H = 1, and for
+/// H = 2 (θ = (0.81, 0, 0.19): y_{k+2} of the plant under a held command).
 #[test]
 fn learning_resumes_two_horizons_and_a_warm_up_after_a_recentring() {
-    let mut controller = crate::gate::umodel(true);
-    let suspended = 2 * controller.learner().model().max_horizon() + WARM_UP;
-    let (mut y, mut u) = (0.0, [0.0]);
-    // Admitted samples since the first re-centring.
-    let mut since = None;
-    for k in 0..400 {
-        // From sample 100 on the sensor reads 50 more: a persistent step.
-        let measured = if k < 100 { y } else { y + 50.0 };
-        controller
-            .step(&[0.5], &[measured], &mut u)
-            .expect("one channel");
-        let flags = controller.diagnostics().expect("a U-model reports").flags;
-        if flags.gate_recentred && since.is_none() {
-            since = Some(0);
-        }
-        if let Some(j) = since
-            && !flags.gated
-        {
-            assert_eq!(
-                controller.learner().is_adapting(),
-                j >= suspended,
-                "admitted sample {j} after the re-centring"
-            );
-            if j > suspended + 3 {
-                return;
+    for (horizon, theta) in [(1, [0.9, 0.0, 0.1]), (2, [0.81, 0.0, 0.19])] {
+        let mut settings = crate::gate::umodel(true).settings().clone();
+        settings.model.horizon = umv_ident::Horizon::Uniform(horizon);
+        let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+        let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+        controller.set_initial_parameters(&theta).expect("finite");
+        let suspended = 2 * horizon + WARM_UP;
+        let (mut y, mut u) = (0.0, [0.0]);
+        // Admitted samples since the first re-centring.
+        let mut since = None;
+        let mut resumed = false;
+        for k in 0..400 {
+            // From sample 100 on the sensor reads 50 more: a persistent step.
+            let measured = if k < 100 { y } else { y + 50.0 };
+            controller
+                .step(&[0.5], &[measured], &mut u)
+                .expect("one channel");
+            let flags = controller.diagnostics().expect("a U-model reports").flags;
+            if flags.gate_recentred && since.is_none() {
+                since = Some(0);
             }
-            since = Some(j + 1);
+            if let Some(j) = since
+                && !flags.gated
+            {
+                assert_eq!(
+                    controller.learner().is_adapting(),
+                    j >= suspended,
+                    "H = {horizon}: admitted sample {j} after the re-centring"
+                );
+                if j > suspended + 3 {
+                    resumed = true;
+                    break;
+                }
+                since = Some(j + 1);
+            }
+            // A small disturbance keeps the measurements from repeating (a stale sample is
+            // not judged).
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
         }
-        // A small disturbance keeps the measurements from repeating (a stale sample is
-        // not judged).
-        y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+        assert!(
+            resumed,
+            "H = {horizon}: the step never re-centred the gate, or learning never resumed"
+        );
     }
-    panic!("the step never re-centred the gate, or learning never resumed");
 }
 
 /// A filter state beyond `STATE_BOUND_SCALED` output scales (here from the finite reference
@@ -693,4 +712,61 @@ fn a_stalled_warm_start_restarts_from_the_centre_within_the_budget() {
         diagnostics.flags.inverse_budget_exhausted,
         "{diagnostics:?}"
     );
+}
+
+/// The Eq. 58 flag of an adapting step is its definition, "some updated row has
+/// μ‖Φ‖² ∉ (0, 2)", from the step's own learning rate and regressor norm: a fixed μ = 10
+/// violates it at every update (the bias alone makes ‖Φ‖² ≥ 1), nLMS with μ̄ = 0.3 never
+/// (μ‖Φ‖² = 0.3 ‖Φ‖²/(ε + ‖Φ‖²) < 0.3). On the plant y⁺ = 0.9 y + 0.1 u + 0.002 sin(k/10).
+#[test]
+fn the_learning_rate_bound_flag_follows_eq_58() {
+    for (learning_rate, violated) in [
+        (LearningRate::Fixed { rate: 10.0 }, true),
+        (
+            LearningRate::Normalised {
+                rate: 0.3,
+                epsilon: 1e-6,
+            },
+            false,
+        ),
+    ] {
+        let mut settings = crate::gate::umodel(true).settings().clone();
+        settings.adaptation.learning_rate = learning_rate;
+        let limits = CommandLimits::symmetric(1, 5.0).expect("valid");
+        let mut controller = UModelController::new(settings, H, limits).expect("valid settings");
+        let (mut y, mut u) = (0.0, [0.0]);
+        let mut updates = 0;
+        for k in 0..30 {
+            controller.step(&[0.5], &[y], &mut u).expect("one channel");
+            let diagnostics = controller.diagnostics().expect("a U-model reports");
+            if diagnostics.flags.adapted {
+                updates += 1;
+                let product = diagnostics.learning_rate[0] * diagnostics.regressor_norm_sq[0];
+                assert_eq!(
+                    diagnostics.flags.learning_rate_bound_violated,
+                    !(product > 0.0 && product < 2.0),
+                    "{learning_rate:?}, sample {k}: μ‖Φ‖² = {product}"
+                );
+                assert_eq!(
+                    diagnostics.flags.learning_rate_bound_violated, violated,
+                    "{learning_rate:?}, sample {k}"
+                );
+            }
+            y = 0.9 * y + 0.1 * u[0] + 0.002 * (k as f64 * 0.1).sin();
+        }
+        assert!(updates > 20, "{learning_rate:?}: {updates} updates");
+    }
+}
+
+/// Settings that name only the model are the paper's structure, `UModelSettings::paper`
+/// (Section IV-D.3): the model adapts online (an omitted `adaptive` is `true`; a frozen
+/// model is asked for by name), with the paper's nLMS, no IMC filter, and the default solver
+/// and gate.
+#[test]
+fn settings_that_name_only_the_model_are_the_papers() {
+    let config = crate::gate::one_output_config(1, 3, true, 0.1);
+    let json = serde_json::json!({ "model": serde_json::to_value(&config).expect("serialises") });
+    let settings: UModelSettings = serde_json::from_value(json).expect("parses");
+    assert!(settings.adaptive);
+    assert_eq!(settings, UModelSettings::paper(config));
 }

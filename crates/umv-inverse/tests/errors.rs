@@ -434,3 +434,42 @@ fn an_overflowing_leading_coefficient_lowers_the_degree() {
     assert_eq!(roots.len(), 1, "{roots:?}");
     assert_eq!((roots[0].re, roots[0].im), (-1e300, 0.0));
 }
+
+/// The open ends of the damping ranges are refused by name: `damping_min` in
+/// [0, damping_initial) equal to `damping_initial`, `damping_decrease` in (0, 1) at 0; just
+/// inside each, the settings are accepted.
+#[test]
+fn the_open_ends_of_the_damping_ranges_are_refused() {
+    let defaults = SolverSettings::default();
+    let cases = [
+        (
+            SolverSettings {
+                damping_min: defaults.damping_initial,
+                ..defaults
+            },
+            SolverSettings {
+                damping_min: defaults.damping_initial * (1.0 - f64::EPSILON),
+                ..defaults
+            },
+            "damping_min",
+        ),
+        (
+            SolverSettings {
+                damping_decrease: 0.0,
+                ..defaults
+            },
+            SolverSettings {
+                damping_decrease: f64::MIN_POSITIVE,
+                ..defaults
+            },
+            "damping_decrease",
+        ),
+    ];
+    for (outside, inside, field) in cases {
+        match Solver::new(outside) {
+            Err(InverseError::OutOfRange { what, .. }) => assert_eq!(what, field),
+            other => panic!("{field}: expected OutOfRange, got {other:?}"),
+        }
+        assert!(Solver::new(inside).is_ok(), "{field}");
+    }
+}

@@ -237,29 +237,35 @@ fn no_accepted_step_increases_the_residual() {
 /// x = (3, 0), u ∈ [−1, 1]²: the Newton step from 0 is A⁻¹x = (4, −2), projected to (1, −1);
 /// there u₁ is held (its descent direction (Aᵀe)₁ = 2.75 points out of the box) and least
 /// squares in u₂ alone gives u₂ = a₂·(x − a₁)/‖a₂‖² = 0.4 (a_i the columns of A), where the
-/// free gradient vanishes: stationary after exactly two steps, with ‖e‖ = √4.05.
+/// free gradient vanishes: stationary after exactly two steps, with ‖e‖ = √4.05. The same
+/// for A and x scaled by c = 10⁷ (u is unchanged, ‖e‖ = c√4.05): the held row's diagonal
+/// carries the scale of J (s = ‖a₂‖²c² = 1.25·10¹⁴), where a unit diagonal would make the
+/// pivot ratio 8·10⁻¹⁵, below the singular ratio, and the step damped.
 #[test]
 fn a_held_input_leaves_an_exact_gauss_newton_step() {
-    let mut model = PolynomialModel::new(2, 2, 1).expect("valid degree");
-    let mut a = Matrix::zeros();
-    a[(0, 0)] = 1.0;
-    a[(0, 1)] = 0.5;
-    a[(1, 0)] = 0.5;
-    a[(1, 1)] = 1.0;
-    model.set_coefficient(1, &a).expect("finite");
-    let mut target = Vector::zeros();
-    target[0] = 3.0;
-    let limits = Limits::symmetric(2, 1.0).expect("valid");
-    let (u, report) = Solver::default()
-        .solve(&model, &target, &Vector::zeros(), &limits)
-        .expect("finite problem");
-    assert_eq!(
-        (report.stop, report.iterations),
-        (StopReason::Stationary, 2)
-    );
-    assert_eq!(u[0], 1.0);
-    assert!((u[1] - 0.4).abs() < 1e-15, "u₂ = {}", u[1]);
-    assert!((report.residual_norm - 4.05f64.sqrt()).abs() < 1e-14);
+    for scale in [1.0, 1e7] {
+        let mut model = PolynomialModel::new(2, 2, 1).expect("valid degree");
+        let mut a = Matrix::zeros();
+        a[(0, 0)] = scale;
+        a[(0, 1)] = 0.5 * scale;
+        a[(1, 0)] = 0.5 * scale;
+        a[(1, 1)] = scale;
+        model.set_coefficient(1, &a).expect("finite");
+        let mut target = Vector::zeros();
+        target[0] = 3.0 * scale;
+        let limits = Limits::symmetric(2, 1.0).expect("valid");
+        let (u, report) = Solver::default()
+            .solve(&model, &target, &Vector::zeros(), &limits)
+            .expect("finite problem");
+        assert_eq!(
+            (report.stop, report.iterations),
+            (StopReason::Stationary, 2),
+            "scale {scale:e}"
+        );
+        assert_eq!(u[0], 1.0);
+        assert!((u[1] - 0.4).abs() < 1e-15, "scale {scale:e}: u₂ = {}", u[1]);
+        assert!((report.residual_norm / scale - 4.05f64.sqrt()).abs() < 1e-14);
+    }
 }
 
 /// Newton's method solves a linear square system in one step (Eq. 17 with a constant J),
@@ -284,4 +290,46 @@ fn a_linear_ill_conditioned_square_system_takes_one_newton_step() {
     assert_eq!(report.stop, StopReason::ResidualTolerance, "{report:?}");
     assert_eq!(report.iterations, 1, "{report:?}");
     assert!((u - u_star).norm() < 1e-7, "u = {u:?}");
+}
+
+/// An undamped factorisation whose pivot ratio is below `singular_pivot_ratio` counts as
+/// singular, and the step is damped instead (the setting's documentation). G(u) = B₁u with
+/// B₁ = [[1, 1], [1, 1 + δ]], δ = 2⁻⁴⁵ ≈ 2.8·10⁻¹⁴: Gaussian elimination's pivots are 1 and δ
+/// exactly, a ratio below the default 10⁻¹². For x = (2, 2) from u = 0 the damped steps
+/// move only along the strong direction (1, 1) (the weak singular value is about δ/2, and
+/// x's component along it about δ/√2), so the solve ends near u = (1, 1), whose residual
+/// (about δ/√2) is below the tolerance. With the ratio 0 the Newton step is taken instead:
+/// the elimination is exact here, so it lands on B₁⁻¹x = (2, 0) in one step.
+#[test]
+fn below_the_singular_pivot_ratio_the_newton_step_is_damped() {
+    use umv_inverse::{InputModel, PolynomialModel};
+    let delta = 2f64.powi(-45);
+    let mut model = PolynomialModel::new(2, 2, 1).expect("valid");
+    model.set_row(0, 0.0, &[1.0, 1.0]).expect("finite");
+    model.set_row(1, 0.0, &[1.0, 1.0 + delta]).expect("finite");
+    let target = Vector::from_fn(|i, _| if i < 2 { 2.0 } else { 0.0 });
+    let limits = Limits::new(&[-10.0, -10.0], &[10.0, 10.0]).expect("valid");
+    let solve = |singular_pivot_ratio| {
+        let settings = SolverSettings {
+            singular_pivot_ratio,
+            ..SolverSettings::default()
+        };
+        Solver::new(settings)
+            .expect("valid settings")
+            .solve(&model, &target, &Vector::zeros(), &limits)
+            .expect("finite problem")
+    };
+    let (u, report) = solve(SolverSettings::default().singular_pivot_ratio);
+    assert!(report.converged, "{report:?}");
+    assert!(
+        (u[0] - 1.0).abs() < 1e-9 && (u[1] - 1.0).abs() < 1e-9,
+        "u = {u:?}"
+    );
+    let mut value = Vector::zeros();
+    model.value(&u, &mut value);
+    assert!((value - target).norm() < 1e-10, "{value:?}");
+
+    let (u, report) = solve(0.0);
+    assert_eq!(report.iterations, 1, "{report:?}");
+    assert_eq!((u[0], u[1]), (2.0, 0.0));
 }
