@@ -694,3 +694,39 @@ fn a_stalled_warm_start_restarts_from_the_centre_within_the_budget() {
         "{diagnostics:?}"
     );
 }
+
+/// The budget flag means that the per-sample budget was spent without converging
+/// (`StepFlags::inverse_budget_exhausted`), not that a solve stopped unconverged: with the
+/// solver's own cap of one step below a budget of ten, a first sample (warm start 0, the
+/// centre of the limits [−1, 1], so no restart) takes one Newton step of G(u) = u³ − 3u
+/// towards −1, Δ = (−1 − G(0)) / G′(0) = 1/3, and stops unconverged with nine steps of the
+/// budget left: the flag stays down.
+#[test]
+fn a_solve_capped_below_the_budget_does_not_exhaust_it() {
+    let config = crate::gate::one_output_config(1, 3, false, 0.0);
+    let mut settings = UModelSettings::paper(config);
+    settings.adaptive = false;
+    settings.solver.max_iterations = 1;
+    settings.solver.sample_budget = 10;
+    let mut controller = UModelController::new(
+        settings,
+        H,
+        CommandLimits::symmetric(1, 1.0).expect("valid"),
+    )
+    .expect("valid");
+    controller
+        .set_initial_parameters(&[0.0, -3.0, 0.0, 1.0])
+        .expect("finite");
+    let mut u = [0.0];
+    controller
+        .step(&[-1.0], &[0.0], &mut u)
+        .expect("one channel");
+    let diagnostics = controller.diagnostics().expect("a U-model reports");
+    assert!((u[0] - 1.0 / 3.0).abs() < 1e-15, "u = {}", u[0]);
+    assert_eq!(diagnostics.solver_iterations, 1);
+    assert!(diagnostics.solver_residual > 0.03, "{diagnostics:?}");
+    assert!(
+        !diagnostics.flags.inverse_budget_exhausted,
+        "{diagnostics:?}"
+    );
+}

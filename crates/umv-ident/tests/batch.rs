@@ -110,3 +110,68 @@ fn an_unexciting_log_is_refused() {
         "{err:?}"
     );
 }
+
+/// The rank test by its definition (`MIN_INVERSE_CONDITION`): a log is refused exactly when
+/// its column-scaled regressor has σ_min ≤ 10⁻¹² σ_max. For the model y_{k+1} = θ · (y_k,
+/// 1, u_k), outputs 1 + δ(−1)^k make the y column nearly the bias column (at an angle of
+/// about δ: σ_max ≈ √2 and σ_min/σ_max ≈ δ/2) and inputs (−1)^⌊k/2⌋ add an independent
+/// one; for δ from 0.5·10⁻¹² to 8·10⁻¹² the verdict must follow the ratio nalgebra's SVD
+/// finds (a ratio within 10 % of the bound is not judged: the two SVDs round differently).
+#[test]
+fn a_log_is_refused_exactly_below_the_inverse_condition_bound() {
+    let model = UModel::new(crate::support::siso_linear(0, Vec::new(), true)).expect("valid");
+    let (mut refused, mut accepted) = (0, 0);
+    for delta in [0.5e-12, 1e-12, 1.5e-12, 3e-12, 4e-12, 8e-12] {
+        let outputs: Vec<f64> = (0..200)
+            .map(|k| 1.0 + if k % 2 == 0 { delta } else { -delta })
+            .collect();
+        let inputs: Vec<f64> = (0..200)
+            .map(|k| if (k / 2) % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let ratio = 1.0 / scaled_conditions(&model, &inputs, &outputs)[0];
+        let fit = fit_batch(&model, &inputs, &outputs);
+        if ratio < 0.9 * umv_ident::MIN_INVERSE_CONDITION {
+            refused += 1;
+            assert!(
+                matches!(
+                    fit,
+                    Err(IdentError::Batch {
+                        reason: "the log does not excite every parameter (rank deficient)",
+                        ..
+                    })
+                ),
+                "δ = {delta:e}, σ_min/σ_max = {ratio:e}: {fit:?}"
+            );
+        } else if ratio > 1.1 * umv_ident::MIN_INVERSE_CONDITION {
+            accepted += 1;
+            assert!(
+                fit.is_ok(),
+                "δ = {delta:e}, σ_min/σ_max = {ratio:e}: {fit:?}"
+            );
+        }
+    }
+    assert!(
+        refused >= 2 && accepted >= 2,
+        "{refused} refused, {accepted} accepted"
+    );
+}
+
+/// A log in which a regressor column is zero (here the command, never moved from 0) does
+/// not excite that column's parameter: refused as rank deficient, like any other column
+/// without excitation (the column scaling leaves a zero column zero).
+#[test]
+fn a_log_with_a_zero_column_is_refused_as_rank_deficient() {
+    let model = UModel::new(crate::support::siso_linear(1, Vec::new(), true)).expect("valid");
+    let outputs: Vec<f64> = (0..200).map(|k| (0.3 * f64::from(k)).sin()).collect();
+    let err = fit_batch(&model, &[0.0; 200], &outputs).expect_err("u ≡ 0");
+    assert!(
+        matches!(
+            err,
+            IdentError::Batch {
+                reason: "the log does not excite every parameter (rank deficient)",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}

@@ -689,8 +689,9 @@ fn a_dropout_is_bridged_in_the_regressor() {
     assert_eq!(&learner.current_regressor()[..3], &[3.0, 2.0, 1.0]);
 }
 
-/// With an output scale s the model predicts s · θ Φ in physical units: `next_prediction`
-/// and `observe` both report 4 θ Φ_{k−1} for s = 4.
+/// With an output scale s the model predicts s · θ Φ in physical units: `next_prediction`,
+/// `observe` and the update's report (`UpdateReport::prediction`, the a-priori prediction)
+/// all give 4 θ Φ_{k−1} for s = 4.
 #[test]
 fn predictions_are_in_physical_units() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
@@ -702,12 +703,14 @@ fn predictions_are_in_physical_units() {
         let theta = learner.model().parameters().to_vec();
         let predicted = learner.next_prediction()[0];
         let y = 0.3 * (k as f64 * 0.4).sin();
-        let observed = learner.observe(&[y]).expect("finite").prediction[0];
+        let observation = learner.observe(&[y]).expect("finite");
+        let observed = observation.prediction[0];
+        let reported = observation.update.map(|report| report.prediction[0]);
         if k == 0 {
-            assert_eq!((predicted, observed), (None, None));
+            assert_eq!((predicted, observed, reported), (None, None, None));
         } else {
             let expected = 4.0 * theta.iter().zip(&phi).map(|(t, f)| t * f).sum::<f64>();
-            for value in [predicted, observed] {
+            for value in [predicted, observed, reported] {
                 let value = value.expect("a prediction");
                 assert!(
                     (value - expected).abs() < 1e-12,
@@ -836,4 +839,22 @@ proptest! {
             prop_assert_eq!(learner.free_response_scaled(), &free[..], "sample {}", k);
         }
     }
+}
+
+/// The default projection radius by its definition, R_ρ = 10 · max(‖θ₀,ρ‖, √P): ten times
+/// the anchor's norm for a large anchor (of either sign), 10 √P for a small one; a
+/// configured radius replaces it.
+#[test]
+fn the_default_projection_radius_is_ten_times_the_anchor_norm_or_root_p() {
+    let robust = RobustAdaptation::default();
+    assert_eq!(robust.radius(&[3.0, 4.0]), 50.0);
+    assert_eq!(robust.radius(&[-3.0, -4.0]), 50.0);
+    assert_eq!(robust.radius(&[0.0, 12.0, -5.0, 0.0]), 130.0);
+    assert_eq!(robust.radius(&[0.1, -0.1, 0.0, 0.2]), 20.0);
+    assert_eq!(robust.radius(&[0.0; 9]), 30.0);
+    let configured = RobustAdaptation {
+        projection_radius: Some(0.5),
+        ..RobustAdaptation::default()
+    };
+    assert_eq!(configured.radius(&[3.0, 4.0]), 0.5);
 }

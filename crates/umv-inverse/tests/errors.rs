@@ -382,14 +382,27 @@ proptest! {
     }
 }
 
-/// A companion matrix spanning f64's range: faer's iteration overflows on it, and the
-/// overflow is an error, never a NaN root.
+/// Companion matrices spanning f64's range: faer's iteration overflows on them, and the
+/// overflow is an error, never a NaN or infinite root. The last two report their lost roots
+/// as real eigenvalues, −∞ + 0i and NaN + 0i (one part finite): a root is finite only when
+/// both parts are.
 #[test]
 fn an_overflowing_companion_matrix_is_an_error() {
-    let coefficients = [1e300, -1e-300, 1e-300, 1.0];
-    match umv_inverse::siso::polynomial_roots(&coefficients) {
-        Ok(roots) => assert!(roots.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
-        Err(err) => assert!(matches!(err, InverseError::NonFiniteRoot { degree: 3, .. })),
+    for coefficients in [
+        [1e300, -1e-300, 1e-300, 1.0],
+        [1e-40, -1e285, 1e-293, 1e-23],
+        [-4e84, 1e214, -2e-238, 8e-95],
+    ] {
+        match umv_inverse::siso::polynomial_roots(&coefficients) {
+            Ok(roots) => assert!(
+                roots.iter().all(|z| z.re.is_finite() && z.im.is_finite()),
+                "{coefficients:?}: {roots:?}"
+            ),
+            Err(err) => assert!(
+                matches!(err, InverseError::NonFiniteRoot { degree: 3, .. }),
+                "{coefficients:?}: {err:?}"
+            ),
+        }
     }
 }
 

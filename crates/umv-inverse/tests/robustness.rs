@@ -335,3 +335,58 @@ fn a_step_at_the_edge_of_the_round_off_band_is_judged_by_the_gradient() {
         (1, StopReason::Stationary)
     );
 }
+
+proptest! {
+    /// The solve does not depend on the units of the outputs. The damping settings are
+    /// dimensionless (μ is set and tested relative to s = max_i ‖J_{:,i}‖², `SolverSettings`)
+    /// and every other test of the iteration compares quantities of the same units, so
+    /// scaling G and x by α = 2^k, and the residual tolerance (output units) with them,
+    /// scales every residual, Jacobian, normal matrix and shift by exact powers of two and
+    /// leaves each step, decision and iterate the same bit for bit; the residual scales by α.
+    /// Boxed inputs keep every value far from overflow and underflow, where the scaling would
+    /// not be exact.
+    #[test]
+    fn the_solve_does_not_depend_on_the_units_of_the_outputs(
+        r in 1..=MAX_DIM, n in 1..=MAX_DIM, degree in 1..=MAX_DEGREE, seed in any::<u64>(),
+        structure in structure(), scale_exponent in -3..=3_i32,
+        k in prop::sample::select(vec![-20, 20]),
+    ) {
+        let mut rng = rng(seed);
+        let model = degenerate_model(&mut rng, r, n, degree, 10f64.powi(scale_exponent), structure);
+        let (lower, upper): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|_| {
+                let (a, b): (f64, f64) = (rng.random_range(-3.0..=3.0), rng.random_range(-3.0..=3.0));
+                (a.min(b), a.max(b))
+            })
+            .unzip();
+        let limits = Limits::new(&lower, &upper).expect("valid");
+        let target = Vector::from_fn(|_, _| rng.random_range(-1e3..=1e3));
+        let warm_start = Vector::from_fn(|_, _| rng.random_range(-10.0..=10.0));
+        let alpha = 2f64.powi(k);
+        let mut scaled = model.clone();
+        scaled.set_constant(&(model.constant() * alpha)).expect("finite");
+        for j in 1..=degree {
+            let b = model.coefficient(j).expect("j in 1..=N");
+            scaled.set_coefficient(j, &(b * alpha)).expect("finite");
+        }
+        let settings = SolverSettings::default();
+        let scaled_settings = SolverSettings {
+            residual_tolerance: alpha * settings.residual_tolerance,
+            ..settings
+        };
+        let (u, report) = Solver::new(settings)
+            .expect("valid settings")
+            .solve(&model, &target, &warm_start, &limits)
+            .expect("finite problem");
+        let (v, scaled_report) = Solver::new(scaled_settings)
+            .expect("valid settings")
+            .solve(&scaled, &(target * alpha), &warm_start, &limits)
+            .expect("finite problem");
+        prop_assert_eq!(u, v, "{:?} against {:?}", report, scaled_report);
+        prop_assert_eq!(
+            (report.iterations, report.stop, report.converged),
+            (scaled_report.iterations, scaled_report.stop, scaled_report.converged)
+        );
+        prop_assert_eq!(scaled_report.residual_norm, alpha * report.residual_norm);
+    }
+}
