@@ -283,15 +283,18 @@ fn warm_up_disabled_gate_non_finite_and_missing_channels() {
 }
 
 /// A jump is unjudged exactly while the channel holds fewer than WARM_UP innovations and
-/// the jump exceeds threshold · floor (0.6 with the defaults); never on a disabled gate.
+/// the jump exceeds threshold · floor (0.6 with the defaults; one exactly on it does not);
+/// never on a disabled gate.
 #[test]
 fn unjudged_jumps_are_the_ones_beyond_the_narrowest_gate_during_warm_up() {
     let mut g = gate();
+    let edge = g.settings().threshold * g.settings().floor;
     for recorded in 0..=WARM_UP {
         let warming = recorded < WARM_UP;
         assert_eq!(g.is_unjudged_jump(0, 0.61), warming, "{recorded} recorded");
         assert_eq!(g.is_unjudged_jump(0, -0.61), warming, "{recorded} recorded");
         assert!(!g.is_unjudged_jump(0, 0.59));
+        assert!(!g.is_unjudged_jump(0, edge) && !g.is_unjudged_jump(0, -edge));
         assert_eq!(g.judge(&[Some(0.0)]), Verdict::Accepted);
     }
     let off = InnovationGate::new(GateSettings::disabled(), 1).expect("valid");

@@ -858,3 +858,33 @@ fn the_default_projection_radius_is_ten_times_the_anchor_norm_or_root_p() {
     };
     assert_eq!(configured.radius(&[3.0, 4.0]), 0.5);
 }
+
+/// The excitation gate skips an update only while ‖Φ_k − Φ_{k−1}‖² is below its threshold
+/// (`RobustAdaptation::excitation_threshold`): a move of exactly the threshold (0.5 in one
+/// entry against 0.25, exact in binary) is learned from, a repeat is not.
+#[test]
+fn a_move_of_exactly_the_excitation_threshold_is_learned_from() {
+    let mut model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::paper(),
+            robust: RobustAdaptation {
+                excitation_threshold: Some(0.25),
+                ..RobustAdaptation::default()
+            },
+        },
+        &model,
+    )
+    .expect("valid");
+    let mut phi = vec![0.25; model.parameters().len()];
+    let mut updated = |phi: &[f64]| {
+        nlms.update(&mut model, phi, &[1.0])
+            .expect("finite")
+            .updated[0]
+    };
+    assert!(updated(&phi), "the first regressor");
+    phi[0] = 0.75;
+    assert!(updated(&phi), "a move of exactly the threshold");
+    assert!(!updated(&phi), "a repeat");
+}

@@ -359,3 +359,33 @@ fn a_gap_is_bridged_in_every_output() {
         );
     }
 }
+
+/// A history shallower than the model's `history_depth` cannot supply its lags: the free
+/// regressor refuses it (`IdentError::Dimension` naming the depth) rather than read lags
+/// that the ring does not hold; one of the model's own depth is used.
+#[test]
+fn a_history_shallower_than_the_model_is_refused() {
+    let model = UModel::new(siso_linear(2, Vec::new(), true)).expect("valid");
+    let depth = model.history_depth();
+    assert!(depth >= 3, "y_k and two lags: depth {depth}");
+    let mut phi = model.new_regressor();
+    let shallow = umv_ident::OutputHistory::new(1, depth - 1);
+    let err = model
+        .write_free_regressor(&shallow, &mut phi)
+        .expect_err("too shallow");
+    assert!(
+        matches!(
+            err,
+            umv_ident::IdentError::Dimension {
+                what: "output history depth",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let mut history = umv_ident::OutputHistory::new(1, depth);
+    history.push(&[1.0]);
+    model
+        .write_free_regressor(&history, &mut phi)
+        .expect("the model's own depth");
+}
