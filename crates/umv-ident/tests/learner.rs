@@ -726,8 +726,9 @@ fn a_dropout_is_bridged_in_the_regressor() {
     assert_eq!(&learner.current_regressor()[..3], &[3.0, 2.0, 1.0]);
 }
 
-/// With an output scale s the model predicts s · θ Φ in physical units: `next_prediction`
-/// and `observe` both report 4 θ Φ_{k−1} for s = 4.
+/// With an output scale s the model predicts s · θ Φ in physical units: `next_prediction`,
+/// `observe` and the update's report (`UpdateReport::prediction`, the a-priori prediction)
+/// all give 4 θ Φ_{k−1} for s = 4.
 #[test]
 fn predictions_are_in_physical_units() {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
@@ -739,12 +740,14 @@ fn predictions_are_in_physical_units() {
         let theta = learner.model().parameters().to_vec();
         let predicted = learner.next_prediction()[0];
         let y = 0.3 * (k as f64 * 0.4).sin();
-        let observed = learner.observe(&[y]).expect("finite").prediction[0];
+        let observation = learner.observe(&[y]).expect("finite");
+        let observed = observation.prediction[0];
+        let reported = observation.update.map(|report| report.prediction[0]);
         if k == 0 {
-            assert_eq!((predicted, observed), (None, None));
+            assert_eq!((predicted, observed, reported), (None, None, None));
         } else {
             let expected = 4.0 * theta.iter().zip(&phi).map(|(t, f)| t * f).sum::<f64>();
-            for value in [predicted, observed] {
+            for value in [predicted, observed, reported] {
                 let value = value.expect("a prediction");
                 assert!(
                     (value - expected).abs() < 1e-12,
@@ -875,21 +878,6 @@ proptest! {
     }
 }
 
-/// The default projection radius is its definition, R_ρ = 10 · max(‖θ₀,ρ‖, √P): for the
-/// anchor (3, 4) it is 10 · 5 = 50 (the norm is the larger), for (0.1, 0.1, 0.1, 0.1)
-/// 10 · √4 = 20 (√P is the larger); a configured radius is returned as it is.
-#[test]
-fn the_default_projection_radius_is_ten_times_the_larger_of_the_anchor_norm_and_root_p() {
-    let robust = RobustAdaptation::default();
-    assert_eq!(robust.radius(&[3.0, 4.0]), 50.0);
-    assert_eq!(robust.radius(&[0.1; 4]), 20.0);
-    let configured = RobustAdaptation {
-        projection_radius: Some(0.7),
-        ..RobustAdaptation::default()
-    };
-    assert_eq!(configured.radius(&[3.0, 4.0]), 0.7);
-}
-
 /// A regressor whose history holds a sample that was not measured is never learned from
 /// (`observe_missing`): with y_k and y_{k−1} in the free response (a history of depth 2)
 /// and H = 1, after a dropout at sample 2 the pair (Φ₂, y₃) is not learned (Φ₂ was formed
@@ -922,4 +910,52 @@ fn a_regressor_over_a_bridged_sample_is_not_learned_from() {
         })
         .collect();
     assert_eq!(updated, [false, true, false, false, false, true]);
+}
+
+/// The default projection radius by its definition, R_ρ = 10 · max(‖θ₀,ρ‖, √P): ten times
+/// the anchor's norm for a large anchor (of either sign), 10 √P for a small one; a
+/// configured radius replaces it.
+#[test]
+fn the_default_projection_radius_is_ten_times_the_anchor_norm_or_root_p() {
+    let robust = RobustAdaptation::default();
+    assert_eq!(robust.radius(&[3.0, 4.0]), 50.0);
+    assert_eq!(robust.radius(&[-3.0, -4.0]), 50.0);
+    assert_eq!(robust.radius(&[0.0, 12.0, -5.0, 0.0]), 130.0);
+    assert_eq!(robust.radius(&[0.1, -0.1, 0.0, 0.2]), 20.0);
+    assert_eq!(robust.radius(&[0.0; 9]), 30.0);
+    let configured = RobustAdaptation {
+        projection_radius: Some(0.5),
+        ..RobustAdaptation::default()
+    };
+    assert_eq!(configured.radius(&[3.0, 4.0]), 0.5);
+}
+
+/// The excitation gate skips an update only while ‖Φ_k − Φ_{k−1}‖² is below its threshold
+/// (`RobustAdaptation::excitation_threshold`): a move of exactly the threshold (0.5 in one
+/// entry against 0.25, exact in binary) is learned from, a repeat is not.
+#[test]
+fn a_move_of_exactly_the_excitation_threshold_is_learned_from() {
+    let mut model =
+        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
+    let mut nlms = Nlms::new(
+        Adaptation {
+            learning_rate: LearningRate::paper(),
+            robust: RobustAdaptation {
+                excitation_threshold: Some(0.25),
+                ..RobustAdaptation::default()
+            },
+        },
+        &model,
+    )
+    .expect("valid");
+    let mut phi = vec![0.25; model.parameters().len()];
+    let mut updated = |phi: &[f64]| {
+        nlms.update(&mut model, phi, &[1.0])
+            .expect("finite")
+            .updated[0]
+    };
+    assert!(updated(&phi), "the first regressor");
+    phi[0] = 0.75;
+    assert!(updated(&phi), "a move of exactly the threshold");
+    assert!(!updated(&phi), "a repeat");
 }
