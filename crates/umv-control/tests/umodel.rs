@@ -806,3 +806,66 @@ fn a_solve_capped_below_the_budget_does_not_exhaust_it() {
         "{diagnostics:?}"
     );
 }
+
+/// A wide model (more commands than outputs) is solved from the centre of the limits at
+/// every sample, so its command is the limited minimum-norm solution whatever the previous
+/// command left in the null space (docs/DESIGN.md §6.1). The frozen model y⁺ = u₁ + u₂
+/// (θ = (b, B₁) = (0, 1, 1)) under u₁ ∈ [−1, 1], u₂ ∈ [−5, 5]: the reference 4 needs u₁ + u₂
+/// = 4, so u₁ ≤ 1 < u₂; the reference 0.5 is then reached by the minimum-norm (0.25, 0.25),
+/// one Newton step from the centre, where a solve from the previous command (u₁, 4 − u₁)
+/// would move both entries by the same −1.75 and never make them equal.
+#[test]
+fn a_wide_model_is_solved_from_the_centre_of_the_limits() {
+    let mut settings = UModelSettings::paper(crate::gate::one_output_config(2, 1, false, 0.0));
+    settings.adaptive = false;
+    let limits = CommandLimits::new(vec![-1.0, -5.0], vec![1.0, 5.0]).expect("limits");
+    let mut controller = UModelController::new(settings, H, limits).expect("valid");
+    controller
+        .set_initial_parameters(&[0.0, 1.0, 1.0])
+        .expect("finite");
+    let mut u = [0.0; 2];
+    controller.step(&[4.0], &[0.0], &mut u).expect("sizes");
+    assert!((u[0] + u[1] - 4.0).abs() < 1e-9, "u = {u:?}");
+    assert!(u[0] <= 1.0 && u[1] >= 3.0, "u = {u:?}");
+    // The plant is the model: the measurement is what it predicts, so no mismatch.
+    let y = u[0] + u[1];
+    controller.step(&[0.5], &[y], &mut u).expect("sizes");
+    assert!(
+        (u[0] - 0.25).abs() < 1e-12 && (u[1] - 0.25).abs() < 1e-12,
+        "u = {u:?}"
+    );
+}
+
+/// The filter state's bound is in output scales (`STATE_BOUND_SCALED`,
+/// 10⁶): with an output scale of 100 (the model y_s⁺ = 0.9 y_s + 0.1 u in scaled units, i.e.
+/// the plant y⁺ = 0.9 y + 10 u), a reference of 10⁷ (10⁵ scales) is pursued, the command
+/// going to its limit 5, and one of 2·10⁸ (2·10⁶ scales) is not: the state restarts from
+/// the measurement and the command holds the output.
+#[test]
+fn the_state_bound_is_in_output_scales() {
+    let mut config = crate::gate::one_output_config(1, 1, true, 0.1);
+    config.output_scale = vec![100.0];
+    let mut settings = UModelSettings::paper(config);
+    settings.adaptive = false;
+    let mut controller = UModelController::new(
+        settings,
+        H,
+        CommandLimits::symmetric(1, 5.0).expect("limits"),
+    )
+    .expect("valid");
+    controller
+        .set_initial_parameters(&[0.9, 0.0, 0.1])
+        .expect("finite");
+    let (mut y, mut u) = (0.0, [0.0]);
+    for _ in 0..100 {
+        controller.step(&[50.0], &[y], &mut u).expect("one channel");
+        y = 0.9 * y + 10.0 * u[0];
+    }
+    assert!((y - 50.0).abs() < 1e-9, "settled at {y}");
+    controller.step(&[1e7], &[y], &mut u).expect("one channel");
+    assert_eq!(u[0], 5.0, "a reference of 10⁵ scales is pursued");
+    y = 0.9 * y + 10.0 * u[0];
+    controller.step(&[2e8], &[y], &mut u).expect("one channel");
+    // G(u) = y_s: 0.9 y_s + 0.1 u = y_s.
+    assert!((u[0] - y / 100.0).abs() < 1e-9, "u = {}, y = {y}", u[0]);
+}

@@ -175,3 +175,48 @@ fn a_log_with_a_zero_column_is_refused_as_rank_deficient() {
         "{err:?}"
     );
 }
+
+/// A log of exactly as many pairs as parameters is enough (`fit_batch` refuses only fewer):
+/// made by a known U-model (y_k, y_{k−1}, a bias and u_k: P = 4) from chosen inputs, its P
+/// pairs determine θ*, which the fit reproduces; one pair fewer is refused, naming both
+/// counts.
+#[test]
+fn a_log_of_exactly_as_many_pairs_as_parameters_is_fitted_exactly() {
+    let mut truth = UModel::new(crate::support::siso_linear(1, Vec::new(), true)).expect("valid");
+    let theta = [0.5, -0.2, 0.3, 1.5];
+    truth.set_parameters(&theta).expect("finite");
+    let p = truth.row_len();
+    assert_eq!(p, theta.len());
+    let inputs = [0.7, -1.1, 0.4, 2.0, -0.3];
+    let mut outputs = vec![0.2];
+    let (mut history, mut phi) = (truth.new_history(), truth.new_regressor());
+    for k in 0..p {
+        history.push(&outputs[k..=k]);
+        truth
+            .write_free_regressor(&history, &mut phi)
+            .expect("sizes");
+        truth
+            .write_input_regressor(&inputs[k..=k], &mut phi)
+            .expect("sizes");
+        let mut y = [0.0];
+        truth.predict(&phi, &mut y).expect("sizes");
+        outputs.push(y[0]);
+    }
+    let fit = fit_batch(&truth, &inputs, &outputs).expect("P pairs");
+    assert_eq!(fit.samples, p);
+    for (fitted, exact) in fit.parameters.iter().zip(&theta) {
+        assert!((fitted - exact).abs() < 1e-9, "{:?}", fit.parameters);
+    }
+    let err = fit_batch(&truth, &inputs[..p], &outputs[..p]).expect_err("P − 1 pairs");
+    assert!(
+        matches!(
+            err,
+            IdentError::Batch {
+                reason: "fewer samples than parameters",
+                samples: 3,
+                parameters: 4,
+            }
+        ),
+        "{err:?}"
+    );
+}
