@@ -959,3 +959,89 @@ fn a_move_of_exactly_the_excitation_threshold_is_learned_from() {
     assert!(updated(&phi), "a move of exactly the threshold");
     assert!(!updated(&phi), "a repeat");
 }
+
+/// A move of exactly the hold tolerance stays within it (only a move beyond it starts a new
+/// hold): commands alternating between 10 and 10.25 (a difference of exactly 0.25 in
+/// binary) under a tolerance of 0.25 and H = 3 are one hold, so every pair is learned from
+/// once the first regressor is three samples old.
+#[test]
+fn a_move_of_exactly_the_hold_tolerance_is_within_the_hold() {
+    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
+    config.horizon = umv_ident::Horizon::Uniform(3);
+    let model = UModel::new(config).expect("valid");
+    let adaptation = Adaptation {
+        learning_rate: LearningRate::paper(),
+        robust: RobustAdaptation {
+            hold_tolerance: Some(0.25),
+            ..RobustAdaptation::default()
+        },
+    };
+    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    let updates: Vec<bool> = (0..10)
+        .map(|k| {
+            let updated = learner
+                .observe(&[0.1 * f64::from(k)])
+                .expect("finite")
+                .update
+                .is_some();
+            let command = if k % 2 == 0 { 10.0 } else { 10.25 };
+            learner.commit(&[command]).expect("finite");
+            updated
+        })
+        .collect();
+    let expected: Vec<bool> = (0..10).map(|k| k >= 3).collect();
+    assert_eq!(updates, expected);
+}
+
+/// The learning-rate constants and the projection radius must be positive: 0 is refused,
+/// naming the field, and the smallest positive double is accepted.
+#[test]
+fn zero_is_not_a_positive_adaptation_constant() {
+    let with = |learning_rate, projection_radius| Adaptation {
+        learning_rate,
+        robust: RobustAdaptation {
+            projection_radius,
+            ..RobustAdaptation::default()
+        },
+    };
+    let tiny = f64::from_bits(1);
+    for (adaptation, field) in [
+        (
+            with(LearningRate::Fixed { rate: 0.0 }, None),
+            "learning_rate.rate",
+        ),
+        (
+            with(
+                LearningRate::Bounded {
+                    fraction: 0.0,
+                    epsilon: 0.0,
+                },
+                None,
+            ),
+            "learning_rate.fraction",
+        ),
+        (
+            with(LearningRate::paper(), Some(0.0)),
+            "robust.projection_radius",
+        ),
+    ] {
+        let err = adaptation.validate().expect_err("zero");
+        assert!(
+            matches!(err, umv_ident::IdentError::OutOfRange { what, .. } if what == field),
+            "{err:?}"
+        );
+    }
+    for adaptation in [
+        with(LearningRate::Fixed { rate: tiny }, None),
+        with(
+            LearningRate::Bounded {
+                fraction: tiny,
+                epsilon: 0.0,
+            },
+            None,
+        ),
+        with(LearningRate::paper(), Some(tiny)),
+    ] {
+        adaptation.validate().expect("positive");
+    }
+}
