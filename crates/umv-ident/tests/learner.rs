@@ -412,19 +412,27 @@ fn a_dropout_holds_the_newest_output_in_the_regressor() {
     assert!((learner.free_response_scaled()[0] - c).abs() < 1e-15);
 }
 
-#[test]
-fn hold_consistent_learning_skips_pairs_whose_input_moved() {
+/// A learner of the paper's one-input USV structure with horizon 3, adapting by the paper's
+/// nLMS under hold-consistent learning with tolerance `tolerance` (scaled input units) and
+/// the input scale `input_scale`: the learner the hold tests drive.
+fn hold_learner(tolerance: f64, input_scale: f64) -> OnlineLearner {
     let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
     config.horizon = umv_ident::Horizon::Uniform(3);
+    config.input_scale = vec![input_scale];
     let model = UModel::new(config).expect("valid");
     let adaptation = Adaptation {
         learning_rate: LearningRate::paper(),
         robust: RobustAdaptation {
-            hold_tolerance: Some(0.01),
+            hold_tolerance: Some(tolerance),
             ..RobustAdaptation::default()
         },
     };
-    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    OnlineLearner::new(model, adaptation).expect("valid")
+}
+
+#[test]
+fn hold_consistent_learning_skips_pairs_whose_input_moved() {
+    let mut learner = hold_learner(0.01, 1.0);
     // Inputs 0, 1, 2, 3, ...: every horizon sees the input move, so nothing is learned.
     for k in 0..10 {
         let observation = learner.observe(&[0.1 * k as f64]).expect("finite");
@@ -814,18 +822,7 @@ fn a_frozen_stretch_is_bridged_by_a_straight_line() {
 /// it covers the horizon (3 samples).
 #[test]
 fn the_hold_tolerance_is_in_scaled_input_units() {
-    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
-    config.horizon = umv_ident::Horizon::Uniform(3);
-    config.input_scale = vec![100.0];
-    let model = UModel::new(config).expect("valid");
-    let adaptation = Adaptation {
-        learning_rate: LearningRate::paper(),
-        robust: RobustAdaptation {
-            hold_tolerance: Some(0.01),
-            ..RobustAdaptation::default()
-        },
-    };
-    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    let mut learner = hold_learner(0.01, 100.0);
     let mut updates = Vec::new();
     for k in 0..18 {
         updates.push(
@@ -966,17 +963,7 @@ fn a_move_of_exactly_the_excitation_threshold_is_learned_from() {
 /// once the first regressor is three samples old.
 #[test]
 fn a_move_of_exactly_the_hold_tolerance_is_within_the_hold() {
-    let mut config = UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv());
-    config.horizon = umv_ident::Horizon::Uniform(3);
-    let model = UModel::new(config).expect("valid");
-    let adaptation = Adaptation {
-        learning_rate: LearningRate::paper(),
-        robust: RobustAdaptation {
-            hold_tolerance: Some(0.25),
-            ..RobustAdaptation::default()
-        },
-    };
-    let mut learner = OnlineLearner::new(model, adaptation).expect("valid");
+    let mut learner = hold_learner(0.25, 1.0);
     let updates: Vec<bool> = (0..10)
         .map(|k| {
             let updated = learner
