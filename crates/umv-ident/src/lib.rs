@@ -69,6 +69,7 @@ mod batch;
 mod config;
 pub mod energy;
 mod error;
+mod exp;
 mod history;
 #[cfg(feature = "std")]
 mod identify;

@@ -106,9 +106,11 @@ impl UModel {
         &self.theta[row * p..(row + 1) * p]
     }
 
-    /// Mutable parameters, for the update laws in this crate.
-    pub(crate) fn parameters_mut(&mut self) -> &mut [f64] {
-        &mut self.theta
+    /// Trades θ for `other` (of the same length: checked by the caller), for the update
+    /// laws in this crate, which build the next θ in a buffer of their own.
+    pub(crate) fn swap_parameters(&mut self, other: &mut Vec<f64>) {
+        debug_assert_eq!(other.len(), self.theta.len());
+        core::mem::swap(&mut self.theta, other);
     }
 
     /// Replaces every parameter.
@@ -262,10 +264,9 @@ impl UModel {
         {
             let mut dot = [0.0; LANES];
             let mut norm_sq = [0.0; LANES];
-            let (theta_lanes, phi_lanes) =
-                (theta_row.chunks_exact(LANES), phi_row.chunks_exact(LANES));
-            let (theta_rest, phi_rest) = (theta_lanes.remainder(), phi_lanes.remainder());
-            for (t, f) in theta_lanes.zip(phi_lanes) {
+            let (theta_lanes, theta_rest) = theta_row.as_chunks::<LANES>();
+            let (phi_lanes, phi_rest) = phi_row.as_chunks::<LANES>();
+            for (t, f) in theta_lanes.iter().zip(phi_lanes) {
                 for lane in 0..LANES {
                     dot[lane] += t[lane] * f[lane];
                     norm_sq[lane] += f[lane] * f[lane];

@@ -183,18 +183,30 @@ impl Nlms {
         active: &[bool; MAX_DIM],
         (predictions, norms): (&[f64; MAX_DIM], &[f64; MAX_DIM]),
     ) -> Result<UpdateReport, IdentError> {
-        self.check(model, phi, y)?;
+        // A row's ‖Φ_ρ‖² is finite only if every entry of the row is: finite norms of every
+        // row (the usual case) make the entry-by-entry finiteness check redundant.
+        let rows_finite = norms[..model.outputs()].iter().all(|norm| norm.is_finite());
+        self.check_lengths(model, phi, y)?;
+        if !rows_finite {
+            check_finite("regressor", phi)?;
+        }
+        check_finite("measurement", y)?;
         self.update_checked(model, phi, y, active, predictions, norms)
     }
 
     /// The length and finiteness checks of [`Nlms::update`].
     fn check(&self, model: &UModel, phi: &[f64], y: &[f64]) -> Result<(), IdentError> {
+        self.check_lengths(model, phi, y)?;
+        check_finite("regressor", phi)?;
+        check_finite("measurement", y)
+    }
+
+    /// The length checks of [`Nlms::update`].
+    fn check_lengths(&self, model: &UModel, phi: &[f64], y: &[f64]) -> Result<(), IdentError> {
         let rows = model.outputs();
         check_len("regressor", phi, rows * model.row_len())?;
         check_len("measurement", y, rows)?;
-        check_len("parameters", model.parameters(), self.candidate.len())?;
-        check_finite("regressor", phi)?;
-        check_finite("measurement", y)
+        check_len("parameters", model.parameters(), self.candidate.len())
     }
 
     /// The update of checked inputs, with `predictions[ρ] = θ_ρ Φ_ρ` and
@@ -264,11 +276,13 @@ impl Nlms {
                 what: "updated parameters",
             });
         }
-        let theta = model.parameters_mut();
-        for row in (0..rows).filter(|&row| report.updated[row]) {
+        // The rows left alone are carried into `candidate`, which then becomes θ (the
+        // buffers trade places: no copy of the updated rows).
+        for row in (0..rows).filter(|&row| !report.updated[row]) {
             let block = row * p..(row + 1) * p;
-            theta[block.clone()].copy_from_slice(&self.candidate[block]);
+            self.candidate[block.clone()].copy_from_slice(&model.parameters()[block]);
         }
+        model.swap_parameters(&mut self.candidate);
         if robust.excitation_threshold.is_some() {
             self.previous.copy_from_slice(phi);
         }
@@ -311,6 +325,9 @@ struct RowUpdate {
 /// One pass computes the entries and ‖θ_{k+1} − θ₀‖² (in [`LANES`] independent partial
 /// sums), which also tells their finiteness; the square root is taken only when the
 /// candidate lies outside the ball.
+///
+/// Without leakage (σ = 0, the default) the entries are θ + μ (e Φ), which is what the full
+/// formula gives then (σ (θ − θ₀) = 0 exactly), in a loop without the σ terms.
 fn update_row(
     row: RowUpdate,
     theta: &[f64],
@@ -318,31 +335,60 @@ fn update_row(
     phi: &[f64],
     candidate: &mut [f64],
 ) -> bool {
-    let entry = |t: f64, a: f64, f: f64| t + row.step * (row.error * f - row.leakage * (t - a));
+    let (step, error, leakage) = (row.step, row.error, row.leakage);
+    if leakage == 0.0 {
+        update_row_by(
+            |t: f64, _, f: f64| t + step * (error * f),
+            row.radius,
+            (theta, anchor, phi),
+            candidate,
+        )
+    } else {
+        update_row_by(
+            |t: f64, a: f64, f: f64| t + step * (error * f - leakage * (t - a)),
+            row.radius,
+            (theta, anchor, phi),
+            candidate,
+        )
+    }
+}
+
+/// [`update_row`] with the entry θ_{k+1} = `entry`(θ_k, θ₀, Φ_k).
+#[inline(always)]
+fn update_row_by(
+    entry: impl Fn(f64, f64, f64) -> f64,
+    radius: f64,
+    (theta, anchor, phi): (&[f64], &[f64], &[f64]),
+    candidate: &mut [f64],
+) -> bool {
     let mut distance_sq = [0.0; LANES];
-    let mut lanes = candidate
-        .chunks_exact_mut(LANES)
-        .zip(theta.chunks_exact(LANES))
-        .zip(anchor.chunks_exact(LANES))
-        .zip(phi.chunks_exact(LANES));
-    for (((c, t), a), f) in &mut lanes {
+    let (c_lanes, c_rest) = candidate.as_chunks_mut::<LANES>();
+    let (t_lanes, t_rest) = theta.as_chunks::<LANES>();
+    let (a_lanes, a_rest) = anchor.as_chunks::<LANES>();
+    let (f_lanes, f_rest) = phi.as_chunks::<LANES>();
+    for (((c, t), a), f) in c_lanes.iter_mut().zip(t_lanes).zip(a_lanes).zip(f_lanes) {
         for lane in 0..LANES {
             c[lane] = entry(t[lane], a[lane], f[lane]);
             distance_sq[lane] += (c[lane] - a[lane]) * (c[lane] - a[lane]);
         }
     }
-    let tail = candidate.len() / LANES * LANES;
-    for (lane, i) in (tail..candidate.len()).enumerate() {
-        candidate[i] = entry(theta[i], anchor[i], phi[i]);
-        distance_sq[lane] += (candidate[i] - anchor[i]) * (candidate[i] - anchor[i]);
+    for (lane, (((c, &t), &a), &f)) in c_rest
+        .iter_mut()
+        .zip(t_rest)
+        .zip(a_rest)
+        .zip(f_rest)
+        .enumerate()
+    {
+        *c = entry(t, a, f);
+        distance_sq[lane] += (*c - a) * (*c - a);
     }
     let distance_sq = (distance_sq[0] + distance_sq[1]) + (distance_sq[2] + distance_sq[3]);
     // A sum of squares is finite only if every entry is (θ₀ is finite); an infinite or NaN
     // sum is a non-finite entry or an overflow, told apart by looking.
     let finite = distance_sq.is_finite() || all_finite(candidate);
     // An overflowed ‖θ_{k+1} − θ₀‖² of finite entries lies outside any finite radius.
-    if distance_sq > row.radius * row.radius || distance_sq == f64::INFINITY {
-        let shrink = row.radius / Float::sqrt(distance_sq);
+    if distance_sq > radius * radius || distance_sq == f64::INFINITY {
+        let shrink = radius / Float::sqrt(distance_sq);
         for (c, &a) in candidate.iter_mut().zip(anchor) {
             *c = a + (*c - a) * shrink;
         }

@@ -21,8 +21,8 @@ const SUBNORMAL_ULP: f64 = f64::from_bits(1);
 /// Checks the network's neuron count K and its activations at `z` against [`direct`]. The
 /// allowed error is relative, for the rounding of both formulas: that of the exponent
 /// x = (z − c)²/β² (about ε x), that of the difference z − c (about ε (|z| + |c|)·2√x/β),
-/// and a few ulp for each of the k steps from the centre nearest z; plus, once the
-/// activations are subnormal, a few subnormal ulp per step.
+/// and a few ulp for the two exponentials; plus, once the activations are subnormal, a few
+/// subnormal ulp.
 fn check(config: &RbfConfig, z: f64) -> Result<(), TestCaseError> {
     let rbf = Rbf::new(config);
     prop_assert_eq!(
@@ -35,18 +35,11 @@ fn check(config: &RbfConfig, z: f64) -> Result<(), TestCaseError> {
     let expected = direct(config, z);
     let width = config.width_or_spacing();
     let span = config.centres.iter().fold(z.abs(), |m, c| m.max(c.abs()));
-    let nearest = (0..config.centres.len())
-        .min_by(|&a, &b| {
-            let (da, db) = ((z - config.centres[a]).abs(), (z - config.centres[b]).abs());
-            da.total_cmp(&db)
-        })
-        .unwrap_or(0);
     for (m, (&got, &want)) in fast.iter().zip(&expected).enumerate() {
         let d = (z - config.centres[m]) / width;
         let x = d * d;
-        let steps = m.abs_diff(nearest) as f64 + 1.0;
-        let relative = 8.0 * f64::EPSILON * (steps * (1.0 + x) + 2.0 * x.sqrt() * span / width);
-        let allowed = relative * got.max(want) + 4.0 * steps * SUBNORMAL_ULP;
+        let relative = 8.0 * f64::EPSILON * (1.0 + x + 2.0 * x.sqrt() * span / width);
+        let allowed = relative * got.max(want) + 4.0 * SUBNORMAL_ULP;
         prop_assert!(
             got.is_finite() && got >= 0.0 && (got - want).abs() <= allowed,
             "neuron {m} of {:?} (width {width}) at z = {z}: {got:e} vs {want:e} (allowed {allowed:e})",
@@ -89,16 +82,15 @@ fn spaced() -> impl Strategy<Value = (RbfConfig, f64)> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
 
-    /// Equally spaced centres take the two-`exp` recurrence: it agrees with the direct
+    /// Equally spaced centres (the paper's presets): the activations agree with the direct
     /// formula everywhere, activations that underflow included.
     #[test]
     fn equally_spaced_activations_match_the_direct_formula((config, z) in spaced()) {
         check(&config, z)?;
     }
 
-    /// Far outside the centres (every activation 0 or subnormal, and the recurrence's
-    /// factor q overflowing or underflowing) nothing is NaN and the result is the direct
-    /// formula's.
+    /// Far outside the centres (every activation 0 or subnormal) nothing is NaN and the
+    /// result is the direct formula's.
     #[test]
     fn far_outside_the_centres_activations_underflow_cleanly(
         (config, _) in spaced(),
@@ -114,7 +106,7 @@ proptest! {
         check(&config, z)?;
     }
 
-    /// Centres that are not equally spaced take the direct formula.
+    /// Centres that are not equally spaced.
     #[test]
     fn unequally_spaced_activations_match_the_direct_formula(
         mut centres in prop::collection::vec(-10.0f64..10.0, 3..=16),
@@ -124,24 +116,6 @@ proptest! {
         centres[1] = centres[0] + 1.0;
         centres[2] = centres[0] + 2.5;
         check(&RbfConfig { centres, width: Some(width), lag: 0 }, z)?;
-    }
-}
-
-/// Centres a thousand ulps off an equal spacing are farther from it than the rounding of
-/// configured values (2ε(|c₀| + m|Δ|)), so they take the direct formula: the recurrence,
-/// which would put the last centre on the grid, would be off by about 4δ/β relative there
-/// (δ = 10ε, β = Δ = 10⁻³: 10⁻¹¹, beyond the check's bound).
-#[test]
-fn nearly_equally_spaced_centres_match_the_direct_formula() {
-    let mut centres: Vec<f64> = (0..16).map(|m| f64::from(m) * 1e-3).collect();
-    centres[15] += 10.0 * f64::EPSILON;
-    let config = RbfConfig {
-        centres,
-        width: None,
-        lag: 0,
-    };
-    for z in [0.0155, 0.017, 0.013, 0.008] {
-        check(&config, z).expect("within the rounding of the direct formula");
     }
 }
 
@@ -164,11 +138,8 @@ fn subnormal_and_zero_activations() {
     assert!(out[0] > 0.0 && out[0] < f64::MIN_POSITIVE, "{:e}", out[0]);
 }
 
-/// A width far below the spacing (Δ²/β² above the recurrence's limit) takes the direct
-/// formula, and neighbours of the nearest centre are the direct values, not a premature 0.
-/// (At β = 0.03, Δ²/β² ≈ 1111: for z halfway between centres the recurrence's factor
-/// exp(±2dΔ/β²) would be 0 or ∞, and ∞ · g₀ = ∞ · 0 a NaN where the direct value is
-/// exp(−277.8).)
+/// Widths far below the spacing: the neighbours of the nearest centre are tiny or
+/// subnormal, the direct values, not a premature 0 or a NaN.
 #[test]
 fn narrow_widths_match_the_direct_formula() {
     for width in [0.03, 0.05, 0.066, 0.07, 0.1] {
@@ -181,25 +152,6 @@ fn narrow_widths_match_the_direct_formula() {
             if let Err(err) = check(&config, z) {
                 panic!("{err}");
             }
-        }
-    }
-}
-
-/// Centres off an even grid by more than the rounding of their values take the direct
-/// formula, not the recurrence of the grid: with c = 10⁴ · (1, 2, 3, 4, 5) and the middle
-/// centre moved by 10⁻⁸ (its rounding allowance is 2ε (10⁴ + 2 · 10⁴) ≈ 1.3·10⁻¹¹), the
-/// recurrence would compute the middle activation at 3·10⁴, off by a relative 6·10⁻¹² at
-/// z = 3·10⁴ + 300 (β = 10³), far above the rounding `check` allows.
-#[test]
-fn centres_off_the_grid_beyond_rounding_take_the_direct_formula() {
-    let config = RbfConfig {
-        centres: vec![1e4, 2e4, 3e4 + 1e-8, 4e4, 5e4],
-        width: Some(1e3),
-        lag: 0,
-    };
-    for z in [3e4 + 300.0, 3e4 - 300.0, 2.5e4, 3e4] {
-        if let Err(err) = check(&config, z) {
-            panic!("{err}");
         }
     }
 }
