@@ -168,13 +168,15 @@ proptest! {
     /// One update is Eq. 16 with the σ-modification, θ' = θ + μ(eΦ − σ(θ − θ₀)), then
     /// θ₀ + (θ' − θ₀)·R/‖θ' − θ₀‖ when θ' lies outside the ball of radius R, row by row,
     /// written here directly (sequential sums, the square root always taken) against the
-    /// library's fused pass; outputs of both signs and sizes so the ball is left and not.
+    /// library's fused pass; outputs of both signs and sizes so the ball is left and not,
+    /// and no leakage (None or σ = 0, the library's loop without the σ terms) a third of
+    /// the time each.
     #[test]
     fn an_update_is_eq_16_with_leakage_then_the_projection(
         config in config(),
         seed in any::<u64>(),
         radius in 0.01f64..10.0,
-        sigma in 0.0f64..0.5,
+        leakage in prop_oneof![Just(None), Just(Some(0.0)), (0.0f64..0.5).prop_map(Some)],
         output_scale in 0.01f64..1e3,
     ) {
         let mut rng = rng(seed);
@@ -185,12 +187,13 @@ proptest! {
                 learning_rate: LearningRate::Normalised { rate: 0.7, epsilon: 1e-9 },
                 robust: RobustAdaptation {
                     projection_radius: Some(radius),
-                    leakage: Some(sigma),
+                    leakage,
                     ..RobustAdaptation::default()
                 },
             },
             &model,
         ).expect("valid");
+        let sigma = leakage.unwrap_or(0.0);
         let p = model.row_len();
         for _ in 0..20 {
             let phi = uniform(&mut rng, model.parameters().len(), 1.0);
