@@ -233,6 +233,32 @@ pub struct UsvPaper {
     /// The exact discretisation of the linear part over one quadrature interval, for the
     /// sample period it was computed for.
     zoh: Option<Zoh>,
+    /// The heading ψ of the last quadrature node and its (sin ψ, cos ψ): the last node of a
+    /// sample is the first of the next, whose rate then reuses them (the same ψ bit for bit,
+    /// so the same values; `None` before the first step).
+    last_heading: Option<HeadingSinCos>,
+}
+
+/// A heading ψ with its sine and cosine.
+#[derive(Debug, Clone, Copy)]
+struct HeadingSinCos {
+    heading: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl HeadingSinCos {
+    /// ψ's sine and cosine: those of `cached` when it holds the same ψ (bit for bit, so
+    /// that −0 is not taken for +0), else computed.
+    fn of(heading: f64, cached: Option<Self>) -> Self {
+        match cached {
+            Some(c) if c.heading.to_bits() == heading.to_bits() => c,
+            _ => {
+                let (sin, cos) = heading.sin_cos();
+                Self { heading, sin, cos }
+            }
+        }
+    }
 }
 
 /// The linear part z = [ψ, yaw₁, yaw₂, surge₁, surge₂] with w = [δ, g c].
@@ -245,6 +271,79 @@ struct Zoh {
     intervals: usize,
     phi: SMatrix<f64, LINEAR_DIM, LINEAR_DIM>,
     gamma: SMatrix<f64, LINEAR_DIM, 2>,
+}
+
+impl Zoh {
+    /// Φ(Δ), Γ(Δ) for Δ = h/`intervals`: exp([A B; 0 0] Δ) (module docs).
+    fn new(
+        yaw: &YawDynamics,
+        surge: &StateSpace<2>,
+        sample_period_s: f64,
+        intervals: usize,
+    ) -> Self {
+        let (a, b) = linear_system(yaw, surge);
+        // usize -> f64 is exact for any realistic count.
+        #[allow(clippy::cast_precision_loss)]
+        let interval_s = sample_period_s / intervals as f64;
+        let mut augmented = SMatrix::<f64, { LINEAR_DIM + 2 }, { LINEAR_DIM + 2 }>::zeros();
+        augmented
+            .fixed_view_mut::<LINEAR_DIM, LINEAR_DIM>(0, 0)
+            .copy_from(&(a * interval_s));
+        augmented
+            .fixed_view_mut::<LINEAR_DIM, 2>(0, LINEAR_DIM)
+            .copy_from(&(b * interval_s));
+        let e = augmented.exp();
+        Self {
+            sample_period_s,
+            intervals,
+            phi: e.fixed_view::<LINEAR_DIM, LINEAR_DIM>(0, 0).into_owned(),
+            gamma: e.fixed_view::<LINEAR_DIM, 2>(0, LINEAR_DIM).into_owned(),
+        }
+    }
+
+    /// The next node Φ z + Γ w, each product summed in column order as nalgebra's
+    /// matrix-vector product sums it (written out so that the fixed sizes unroll).
+    fn advance(&self, z: &[f64; LINEAR_DIM], w: [f64; 2]) -> [f64; LINEAR_DIM] {
+        std::array::from_fn(|i| {
+            let mut free = self.phi[(i, 0)] * z[0];
+            for (j, &zj) in z.iter().enumerate().skip(1) {
+                free += self.phi[(i, j)] * zj;
+            }
+            free + (self.gamma[(i, 0)] * w[0] + self.gamma[(i, 1)] * w[1])
+        })
+    }
+}
+
+/// ż = A z + B w of the linear part (module docs): ψ̇ = r, the Nomoto model, Eq. 81.
+fn linear_system(
+    yaw: &YawDynamics,
+    surge: &StateSpace<2>,
+) -> (
+    SMatrix<f64, LINEAR_DIM, LINEAR_DIM>,
+    SMatrix<f64, LINEAR_DIM, 2>,
+) {
+    let mut a = SMatrix::<f64, LINEAR_DIM, LINEAR_DIM>::zeros();
+    let mut b = SMatrix::<f64, LINEAR_DIM, 2>::zeros();
+    match yaw {
+        YawDynamics::FirstOrder {
+            gain_per_s,
+            time_constant_s,
+        } => {
+            a[(0, 1)] = 1.0;
+            a[(1, 1)] = -1.0 / time_constant_s;
+            b[(1, 0)] = gain_per_s / time_constant_s;
+        }
+        YawDynamics::SecondOrder(ss) => {
+            a[(0, 1)] = ss.c[0];
+            a[(0, 2)] = ss.c[1];
+            b[(0, 0)] = ss.d;
+            a.fixed_view_mut::<2, 2>(1, 1).copy_from(&ss.a);
+            b.fixed_view_mut::<2, 1>(1, 0).copy_from(&ss.b);
+        }
+    }
+    a.fixed_view_mut::<2, 2>(3, 3).copy_from(&surge.a);
+    b.fixed_view_mut::<2, 1>(3, 1).copy_from(&surge.b);
+    (a, b)
 }
 
 impl UsvPaper {
@@ -273,6 +372,7 @@ impl UsvPaper {
             initial_state: SVector::zeros(),
             faults: ThrusterFaults::healthy(),
             zoh: None,
+            last_heading: None,
         })
     }
 
@@ -350,75 +450,36 @@ impl UsvPaper {
         self.surge.output(&Vector2::new(x[3], x[4]), 0.0)
     }
 
-    /// ż = A z + B w of the linear part (module docs): ψ̇ = r, the Nomoto model, Eq. 81.
-    fn linear_system(
-        &self,
-    ) -> (
-        SMatrix<f64, LINEAR_DIM, LINEAR_DIM>,
-        SMatrix<f64, LINEAR_DIM, 2>,
-    ) {
-        let mut a = SMatrix::<f64, LINEAR_DIM, LINEAR_DIM>::zeros();
-        let mut b = SMatrix::<f64, LINEAR_DIM, 2>::zeros();
-        match &self.yaw {
-            YawDynamics::FirstOrder {
-                gain_per_s,
-                time_constant_s,
-            } => {
-                a[(0, 1)] = 1.0;
-                a[(1, 1)] = -1.0 / time_constant_s;
-                b[(1, 0)] = gain_per_s / time_constant_s;
-            }
-            YawDynamics::SecondOrder(ss) => {
-                a[(0, 1)] = ss.c[0];
-                a[(0, 2)] = ss.c[1];
-                b[(0, 0)] = ss.d;
-                a.fixed_view_mut::<2, 2>(1, 1).copy_from(&ss.a);
-                b.fixed_view_mut::<2, 1>(1, 0).copy_from(&ss.b);
-            }
-        }
-        a.fixed_view_mut::<2, 2>(3, 3).copy_from(&self.surge.a);
-        b.fixed_view_mut::<2, 1>(3, 1).copy_from(&self.surge.b);
-        (a, b)
-    }
-
     /// The exact discretisation over Δ = h/(2n) (cached for the last sample period).
-    fn zoh(&mut self, sample_period_s: f64) -> Zoh {
+    fn zoh(&mut self, sample_period_s: f64) -> &Zoh {
         let intervals = 2 * self.params.substeps.max(1);
-        if let Some(zoh) = self.zoh
-            && zoh.sample_period_s == sample_period_s
-            && zoh.intervals == intervals
+        if self
+            .zoh
+            .as_ref()
+            .is_some_and(|z| z.sample_period_s != sample_period_s || z.intervals != intervals)
         {
-            return zoh;
+            self.zoh = None;
         }
-        let (a, b) = self.linear_system();
-        // usize -> f64 is exact for any realistic count.
-        #[allow(clippy::cast_precision_loss)]
-        let interval_s = sample_period_s / intervals as f64;
-        let mut augmented = SMatrix::<f64, { LINEAR_DIM + 2 }, { LINEAR_DIM + 2 }>::zeros();
-        augmented
-            .fixed_view_mut::<LINEAR_DIM, LINEAR_DIM>(0, 0)
-            .copy_from(&(a * interval_s));
-        augmented
-            .fixed_view_mut::<LINEAR_DIM, 2>(0, LINEAR_DIM)
-            .copy_from(&(b * interval_s));
-        let e = augmented.exp();
-        let zoh = Zoh {
-            sample_period_s,
-            intervals,
-            phi: e.fixed_view::<LINEAR_DIM, LINEAR_DIM>(0, 0).into_owned(),
-            gamma: e.fixed_view::<LINEAR_DIM, 2>(0, LINEAR_DIM).into_owned(),
-        };
-        self.zoh = Some(zoh);
-        zoh
+        let (yaw, surge) = (&self.yaw, &self.surge);
+        self.zoh
+            .get_or_insert_with(|| Zoh::new(yaw, surge, sample_period_s, intervals))
     }
 
-    /// The position rate [ẋ, ẏ] (Eqs. 71–72) at the linear state z.
-    fn position_rate(&self, z: &SVector<f64, LINEAR_DIM>) -> Vector2<f64> {
-        let u = self.surge.output(&Vector2::new(z[3], z[4]), 0.0);
-        let v = self.params.sway_speed_mps;
-        let (s, c) = z[0].sin_cos();
-        Vector2::new(u * c - v * s, u * s + v * c)
-    }
+}
+
+/// The position rate [ẋ, ẏ] (Eqs. 71–72) at the linear state z of a USV with thruster
+/// dynamics `surge` and sway speed v = `sway_speed_mps`; `heading` holds ψ = z[0] with its
+/// sine and cosine.
+fn position_rate(
+    surge: &StateSpace<2>,
+    sway_speed_mps: f64,
+    z: &[f64; LINEAR_DIM],
+    heading: HeadingSinCos,
+) -> Vector2<f64> {
+    let u = surge.output(&Vector2::new(z[3], z[4]), 0.0);
+    let v = sway_speed_mps;
+    let (s, c) = (heading.sin, heading.cos);
+    Vector2::new(u * c - v * s, u * s + v * c)
 }
 
 fn clip(value: f64, limit: Option<f64>) -> f64 {
@@ -447,27 +508,32 @@ impl Plant for UsvPaper {
         check_all_finite(input.iter(), "USV input [rudder, thruster command]")?;
         let rudder = clip(input[0], self.params.rudder_limit_rad);
         let command = self.params.thruster_gain * self.delivered_command(input[1]);
-        let zoh = self.zoh(sample_period_s);
-        let w = Vector2::new(rudder, command);
-        let mut z = self.state.fixed_rows::<LINEAR_DIM>(0).into_owned();
+        let w = [rudder, command];
+        let (surge, sway) = (self.surge, self.params.sway_speed_mps);
+        let mut z: [f64; LINEAR_DIM] = std::array::from_fn(|i| self.state[i]);
         // Composite Simpson on the 2n intervals: weights 1, 4, 2, 4, …, 4, 1 (times Δ/3).
-        let mut sum = self.position_rate(&z);
-        for j in 1..=zoh.intervals {
-            z = zoh.phi * z + zoh.gamma * w;
-            let weight = if j == zoh.intervals {
+        let mut heading = HeadingSinCos::of(z[0], self.last_heading);
+        let mut sum = position_rate(&surge, sway, &z, heading);
+        let zoh = self.zoh(sample_period_s);
+        let intervals = zoh.intervals;
+        for j in 1..=intervals {
+            z = zoh.advance(&z, w);
+            let weight = if j == intervals {
                 1.0
             } else if j % 2 == 1 {
                 4.0
             } else {
                 2.0
             };
-            sum += self.position_rate(&z) * weight;
+            heading = HeadingSinCos::of(z[0], None);
+            sum += position_rate(&surge, sway, &z, heading) * weight;
         }
+        self.last_heading = Some(heading);
         // usize -> f64 is exact for any realistic count.
         #[allow(clippy::cast_precision_loss)]
-        let third_interval = sample_period_s / (3.0 * zoh.intervals as f64);
+        let third_interval = sample_period_s / (3.0 * intervals as f64);
         let mut x = self.state;
-        x.fixed_rows_mut::<LINEAR_DIM>(0).copy_from(&z);
+        x.fixed_rows_mut::<LINEAR_DIM>(0).copy_from_slice(&z);
         x[5] += third_interval * sum.x;
         x[6] += third_interval * sum.y;
         self.state = check_not_diverged(x)?;
@@ -495,5 +561,56 @@ impl Plant for UsvPaper {
 
     fn reset(&mut self) {
         self.state = self.initial_state;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The written-out Φ z + Γ w is nalgebra's `phi * z + gamma * w`, bit for bit, for
+        /// both Nomoto models and several quadrature intervals.
+        #[test]
+        fn advance_is_the_matrix_product(
+            z in prop::array::uniform5(-1e3f64..1e3),
+            w in prop::array::uniform2(-5.0f64..5.0),
+            second_order in any::<bool>(),
+            substeps in 1usize..4,
+        ) {
+            let yaw = if second_order {
+                YawModel::SecondOrder(NomotoSecondOrder::default())
+            } else {
+                YawModel::FirstOrder(NomotoFirstOrder::default())
+            };
+            let mut usv = UsvPaper::new(UsvPaperParams { yaw, substeps, ..UsvPaperParams::default() })
+                .expect("valid");
+            let zoh = *usv.zoh(0.01);
+            let direct = zoh.phi * SVector::from(z) + zoh.gamma * Vector2::from(w);
+            let fast = zoh.advance(&z, w);
+            for i in 0..LINEAR_DIM {
+                prop_assert_eq!(fast[i].to_bits(), direct[i].to_bits());
+            }
+        }
+
+        /// A cached sine and cosine are ψ's own, bit for bit: reused for the same ψ only.
+        #[test]
+        fn cached_sin_cos_are_the_headings(heading in -1e4f64..1e4, other in -1e4f64..1e4) {
+            for cached in [None, Some(HeadingSinCos::of(other, None)), Some(HeadingSinCos::of(heading, None))] {
+                let got = HeadingSinCos::of(heading, cached);
+                let (sin, cos) = heading.sin_cos();
+                prop_assert_eq!(got.heading.to_bits(), heading.to_bits());
+                prop_assert_eq!(got.sin.to_bits(), sin.to_bits());
+                prop_assert_eq!(got.cos.to_bits(), cos.to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn negative_zero_heading_is_not_taken_for_positive_zero() {
+        let got = HeadingSinCos::of(-0.0, Some(HeadingSinCos::of(0.0, None)));
+        assert_eq!(got.sin.to_bits(), (-0.0f64).sin().to_bits());
+        assert!(got.sin.is_sign_negative());
     }
 }

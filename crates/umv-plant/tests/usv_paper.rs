@@ -272,3 +272,31 @@ fn position_on_a_steady_turn_is_the_circle() {
         "twice the intervals: {two:e} against {one:e} (fourth order: 1/16)"
     );
 }
+
+proptest::proptest! {
+    /// A step reuses the previous step's last heading sine and cosine; from the same state it
+    /// gives the same next state, bit for bit, as a fresh plant with nothing to reuse (also
+    /// after `set_state` moved the warm plant elsewhere).
+    #[test]
+    fn a_warm_step_is_a_fresh_step(
+        inputs in proptest::collection::vec((-0.7f64..0.7, -2.5f64..2.5), 1..40),
+        jump in -4.0f64..4.0,
+    ) {
+        let mut warm = UsvPaper::new(UsvPaperParams::default()).expect("valid");
+        for (k, &(rudder, thrust)) in inputs.iter().enumerate() {
+            if k == inputs.len() / 2 {
+                let mut moved = warm.state().to_vec();
+                moved[0] += jump;
+                warm.set_state(&moved).expect("finite");
+            }
+            let mut fresh = UsvPaper::new(UsvPaperParams::default())
+                .expect("valid")
+                .with_initial_state(warm.state())
+                .expect("finite");
+            warm.step(H, &[rudder, thrust]).expect("steps");
+            fresh.step(H, &[rudder, thrust]).expect("steps");
+            let bits = |usv: &UsvPaper| usv.state().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(bits(&warm), bits(&fresh));
+        }
+    }
+}

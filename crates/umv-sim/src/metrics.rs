@@ -300,6 +300,12 @@ struct WindowScore {
 
 /// One table: its windows, and the errors' moments from t = 0, copied into each window's
 /// running reading when the run reaches the window's end.
+///
+/// A sample is added to the windows that contain it without testing every window: whether
+/// t is inside [`WindowScore::low`, `high`) changes only where t crosses one of the
+/// windows' bounds, so the windows containing t are found once per interval between
+/// consecutive bounds (`active`, valid for t in [`active_from`, `active_until`)) and kept
+/// until a sample leaves that interval.
 #[derive(Debug, Clone)]
 struct TableScore {
     channels: Vec<usize>,
@@ -308,6 +314,13 @@ struct TableScore {
     by_end: Vec<usize>,
     next_end: usize,
     cumulative: Vec<Moments>,
+    /// Every window's `low` and `high`, sorted.
+    bounds: Vec<f64>,
+    /// The windows that contain every t in [`active_from`, `active_until`), in table order
+    /// (capacity: every window, so that finding them never allocates).
+    active: Vec<usize>,
+    active_from: f64,
+    active_until: f64,
 }
 
 impl TableScore {
@@ -326,13 +339,39 @@ impl TableScore {
             .collect();
         let mut by_end: Vec<usize> = (0..windows.len()).collect();
         by_end.sort_by(|&a, &b| windows[a].high.total_cmp(&windows[b].high));
+        let mut bounds: Vec<f64> = windows.iter().flat_map(|w| [w.low, w.high]).collect();
+        bounds.sort_by(f64::total_cmp);
         Self {
             channels: table.channels.clone(),
+            active: Vec::with_capacity(windows.len()),
             windows,
             by_end,
             next_end: 0,
             cumulative: vec![Moments::default(); channels],
+            bounds,
+            // An empty interval: the first sample finds its windows.
+            active_from: f64::INFINITY,
+            active_until: f64::NEG_INFINITY,
         }
+    }
+
+    /// Finds the windows that contain `t` (t ≥ low and t < high) and the interval between
+    /// consecutive bounds, [largest bound ≤ t, smallest bound > t), over which they are
+    /// the same: no bound lies strictly inside it, so for every window both tests give
+    /// the same answer for every t there. A NaN t is in no window and in no interval (it
+    /// is looked up again at the next sample).
+    fn find_active(&mut self, t: f64) {
+        self.active.clear();
+        for (w, window) in self.windows.iter().enumerate() {
+            if t >= window.low && t < window.high {
+                self.active.push(w);
+            }
+        }
+        let above = self.bounds.partition_point(|&b| b <= t);
+        self.active_from = above
+            .checked_sub(1)
+            .map_or(f64::NEG_INFINITY, |i| self.bounds[i]);
+        self.active_until = self.bounds.get(above).copied().unwrap_or(f64::INFINITY);
     }
 
     fn add(&mut self, t: f64, errors: &[f64], command: &[f64]) {
@@ -347,14 +386,17 @@ impl TableScore {
         for (moments, &channel) in self.cumulative.iter_mut().zip(&self.channels) {
             moments.add(errors[channel]);
         }
-        for window in &mut self.windows {
-            if t >= window.low && t < window.high {
-                for (moments, &channel) in window.errors.iter_mut().zip(&self.channels) {
-                    moments.add(errors[channel]);
-                }
-                for (moments, &u) in window.commands.iter_mut().zip(command) {
-                    moments.add(u);
-                }
+        // Also true for the first sample and for a NaN t (the interval starts empty).
+        if !(t >= self.active_from && t < self.active_until) {
+            self.find_active(t);
+        }
+        for &w in &self.active {
+            let window = &mut self.windows[w];
+            for (moments, &channel) in window.errors.iter_mut().zip(&self.channels) {
+                moments.add(errors[channel]);
+            }
+            for (moments, &u) in window.commands.iter_mut().zip(command) {
+                moments.add(u);
             }
         }
     }

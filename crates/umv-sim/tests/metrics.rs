@@ -174,3 +174,62 @@ fn overshoot_and_settling_of_second_and_first_order_responses() {
     // IAE of e^{−t/τ} over a long run is τ.
     assert!((channel.iae - tau).abs() < 1e-3);
 }
+
+/// A window bound for the property test below: a sample time itself half of the time (the
+/// membership tolerance's edge), anywhere around the record otherwise.
+fn window_bound() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![(-20i32..260).prop_map(|k| f64::from(k) * H), -0.02f64..0.26]
+}
+
+proptest::proptest! {
+    /// The scorer finds each sample's windows once per interval between window bounds; its
+    /// cells and efforts are, bit for bit, the direct formulas over the recorded series: for
+    /// every window, the samples with t ≥ start − ε and t < end − ε (ε = 1e-9 s) summed in
+    /// order (windowed), those with t < end − ε (running), NaN for none. Windows overlap,
+    /// nest, repeat, lie outside the run or are empty at random.
+    #[test]
+    fn window_statistics_are_the_direct_sums(
+        ys in proptest::collection::vec(-2.0f64..2.0, 240),
+        us in proptest::collection::vec(-5.0f64..5.0, 240),
+        windows in proptest::collection::vec((window_bound(), window_bound()), 0..12),
+    ) {
+        let (mut record, reference) = step_record(240.0 * H, |t| ys[(t / H).round() as usize]);
+        record.command.copy_from_slice(&us);
+        let windows: Vec<[f64; 2]> = windows.into_iter().map(|(a, b)| [a, b]).collect();
+        let scores = scores(&record, &reference, &windows);
+        let eps = 1e-9;
+        let bits = |x: f64| if x.is_nan() { u64::MAX } else { x.to_bits() };
+        let mean = |sum: f64, count: usize| if count == 0 { f64::NAN } else { sum / count as f64 };
+        for (w, &[start, end]) in windows.iter().enumerate() {
+            let (mut sum, mut count, mut running, mut before) = (0.0, 0, 0.0, 0);
+            let (mut u_sum, mut u_peak) = (0.0, 0.0f64);
+            for (k, &t) in record.time_s.iter().enumerate() {
+                let e = 1.0 - ys[k];
+                if t < end - eps {
+                    running += e * e;
+                    before += 1;
+                    if t >= start - eps {
+                        sum += e * e;
+                        count += 1;
+                        u_sum += us[k] * us[k];
+                        u_peak = u_peak.max(us[k].abs());
+                    }
+                }
+            }
+            proptest::prop_assert_eq!(bits(scores.tables[0][w][0]), bits(mean(sum, count)));
+            proptest::prop_assert_eq!(
+                bits(scores.running_tables[0][w][0]),
+                bits(mean(running, before))
+            );
+            let effort = scores.effort[0][w][0];
+            if count == 0 {
+                proptest::prop_assert!(effort.rms.is_nan() && effort.peak.is_nan());
+            } else {
+                proptest::prop_assert_eq!(bits(effort.rms), bits(mean(u_sum, count).sqrt()));
+                proptest::prop_assert_eq!(bits(effort.peak), bits(u_peak));
+                proptest::prop_assert_eq!(bits(effort.energy), bits(u_sum * H));
+            }
+        }
+    }
+}
