@@ -304,12 +304,14 @@ impl Zoh {
     /// The next node Φ z + Γ w, each product summed in column order as nalgebra's
     /// matrix-vector product sums it (written out so that the fixed sizes unroll).
     fn advance(&self, z: &[f64; LINEAR_DIM], w: [f64; 2]) -> [f64; LINEAR_DIM] {
+        let (p, g) = (&self.phi, &self.gamma);
         std::array::from_fn(|i| {
-            let mut free = self.phi[(i, 0)] * z[0];
-            for (j, &zj) in z.iter().enumerate().skip(1) {
-                free += self.phi[(i, j)] * zj;
-            }
-            free + (self.gamma[(i, 0)] * w[0] + self.gamma[(i, 1)] * w[1])
+            let free = p[(i, 0)] * z[0]
+                + p[(i, 1)] * z[1]
+                + p[(i, 2)] * z[2]
+                + p[(i, 3)] * z[3]
+                + p[(i, 4)] * z[4];
+            free + (g[(i, 0)] * w[0] + g[(i, 1)] * w[1])
         })
     }
 }
@@ -516,7 +518,7 @@ impl Plant for UsvPaper {
         let mut sum = position_rate(&surge, sway, &z, heading);
         let zoh = self.zoh(sample_period_s);
         let intervals = zoh.intervals;
-        for j in 1..=intervals {
+        for j in 1..intervals + 1 {
             z = zoh.advance(&z, w);
             let weight = if j == intervals {
                 1.0

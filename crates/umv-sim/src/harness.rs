@@ -1,7 +1,7 @@
 //! The closed loop: at each sample, events, measurement (noise and sensor faults),
 //! controller, plant step, observers. The harness owns time; nothing else does.
 
-use umv_control::Controller;
+use umv_control::{Controller, Diagnostics};
 use umv_plant::{RovUncertainty, SensorNoise, SensorNoiseSettings};
 use umv_scenario::{ControllerSpec, EventSpec, PlantSpec, Scenario};
 
@@ -218,9 +218,12 @@ pub fn run_loop(
     let mut truth = [0.0; MAX_MEASURED];
     let mut measurement = [0.0; MAX_MEASURED];
     let mut r = [0.0; MAX_MEASURED];
+    let mut reference_cursor = [0; MAX_MEASURED];
     let mut u = vec![0.0; controller.command_dim()];
     let preview_s = scenario.preview_samples as f64 * h;
     let mut failure = None;
+    // What a controller without diagnostics reports.
+    let no_diagnostics = Diagnostics::default();
     for k in 0..samples {
         let t = k as f64 * h;
         sensors.apply_due(t, &mut vehicle)?;
@@ -229,7 +232,7 @@ pub fn run_loop(
         // and sensor faults act on the tracked outputs.
         measurement[..measured].copy_from_slice(&truth[..measured]);
         sensors.measure(t, &mut measurement[..tracked])?;
-        reference.at(t + preview_s, &mut r[..tracked]);
+        reference.at_cursor(t + preview_s, &mut reference_cursor, &mut r[..tracked]);
         if let Some(c) = heading {
             let heading_reference = if tracked > c { r[c] } else { 0.0 };
             vehicle.set_heading_reference(heading_reference);
@@ -245,7 +248,7 @@ pub fn run_loop(
             &mut u,
         )?;
         let stepped = vehicle.step(h, &u);
-        let diagnostics = controller.diagnostics().copied().unwrap_or_default();
+        let diagnostics = controller.diagnostics().unwrap_or(&no_diagnostics);
         observer.observe_sample(&Sample {
             index: k,
             time_s: t,
@@ -253,7 +256,7 @@ pub fn run_loop(
             output: &truth[..measured],
             measurement: &measurement[..tracked],
             command: &u,
-            diagnostics: &diagnostics,
+            diagnostics,
             actuator_saturated: *stepped.as_ref().unwrap_or(&false),
         });
         if let Err(err) = stepped {

@@ -98,6 +98,15 @@ pub struct RunSummary {
     pub completed: bool,
 }
 
+/// `peak` ← max(`peak`, |x|) for a `peak` ≥ +0 (as `f64::max`, which a NaN x leaves it at,
+/// without its NaN handling: |x| is never −0, so equal values are the same bits).
+fn raise_peak(peak: &mut f64, x: f64) {
+    let magnitude = x.abs();
+    if magnitude > *peak {
+        *peak = magnitude;
+    }
+}
+
 /// Σx², max |x| and the count of the samples of one signal.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Moments {
@@ -109,7 +118,7 @@ struct Moments {
 impl Moments {
     fn add(&mut self, x: f64) {
         self.sum_sq += x * x;
-        self.peak = self.peak.max(x.abs());
+        raise_peak(&mut self.peak, x);
         self.count += 1;
     }
 
@@ -152,6 +161,9 @@ struct StepWatch {
     /// for the step the run starts with).
     target: f64,
     size: f64,
+    /// sign(size), and the 2 % band's half-width |size|·[`SETTLING_BAND`].
+    direction: f64,
+    band: f64,
     /// Largest (y − target)·sign(size) in the step, ≥ 0.
     beyond: f64,
     /// Whether the latest sample was outside the 2 % band.
@@ -191,12 +203,14 @@ impl StepWatch {
             self.start_s = t;
             self.target = r;
             self.size = r - before;
+            self.direction = self.size.signum();
+            self.band = SETTLING_BAND * self.size.abs();
             self.beyond = 0.0;
             self.outside = false;
             self.settled_after_s = 0.0;
         }
-        self.beyond = self.beyond.max((y - self.target) * self.size.signum());
-        if (y - self.target).abs() > SETTLING_BAND * self.size.abs() {
+        self.beyond = self.beyond.max((y - self.target) * self.direction);
+        if (y - self.target).abs() > self.band {
             self.outside = true;
         } else if self.outside {
             self.outside = false;
@@ -563,7 +577,7 @@ impl Observer for Scorer {
             *error = e;
             sums.sum_sq += e * e;
             sums.sum_abs += e.abs();
-            sums.max_abs = sums.max_abs.max(e.abs());
+            raise_peak(&mut sums.max_abs, e);
             sums.count += 1;
             let steps = self.step_times.get(i).map_or(&[][..], Vec::as_slice);
             sums.steps

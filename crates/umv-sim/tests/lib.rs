@@ -5,6 +5,7 @@ mod energy;
 mod floor;
 mod fuzz;
 mod metrics;
+mod reference;
 mod support;
 mod sweep;
 mod usv3;
