@@ -466,7 +466,6 @@ impl UsvPaper {
         self.zoh
             .get_or_insert_with(|| Zoh::new(yaw, surge, sample_period_s, intervals))
     }
-
 }
 
 /// The position rate [ẋ, ẏ] (Eqs. 71–72) at the linear state z of a USV with thruster

@@ -1,6 +1,8 @@
 //! Reference schedules: steps and waypoints (piecewise constant) or ramps (piecewise
 //! linear), one per tracked channel.
 
+use std::cmp::Ordering;
+
 use umv_scenario::{ChannelSchedule, Interpolation, ReferenceSpec};
 
 /// The reference r(t) of every tracked channel, in SI units.
@@ -81,7 +83,12 @@ impl Schedule {
         while self.times_s.get(i + 1).is_some_and(|&next| next <= t_s) {
             i += 1;
         }
-        while i > 0 && !(self.times_s[i] <= t_s) {
+        while i > 0
+            && !matches!(
+                self.times_s[i].partial_cmp(&t_s),
+                Some(Ordering::Less | Ordering::Equal)
+            )
+        {
             i -= 1;
         }
         i
