@@ -328,7 +328,7 @@ struct TableScore {
     by_end: Vec<usize>,
     next_end: usize,
     cumulative: Vec<Moments>,
-    /// Every window's `low` and `high`, sorted.
+    /// Every window's `low` and `high` (but NaN), sorted.
     bounds: Vec<f64>,
     /// The windows that contain every t in [`active_from`, `active_until`), in table order
     /// (capacity: every window, so that finding them never allocates).
@@ -353,7 +353,12 @@ impl TableScore {
             .collect();
         let mut by_end: Vec<usize> = (0..windows.len()).collect();
         by_end.sort_by(|&a, &b| windows[a].high.total_cmp(&windows[b].high));
-        let mut bounds: Vec<f64> = windows.iter().flat_map(|w| [w.low, w.high]).collect();
+        // A NaN bound makes its window's test false at every t: it never changes membership.
+        let mut bounds: Vec<f64> = windows
+            .iter()
+            .flat_map(|w| [w.low, w.high])
+            .filter(|b| !b.is_nan())
+            .collect();
         bounds.sort_by(f64::total_cmp);
         Self {
             channels: table.channels.clone(),
