@@ -98,6 +98,15 @@ pub struct RunSummary {
     pub completed: bool,
 }
 
+/// `peak` ← max(`peak`, |x|) for a `peak` ≥ +0 (as `f64::max`, which a NaN x leaves it at,
+/// without its NaN handling: |x| is never −0, so equal values are the same bits).
+fn raise_peak(peak: &mut f64, x: f64) {
+    let magnitude = x.abs();
+    if magnitude > *peak {
+        *peak = magnitude;
+    }
+}
+
 /// Σx², max |x| and the count of the samples of one signal.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Moments {
@@ -109,7 +118,7 @@ struct Moments {
 impl Moments {
     fn add(&mut self, x: f64) {
         self.sum_sq += x * x;
-        self.peak = self.peak.max(x.abs());
+        raise_peak(&mut self.peak, x);
         self.count += 1;
     }
 
@@ -152,6 +161,9 @@ struct StepWatch {
     /// for the step the run starts with).
     target: f64,
     size: f64,
+    /// sign(size), and the 2 % band's half-width |size|·[`SETTLING_BAND`].
+    direction: f64,
+    band: f64,
     /// Largest (y − target)·sign(size) in the step, ≥ 0.
     beyond: f64,
     /// Whether the latest sample was outside the 2 % band.
@@ -191,12 +203,14 @@ impl StepWatch {
             self.start_s = t;
             self.target = r;
             self.size = r - before;
+            self.direction = self.size.signum();
+            self.band = SETTLING_BAND * self.size.abs();
             self.beyond = 0.0;
             self.outside = false;
             self.settled_after_s = 0.0;
         }
-        self.beyond = self.beyond.max((y - self.target) * self.size.signum());
-        if (y - self.target).abs() > SETTLING_BAND * self.size.abs() {
+        self.beyond = self.beyond.max((y - self.target) * self.direction);
+        if (y - self.target).abs() > self.band {
             self.outside = true;
         } else if self.outside {
             self.outside = false;
@@ -300,6 +314,12 @@ struct WindowScore {
 
 /// One table: its windows, and the errors' moments from t = 0, copied into each window's
 /// running reading when the run reaches the window's end.
+///
+/// A sample is added to the windows that contain it without testing every window: whether
+/// t is inside [`WindowScore::low`, `high`) changes only where t crosses one of the
+/// windows' bounds, so the windows containing t are found once per interval between
+/// consecutive bounds (`active`, valid for t in [`active_from`, `active_until`)) and kept
+/// until a sample leaves that interval.
 #[derive(Debug, Clone)]
 struct TableScore {
     channels: Vec<usize>,
@@ -308,6 +328,13 @@ struct TableScore {
     by_end: Vec<usize>,
     next_end: usize,
     cumulative: Vec<Moments>,
+    /// Every window's `low` and `high` (but NaN), sorted.
+    bounds: Vec<f64>,
+    /// The windows that contain every t in [`active_from`, `active_until`), in table order
+    /// (capacity: every window, so that finding them never allocates).
+    active: Vec<usize>,
+    active_from: f64,
+    active_until: f64,
 }
 
 impl TableScore {
@@ -326,13 +353,44 @@ impl TableScore {
             .collect();
         let mut by_end: Vec<usize> = (0..windows.len()).collect();
         by_end.sort_by(|&a, &b| windows[a].high.total_cmp(&windows[b].high));
+        // A NaN bound makes its window's test false at every t: it never changes membership.
+        let mut bounds: Vec<f64> = windows
+            .iter()
+            .flat_map(|w| [w.low, w.high])
+            .filter(|b| !b.is_nan())
+            .collect();
+        bounds.sort_by(f64::total_cmp);
         Self {
             channels: table.channels.clone(),
+            active: Vec::with_capacity(windows.len()),
             windows,
             by_end,
             next_end: 0,
             cumulative: vec![Moments::default(); channels],
+            bounds,
+            // An empty interval: the first sample finds its windows.
+            active_from: f64::INFINITY,
+            active_until: f64::NEG_INFINITY,
         }
+    }
+
+    /// Finds the windows that contain `t` (t ≥ low and t < high) and the interval between
+    /// consecutive bounds, [largest bound ≤ t, smallest bound > t), over which they are
+    /// the same: no bound lies strictly inside it, so for every window both tests give
+    /// the same answer for every t there. A NaN t is in no window and in no interval (it
+    /// is looked up again at the next sample).
+    fn find_active(&mut self, t: f64) {
+        self.active.clear();
+        for (w, window) in self.windows.iter().enumerate() {
+            if t >= window.low && t < window.high {
+                self.active.push(w);
+            }
+        }
+        let above = self.bounds.partition_point(|&b| b <= t);
+        self.active_from = above
+            .checked_sub(1)
+            .map_or(f64::NEG_INFINITY, |i| self.bounds[i]);
+        self.active_until = self.bounds.get(above).copied().unwrap_or(f64::INFINITY);
     }
 
     fn add(&mut self, t: f64, errors: &[f64], command: &[f64]) {
@@ -347,14 +405,17 @@ impl TableScore {
         for (moments, &channel) in self.cumulative.iter_mut().zip(&self.channels) {
             moments.add(errors[channel]);
         }
-        for window in &mut self.windows {
-            if t >= window.low && t < window.high {
-                for (moments, &channel) in window.errors.iter_mut().zip(&self.channels) {
-                    moments.add(errors[channel]);
-                }
-                for (moments, &u) in window.commands.iter_mut().zip(command) {
-                    moments.add(u);
-                }
+        // Also true for the first sample and for a NaN t (the interval starts empty).
+        if !(t >= self.active_from && t < self.active_until) {
+            self.find_active(t);
+        }
+        for &w in &self.active {
+            let window = &mut self.windows[w];
+            for (moments, &channel) in window.errors.iter_mut().zip(&self.channels) {
+                moments.add(errors[channel]);
+            }
+            for (moments, &u) in window.commands.iter_mut().zip(command) {
+                moments.add(u);
             }
         }
     }
@@ -521,7 +582,7 @@ impl Observer for Scorer {
             *error = e;
             sums.sum_sq += e * e;
             sums.sum_abs += e.abs();
-            sums.max_abs = sums.max_abs.max(e.abs());
+            raise_peak(&mut sums.max_abs, e);
             sums.count += 1;
             let steps = self.step_times.get(i).map_or(&[][..], Vec::as_slice);
             sums.steps
