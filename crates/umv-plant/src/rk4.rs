@@ -40,6 +40,12 @@ pub const MAX_RATE_SUBSTEPS: usize = 1000;
 /// at [`MAX_RATE_SUBSTEPS`] (a non-finite rate takes the cap): see the module docs.
 #[must_use]
 pub fn substeps_for_rate(substeps: usize, step_s: f64, rate_per_s: f64) -> usize {
+    // The common case without the division and `ceil`: h λ ≤ ρ is h λ / ρ ≤ 1 (an exact
+    // equivalence in floating point too: a quotient above 1 is at least 1 + 1.4e-16,
+    // which does not round to 1), so the factor is 1.
+    if step_s * rate_per_s <= MAX_RATE_STEP {
+        return substeps.max(1);
+    }
     let needed = (step_s * rate_per_s / MAX_RATE_STEP).ceil();
     // In range by the clamp; NaN (a non-finite rate) takes the cap.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]

@@ -287,12 +287,9 @@ pub struct Rov<const M: usize = 4> {
     /// (M_RB + M_A)⁻¹.
     mass_inverse: Matrix6<f64>,
     has_added_mass: bool,
-    /// Which of M_RB, (M_RB + M_A)⁻¹ and D_l have zero off-diagonal blocks (see
-    /// [`Sparsity`]), for the products of the derivative.
-    sparsity: Sparsity,
-    /// Σ_j |D_l,ij| per row i: the linear part of the damping slopes of the substep rate,
-    /// constant for the vehicle's life.
-    linear_damping_row_sums: [f64; 6],
+    /// What the derivative and the substep rate need of M_RB, M⁻¹, D and the restoring
+    /// forces, found once (at construction and after a payload change).
+    derived: Derived,
     /// Restoring parameters after payload changes.
     restoring: Restoring,
     /// T diag(gains ∘ efficiency).
@@ -300,6 +297,9 @@ pub struct Rov<const M: usize = 4> {
     /// The thrusters' efficiencies and stuck inputs.
     faults: ThrusterFaults<M>,
     current_ned_mps: Vector3<f64>,
+    /// ‖v_c‖ for the translational DOF, 0 for the rotational ones: the current's share of
+    /// the relative speed bound of the substep rate.
+    current_speed: [f64; 6],
     disturbance_force: Vector6<f64>,
     state: RovStateVector,
     initial_state: RovStateVector,
@@ -330,14 +330,17 @@ impl<const M: usize> Rov<M> {
             rigid_body_mass: params.rigid_body_mass,
             mass_inverse,
             has_added_mass: params.added_mass.iter().any(|v| *v != 0.0),
-            sparsity: Sparsity::of(&params.rigid_body_mass, &mass_inverse, &params.damping),
-            linear_damping_row_sums: core::array::from_fn(|i| {
-                params.damping.linear.row(i).abs().sum()
-            }),
+            derived: Derived::of(
+                &params.rigid_body_mass,
+                &mass_inverse,
+                &params.damping,
+                &params.restoring,
+            ),
             restoring: params.restoring,
             thrust_map: params.thruster_configuration,
             faults: ThrusterFaults::healthy(),
             current_ned_mps: Vector3::zeros(),
+            current_speed: [0.0; 6],
             disturbance_force: Vector6::zeros(),
             state,
             initial_state: state,
@@ -430,6 +433,8 @@ impl<const M: usize> Rov<M> {
     pub fn set_current_ned(&mut self, current_ned_mps: &Vector3<f64>) -> Result<(), PlantError> {
         check_all_finite(current_ned_mps.iter(), "ocean current")?;
         self.current_ned_mps = *current_ned_mps;
+        let speed = current_ned_mps.norm();
+        self.current_speed = [speed, speed, speed, 0.0, 0.0, 0.0];
         Ok(())
     }
 
@@ -548,25 +553,30 @@ impl<const M: usize> Rov<M> {
         };
         self.rigid_body_mass = rigid_body_mass;
         self.mass_inverse = mass_inverse;
-        self.sparsity = Sparsity::of(&rigid_body_mass, &mass_inverse, &self.params.damping);
+        self.derived = Derived::of(
+            &rigid_body_mass,
+            &mass_inverse,
+            &self.params.damping,
+            &self.restoring,
+        );
         Ok(())
     }
 
     /// The fastest local rate of the body dynamics at the current state (1/s), which sets the
     /// substeps ([`substeps_for_rate`]): per DOF i, the damping's slope over the inertia,
     /// (Σ_j |D_l,ij| + 2 D_q,i (|ν_i| + ‖v_c‖)) (M⁻¹)_ii, the largest of the six, plus ‖ω‖
-    /// for the Coriolis and kinematic rotation terms.
+    /// for the Coriolis and kinematic rotation terms (the constant factors are
+    /// [`Derived::rate_linear`] and [`Derived::rate_quadratic`]).
     fn fastest_rate_per_s(&self) -> f64 {
-        let damping = &self.params.damping;
-        let current = self.current_ned_mps.norm();
-        let mut fastest: f64 = 0.0;
-        for i in 0..6 {
-            let speed =
-                self.state[ROV_VELOCITY_INDEX + i].abs() + if i < 3 { current } else { 0.0 };
-            let slope = self.linear_damping_row_sums[i] + 2.0 * damping.quadratic[i] * speed;
-            fastest = fastest.max(slope * self.mass_inverse[(i, i)]);
-        }
-        fastest + self.state.fixed_rows::<3>(ROV_VELOCITY_INDEX + 3).norm()
+        let x = &self.state.data.0[0];
+        let d = &self.derived;
+        let slope = |i: usize| {
+            d.rate_linear[i] + d.rate_quadratic[i] * (x[i].abs() + self.current_speed[i])
+        };
+        // Two independent chains of maxima (the six slopes are independent).
+        let fastest = (slope(0).max(slope(2)).max(slope(4)))
+            .max(slope(1).max(slope(3)).max(slope(5)));
+        fastest + (x[3] * x[3] + x[4] * x[4] + x[5] * x[5]).sqrt()
     }
 
     /// The state derivative ẋ at the present state for commanded thruster forces `forces_n`
@@ -596,7 +606,7 @@ impl<const M: usize> Rov<M> {
 
         // g(η) from k = Rᵀe₃, the third row of R.
         let down = Vector3::new(r_scaled[(2, 0)], r_scaled[(2, 1)], r_scaled[(2, 2)]) * inv_norm2;
-        let restoring_force = self.restoring.force_from_down(&down);
+        let restoring_force = self.derived.restoring_from_down(&down);
 
         // Current in BODY, v_c^b = Rᵀ v_c, and the relative velocity ν_r = ν − [v_c^b; 0].
         let current_body = r_scaled.tr_mul(&self.current_ned_mps) * inv_norm2;
@@ -610,7 +620,7 @@ impl<const M: usize> Rov<M> {
         );
 
         // M ν̇ = τ − C_RB(ν)ν − D(ν_r)ν_r − g(η) [− C_A(ν_r)ν_r + M_A ν̇_c].
-        let sparsity = self.sparsity;
+        let sparsity = self.derived.sparsity;
         let momenta = mul_blocks(&self.rigid_body_mass, &nu, sparsity.rigid_body_mass);
         let coriolis = coriolis_from_momenta(&nu, &momenta);
         let damping = if sparsity.linear_damping {
@@ -659,6 +669,52 @@ impl<const M: usize> Rov<M> {
             t.column_mut(j).scale_mut(g);
         }
         self.thrust_map = t;
+    }
+}
+
+/// What the derivative and the substep rate need of the vehicle's constants, found once at
+/// construction and after a payload change instead of in every evaluation.
+#[derive(Debug, Clone, Copy)]
+struct Derived {
+    /// Which products of the derivative can be shorter.
+    sparsity: Sparsity,
+    /// −(W − B): the force of g(η) is −(W − B) k = `negative_net_weight` k.
+    negative_net_weight: f64,
+    /// W r_G − B r_B: the moment of g(η) is −(W r_G − B r_B) × k = k × `moment_arm`.
+    moment_arm: Vector3<f64>,
+    /// Σ_j |D_l,ij| (M⁻¹)_ii per DOF i: the linear part of the substep rate's slopes.
+    rate_linear: [f64; 6],
+    /// 2 D_q,i (M⁻¹)_ii per DOF i: the slope's growth per unit relative speed.
+    rate_quadratic: [f64; 6],
+}
+
+impl Derived {
+    fn of(
+        rigid_body_mass: &Matrix6<f64>,
+        mass_inverse: &Matrix6<f64>,
+        damping: &Damping,
+        restoring: &Restoring,
+    ) -> Self {
+        Self {
+            sparsity: Sparsity::of(rigid_body_mass, mass_inverse, damping),
+            negative_net_weight: -(restoring.weight_n - restoring.buoyancy_n),
+            moment_arm: restoring.centre_of_gravity_m * restoring.weight_n
+                - restoring.centre_of_buoyancy_m * restoring.buoyancy_n,
+            rate_linear: core::array::from_fn(|i| {
+                damping.linear.row(i).abs().sum() * mass_inverse[(i, i)]
+            }),
+            rate_quadratic: core::array::from_fn(|i| {
+                2.0 * damping.quadratic[i] * mass_inverse[(i, i)]
+            }),
+        }
+    }
+
+    /// g(η) from k = Rᵀe₃ ([`Restoring::force_from_down`] with its constants precomputed).
+    #[inline]
+    fn restoring_from_down(&self, k: &Vector3<f64>) -> Vector6<f64> {
+        let f = k * self.negative_net_weight;
+        let m = k.cross(&self.moment_arm);
+        Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
     }
 }
 
@@ -752,9 +808,9 @@ impl<const M: usize> Plant for Rov<M> {
         let mut x = self.state;
         for _ in 0..substeps {
             x = rk4_step(&x, dt, 1, |s| self.derivative(s, &tau));
-            let norm = x.fixed_rows::<4>(ROV_QUATERNION_INDEX).norm();
+            let inverse_norm = 1.0 / x.fixed_rows::<4>(ROV_QUATERNION_INDEX).norm();
             x.fixed_rows_mut::<4>(ROV_QUATERNION_INDEX)
-                .unscale_mut(norm);
+                .scale_mut(inverse_norm);
         }
         self.state = check_not_diverged(x)?;
         Ok(())
