@@ -218,6 +218,16 @@ pub(crate) fn check_substeps(substeps: usize) -> Result<(), PlantError> {
 pub(crate) fn check_not_diverged<const N: usize>(
     x: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, PlantError> {
+    // Σ 0·x_i is ±0 when every x_i is finite and NaN otherwise (0·∞ = NaN): one
+    // branch-free pass (in two independent lanes) for the common case, the search for the
+    // component only when something is wrong.
+    let mut lanes = [0.0; 2];
+    for (i, v) in x.iter().enumerate() {
+        lanes[i % 2] += 0.0 * v;
+    }
+    if lanes[0] + lanes[1] == 0.0 {
+        return Ok(x);
+    }
     match x.iter().position(|v| !v.is_finite()) {
         Some(component) => Err(PlantError::Diverged { component }),
         None => Ok(x),
