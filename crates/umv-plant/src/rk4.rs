@@ -77,21 +77,13 @@ where
     let dt = step_s / n as f64;
     let half = 0.5 * dt;
     let sixth = dt / 6.0;
-    // (weight of k_i in the sum, step to the next stage's point): one call site of
-    // `derivative`, so that the compiler inlines it into the stage loop.
-    let stages = [(1.0, half), (2.0, half), (2.0, dt), (1.0, 0.0)];
     let mut state = *x;
     for _ in 0..n {
-        let mut point = state;
-        let mut sum = SVector::<f64, N>::zeros();
-        for (i, (weight, to_next)) in stages.iter().enumerate() {
-            let k = derivative(&point);
-            sum += k * *weight;
-            if i < 3 {
-                point = state + k * *to_next;
-            }
-        }
-        state += sum * sixth;
+        let k1 = derivative(&state);
+        let k2 = derivative(&(state + k1 * half));
+        let k3 = derivative(&(state + k2 * half));
+        let k4 = derivative(&(state + k3 * dt));
+        state += (k1 + (k2 + k3) * 2.0 + k4) * sixth;
     }
     state
 }
