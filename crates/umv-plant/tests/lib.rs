@@ -9,6 +9,7 @@ mod lti;
 mod rigid_body;
 mod rk4;
 mod rov;
+mod rov_derivative;
 mod settings;
 mod thruster_faults;
 mod thrusters;
