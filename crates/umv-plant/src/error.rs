@@ -278,3 +278,42 @@ pub(crate) fn in_field(field: impl Into<String>) -> impl FnOnce(PlantError) -> P
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::SVector;
+    use proptest::prelude::*;
+
+    use super::{PlantError, check_not_diverged};
+
+    /// Finite values of every size (zeros, subnormals, the largest) and the non-finite ones.
+    fn entry() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            4 => -1e3..1e3,
+            1 => Just(f64::MAX),
+            1 => Just(-f64::MAX),
+            1 => Just(-0.0),
+            1 => Just(f64::MIN_POSITIVE / 4.0),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::NEG_INFINITY),
+            1 => Just(f64::NAN),
+        ]
+    }
+
+    proptest! {
+        /// The branch-free fast path decides like the direct search: `Ok(x)` unchanged when
+        /// every entry is finite, else the first non-finite component.
+        #[test]
+        fn divergence_check_is_the_first_non_finite_component(
+            values in proptest::collection::vec(entry(), 13)
+        ) {
+            let x = SVector::<f64, 13>::from_column_slice(&values);
+            let first = values.iter().position(|v| !v.is_finite());
+            match (check_not_diverged(x), first) {
+                (Ok(y), None) => prop_assert!(y.iter().zip(&values).all(|(a, b)| a.to_bits() == b.to_bits())),
+                (Err(PlantError::Diverged { component }), Some(i)) => prop_assert_eq!(component, i),
+                (other, expected) => prop_assert!(false, "{other:?} for first non-finite {expected:?}"),
+            }
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! The fixed-size RK4 integrator.
 
 use nalgebra::{SVector, Vector1, Vector2};
+use proptest::prelude::*;
 use umv_plant::rk4::{MAX_RATE_SUBSTEPS, substeps_for_rate};
 use umv_plant::rk4_step;
 
@@ -56,4 +57,37 @@ fn substeps_follow_the_fastest_rate() {
         substeps_for_rate(3, 0.01, f64::INFINITY),
         3 * MAX_RATE_SUBSTEPS
     );
+}
+
+proptest! {
+    /// The rule's shortcut for h λ ≤ ρ (no division, no `ceil`) gives the substeps of the
+    /// direct formula n₀ · clamp(⌈h λ / ρ⌉, 1, cap), around the boundary h λ = ρ to the ulp
+    /// and for any rate, negative, zero and non-finite included.
+    #[test]
+    fn substep_rule_is_the_direct_formula(
+        substeps in 0usize..5,
+        step_s in 1e-4..1.0f64,
+        ulps in -4i64..5,
+        rate in prop_oneof![
+            Just(None),
+            (-10.0..1e4f64).prop_map(Some),
+            Just(Some(0.0)),
+            Just(Some(f64::NAN)),
+            Just(Some(f64::INFINITY)),
+        ],
+    ) {
+        // None: the rate at the boundary, h λ = ρ, moved by a few ulps.
+        let rate = rate.unwrap_or_else(|| {
+            let boundary = umv_plant::rk4::MAX_RATE_STEP / step_s;
+            f64::from_bits(boundary.to_bits().wrapping_add_signed(ulps))
+        });
+        let needed = (step_s * rate / umv_plant::rk4::MAX_RATE_STEP).ceil();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+        let factor = if needed.is_nan() {
+            MAX_RATE_SUBSTEPS
+        } else {
+            needed.clamp(1.0, MAX_RATE_SUBSTEPS as f64) as usize
+        };
+        prop_assert_eq!(substeps_for_rate(substeps, step_s, rate), substeps.max(1) * factor);
+    }
 }

@@ -146,10 +146,7 @@ fn case(seed: u64) -> Case {
 /// |M⁻¹| (|τ| + |C_RB ν| + |C_A ν_r| + |D ν_r| + |g| + |M_A ν̇_c|) its rounding is relative to.
 fn direct(c: &Case, state: &[f64]) -> (SVector<f64, ROV_STATE_DIM>, Vector6<f64>) {
     let nu = Vector6::from_column_slice(&state[0..6]);
-    let (eta, e) = (
-        state[6],
-        Vector3::new(state[7], state[8], state[9]),
-    );
+    let (eta, e) = (state[6], Vector3::new(state[7], state[8], state[9]));
     let r = Matrix3::identity() + 2.0 * eta * skew(&e) + 2.0 * skew(&e) * skew(&e);
     let v = nu.fixed_rows::<3>(0).into_owned();
     let omega = nu.fixed_rows::<3>(3).into_owned();
@@ -163,8 +160,8 @@ fn direct(c: &Case, state: &[f64]) -> (SVector<f64, ROV_STATE_DIM>, Vector6<f64>
         .copy_from(&(-omega.cross(&current_body)));
 
     let p = &c.params;
-    let damping_matrix = p.damping.linear
-        + Matrix6::from_diagonal(&p.damping.quadratic.component_mul(&nu_r.abs()));
+    let damping_matrix =
+        p.damping.linear + Matrix6::from_diagonal(&p.damping.quadratic.component_mul(&nu_r.abs()));
     // g(η), Fossen 2011, Eq. 4.6, with φ, θ of the unit quaternion (Fossen 2011, Eq. 2.84).
     let roll = (2.0 * (eta * e.x + e.y * e.z)).atan2(1.0 - 2.0 * (e.x * e.x + e.y * e.y));
     let pitch = (2.0 * (eta * e.y - e.z * e.x)).clamp(-1.0, 1.0).asin();
