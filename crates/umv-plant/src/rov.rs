@@ -726,66 +726,37 @@ impl Derived {
 /// shorter products leave out only terms that are exactly zero, so they give the same sums.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Sparsity {
-    /// The zero pattern of M_RB (block diagonal when r_G = 0).
-    rigid_body_mass: Blocks,
-    /// The zero pattern of (M_RB + M_A)⁻¹.
-    mass_inverse: Blocks,
+    /// M_RB is block diagonal (r_G = 0): M_RB ν is two 3 × 3 products.
+    rigid_body_mass: bool,
+    /// (M_RB + M_A)⁻¹ is block diagonal.
+    mass_inverse: bool,
     /// D_l is diagonal (Table 2's): D(ν_r) ν_r is element-wise.
     linear_damping: bool,
 }
 
 impl Sparsity {
     fn of(rigid_body_mass: &Matrix6<f64>, mass_inverse: &Matrix6<f64>, damping: &Damping) -> Self {
+        let off_diagonal_zero = |m: &Matrix6<f64>, off: fn(usize, usize) -> bool| {
+            (0..6).all(|i| (0..6).all(|j| !off(i, j) || m[(i, j)] == 0.0))
+        };
+        let other_block = |i: usize, j: usize| (i < 3) != (j < 3);
         Self {
-            rigid_body_mass: Blocks::of(rigid_body_mass),
-            mass_inverse: Blocks::of(mass_inverse),
+            rigid_body_mass: off_diagonal_zero(rigid_body_mass, other_block),
+            mass_inverse: off_diagonal_zero(mass_inverse, other_block),
             linear_damping: off_diagonal_zero(&damping.linear, |i, j| i != j),
         }
     }
 }
 
-/// The zero pattern of a 6 × 6 matrix [M₁₁ M₁₂; M₂₁ M₂₂] (3 × 3 blocks) that its products
-/// use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Blocks {
-    /// No structure used: the full product.
-    Full,
-    /// M₁₂ = M₂₁ = 0: two 3 × 3 products.
-    BlockDiagonal,
-    /// Block diagonal and M₁₁ diagonal (Table 2's M_RB and its inverse): three products
-    /// and one 3 × 3 product.
-    DiagonalTranslation,
-}
-
-impl Blocks {
-    fn of(m: &Matrix6<f64>) -> Self {
-        if !off_diagonal_zero(m, |i, j| (i < 3) != (j < 3)) {
-            Self::Full
-        } else if off_diagonal_zero(m, |i, j| i < 3 && j < 3 && i != j) {
-            Self::DiagonalTranslation
-        } else {
-            Self::BlockDiagonal
-        }
-    }
-}
-
-/// Whether every entry (i, j) of `m` with `off(i, j)` is zero.
-fn off_diagonal_zero(m: &Matrix6<f64>, off: fn(usize, usize) -> bool) -> bool {
-    (0..6).all(|i| (0..6).all(|j| !off(i, j) || m[(i, j)] == 0.0))
-}
-
-/// M v by the zero pattern `blocks` of M; the shorter products leave out only terms that are
-/// exactly zero, and sum each row in the same column order as the full product.
+/// M v, as two 3 × 3 products when `block_diagonal` (M's off-diagonal 3 × 3 blocks are
+/// zero), each row summed in the same column order as the full product.
 #[inline]
-fn mul_blocks(m: &Matrix6<f64>, v: &Vector6<f64>, blocks: Blocks) -> Vector6<f64> {
+fn mul_blocks(m: &Matrix6<f64>, v: &Vector6<f64>, block_diagonal: bool) -> Vector6<f64> {
+    if !block_diagonal {
+        return m * v;
+    }
+    let upper = m.fixed_view::<3, 3>(0, 0) * v.fixed_rows::<3>(0);
     let lower = m.fixed_view::<3, 3>(3, 3) * v.fixed_rows::<3>(3);
-    let upper = match blocks {
-        Blocks::Full => return m * v,
-        Blocks::BlockDiagonal => m.fixed_view::<3, 3>(0, 0) * v.fixed_rows::<3>(0),
-        Blocks::DiagonalTranslation => {
-            Vector3::new(m[(0, 0)] * v[0], m[(1, 1)] * v[1], m[(2, 2)] * v[2])
-        }
-    };
     Vector6::new(upper.x, upper.y, upper.z, lower.x, lower.y, lower.z)
 }
 
