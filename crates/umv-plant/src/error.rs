@@ -218,16 +218,6 @@ pub(crate) fn check_substeps(substeps: usize) -> Result<(), PlantError> {
 pub(crate) fn check_not_diverged<const N: usize>(
     x: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, PlantError> {
-    // Σ 0·x_i is ±0 when every x_i is finite and NaN otherwise (0·∞ = NaN): one
-    // branch-free pass (in two independent lanes) for the common case, the search for the
-    // component only when something is wrong.
-    let mut lanes = [0.0; 2];
-    for (i, v) in x.iter().enumerate() {
-        lanes[i % 2] += 0.0 * v;
-    }
-    if lanes[0] + lanes[1] == 0.0 {
-        return Ok(x);
-    }
     match x.iter().position(|v| !v.is_finite()) {
         Some(component) => Err(PlantError::Diverged { component }),
         None => Ok(x),
@@ -301,8 +291,8 @@ mod tests {
     }
 
     proptest! {
-        /// The branch-free fast path decides like the direct search: `Ok(x)` unchanged when
-        /// every entry is finite, else the first non-finite component.
+        /// `Ok(x)` unchanged when every entry is finite (zeros, subnormals and the largest
+        /// values included), else the first non-finite component.
         #[test]
         fn divergence_check_is_the_first_non_finite_component(
             values in proptest::collection::vec(entry(), 13)

@@ -573,13 +573,9 @@ impl<const M: usize> Rov<M> {
         let slope = |i: usize| {
             d.rate_linear[i] + d.rate_quadratic[i] * (x[i].abs() + self.current_speed[i])
         };
-        // Plain comparisons (one instruction each; `f64::max` adds a NaN fix-up, and the
-        // state, the current and the constants are finite), in two independent chains.
-        let larger = |a: f64, b: f64| if a > b { a } else { b };
-        let fastest = larger(
-            larger(larger(slope(0), slope(2)), slope(4)),
-            larger(larger(slope(1), slope(3)), slope(5)),
-        );
+        // Two independent chains of maxima (the six slopes are independent).
+        let fastest = (slope(0).max(slope(2)).max(slope(4)))
+            .max(slope(1).max(slope(3)).max(slope(5)));
         fastest + (x[3] * x[3] + x[4] * x[4] + x[5] * x[5]).sqrt()
     }
 
