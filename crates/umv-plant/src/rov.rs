@@ -574,8 +574,8 @@ impl<const M: usize> Rov<M> {
             d.rate_linear[i] + d.rate_quadratic[i] * (x[i].abs() + self.current_speed[i])
         };
         // Two independent chains of maxima (the six slopes are independent).
-        let fastest = (slope(0).max(slope(2)).max(slope(4)))
-            .max(slope(1).max(slope(3)).max(slope(5)));
+        let fastest =
+            (slope(0).max(slope(2)).max(slope(4))).max(slope(1).max(slope(3)).max(slope(5)));
         fastest + (x[3] * x[3] + x[4] * x[4] + x[5] * x[5]).sqrt()
     }
 
