@@ -89,12 +89,19 @@ impl Restoring {
     #[inline]
     #[must_use]
     pub fn force_from_down(&self, down_body: &Vector3<f64>) -> Vector6<f64> {
-        let net_weight = self.weight_n - self.buoyancy_n;
-        let moment_arm =
-            self.centre_of_gravity_m * self.weight_n - self.centre_of_buoyancy_m * self.buoyancy_n;
-        let f = -net_weight * down_body;
-        let m = -moment_arm.cross(down_body);
-        Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+        force_from_constants(self.negative_net_weight(), &self.moment_arm(), down_body)
+    }
+
+    /// −(W − B), the factor of k in the force of g(η).
+    #[must_use]
+    pub(crate) fn negative_net_weight(&self) -> f64 {
+        -(self.weight_n - self.buoyancy_n)
+    }
+
+    /// W r_G − B r_B: the moment of g(η) is −(W r_G − B r_B) × k.
+    #[must_use]
+    pub(crate) fn moment_arm(&self) -> Vector3<f64> {
+        self.centre_of_gravity_m * self.weight_n - self.centre_of_buoyancy_m * self.buoyancy_n
     }
 
     /// g(η) from the roll and pitch angles (rad), with k = [−sθ, cθ sφ, cθ cφ]ᵀ.
@@ -104,4 +111,19 @@ impl Restoring {
         let (sth, cth) = pitch_rad.sin_cos();
         self.force_from_down(&Vector3::new(-sth, cth * sphi, cth * cphi))
     }
+}
+
+/// g(η) = [−(W − B) k; k × (W r_G − B r_B)] from k = Rᵀe₃ and the two constants
+/// `negative_net_weight` = −(W − B) and `moment_arm` = W r_G − B r_B (module docs), for
+/// callers that keep the constants.
+#[inline]
+#[must_use]
+pub(crate) fn force_from_constants(
+    negative_net_weight: f64,
+    moment_arm: &Vector3<f64>,
+    down_body: &Vector3<f64>,
+) -> Vector6<f64> {
+    let f = down_body * negative_net_weight;
+    let m = down_body.cross(moment_arm);
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }

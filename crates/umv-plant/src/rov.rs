@@ -47,7 +47,7 @@ use crate::kinematics::{
     scaled_rotation_from_quaternion, skew,
 };
 use crate::plant::Plant;
-use crate::restoring::{GRAVITY_MPS2, Restoring};
+use crate::restoring::{GRAVITY_MPS2, Restoring, force_from_constants};
 use crate::rigid_body::{
     check_symmetric, check_symmetric_positive_definite, coriolis_from_momenta,
 };
@@ -568,6 +568,8 @@ impl<const M: usize> Rov<M> {
     /// for the Coriolis and kinematic rotation terms (the constant factors are
     /// [`Derived::rate_linear`] and [`Derived::rate_quadratic`]).
     fn fastest_rate_per_s(&self) -> f64 {
+        // ν is x[0..6] and ω is x[3..6].
+        const { assert!(ROV_VELOCITY_INDEX == 0) };
         let x = &self.state.data.0[0];
         let d = &self.derived;
         let slope = |i: usize| {
@@ -697,9 +699,8 @@ impl Derived {
     ) -> Self {
         Self {
             sparsity: Sparsity::of(rigid_body_mass, mass_inverse, damping),
-            negative_net_weight: -(restoring.weight_n - restoring.buoyancy_n),
-            moment_arm: restoring.centre_of_gravity_m * restoring.weight_n
-                - restoring.centre_of_buoyancy_m * restoring.buoyancy_n,
+            negative_net_weight: restoring.negative_net_weight(),
+            moment_arm: restoring.moment_arm(),
             rate_linear: core::array::from_fn(|i| {
                 damping.linear.row(i).abs().sum() * mass_inverse[(i, i)]
             }),
@@ -712,9 +713,7 @@ impl Derived {
     /// g(η) from k = Rᵀe₃ ([`Restoring::force_from_down`] with its constants precomputed).
     #[inline]
     fn restoring_from_down(&self, k: &Vector3<f64>) -> Vector6<f64> {
-        let f = k * self.negative_net_weight;
-        let m = k.cross(&self.moment_arm);
-        Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+        force_from_constants(self.negative_net_weight, &self.moment_arm, k)
     }
 }
 
