@@ -31,7 +31,11 @@ impl Rbf {
     }
 
     /// Eq. 14: `φ_m(z) = exp(−(z − c_m)²/β²)` for m = 1..K, written into `out` (length K):
-    /// 0 where the activation underflows, NaN for a NaN `z`.
+    /// 0 where the activation underflows, NaN for a NaN `z`. Not inlined: inlined into
+    /// [`UModel::write_free_regressor`](crate::UModel::write_free_regressor), its loop made
+    /// the linear features' code there slower (+55 instructions a sample on the USV sweep's
+    /// model, which has no RBF network).
+    #[inline(never)]
     pub fn activations(&self, z: f64, out: &mut [f64]) {
         for (phi, &c) in out.iter_mut().zip(&self.centres) {
             let d = z - c;
