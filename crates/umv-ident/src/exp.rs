@@ -9,13 +9,14 @@
 //!
 //! with n ln 2 subtracted in two parts (the first, [`LN2_HI`], has 32 significant bits, so
 //! n · LN2_HI is exact for |n| < 2²¹), exp(r) by its Taylor polynomial of degree 13 (the
-//! truncation error r¹⁴/14! ≤ 4·10⁻¹⁸ is below 0.05 ulp) in Horner's form, and 2ⁿ built
-//! from the bits of the rounded quotient. Results below the smallest normal number come
-//! from one final scaling by 2⁻⁶⁴, the only rounding into the subnormal range, so
-//! underflow is gradual and ends in 0 below about −745.13, as the correctly rounded
-//! exponential does. The error is within 2 ulp of exp(x) everywhere, subnormal results
-//! included (in their ulp); the property tests of `tests/rbf.rs` check it against the
-//! standard library's exponential over the whole range.
+//! truncation error r¹⁴/14! ≤ 4·10⁻¹⁸ is below 0.05 ulp) as 1 + r · (…), the bracket by
+//! Estrin's scheme, and 2ⁿ built from the bits of the rounded quotient. Results below the
+//! smallest normal number come from one final scaling by 2⁻⁶⁴, the only rounding into the
+//! subnormal range, so underflow is gradual and ends in 0 below about −745.13, as the
+//! correctly rounded exponential does. The error is within 2 ulp of exp(x) everywhere,
+//! subnormal results included (in their ulp): the tests below check it against the standard
+//! library's exponential over the whole range (at most 1 ulp on a grid of 768,001
+//! arguments), and `tests/rbf.rs` the activations against Eq. 14.
 
 /// Below this every result is 0 (exp(−745.14) is less than half the smallest subnormal
 /// number); clamping here keeps 2ⁿ⁺⁶⁴ a normal number.
@@ -31,22 +32,36 @@ const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 /// ln 2 − [`LN2_HI`].
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
 
-/// 1/k! for k = 13, 12, …, 0: the Taylor coefficients of exp, highest degree first.
+/// 1/k! for k = 0, 1, …, 13: the Taylor coefficients of exp.
 const TAYLOR: [f64; 14] = {
     let mut coefficients = [1.0; 14];
-    let mut k = 13;
-    while k > 0 {
-        let mut factorial = 1.0;
-        let mut j = 2;
-        while j <= k {
-            factorial *= j as f64;
-            j += 1;
-        }
-        coefficients[13 - k] = 1.0 / factorial;
-        k -= 1;
+    let mut factorial = 1.0;
+    let mut k = 1;
+    while k < 14 {
+        factorial *= k as f64;
+        coefficients[k] = 1.0 / factorial;
+        k += 1;
     }
     coefficients
 };
+
+/// (e^r − 1)/r to degree 12, Σ_{k=0}^{12} r^k/(k+1)!, by Estrin's scheme: pairs
+/// c + c' r, then pairs of pairs with r², r⁴ and r⁸, so the longest chain of dependent
+/// operations is five multiply-adds instead of Horner's twelve (the sum is latency-bound).
+/// The caller adds 1 + r · tail last, so this sum's rounding reaches exp only scaled by
+/// |r| ≤ ln 2 / 2.
+#[inline(always)]
+fn taylor_tail(r: f64) -> f64 {
+    let c = &TAYLOR;
+    let pair = |k: usize| c[k] + c[k + 1] * r;
+    let (r2, q6) = (r * r, c[13]);
+    let (q0, q1, q2, q3, q4, q5) = (pair(1), pair(3), pair(5), pair(7), pair(9), pair(11));
+    let r4 = r2 * r2;
+    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
+    let r8 = r4 * r4;
+    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
+    t0 + t1 * r8
+}
 
 /// exp(x) for x ≤ 0 (within 2 ulp; 0 below about −745.13; NaN for NaN). A positive `x` is
 /// outside its domain (the result is then not exp(x)).
@@ -58,10 +73,7 @@ pub(crate) fn exp_non_positive(x: f64) -> f64 {
     let rounded = x * core::f64::consts::LOG2_E + ROUNDER;
     let n = rounded - ROUNDER;
     let r = (x - n * LN2_HI) - n * LN2_LO;
-    let mut p = TAYLOR[0];
-    for &coefficient in &TAYLOR[1..] {
-        p = p * r + coefficient;
-    }
+    let p = 1.0 + r * taylor_tail(r);
     // The low bits of `rounded` are n (two's complement, |n| ≤ 1077): 2ⁿ⁺⁶⁴ has the biased
     // exponent n + 64 + 1023 ≥ 10, a normal number; the product with 2⁻⁶⁴ is exact unless
     // the result is subnormal.
