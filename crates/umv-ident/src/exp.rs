@@ -78,8 +78,16 @@ pub(crate) fn exp_non_positive(x: f64) -> f64 {
     // exponent n + 64 + 1023 ≥ 10, a normal number; the product with 2⁻⁶⁴ is exact unless
     // the result is subnormal.
     let scale = f64::from_bits(rounded.to_bits().wrapping_add(EXPONENT_BIAS) << 52);
+    // Below ZERO_BELOW the product would round to 0 anyway; a scale of 0 gives that 0
+    // without a product that underflows (on x86 an underflowing product costs a microcode
+    // assist of some hundred cycles, and activations far from every centre are 0).
+    let scale = if x < ZERO_BELOW { 0.0 } else { scale };
     p * scale * TWO_TO_MINUS_64
 }
+
+/// Below this exp(x) is less than half the smallest subnormal number (exp(−745.1332…) is
+/// exactly half), so it rounds to 0.
+const ZERO_BELOW: f64 = -745.14;
 
 /// What turns the bits of `ROUNDER + n` into the biased exponent of 2ⁿ⁺⁶⁴.
 const EXPONENT_BIAS: u64 = (64 + 1023u64).wrapping_sub(ROUNDER.to_bits());
