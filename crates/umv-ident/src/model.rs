@@ -276,8 +276,8 @@ impl UModel {
                 dot[lane] += t * f;
                 norm_sq[lane] += f * f;
             }
-            *prediction = dot[0] + dot[1];
-            *norm = norm_sq[0] + norm_sq[1];
+            *prediction = (dot[0] + dot[1]) + (dot[2] + dot[3]);
+            *norm = (norm_sq[0] + norm_sq[1]) + (norm_sq[2] + norm_sq[3]);
         }
         (predictions, norms)
     }
@@ -362,9 +362,10 @@ fn history_depth(config: &UModelConfig) -> usize {
     linear.max(rbf) + 1
 }
 
-/// Partial sums per row in [`UModel::predictions_and_norms`]: two, one SSE2 register (four
-/// took 5 % more instructions and more time per learner sample; docs/PERFORMANCE.md).
-const LANES: usize = 2;
+/// Partial sums per row in [`UModel::predictions_and_norms`]: four (two took 5 % fewer
+/// instructions but 10 % more time per learner sample: the sums lie on the sample-to-sample
+/// chain through θ, and two lanes make it longer; docs/PERFORMANCE.md).
+const LANES: usize = 4;
 
 /// `Σ a_i b_i`.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -382,7 +382,7 @@ fn update_row_by(
         *c = entry(t, a, f);
         distance_sq[lane] += (*c - a) * (*c - a);
     }
-    let distance_sq = distance_sq[0] + distance_sq[1];
+    let distance_sq = (distance_sq[0] + distance_sq[1]) + (distance_sq[2] + distance_sq[3]);
     // A sum of squares is finite only if every entry is (θ₀ is finite); an infinite or NaN
     // sum is a non-finite entry or an overflow, told apart by looking.
     let finite = distance_sq.is_finite() || all_finite(candidate);
@@ -396,5 +396,5 @@ fn update_row_by(
     finite
 }
 
-/// Partial sums in [`update_row`]: two, one SSE2 register (as `model::LANES`).
-const LANES: usize = 2;
+/// Partial sums in [`update_row`]: four, as in `model::LANES`.
+const LANES: usize = 4;
