@@ -318,6 +318,62 @@ fn non_finite_data_leave_the_parameters_untouched() {
     );
 }
 
+/// A command whose powers overflow (u = 10²⁰⁰: u³ is ∞ in the committed regressor) is
+/// refused when the learner comes to learn from it: a non-finite regressor, found from its
+/// norm, with θ untouched (not a non-finite update).
+#[test]
+fn a_command_whose_powers_overflow_is_a_non_finite_regressor() {
+    let model = UModel::new(paper()).expect("valid");
+    let mut learner = OnlineLearner::new(model, Adaptation::paper()).expect("valid");
+    learner.observe(&[0.1, 0.2]).expect("finite");
+    learner.commit(&[1e200, 0.0]).expect("finite command");
+    let before = learner.model().parameters().to_vec();
+    let err = learner
+        .observe(&[0.1, 0.2])
+        .expect_err("overflowed regressor");
+    assert!(
+        matches!(err, IdentError::NonFinite { what: "regressor" }),
+        "{err:?}"
+    );
+    assert_eq!(learner.model().parameters(), &before[..]);
+}
+
+/// An update given a regressor, measurement or model of the wrong size names which, and
+/// changes nothing.
+#[test]
+fn an_update_of_the_wrong_size_is_a_dimension_error() {
+    let mut model = UModel::new(paper()).expect("valid");
+    let mut nlms = Nlms::new(Adaptation::paper(), &model).expect("valid");
+    let before = model.parameters().to_vec();
+    let phi = vec![0.5; model.parameters().len()];
+    for (phi, y, field) in [
+        (&phi[1..], &[0.1, 0.2][..], "regressor"),
+        (&phi[..], &[0.1][..], "measurement"),
+    ] {
+        let err = nlms.update(&mut model, phi, y).expect_err("wrong length");
+        assert!(
+            matches!(err, IdentError::Dimension { what, .. } if what == field),
+            "{err:?}"
+        );
+        assert_eq!(model.parameters(), &before[..]);
+    }
+    let mut other = UModel::new(UModelConfig::paper(1, 1, RbfConfig::paper_usv())).expect("valid");
+    let phi_other = vec![0.5; other.parameters().len()];
+    let err = nlms
+        .update(&mut other, &phi_other, &[0.1])
+        .expect_err("a rule built for another model");
+    assert!(
+        matches!(
+            err,
+            IdentError::Dimension {
+                what: "regressor" | "parameters",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}
+
 #[test]
 fn a_zero_regressor_with_zero_epsilon_is_refused() {
     let config = UModelConfig {
