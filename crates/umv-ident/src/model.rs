@@ -362,10 +362,10 @@ fn history_depth(config: &UModelConfig) -> usize {
     linear.max(rbf) + 1
 }
 
-/// Partial sums per row in [`UModel::predictions_and_norms`]: four (two took 5 % fewer
-/// instructions but 10 % more time per learner sample: the sums lie on the sample-to-sample
-/// chain through θ, and two lanes make it longer; docs/PERFORMANCE.md).
-const LANES: usize = 4;
+/// Independent partial sums per row, in [`UModel::predictions_and_norms`] and the nLMS row
+/// update: four (two took 5 % fewer instructions but 10 % more time per learner sample;
+/// docs/PERFORMANCE.md).
+pub(crate) const LANES: usize = 4;
 
 /// `Σ a_i b_i`.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -6,7 +6,7 @@ use num_traits::Float;
 
 use crate::config::MAX_DIM;
 use crate::learning_rate::{Adaptation, LearningRate, RobustAdaptation};
-use crate::model::{all_finite, check_finite, check_len};
+use crate::model::{LANES, all_finite, check_finite, check_len};
 use crate::{IdentError, UModel};
 
 /// What one update did, per output row. Fixed-size: recording it allocates nothing.
@@ -395,6 +395,3 @@ fn update_row_by(
     }
     finite
 }
-
-/// Partial sums in [`update_row`]: four, as in `model::LANES`.
-const LANES: usize = 4;

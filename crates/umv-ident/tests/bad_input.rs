@@ -366,7 +366,7 @@ fn an_update_of_the_wrong_size_is_a_dimension_error() {
         matches!(
             err,
             IdentError::Dimension {
-                what: "regressor" | "parameters",
+                what: "parameters",
                 ..
             }
         ),

@@ -253,21 +253,27 @@ proptest! {
     }
 }
 
-#[test]
-fn excitation_gate_skips_a_repeated_regressor() {
-    let mut model =
+/// The paper's 1 × 1 model and an nLMS update with the excitation gate at `threshold`.
+fn gated_update(threshold: f64) -> (UModel, Nlms) {
+    let model =
         UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
-    let mut nlms = Nlms::new(
+    let nlms = Nlms::new(
         Adaptation {
             learning_rate: LearningRate::paper(),
             robust: RobustAdaptation {
-                excitation_threshold: Some(1e-6),
+                excitation_threshold: Some(threshold),
                 ..RobustAdaptation::default()
             },
         },
         &model,
     )
     .expect("valid");
+    (model, nlms)
+}
+
+#[test]
+fn excitation_gate_skips_a_repeated_regressor() {
+    let (mut model, mut nlms) = gated_update(1e-6);
     let phi = vec![0.3; model.parameters().len()];
     assert!(
         nlms.update(&mut model, &phi, &[1.0])
@@ -935,19 +941,7 @@ fn the_default_projection_radius_is_ten_times_the_anchor_norm_or_root_p() {
 /// entry against 0.25, exact in binary) is learned from, a repeat is not.
 #[test]
 fn a_move_of_exactly_the_excitation_threshold_is_learned_from() {
-    let mut model =
-        UModel::new(UModelConfig::paper(1, 1, umv_ident::RbfConfig::paper_usv())).expect("valid");
-    let mut nlms = Nlms::new(
-        Adaptation {
-            learning_rate: LearningRate::paper(),
-            robust: RobustAdaptation {
-                excitation_threshold: Some(0.25),
-                ..RobustAdaptation::default()
-            },
-        },
-        &model,
-    )
-    .expect("valid");
+    let (mut model, mut nlms) = gated_update(0.25);
     let mut phi = vec![0.25; model.parameters().len()];
     let mut updated = |phi: &[f64]| {
         nlms.update(&mut model, phi, &[1.0])
