@@ -279,7 +279,10 @@ impl UModelController {
     /// or a local extremum of the polynomial, where Newton stalls), it solves again from the
     /// centre of the limits, unless it started there, and keeps the better of the two. Both
     /// solves together take at most the settings' `sample_budget` steps: the restart gets
-    /// what the first left. Also returns whether the budget ran out.
+    /// what the first left. A model linear in u (N = 1) is not restarted once its solve has
+    /// converged: ½‖G(u) − x‖² is then a convex quadratic on a convex box, so every
+    /// converged stop is at its minimum, and a restart could only find the same value again.
+    /// Also returns whether the budget ran out.
     fn invert(
         &self,
         target: &umv_inverse::Vector,
@@ -294,7 +297,8 @@ impl UModelController {
             &self.scaled_limits,
             budget,
         )?;
-        if first.1.residual_norm <= settings.residual_tolerance {
+        let convex = self.polynomial.degree() == 1;
+        if first.1.residual_norm <= settings.residual_tolerance || (convex && first.1.converged) {
             return Ok((first.0, first.1, false));
         }
         let left = budget.saturating_sub(first.1.iterations);

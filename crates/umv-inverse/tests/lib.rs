@@ -1,6 +1,7 @@
 //! Integration tests of umv-inverse (one binary; see each module).
 
 mod common;
+mod convex;
 mod errors;
 mod model;
 mod mutants;
