@@ -105,3 +105,45 @@ fn a_wide_model_does_not_restart_from_where_it_started() {
     assert_eq!(diagnostics.solver_iterations, 1);
     assert!(!diagnostics.flags.inverse_budget_exhausted);
 }
+
+/// A model linear in u is not restarted once its solve has converged (½‖G(u) − x‖² is then
+/// convex, so the restart could only find the same minimum); a model of higher degree is.
+/// For y⁺ = 0.9 y + 0.1 u (+ 0 · u² at degree 2), y = 0, limits ±5 and the target 10 (out
+/// of reach: G ≤ 0.5), the first sample goes from the centre 0 to the limit 5 in one step
+/// (residual 10 − 0.5); at the second (target 10 + 0.5, the mismatch 0 − 0.5 of the first
+/// prediction corrected for, residual 10) the warm start 5 is already stationary (the input
+/// is held at its limit), and only the degree-2 model, the same function, solves again from
+/// the centre (one step back to 5).
+#[test]
+fn a_linear_model_is_not_restarted_after_a_converged_solve() {
+    for (degree, parameters, second_sample_steps) in [
+        (1, &[0.9, 0.0, 0.1][..], 0),
+        (2, &[0.9, 0.0, 0.1, 0.0][..], 1),
+    ] {
+        let mut settings =
+            UModelSettings::paper(crate::gate::one_output_config(1, degree, true, 0.1));
+        settings.adaptive = false;
+        let mut controller = UModelController::new(
+            settings,
+            H,
+            umv_control::CommandLimits::symmetric(1, 5.0).expect("limits"),
+        )
+        .expect("valid");
+        controller
+            .set_initial_parameters(parameters)
+            .expect("finite");
+        let mut u = [0.0];
+        for (sample, residual, expected_steps) in [(0, 9.5, 1), (1, 10.0, second_sample_steps)] {
+            controller
+                .step(&[10.0], &[0.0], &mut u)
+                .expect("one output");
+            assert_eq!(u, [5.0], "degree {degree}, sample {sample}");
+            let diagnostics = controller.diagnostics().expect("diagnostics");
+            assert!((diagnostics.solver_residual - residual).abs() < 1e-12);
+            assert_eq!(
+                diagnostics.solver_iterations, expected_steps,
+                "degree {degree}, sample {sample}"
+            );
+        }
+    }
+}
