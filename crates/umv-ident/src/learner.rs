@@ -26,10 +26,15 @@ pub struct Observation {
 ///
 /// 1. [`observe`](Self::observe)s y_k: updates every row ρ by nLMS from the pair
 ///    (Φ_{k−H_ρ}, y_k) taken from a preallocated ring, and forms the free part of Φ_k from
-///    y_k and its history;
+///    y_k and its history, in the ring slot that Φ_k will occupy;
 /// 2. offers the free response c_k and the input coefficients B_j for the inverse (through
 ///    [`model`](Self::model) and [`free_response_scaled`](Self::free_response_scaled));
-/// 3. [`commit`](Self::commit)s the chosen u_k: completes Φ_k and pushes it into the ring.
+/// 3. [`commit`](Self::commit)s the chosen u_k: completes Φ_k with it where it lies, and
+///    moves on to the next slot.
+///
+/// The ring holds H + 1 regressors (H the longest horizon): Φ_k under construction and the
+/// H committed before it, so nothing is copied per sample, and each row reads its own past
+/// regressor where it lies.
 ///
 /// H = 1 is the paper's time indexing (y(t) from u(t−1)).
 #[derive(Debug, Clone, PartialEq)]
@@ -37,13 +42,6 @@ pub struct OnlineLearner {
     model: UModel,
     nlms: Nlms,
     history: OutputHistory,
-    /// Φ_k under construction.
-    current: Vec<f64>,
-    /// Row ρ of Φ_{k−H_ρ} for every row: the regressor each row learns from now (unused
-    /// when every row has the same horizon: that regressor is then a slot of the ring).
-    composite: Vec<f64>,
-    /// Whether every row has the same horizon.
-    shared_horizon: bool,
     /// Whether Φ_k was made from a missing measurement.
     current_missing: bool,
     /// Whether Φ_k was made from a stale measurement (or from a history that still holds a
@@ -56,12 +54,18 @@ pub struct OnlineLearner {
     /// measurement: the history bridges the gap when measurements resume.
     gap: usize,
     last_good: [f64; MAX_DIM],
-    /// The last H committed regressors, oldest first from `head`.
+    /// H + 1 regressors of r·P entries, slot after slot: Φ_k under construction in slot
+    /// `head`, and Φ_{k−h} in slot (`head` − h) mod (H + 1) for h = 1..H, with whether each
+    /// was made from a missing or a stale measurement.
     ring: Vec<f64>,
     ring_missing: Vec<bool>,
     ring_stale: Vec<bool>,
+    /// Committed regressors in the ring (at most H).
     ring_filled: usize,
     head: usize,
+    /// The slot holding the newest free part: `head` once it is written for Φ_k, the slot
+    /// of the last commit before (a commit without a measurement since carries it over).
+    newest: usize,
     adapting: bool,
     /// The free response c_k (scaled), valid after `observe`.
     free: [f64; MAX_DIM],
@@ -96,24 +100,21 @@ impl OnlineLearner {
     /// [`IdentError::OutOfRange`] for an invalid adaptation constant.
     pub fn new(model: UModel, adaptation: Adaptation) -> Result<Self, IdentError> {
         let nlms = Nlms::new(adaptation, &model)?;
-        let horizon = model.max_horizon();
+        let depth = model.max_horizon() + 1;
         let len = model.layout().len();
-        let shared_horizon = (0..model.outputs()).all(|row| model.horizon(row) == horizon);
         Ok(Self {
-            shared_horizon,
             history: model.new_history(),
-            current: vec![0.0; len],
-            composite: vec![0.0; len],
             current_missing: true,
             current_stale: false,
             unusable_history: 0,
             gap: 0,
             last_good: [0.0; MAX_DIM],
-            ring: vec![0.0; len * horizon],
-            ring_missing: vec![true; horizon],
-            ring_stale: vec![false; horizon],
+            ring: vec![0.0; len * depth],
+            ring_missing: vec![true; depth],
+            ring_stale: vec![false; depth],
             ring_filled: 0,
             head: 0,
+            newest: 0,
             adapting: true,
             free: [0.0; MAX_DIM],
             sample: 0,
@@ -215,24 +216,17 @@ impl OnlineLearner {
                 && !self.ring_stale[pairs.slots[row]];
         }
         let rows = self.model.outputs();
-        let phi = past_regressor(
-            &self.ring,
-            &self.composite,
-            self.shared_horizon,
-            pairs.slots[0],
-        );
         let mut result = Ok(());
         if active.iter().any(|&a| a) {
-            match self.nlms.update_predicted(
+            let (ring, len, p) = (&self.ring, self.ring_len(), self.model.row_len());
+            result = self.nlms.update_predicted(
                 &mut self.model,
-                phi,
+                |row| ring_row(ring, len, p, pairs.slots[row], row),
                 y,
                 &active,
-                (&pairs.predictions, &pairs.norms),
-            ) {
-                Ok(report) => observation.update = Some(report),
-                Err(err) => result = Err(err),
-            }
+                (pairs.predictions, pairs.norms),
+                observation.update.insert(UpdateReport::empty(rows)),
+            );
         }
         if self.gap > 0 && !self.history.is_empty() {
             self.history
@@ -266,42 +260,31 @@ impl OnlineLearner {
 
     /// Computes `pairs`, the pairs the rows learn from at the next measurement, unless
     /// they are valid (computed once per sample: [`next_prediction`](Self::next_prediction)
-    /// keeps them for [`observe`](Self::observe)). With rows of different horizons, each
-    /// row's block of its Φ_{k−H_ρ} is gathered into `composite`.
+    /// keeps them for [`observe`](Self::observe)). Each row reads its block of its
+    /// Φ_{k−H_ρ} in the ring slot where it lies.
     fn prepare_pairs(&mut self) {
         if self.pairs_valid {
             return;
         }
-        let (rows, p, depth) = (
-            self.model.outputs(),
-            self.model.row_len(),
-            self.model.max_horizon(),
-        );
-        let len = self.current.len();
+        let (rows, depth) = (self.model.outputs(), self.ring_missing.len());
         let mut slots = [0; MAX_DIM];
         let mut predicted = [false; MAX_DIM];
         for row in 0..rows {
             let horizon = self.model.horizon(row);
-            // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod depth.
+            // Φ_{k−H_ρ} was committed H_ρ samples ago: slot (head − H_ρ) mod (H + 1).
             let slot = if horizon <= self.head {
                 self.head - horizon
             } else {
                 self.head + depth - horizon
             };
             slots[row] = slot;
-            if self.ring_filled < horizon || self.ring_missing[slot] {
-                continue;
-            }
-            if !self.shared_horizon {
-                let block = row * p..(row + 1) * p;
-                self.composite[block.clone()]
-                    .copy_from_slice(&self.ring[slot * len..(slot + 1) * len][block]);
-            }
-            predicted[row] = true;
+            predicted[row] = self.ring_filled >= horizon && !self.ring_missing[slot];
         }
-        let phi = past_regressor(&self.ring, &self.composite, self.shared_horizon, slots[0]);
+        let (ring, len, p) = (&self.ring, self.ring_len(), self.model.row_len());
         // Rows without a usable past regressor get values from stale entries: never used.
-        let (predictions, norms) = self.model.predictions_and_norms(phi);
+        let (predictions, norms) = self
+            .model
+            .predictions_and_norms(|row| ring_row(ring, len, p, slots[row], row));
         self.pairs = PastPairs {
             slots,
             predicted,
@@ -309,6 +292,11 @@ impl OnlineLearner {
             norms,
         };
         self.pairs_valid = true;
+    }
+
+    /// Entries r·P of one regressor in the ring.
+    fn ring_len(&self) -> usize {
+        self.ring.len() / self.ring_missing.len()
     }
 
     /// Takes a measurement that is finite but known to be stale (a frozen sensor repeating
@@ -364,12 +352,15 @@ impl OnlineLearner {
         }
     }
 
+    /// Writes the free part of Φ_k into slot `head` and computes the free response from it.
     fn prepare_free_response(&mut self) -> Result<(), IdentError> {
-        self.model
-            .write_free_regressor(&self.history, &mut self.current)?;
+        let len = self.ring_len();
+        let current = &mut self.ring[self.head * len..(self.head + 1) * len];
+        self.model.write_free_regressor(&self.history, current)?;
+        self.newest = self.head;
         let rows = self.model.outputs();
         self.model
-            .free_response_scaled(&self.current, &mut self.free[..rows])
+            .free_response_scaled(current, &mut self.free[..rows])
     }
 
     /// The scaled free response c_k,ρ = W_ρ φ(z_k,ρ) + A_ρ z_k + b_ρ of every row, for the
@@ -378,14 +369,19 @@ impl OnlineLearner {
         &self.free[..self.model.outputs()]
     }
 
-    /// The regressor Φ_k under construction (its input part is that of the last commit
-    /// until [`commit`](Self::commit) is called).
+    /// The newest regressor: Φ_k as committed, after [`commit`](Self::commit); Φ_{k+1}
+    /// under construction once its free part is formed from y_{k+1} (by
+    /// [`observe`](Self::observe) or [`observe_missing`](Self::observe_missing)), whose
+    /// input part is written only at the next commit (until then it holds that of an older
+    /// regressor: Φ_{k+1} is built where Φ_{k−H} lay).
     pub fn current_regressor(&self) -> &[f64] {
-        &self.current
+        let len = self.ring_len();
+        &self.ring[self.newest * len..(self.newest + 1) * len]
     }
 
     /// Takes the command u_k (physical units) that was applied: completes Φ_k with the input
-    /// powers and pushes it into the ring.
+    /// powers in its ring slot and moves on to the next slot. Without a measurement taken
+    /// since the last commit, Φ_k carries that commit's free part.
     ///
     /// # Errors
     ///
@@ -393,7 +389,22 @@ impl OnlineLearner {
     /// non-finite u_k (nothing changes then).
     pub fn commit(&mut self, u: &[f64]) -> Result<(), IdentError> {
         check_finite("input", u)?;
-        self.model.write_input_regressor(u, &mut self.current)?;
+        let (len, slot) = (self.ring_len(), self.head);
+        self.model
+            .write_input_regressor(u, &mut self.ring[slot * len..(slot + 1) * len])?;
+        if self.newest != slot {
+            // No free part was formed for Φ_k: it carries the newest one.
+            let (free, p, from) = (
+                self.model.layout().free_len(),
+                self.model.row_len(),
+                self.newest * len,
+            );
+            for start in (0..len).step_by(p) {
+                self.ring
+                    .copy_within(from + start..from + start + free, slot * len + start);
+            }
+        }
+        self.newest = slot;
         self.pairs_valid = false;
         if let Some(tolerance) = self.nlms.adaptation().robust.hold_tolerance {
             let scales = self.model.input_scale();
@@ -410,35 +421,20 @@ impl OnlineLearner {
             }
         }
         self.sample += 1;
-        let len = self.current.len();
-        let slot = self.head;
-        self.ring[slot * len..(slot + 1) * len].copy_from_slice(&self.current);
         self.ring_missing[slot] = self.current_missing;
         self.ring_stale[slot] = self.current_stale;
-        let depth = self.model.max_horizon();
-        self.head = if self.head + 1 == depth {
+        self.head = if slot + 1 == self.ring_missing.len() {
             0
         } else {
-            self.head + 1
+            slot + 1
         };
-        self.ring_filled = (self.ring_filled + 1).min(depth);
+        self.ring_filled = (self.ring_filled + 1).min(self.model.max_horizon());
         Ok(())
     }
 }
 
-/// The regressor the rows learn from: with one horizon for every row, all rows learn from
-/// the same past regressor, and its ring slot is the regressor; otherwise each row's block
-/// was gathered into `composite`.
-fn past_regressor<'a>(
-    ring: &'a [f64],
-    composite: &'a [f64],
-    shared: bool,
-    slot: usize,
-) -> &'a [f64] {
-    if shared {
-        let len = composite.len();
-        &ring[slot * len..(slot + 1) * len]
-    } else {
-        composite
-    }
+/// Row `row` (P entries) of the regressor in ring slot `slot` (regressors of `len` entries).
+fn ring_row(ring: &[f64], len: usize, p: usize, slot: usize, row: usize) -> &[f64] {
+    let start = slot * len + row * p;
+    &ring[start..start + p]
 }

@@ -4,7 +4,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::IdentError;
-use crate::config::{Layout, MAX_DEGREE, MAX_DIM, UModelConfig};
+use crate::config::{Layout, MAX_DIM, UModelConfig};
 use crate::history::OutputHistory;
 use crate::rbf::Rbf;
 
@@ -225,11 +225,10 @@ impl UModel {
     pub fn write_input_regressor(&self, u: &[f64], phi: &mut [f64]) -> Result<(), IdentError> {
         check_len("input", u, self.inputs())?;
         check_len("regressor", phi, self.layout.len())?;
-        let free = self.layout.free_len();
-        let n = self.inputs();
-        // Every row carries the same powers: compute them once, copy them into each row.
-        let mut powers = [0.0; MAX_DEGREE * MAX_DIM];
-        let powers = &mut powers[..self.layout.degree * n];
+        let (free, p, n) = (self.layout.free_len(), self.row_len(), self.inputs());
+        // Every row carries the same powers: compute them once into the first row, copy
+        // them from there into the others.
+        let powers = &mut phi[free..p];
         for (i, (&ui, &scale)) in u.iter().zip(&self.input_scale).enumerate() {
             let us = ui / scale;
             let mut power = us;
@@ -238,8 +237,8 @@ impl UModel {
                 power *= us;
             }
         }
-        for phi_row in phi.chunks_exact_mut(self.row_len()) {
-            phi_row[free..].copy_from_slice(powers);
+        for start in (p..phi.len()).step_by(p) {
+            phi.copy_within(free..p, start + free);
         }
         Ok(())
     }
@@ -250,22 +249,28 @@ impl UModel {
         dot(self.row_parameters(row), &phi[row * p..(row + 1) * p])
     }
 
-    /// The scaled predictions θ_ρ·Φ_ρ and the squared norms ‖Φ_ρ‖² of every row of `phi`
-    /// (r·P entries, checked by the caller), both sums of a row in one pass, each split
-    /// over [`LANES`] independent partial sums (so neither waits on the other, and the
-    /// compiler vectorises them).
-    pub(crate) fn predictions_and_norms(&self, phi: &[f64]) -> ([f64; MAX_DIM], [f64; MAX_DIM]) {
+    /// The scaled predictions θ_ρ·Φ_ρ and the squared norms ‖Φ_ρ‖² of every row, with
+    /// row ρ of the regressor given by `phi_row(ρ)` (P entries, checked by the caller: a
+    /// learner takes each row from its own past regressor), both sums of a row in one
+    /// pass, each split over [`LANES`] independent partial sums (so neither waits on the
+    /// other, and the compiler vectorises them).
+    pub(crate) fn predictions_and_norms<'a>(
+        &self,
+        phi_row: impl Fn(usize) -> &'a [f64],
+    ) -> ([f64; MAX_DIM], [f64; MAX_DIM]) {
         let p = self.row_len();
         let mut predictions = [0.0; MAX_DIM];
         let mut norms = [0.0; MAX_DIM];
-        let rows = self.theta.chunks_exact(p).zip(phi.chunks_exact(p));
-        for ((theta_row, phi_row), (prediction, norm)) in
-            rows.zip(predictions.iter_mut().zip(norms.iter_mut()))
+        for (row, (theta_row, (prediction, norm))) in self
+            .theta
+            .chunks_exact(p)
+            .zip(predictions.iter_mut().zip(norms.iter_mut()))
+            .enumerate()
         {
             let mut dot = [0.0; LANES];
             let mut norm_sq = [0.0; LANES];
             let (theta_lanes, theta_rest) = theta_row.as_chunks::<LANES>();
-            let (phi_lanes, phi_rest) = phi_row.as_chunks::<LANES>();
+            let (phi_lanes, phi_rest) = phi_row(row).as_chunks::<LANES>();
             for (t, f) in theta_lanes.iter().zip(phi_lanes) {
                 for lane in 0..LANES {
                     dot[lane] += t[lane] * f[lane];

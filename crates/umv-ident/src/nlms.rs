@@ -32,7 +32,8 @@ pub struct UpdateReport {
 }
 
 impl UpdateReport {
-    fn empty(rows: usize) -> Self {
+    /// A report of `rows` rows with nothing filled in yet.
+    pub(crate) fn empty(rows: usize) -> Self {
         Self {
             rows,
             prediction: [0.0; MAX_DIM],
@@ -167,38 +168,58 @@ impl Nlms {
         y: &[f64],
         active: &[bool; MAX_DIM],
     ) -> Result<UpdateReport, IdentError> {
-        self.check(model, phi, y)?;
-        let (predictions, norms) = model.predictions_and_norms(phi);
-        self.update_checked(model, phi, y, active, &predictions, &norms)
-    }
-
-    /// [`Nlms::update_rows`] with the scaled a-priori predictions θ_ρ Φ_ρ and the squared
-    /// norms ‖Φ_ρ‖² of the active rows already computed (by
-    /// [`crate::OnlineLearner::observe`], which reports the predictions too).
-    pub(crate) fn update_predicted(
-        &mut self,
-        model: &mut UModel,
-        phi: &[f64],
-        y: &[f64],
-        active: &[bool; MAX_DIM],
-        (predictions, norms): (&[f64; MAX_DIM], &[f64; MAX_DIM]),
-    ) -> Result<UpdateReport, IdentError> {
-        // A row's ‖Φ_ρ‖² is finite only if every entry of the row is: finite norms of every
-        // row (the usual case) make the entry-by-entry finiteness check redundant.
-        let rows_finite = norms[..model.outputs()].iter().all(|norm| norm.is_finite());
-        self.check_lengths(model, phi, y)?;
-        if !rows_finite {
-            check_finite("regressor", phi)?;
-        }
-        check_finite("measurement", y)?;
-        self.update_checked(model, phi, y, active, predictions, norms)
-    }
-
-    /// The length and finiteness checks of [`Nlms::update`].
-    fn check(&self, model: &UModel, phi: &[f64], y: &[f64]) -> Result<(), IdentError> {
         self.check_lengths(model, phi, y)?;
         check_finite("regressor", phi)?;
-        check_finite("measurement", y)
+        check_finite("measurement", y)?;
+        let p = model.row_len();
+        let phi_row = |row: usize| &phi[row * p..(row + 1) * p];
+        let predictions_and_norms = model.predictions_and_norms(phi_row);
+        let mut report = UpdateReport::empty(model.outputs());
+        self.update_checked(
+            model,
+            phi_row,
+            y,
+            active,
+            predictions_and_norms,
+            &mut report,
+        )?;
+        Ok(report)
+    }
+
+    /// [`Nlms::update_rows`] for [`crate::OnlineLearner::observe`], into `report`
+    /// (`UpdateReport::empty`), with row ρ of the regressor given by `phi_row(ρ)` (each row
+    /// learns from the past regressor of its own horizon, read where it lies in the
+    /// learner's ring) and the scaled a-priori predictions θ_ρ Φ_ρ and squared norms
+    /// ‖Φ_ρ‖² of every row already computed (the learner reports the predictions too).
+    ///
+    /// The learner has checked the measurement (length and finiteness), and the lengths
+    /// of the regressor and the parameters hold by construction; what is left is the
+    /// regressor's finiteness: a row's ‖Φ_ρ‖² is finite only if every entry of the row is,
+    /// so finite norms of every row (the usual case) make the entry-by-entry check
+    /// redundant.
+    ///
+    /// # Errors
+    ///
+    /// As [`Nlms::update`]; `report` is then to be discarded.
+    pub(crate) fn update_predicted<'a>(
+        &mut self,
+        model: &mut UModel,
+        phi_row: impl Fn(usize) -> &'a [f64],
+        y: &[f64],
+        active: &[bool; MAX_DIM],
+        predictions_and_norms: ([f64; MAX_DIM], [f64; MAX_DIM]),
+        report: &mut UpdateReport,
+    ) -> Result<(), IdentError> {
+        let rows = model.outputs();
+        debug_assert_eq!(y.len(), rows);
+        debug_assert_eq!(model.parameters().len(), self.candidate.len());
+        let norms = &predictions_and_norms.1;
+        if !norms[..rows].iter().all(|norm| norm.is_finite())
+            && !(0..rows).all(|row| all_finite(phi_row(row)))
+        {
+            return Err(IdentError::NonFinite { what: "regressor" });
+        }
+        self.update_checked(model, phi_row, y, active, predictions_and_norms, report)
     }
 
     /// The length checks of [`Nlms::update`].
@@ -209,64 +230,67 @@ impl Nlms {
         check_len("parameters", model.parameters(), self.candidate.len())
     }
 
-    /// The update of checked inputs, with `predictions[ρ] = θ_ρ Φ_ρ` and
-    /// `norms[ρ] = ‖Φ_ρ‖²` for the active rows.
-    fn update_checked(
+    /// The update of checked inputs into `report` (`UpdateReport::empty`), with row ρ of
+    /// the regressor given by `phi_row(ρ)`, `predictions[ρ] = θ_ρ Φ_ρ` and
+    /// `norms[ρ] = ‖Φ_ρ‖²`.
+    ///
+    /// One pass over the active rows fills in the report and writes the updated rows into
+    /// `candidate`; θ is replaced only after every row's step was computed and every
+    /// updated entry found finite, so an error (a zero regressor row with ε = 0 comes
+    /// before any check of the updated entries, whichever row it is in) leaves θ as it
+    /// was.
+    fn update_checked<'a>(
         &mut self,
         model: &mut UModel,
-        phi: &[f64],
+        phi_row: impl Fn(usize) -> &'a [f64],
         y: &[f64],
         active: &[bool; MAX_DIM],
-        predictions: &[f64; MAX_DIM],
-        norms: &[f64; MAX_DIM],
-    ) -> Result<UpdateReport, IdentError> {
+        (predictions, norms): ([f64; MAX_DIM], [f64; MAX_DIM]),
+        report: &mut UpdateReport,
+    ) -> Result<(), IdentError> {
         let rows = model.outputs();
         let p = model.row_len();
-        let mut report = UpdateReport::empty(rows);
-        for row in (0..rows).filter(|&row| active[row]) {
-            let scale = model.output_scale()[row];
-            let prediction = predictions[row];
-            let norm_sq = norms[row];
-            report.prediction[row] = prediction * scale;
-            report.error[row] = y[row] / scale - prediction;
-            report.regressor_norm_sq[row] = norm_sq;
-            report.step[row] = self.adaptation.learning_rate.step(norm_sq, row)?;
-            report.active[row] = true;
-        }
-
         let robust = self.adaptation.robust;
         let gated = robust.excitation_threshold.is_some_and(|threshold| {
             self.has_previous
-                && phi
+                && self
+                    .previous
                     .chunks_exact(p)
-                    .zip(self.previous.chunks_exact(p))
-                    .all(|(now, before)| squared_distance(now, before) < threshold)
+                    .enumerate()
+                    .all(|(row, before)| squared_distance(phi_row(row), before) < threshold)
         });
 
         // The updated rows go into `candidate` first, and replace θ only if all are finite.
         let leakage = robust.leakage.unwrap_or(0.0);
         let mut finite = true;
-        for (row, &is_active) in active.iter().enumerate().take(rows) {
-            let error = report.error[row];
-            let skip = !is_active
-                || gated
+        let scales = model.output_scale();
+        for row in (0..rows).filter(|&row| active[row]) {
+            let (scale, prediction, norm_sq) = (scales[row], predictions[row], norms[row]);
+            let error = y[row] / scale - prediction;
+            let step = self.adaptation.learning_rate.step(norm_sq, row)?;
+            report.prediction[row] = prediction * scale;
+            report.error[row] = error;
+            report.regressor_norm_sq[row] = norm_sq;
+            report.step[row] = step;
+            report.active[row] = true;
+            if gated
                 || robust
                     .dead_zone
-                    .is_some_and(|zone| Float::abs(error) <= zone);
-            if skip {
+                    .is_some_and(|zone| Float::abs(error) <= zone)
+            {
                 continue;
             }
             let block = row * p..(row + 1) * p;
             finite &= update_row(
                 RowUpdate {
-                    step: report.step[row],
+                    step,
                     error,
                     leakage,
                     radius: self.radius[row],
                 },
                 &model.parameters()[block.clone()],
                 &self.anchor[block.clone()],
-                &phi[block.clone()],
+                phi_row(row),
                 &mut self.candidate[block],
             );
             report.updated[row] = true;
@@ -284,10 +308,12 @@ impl Nlms {
         }
         model.swap_parameters(&mut self.candidate);
         if robust.excitation_threshold.is_some() {
-            self.previous.copy_from_slice(phi);
+            for (row, previous) in self.previous.chunks_exact_mut(p).enumerate() {
+                previous.copy_from_slice(phi_row(row));
+            }
         }
         self.has_previous = true;
-        Ok(report)
+        Ok(())
     }
 }
 

@@ -858,7 +858,9 @@ proptest! {
     /// After each observe/commit pair the learner's Φ_k is the regressor the model writes
     /// from the same measurements (its own history, `write_free_regressor`) and the applied
     /// command (`write_input_regressor`), and the free response it hands the inverse is the
-    /// model's c = θ_free·Φ_free of that regressor, for every structure.
+    /// model's c = θ_free·Φ_free of that regressor, for every structure. A commit without a
+    /// measurement since (a held sample) makes a regressor of the same free part and the new
+    /// command, and the rows of horizon 1 then predict from it.
     #[test]
     fn the_learner_regressor_and_free_response_are_the_model_ones(config in config(), seed in any::<u64>()) {
         let mut rng = rng(seed);
@@ -880,6 +882,26 @@ proptest! {
             model.free_response_scaled(&phi, &mut free).expect("sizes");
             prop_assert_eq!(learner.current_regressor(), &phi[..], "sample {}", k);
             prop_assert_eq!(learner.free_response_scaled(), &free[..], "sample {}", k);
+            if k % 4 == 1 {
+                let held: Vec<f64> = u.iter().map(|v| 0.5 * v - 0.1).collect();
+                learner.commit(&held).expect("finite input");
+                let model = learner.model();
+                model.write_input_regressor(&held, &mut phi).expect("sizes");
+                prop_assert_eq!(learner.current_regressor(), &phi[..], "held sample {}", k);
+                let p = model.row_len();
+                let predicted = learner.next_prediction();
+                for row in (0..r).filter(|&row| model.horizon(row) == 1) {
+                    let (theta, phi_row) = (model.row_parameters(row), &phi[row * p..(row + 1) * p]);
+                    let exact: f64 = theta.iter().zip(phi_row).map(|(t, f)| t * f).sum();
+                    let magnitude: f64 = theta.iter().zip(phi_row).map(|(t, f)| (t * f).abs()).sum();
+                    let prediction = predicted[row].expect("a prediction from the held sample");
+                    let scale = model.output_scale()[row];
+                    prop_assert!(
+                        (prediction - exact * scale).abs() <= 1e-12 * magnitude * scale.abs(),
+                        "held sample {} row {}: {} against {}", k, row, prediction, exact * scale
+                    );
+                }
+            }
         }
     }
 }
