@@ -11,7 +11,8 @@ use crate::model::{check_finite, check_len};
 use crate::nlms::{Nlms, UpdateReport};
 use crate::{IdentError, UModel};
 
-/// What [`OnlineLearner::observe`] found for the new measurement y_k.
+/// What [`OnlineLearner::observe`] found for the new measurement y_k (kept in the learner
+/// and lent out: taking a measurement copies no report).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
     /// Per row ρ, the model's prediction ŷ_{k|k−H_ρ} = θ_k Φ_{k−H_ρ} of this measurement,
@@ -78,6 +79,8 @@ pub struct OnlineLearner {
     /// has computed them (`pairs_valid`, cleared by anything that changes θ or the ring).
     pairs: PastPairs,
     pairs_valid: bool,
+    /// What the last measurement taken found (its report is filled in place).
+    observation: Observation,
 }
 
 /// What the rows learn from at the next measurement y_k: per row ρ, the slot of Φ_{k−H_ρ}
@@ -127,6 +130,10 @@ impl OnlineLearner {
                 norms: [0.0; MAX_DIM],
             },
             pairs_valid: false,
+            observation: Observation {
+                prediction: [None; MAX_DIM],
+                update: None,
+            },
             nlms,
             model,
         })
@@ -188,7 +195,8 @@ impl OnlineLearner {
     }
 
     /// Takes the measurement y_k (physical units): learns from (Φ_{k−H}, y_k) and prepares
-    /// the free part of Φ_k.
+    /// the free part of Φ_k. What it found is lent out until the learner is used again
+    /// (copy it, it is `Copy`, to keep it longer).
     ///
     /// # Errors
     ///
@@ -197,36 +205,46 @@ impl OnlineLearner {
     /// [`observe_missing`](Self::observe_missing) to let time advance);
     /// errors of [`Nlms::update`], after which the parameters are unchanged but the sample
     /// is otherwise taken.
-    pub fn observe(&mut self, y: &[f64]) -> Result<Observation, IdentError> {
+    pub fn observe(&mut self, y: &[f64]) -> Result<&Observation, IdentError> {
+        self.take_measurement(y)?;
+        Ok(&self.observation)
+    }
+
+    /// [`observe`](Self::observe), with what it found in `observation`.
+    fn take_measurement(&mut self, y: &[f64]) -> Result<(), IdentError> {
         check_len("measurement", y, self.model.outputs())?;
         check_finite("measurement", y)?;
-        let mut observation = Observation {
-            prediction: [None; MAX_DIM],
-            update: None,
-        };
         self.prepare_pairs();
         self.pairs_valid = false;
-        let pairs = &self.pairs;
+        let rows = self.model.outputs();
         let mut active = [false; MAX_DIM];
-        for row in (0..self.model.outputs()).filter(|&row| pairs.predicted[row]) {
-            let scale = self.model.output_scale()[row];
-            observation.prediction[row] = Some(pairs.predictions[row] * scale);
+        for row in (0..rows).filter(|&row| self.pairs.predicted[row]) {
             active[row] = self.adapting
                 && self.hold_covers(self.model.horizon(row))
-                && !self.ring_stale[pairs.slots[row]];
+                && !self.ring_stale[self.pairs.slots[row]];
         }
-        let rows = self.model.outputs();
+        self.observation.prediction = self.pair_predictions();
+        let learning = active.iter().any(|&a| a);
         let mut result = Ok(());
-        if active.iter().any(|&a| a) {
+        if learning {
             let (ring, len, p) = (&self.ring, self.ring_len(), self.model.row_len());
+            let pairs = &self.pairs;
+            let report = self
+                .observation
+                .update
+                .get_or_insert_with(|| UpdateReport::empty(rows));
+            report.clear();
             result = self.nlms.update_predicted(
                 &mut self.model,
                 |row| ring_row(ring, len, p, pairs.slots[row], row),
                 y,
                 &active,
                 (pairs.predictions, pairs.norms),
-                observation.update.insert(UpdateReport::empty(rows)),
+                report,
             );
+        }
+        if !learning || result.is_err() {
+            self.observation.update = None;
         }
         if self.gap > 0 && !self.history.is_empty() {
             self.history
@@ -240,7 +258,7 @@ impl OnlineLearner {
         self.current_stale = self.unusable_history > 0;
         self.unusable_history = self.unusable_history.saturating_sub(1);
         self.prepare_free_response()?;
-        result.map(|()| observation)
+        result
     }
 
     /// The prediction ŷ_{k|k−H_ρ} = θ_ρ Φ_{k−H_ρ} of the next measurement per row, physical
@@ -250,6 +268,12 @@ impl OnlineLearner {
     /// `observe` reports none.
     pub fn next_prediction(&mut self) -> [Option<f64>; MAX_DIM] {
         self.prepare_pairs();
+        self.pair_predictions()
+    }
+
+    /// The predictions of `pairs` in physical units, `None` for the rows that cannot
+    /// predict.
+    fn pair_predictions(&self) -> [Option<f64>; MAX_DIM] {
         let pairs = &self.pairs;
         let rows = self.model.outputs();
         let scales = self.model.output_scale();
@@ -306,18 +330,18 @@ impl OnlineLearner {
     /// # Errors
     ///
     /// As [`observe`](Self::observe).
-    pub fn observe_stale(&mut self, y: &[f64]) -> Result<Observation, IdentError> {
+    pub fn observe_stale(&mut self, y: &[f64]) -> Result<&Observation, IdentError> {
         let adapting = core::mem::replace(&mut self.adapting, false);
         let (gap, last_good) = (self.gap, self.last_good);
         // A stale sample is taken as it is, and the gap it belongs to goes on.
         self.gap = 0;
-        let observation = self.observe(y);
+        let taken = self.take_measurement(y);
         self.adapting = adapting;
         self.gap = gap + 1;
         self.last_good = last_good;
         self.current_stale = true;
         self.unusable_history = self.history.depth().saturating_sub(1);
-        observation
+        taken.map(|()| &self.observation)
     }
 
     /// Whether the inputs applied over the last `horizon` samples stayed within the hold

@@ -885,11 +885,11 @@ proptest! {
             if k % 4 == 1 {
                 let held: Vec<f64> = u.iter().map(|v| 0.5 * v - 0.1).collect();
                 learner.commit(&held).expect("finite input");
+                let predicted = learner.next_prediction();
                 let model = learner.model();
                 model.write_input_regressor(&held, &mut phi).expect("sizes");
                 prop_assert_eq!(learner.current_regressor(), &phi[..], "held sample {}", k);
                 let p = model.row_len();
-                let predicted = learner.next_prediction();
                 for row in (0..r).filter(|&row| model.horizon(row) == 1) {
                     let (theta, phi_row) = (model.row_parameters(row), &phi[row * p..(row + 1) * p]);
                     let exact: f64 = theta.iter().zip(phi_row).map(|(t, f)| t * f).sum();

@@ -261,7 +261,7 @@ pub fn run_case(
     };
     for sample in 0..SAMPLES {
         monitor.before_update(learner.model());
-        let observation = learner.observe(&y)?;
+        let observation = *learner.observe(&y)?;
         if let Some(update) = observation.update {
             monitor.record(
                 learner.model(),
