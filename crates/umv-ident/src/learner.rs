@@ -59,6 +59,8 @@ pub struct OnlineLearner {
     /// `head`, and Φ_{k−h} in slot (`head` − h) mod (H + 1) for h = 1..H, with whether each
     /// was made from a missing or a stale measurement.
     ring: Vec<f64>,
+    /// Entries r·P of one regressor in the ring.
+    len: usize,
     ring_missing: Vec<bool>,
     ring_stale: Vec<bool>,
     /// Committed regressors in the ring (at most H).
@@ -113,6 +115,7 @@ impl OnlineLearner {
             gap: 0,
             last_good: [0.0; MAX_DIM],
             ring: vec![0.0; len * depth],
+            len,
             ring_missing: vec![true; depth],
             ring_stale: vec![false; depth],
             ring_filled: 0,
@@ -227,7 +230,7 @@ impl OnlineLearner {
         let learning = active.iter().any(|&a| a);
         let mut result = Ok(());
         if learning {
-            let (ring, len, p) = (&self.ring, self.ring_len(), self.model.row_len());
+            let (ring, len, p) = (&self.ring, self.len, self.model.row_len());
             let pairs = &self.pairs;
             let report = self
                 .observation
@@ -304,7 +307,7 @@ impl OnlineLearner {
             slots[row] = slot;
             predicted[row] = self.ring_filled >= horizon && !self.ring_missing[slot];
         }
-        let (ring, len, p) = (&self.ring, self.ring_len(), self.model.row_len());
+        let (ring, len, p) = (&self.ring, self.len, self.model.row_len());
         // Rows without a usable past regressor get values from stale entries: never used.
         let (predictions, norms) = self
             .model
@@ -316,11 +319,6 @@ impl OnlineLearner {
             norms,
         };
         self.pairs_valid = true;
-    }
-
-    /// Entries r·P of one regressor in the ring.
-    fn ring_len(&self) -> usize {
-        self.ring.len() / self.ring_missing.len()
     }
 
     /// Takes a measurement that is finite but known to be stale (a frozen sensor repeating
@@ -378,7 +376,7 @@ impl OnlineLearner {
 
     /// Writes the free part of Φ_k into slot `head` and computes the free response from it.
     fn prepare_free_response(&mut self) -> Result<(), IdentError> {
-        let len = self.ring_len();
+        let len = self.len;
         let current = &mut self.ring[self.head * len..(self.head + 1) * len];
         self.model.write_free_regressor(&self.history, current)?;
         self.newest = self.head;
@@ -399,7 +397,7 @@ impl OnlineLearner {
     /// input part is written only at the next commit (until then it holds that of an older
     /// regressor: Φ_{k+1} is built where Φ_{k−H} lay).
     pub fn current_regressor(&self) -> &[f64] {
-        let len = self.ring_len();
+        let len = self.len;
         &self.ring[self.newest * len..(self.newest + 1) * len]
     }
 
@@ -413,7 +411,7 @@ impl OnlineLearner {
     /// non-finite u_k (nothing changes then).
     pub fn commit(&mut self, u: &[f64]) -> Result<(), IdentError> {
         check_finite("input", u)?;
-        let (len, slot) = (self.ring_len(), self.head);
+        let (len, slot) = (self.len, self.head);
         self.model
             .write_input_regressor(u, &mut self.ring[slot * len..(slot + 1) * len])?;
         if self.newest != slot {

@@ -237,8 +237,10 @@ impl UModel {
                 power *= us;
             }
         }
-        for start in (p..phi.len()).step_by(p) {
+        let mut start = p;
+        while start < phi.len() {
             phi.copy_within(free..p, start + free);
+            start += p;
         }
         Ok(())
     }

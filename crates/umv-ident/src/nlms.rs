@@ -273,10 +273,19 @@ impl Nlms {
         // The updated rows go into `candidate` first, and replace θ only if all are finite.
         let leakage = robust.leakage.unwrap_or(0.0);
         let mut finite = true;
-        let scales = model.output_scale();
-        for row in (0..rows).filter(|&row| active[row]) {
-            let (scale, prediction, norm_sq) = (scales[row], predictions[row], norms[row]);
-            let error = y[row] / scale - prediction;
+        let (theta, scales) = (model.parameters(), model.output_scale());
+        let row_blocks = theta
+            .chunks_exact(p)
+            .zip(self.anchor.chunks_exact(p))
+            .zip(self.candidate.chunks_exact_mut(p))
+            .zip(scales.iter().zip(y))
+            .zip(self.radius)
+            .enumerate();
+        for (row, ((((theta_row, anchor_row), candidate_row), (&scale, &y_row)), radius)) in
+            row_blocks.filter(|&(row, _)| active[row])
+        {
+            let (prediction, norm_sq) = (predictions[row], norms[row]);
+            let error = y_row / scale - prediction;
             let step = self.adaptation.learning_rate.step(norm_sq, row)?;
             report.prediction[row] = prediction * scale;
             report.error[row] = error;
@@ -290,18 +299,17 @@ impl Nlms {
             {
                 continue;
             }
-            let block = row * p..(row + 1) * p;
             finite &= update_row(
                 RowUpdate {
                     step,
                     error,
                     leakage,
-                    radius: self.radius[row],
+                    radius,
                 },
-                &model.parameters()[block.clone()],
-                &self.anchor[block.clone()],
+                theta_row,
+                anchor_row,
                 phi_row(row),
-                &mut self.candidate[block],
+                candidate_row,
             );
             report.updated[row] = true;
         }
