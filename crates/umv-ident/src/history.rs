@@ -94,6 +94,13 @@ impl OutputHistory {
         }
     }
 
+    /// The outputs measured `lag` samples before the newest (`lag < depth`; a larger lag
+    /// wraps as in [`OutputHistory::get`]).
+    pub fn lagged(&self, lag: usize) -> &[f64] {
+        let start = self.slot(lag) * self.outputs;
+        &self.data[start..start + self.outputs]
+    }
+
     /// Output `output` measured `lag` samples before the newest (`lag < depth`; a larger
     /// lag wraps around the ring, reading lag mod depth).
     pub fn get(&self, lag: usize, output: usize) -> f64 {

@@ -179,6 +179,8 @@ impl UModel {
         }
         let free = &self.config.free_response;
         let p = self.row_len();
+        // The two newest measurements, looked up once for every row's velocity features.
+        let (newest, previous) = (history.lagged(0), history.lagged(1));
         for (row, phi_row) in phi.chunks_exact_mut(p).enumerate() {
             let (rbf_part, rest) = phi_row.split_at_mut(self.layout.neurons);
             if let (Some(rbf), Some(config)) = (&self.rbf, &free.rbf) {
@@ -204,8 +206,7 @@ impl UModel {
                     if let Some(&difference_scale) = linear.difference_scale.get(source)
                         && let Some(slot) = out.next()
                     {
-                        *slot =
-                            (history.get(0, source) - history.get(1, source)) / difference_scale;
+                        *slot = (newest[source] - previous[source]) / difference_scale;
                     }
                 }
             }
