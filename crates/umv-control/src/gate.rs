@@ -245,7 +245,7 @@ impl InnovationGate {
         }
         let channels = self.channels.min(innovations.len());
         let mut outlier = false;
-        for (i, nu) in innovations.iter().enumerate().take(channels) {
+        for (i, nu) in innovations[..channels].iter().enumerate() {
             if let Some(nu) = *nu
                 && (!nu.is_finite() || self.is_outlier(i, nu))
             {
@@ -274,7 +274,7 @@ impl InnovationGate {
             self.forget_rings();
             Verdict::Recentred
         };
-        for (i, nu) in innovations.iter().enumerate().take(channels) {
+        for (i, nu) in innovations[..channels].iter().enumerate() {
             if let Some(nu) = nu.filter(|nu| nu.is_finite()) {
                 self.push(i, nu);
             }
@@ -417,4 +417,58 @@ fn kth_deviation(sorted: &[f64], centre: usize, k: usize) -> f64 {
         }
     }
     deviation
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Whatever the innovations, each ring's bounds enclose it, they are its extremes
+        /// unless marked loose, and a judgement that needs them leaves them its extremes.
+        #[test]
+        fn the_bounds_enclose_the_ring(
+            values in prop::collection::vec(
+                prop_oneof![-1.0..1.0f64, Just(0.0), Just(-0.0), Just(0.5)],
+                1..200,
+            ),
+            window in WARM_UP..=MAX_GATE_WINDOW,
+            probe in -5.0..5.0f64,
+        ) {
+            let settings = GateSettings { window, ..GateSettings::default() };
+            let mut gate = InnovationGate::new(settings, 1).expect("valid");
+            for &v in &values {
+                gate.push(0, v);
+                let ring = &gate.ring[0][..gate.filled[0]];
+                let (low, high) = extremes(ring);
+                prop_assert!(ring.iter().all(|&v| gate.low[0] <= v && v <= gate.high[0]));
+                if !gate.loose[0] {
+                    prop_assert!(gate.low[0] == low && gate.high[0] == high);
+                }
+            }
+            let before = gate.loose[0];
+            let decided_by_bounds = gate.within_narrowest(0, probe);
+            let outlier = gate.is_outlier(0, probe);
+            if gate.filled[0] >= WARM_UP && !decided_by_bounds {
+                let ring = &gate.ring[0][..gate.filled[0]];
+                let (low, high) = extremes(ring);
+                prop_assert!(!gate.loose[0] && gate.low[0] == low && gate.high[0] == high);
+            } else {
+                prop_assert_eq!(gate.loose[0], before);
+            }
+            // The sorted copy's median and scale are the direct formula's.
+            if gate.filled[0] >= WARM_UP {
+                let mut sorted = gate.ring[0][..gate.filled[0]].to_vec();
+                sorted.sort_by(f64::total_cmp);
+                let centre = sorted[sorted.len() / 2];
+                let mut deviations: Vec<f64> = sorted.iter().map(|v| (v - centre).abs()).collect();
+                deviations.sort_by(f64::total_cmp);
+                let scale = (MAD_TO_SIGMA * deviations[deviations.len() / 2]).max(settings.floor);
+                let (m, s) = gate.median_and_scale(0);
+                prop_assert!(m == centre && s == scale);
+                prop_assert_eq!(outlier, (probe - centre).abs() > settings.threshold * scale);
+            }
+        }
+    }
 }

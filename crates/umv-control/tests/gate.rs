@@ -42,7 +42,100 @@ fn direct_bound(history: &[f64], settings: &GateSettings) -> (f64, f64) {
     (centre, settings.threshold * scale)
 }
 
+/// The gate of the module docs by its direct formula: unbounded rings cut to the window,
+/// the median and MAD by sorting, a re-centring (rings forgotten) at the
+/// `recentre_after`-th rejection among the last [`RECENTRE_SPAN`] samples.
+struct DirectGate {
+    settings: GateSettings,
+    rings: Vec<Vec<f64>>,
+    recent: u64,
+}
+
+impl DirectGate {
+    fn new(settings: GateSettings, channels: usize) -> Self {
+        Self {
+            settings,
+            rings: vec![Vec::new(); channels],
+            recent: 0,
+        }
+    }
+
+    fn judge(&mut self, innovations: &[Option<f64>]) -> Verdict {
+        let settings = self.settings;
+        let outlier = innovations.iter().zip(&self.rings).any(|(nu, ring)| {
+            nu.is_some_and(|nu| {
+                !nu.is_finite()
+                    || (ring.len() >= WARM_UP && {
+                        let (centre, half_width) = direct_bound(ring, &settings);
+                        (nu - centre).abs() > half_width
+                    })
+            })
+        });
+        self.recent = (self.recent << 1) | u64::from(outlier);
+        let verdict = if !outlier {
+            Verdict::Accepted
+        } else if self.recent.count_ones() < settings.recentre_after {
+            return Verdict::Rejected;
+        } else {
+            self.recent = 0;
+            self.rings.iter_mut().for_each(Vec::clear);
+            Verdict::Recentred
+        };
+        for (ring, nu) in self.rings.iter_mut().zip(innovations) {
+            if let Some(nu) = nu.filter(|nu| nu.is_finite()) {
+                ring.push(nu);
+                if ring.len() > settings.window {
+                    ring.remove(0);
+                }
+            }
+        }
+        verdict
+    }
+}
+
+/// One channel's innovation at one sample: mostly noise, some outliers, gaps and NaNs.
+fn innovation() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![
+        12 => (-1.0..1.0f64).prop_map(Some),
+        1 => (-100.0..100.0f64).prop_map(Some),
+        1 => Just(None),
+        1 => Just(Some(f64::NAN)),
+    ]
+}
+
 proptest! {
+    /// Over long streams on several channels (noise at spreads below and above the floor's
+    /// gate, outliers, a level shift, gaps, NaNs) and any settings, the gate's verdicts and
+    /// counts are those of the direct formula.
+    #[test]
+    fn the_gate_is_the_direct_formula_over_streams(
+        stream in prop::collection::vec(prop::collection::vec(innovation(), 3), 1..400),
+        channels in 1usize..=3,
+        decades in -3.0..0.5f64,
+        shift in (0usize..400, -20.0..20.0f64),
+        window in WARM_UP..=64usize,
+        recentre_after in 1u32..=RECENTRE_SPAN,
+        threshold in 2.0..8.0f64,
+        floor in 0.01..1.0f64,
+    ) {
+        let settings = GateSettings { enabled: true, threshold, floor, window, recentre_after };
+        let (mut gate, mut direct) =
+            (InnovationGate::new(settings, channels).expect("valid"), DirectGate::new(settings, channels));
+        let spread = 10f64.powf(decades);
+        let (mut rejected, mut recentred) = (0, 0);
+        for (k, sample) in stream.iter().enumerate() {
+            let offset = if k >= shift.0 { shift.1 } else { 0.0 };
+            let sample: Vec<Option<f64>> =
+                sample[..channels].iter().map(|nu| nu.map(|v| v * spread + offset)).collect();
+            let verdict = direct.judge(&sample);
+            prop_assert_eq!(gate.judge(&sample), verdict, "sample {}", k);
+            rejected += u64::from(verdict == Verdict::Rejected || verdict == Verdict::Recentred);
+            recentred += u64::from(verdict == Verdict::Recentred);
+        }
+        prop_assert_eq!(gate.rejected(), rejected);
+        prop_assert_eq!(gate.recentred(), recentred);
+    }
+
     /// After a full window of accepted innovations, a new one is rejected exactly when it
     /// lies beyond threshold · max(1.4826 MAD, floor) of the median (direct formula). The
     /// spread runs from far inside the floor's gate (the gate's one-pass shortcut decides)
