@@ -376,9 +376,14 @@ impl InnovationGate {
 
 /// The smallest and the largest value of a non-empty slice of finite values.
 fn extremes(values: &[f64]) -> (f64, f64) {
-    values.iter().fold((values[0], values[0]), |(low, high), &v| {
-        (if v < low { v } else { low }, if v > high { v } else { high })
-    })
+    values
+        .iter()
+        .fold((values[0], values[0]), |(low, high), &v| {
+            (
+                if v < low { v } else { low },
+                if v > high { v } else { high },
+            )
+        })
 }
 
 /// The median m of an ascending, non-empty slice and its robust scale
