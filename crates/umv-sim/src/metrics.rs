@@ -250,13 +250,13 @@ impl StepWatch {
     }
 }
 
-/// The running sums of one tracked channel over the whole run.
-#[derive(Debug, Clone, Copy)]
+/// The running sums of one tracked channel over the whole run: its errors' moments (also
+/// every table's running reading of the channel: the same sums from t = 0), Σ|e| and its
+/// steps.
+#[derive(Debug, Clone, Copy, Default)]
 struct ChannelSums {
-    sum_sq: f64,
+    moments: Moments,
     sum_abs: f64,
-    max_abs: f64,
-    count: usize,
     steps: StepWatch,
 }
 
@@ -312,8 +312,8 @@ struct WindowScore {
     running: Vec<Moments>,
 }
 
-/// One table: its windows, and the errors' moments from t = 0, copied into each window's
-/// running reading when the run reaches the window's end.
+/// One table: its windows; the errors' moments from t = 0 (the whole run's, [`ChannelSums`])
+/// are copied into each window's running reading when the run reaches the window's end.
 ///
 /// A sample is added to the windows that contain it without testing every window: whether
 /// t is inside [`WindowScore::low`, `high`) changes only where t crosses one of the
@@ -327,7 +327,6 @@ struct TableScore {
     /// Window indices by increasing end, and the first whose end is not reached yet.
     by_end: Vec<usize>,
     next_end: usize,
-    cumulative: Vec<Moments>,
     /// Every window's `low` and `high` (but NaN), sorted.
     bounds: Vec<f64>,
     /// The windows that contain every t in [`active_from`, `active_until`), in table order
@@ -366,7 +365,6 @@ impl TableScore {
             windows,
             by_end,
             next_end: 0,
-            cumulative: vec![Moments::default(); channels],
             bounds,
             // An empty interval: the first sample finds its windows.
             active_from: f64::INFINITY,
@@ -393,18 +391,21 @@ impl TableScore {
         self.active_until = self.bounds.get(above).copied().unwrap_or(f64::INFINITY);
     }
 
-    fn add(&mut self, t: f64, errors: &[f64], command: &[f64]) {
-        // Every window whose end this sample has reached reads the running sums without it.
+    /// Before the sample at `t` enters `whole_run`: every window whose end it has reached
+    /// reads the running sums without it.
+    fn close_ended(&mut self, t: f64, whole_run: &[ChannelSums]) {
         while let Some(&w) = self.by_end.get(self.next_end) {
             if t < self.windows[w].high {
                 break;
             }
-            self.windows[w].running.copy_from_slice(&self.cumulative);
+            for (moments, &channel) in self.windows[w].running.iter_mut().zip(&self.channels) {
+                *moments = whole_run[channel].moments;
+            }
             self.next_end += 1;
         }
-        for (moments, &channel) in self.cumulative.iter_mut().zip(&self.channels) {
-            moments.add(errors[channel]);
-        }
+    }
+
+    fn add(&mut self, t: f64, errors: &[f64], command: &[f64]) {
         // Also true for the first sample and for a NaN t (the interval starts empty).
         if !(t >= self.active_from && t < self.active_until) {
             self.find_active(t);
@@ -421,12 +422,15 @@ impl TableScore {
     }
 
     /// The running reading of window `w`: its copy if the run reached its end, else every
-    /// sample so far.
-    fn running(&self, w: usize) -> &[Moments] {
+    /// sample so far (`whole_run`).
+    fn running(&self, w: usize, whole_run: &[ChannelSums]) -> Vec<Moments> {
         if self.by_end[..self.next_end].contains(&w) {
-            &self.windows[w].running
+            self.windows[w].running.clone()
         } else {
-            &self.cumulative
+            self.channels
+                .iter()
+                .map(|&channel| whole_run[channel].moments)
+                .collect()
         }
     }
 }
@@ -509,17 +513,13 @@ impl Scorer {
             .map(|(i, sums)| {
                 let (overshoot_pct, settling_time_s) = sums.steps.worst();
                 ChannelSummary {
-                    mse: if sums.count == 0 {
-                        f64::NAN
-                    } else {
-                        sums.sum_sq / sums.count as f64
-                    },
+                    mse: sums.moments.mean_square(),
                     iae: sums.sum_abs * h,
-                    ise: sums.sum_sq * h,
+                    ise: sums.moments.sum_sq * h,
                     effort: self.run_effort.get(i).map_or(0.0, |m| m.sum_sq * h),
                     overshoot_pct,
                     settling_time_s,
-                    max_abs_error: sums.max_abs,
+                    max_abs_error: sums.moments.peak,
                 }
             })
             .collect();
@@ -531,7 +531,7 @@ impl Scorer {
                 completed: self.failure.is_none() && self.all_finite,
             },
             tables: cells(&|table, w| mean_squares(&table.windows[w].errors)),
-            running_tables: cells(&|table, w| mean_squares(table.running(w))),
+            running_tables: cells(&|table, w| mean_squares(&table.running(w, &self.channels))),
             effort: self
                 .scores
                 .iter()
@@ -558,16 +558,7 @@ impl Observer for Scorer {
             .map(|table| TableScore::new(table, commands))
             .collect();
         self.run_effort = vec![Moments::default(); commands];
-        self.channels = vec![
-            ChannelSums {
-                sum_sq: 0.0,
-                sum_abs: 0.0,
-                max_abs: 0.0,
-                count: 0,
-                steps: StepWatch::default(),
-            };
-            shape.tracked
-        ];
+        self.channels = vec![ChannelSums::default(); shape.tracked];
         self.errors = vec![0.0; shape.tracked];
         self.saturated_samples = 0;
         self.held_samples = 0;
@@ -577,13 +568,14 @@ impl Observer for Scorer {
 
     fn observe_sample(&mut self, sample: &Sample<'_>) {
         let t = sample.time_s;
+        for table in &mut self.scores {
+            table.close_ended(t, &self.channels);
+        }
         for (i, (sums, error)) in self.channels.iter_mut().zip(&mut self.errors).enumerate() {
             let e = sample.reference[i] - sample.output[i];
             *error = e;
-            sums.sum_sq += e * e;
+            sums.moments.add(e);
             sums.sum_abs += e.abs();
-            raise_peak(&mut sums.max_abs, e);
-            sums.count += 1;
             let steps = self.step_times.get(i).map_or(&[][..], Vec::as_slice);
             sums.steps
                 .add(steps, t, sample.reference[i], sample.output[i]);
