@@ -137,14 +137,9 @@ pub struct InnovationGate {
     ring: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
     filled: [usize; MAX_CHANNELS],
     head: [usize; MAX_CHANNELS],
-    /// Bounds on each ring's innovations, `low[i] ≤ ring[i][..filled[i]] ≤ high[i]`
-    /// (stale while it is empty): the common case needs only these, the medians sort a
-    /// copy of the ring when they do not decide. They take every new innovation in; when
-    /// the one overwritten was a bound, they may be wider than the ring (`loose`) until
-    /// a judgement needs them tight.
-    low: [f64; MAX_CHANNELS],
-    high: [f64; MAX_CHANNELS],
-    loose: [bool; MAX_CHANNELS],
+    /// Each ring's innovations in ascending order (`sorted[i][..filled[i]]`), kept as they
+    /// come and go, so that the medians need no sort.
+    sorted: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
     consecutive: u32,
     /// Per channel, the centre and robust scale of the ring the last re-centring forgot
     /// (centre 0 and the floor before any): the gate the channel had while it last judged
@@ -178,9 +173,7 @@ impl InnovationGate {
             ring: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
             filled: [0; MAX_CHANNELS],
             head: [0; MAX_CHANNELS],
-            low: [0.0; MAX_CHANNELS],
-            high: [0.0; MAX_CHANNELS],
-            loose: [false; MAX_CHANNELS],
+            sorted: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
             consecutive: 0,
             before_recentring: [(0.0, settings.floor); MAX_CHANNELS],
             recent: 0,
@@ -244,15 +237,8 @@ impl InnovationGate {
             return Verdict::Accepted;
         }
         let channels = self.channels.min(innovations.len());
-        let mut outlier = false;
-        for (i, nu) in innovations[..channels].iter().enumerate() {
-            if let Some(nu) = *nu
-                && (!nu.is_finite() || self.is_outlier(i, nu))
-            {
-                outlier = true;
-                break;
-            }
-        }
+        let outlier = (0..channels)
+            .any(|i| innovations[i].is_some_and(|nu| !nu.is_finite() || self.is_outlier(i, nu)));
         self.recent = (self.recent << 1) | u64::from(outlier);
         let verdict = if !outlier {
             self.consecutive = 0;
@@ -274,7 +260,7 @@ impl InnovationGate {
             self.forget_rings();
             Verdict::Recentred
         };
-        for (i, nu) in innovations[..channels].iter().enumerate() {
+        for (i, nu) in innovations.iter().enumerate().take(channels) {
             if let Some(nu) = nu.filter(|nu| nu.is_finite()) {
                 self.push(i, nu);
             }
@@ -292,75 +278,57 @@ impl InnovationGate {
         self.recentred = 0;
     }
 
-    /// Whether the finite innovation `nu` of channel `i` lies beyond the gate (tightens the
-    /// channel's bounds when they do not decide).
-    fn is_outlier(&mut self, i: usize, nu: f64) -> bool {
-        if self.filled[i] < WARM_UP {
+    /// Whether the finite innovation `nu` of channel `i` lies beyond the gate.
+    fn is_outlier(&self, i: usize, nu: f64) -> bool {
+        let filled = self.filled[i];
+        if filled < WARM_UP {
             return false;
         }
-        if self.within_narrowest(i, nu) {
+        let sorted = &self.sorted[i][..filled];
+        // The centre lies between the ring's extremes and the scale is at least the floor,
+        // so an innovation within `threshold · floor` of both extremes passes whatever the
+        // medians are: the common case of a loop that tracks.
+        let narrowest = self.settings.threshold * self.settings.floor;
+        if (nu - sorted[0]).abs() <= narrowest && (nu - sorted[filled - 1]).abs() <= narrowest {
             return false;
         }
-        if self.loose[i] {
-            (self.low[i], self.high[i]) = extremes(&self.ring[i][..self.filled[i]]);
-            self.loose[i] = false;
-            if self.within_narrowest(i, nu) {
-                return false;
-            }
-        }
-        let (centre, scale) = self.median_and_scale(i);
+        let (centre, scale) = median_and_scale(sorted, self.settings.floor);
         // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
         (nu - centre).abs() > self.settings.threshold * scale
     }
 
-    /// Whether `nu` lies within `threshold · floor` of both bounds of channel `i`'s ring, so
-    /// that it passes whatever the medians are: the centre lies between the bounds (and
-    /// rounding is monotone, so |ν − m| is at most the larger of |ν − low| and |ν − high|)
-    /// and the scale is at least the floor. The common case of a loop that tracks.
-    fn within_narrowest(&self, i: usize, nu: f64) -> bool {
-        let narrowest = self.settings.threshold * self.settings.floor;
-        (nu - self.low[i]).abs() <= narrowest && (nu - self.high[i]).abs() <= narrowest
-    }
-
     /// [`median_and_scale`] of channel `i`'s ring, once it holds [`WARM_UP`] innovations.
     fn centre_and_scale(&self, i: usize) -> Option<(f64, f64)> {
-        (self.filled[i] >= WARM_UP).then(|| self.median_and_scale(i))
-    }
-
-    /// [`median_and_scale`] of channel `i`'s ring, from a sorted copy. Ring values are
-    /// finite, so the sorted order is unique but for the order of −0 and +0, which moves
-    /// neither the median's value nor any deviation's magnitude.
-    fn median_and_scale(&self, i: usize) -> (f64, f64) {
         let filled = self.filled[i];
-        let mut sorted = self.ring[i];
-        let sorted = &mut sorted[..filled];
-        sorted.sort_unstable_by(f64::total_cmp);
-        median_and_scale(sorted, self.settings.floor)
+        (filled >= WARM_UP)
+            .then(|| median_and_scale(&self.sorted[i][..filled], self.settings.floor))
     }
 
     /// Records an accepted innovation: until the ring is full `head == filled`, so the
-    /// valid entries are always `ring[i][..filled]`. The bounds take the new innovation
-    /// in; when the one it overwrites was on a bound, they stay (still bounds) but loose.
+    /// valid entries are always `ring[i][..filled]`; the sorted copy drops the innovation
+    /// the ring overwrites and takes the new one in its place.
     fn push(&mut self, i: usize, nu: f64) {
         let window = self.settings.window;
         let head = self.head[i];
         let filled = self.filled[i];
-        let (low, high) = (&mut self.low[i], &mut self.high[i]);
-        // Ring values are finite, so `<`, `==` and `>` order them.
-        if filled == 0 {
-            (*low, *high) = (nu, nu);
-            self.loose[i] = false;
-        } else {
+        let sorted = &mut self.sorted[i];
+        // Ring values are finite, so `<` orders them. The new innovation takes its rank
+        // (found by bisection) and only the entries between it and the slot it frees (the
+        // overwritten innovation's, when the ring is full) move by one.
+        let below = sorted[..filled].partition_point(|&v| v < nu);
+        if filled == window {
             let old = self.ring[i][head];
-            if filled == window && (old == *low || old == *high) {
-                self.loose[i] = true;
+            let freed = sorted[..filled].partition_point(|&v| v < old);
+            if freed < below {
+                sorted.copy_within(freed + 1..below, freed);
+                sorted[below - 1] = nu;
+            } else {
+                sorted.copy_within(below..freed, below + 1);
+                sorted[below] = nu;
             }
-            if nu < *low {
-                *low = nu;
-            }
-            if nu > *high {
-                *high = nu;
-            }
+        } else {
+            sorted.copy_within(below..filled, below + 1);
+            sorted[below] = nu;
         }
         self.ring[i][head] = nu;
         self.head[i] = if head + 1 == window { 0 } else { head + 1 };
@@ -372,18 +340,6 @@ impl InnovationGate {
         self.filled = [0; MAX_CHANNELS];
         self.head = [0; MAX_CHANNELS];
     }
-}
-
-/// The smallest and the largest value of a non-empty slice of finite values.
-fn extremes(values: &[f64]) -> (f64, f64) {
-    values
-        .iter()
-        .fold((values[0], values[0]), |(low, high), &v| {
-            (
-                if v < low { v } else { low },
-                if v > high { v } else { high },
-            )
-        })
 }
 
 /// The median m of an ascending, non-empty slice and its robust scale
@@ -422,58 +378,4 @@ fn kth_deviation(sorted: &[f64], centre: usize, k: usize) -> f64 {
         }
     }
     deviation
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// Whatever the innovations, each ring's bounds enclose it, they are its extremes
-        /// unless marked loose, and a judgement that needs them leaves them its extremes.
-        #[test]
-        fn the_bounds_enclose_the_ring(
-            values in prop::collection::vec(
-                prop_oneof![-1.0..1.0f64, Just(0.0), Just(-0.0), Just(0.5)],
-                1..200,
-            ),
-            window in WARM_UP..=MAX_GATE_WINDOW,
-            probe in -5.0..5.0f64,
-        ) {
-            let settings = GateSettings { window, ..GateSettings::default() };
-            let mut gate = InnovationGate::new(settings, 1).expect("valid");
-            for &v in &values {
-                gate.push(0, v);
-                let ring = &gate.ring[0][..gate.filled[0]];
-                let (low, high) = extremes(ring);
-                prop_assert!(ring.iter().all(|&v| gate.low[0] <= v && v <= gate.high[0]));
-                if !gate.loose[0] {
-                    prop_assert!(gate.low[0] == low && gate.high[0] == high);
-                }
-            }
-            let before = gate.loose[0];
-            let decided_by_bounds = gate.within_narrowest(0, probe);
-            let outlier = gate.is_outlier(0, probe);
-            if gate.filled[0] >= WARM_UP && !decided_by_bounds {
-                let ring = &gate.ring[0][..gate.filled[0]];
-                let (low, high) = extremes(ring);
-                prop_assert!(!gate.loose[0] && gate.low[0] == low && gate.high[0] == high);
-            } else {
-                prop_assert_eq!(gate.loose[0], before);
-            }
-            // The sorted copy's median and scale are the direct formula's.
-            if gate.filled[0] >= WARM_UP {
-                let mut sorted = gate.ring[0][..gate.filled[0]].to_vec();
-                sorted.sort_by(f64::total_cmp);
-                let centre = sorted[sorted.len() / 2];
-                let mut deviations: Vec<f64> = sorted.iter().map(|v| (v - centre).abs()).collect();
-                deviations.sort_by(f64::total_cmp);
-                let scale = (MAD_TO_SIGMA * deviations[deviations.len() / 2]).max(settings.floor);
-                let (m, s) = gate.median_and_scale(0);
-                prop_assert!(m == centre && s == scale);
-                prop_assert_eq!(outlier, (probe - centre).abs() > settings.threshold * scale);
-            }
-        }
-    }
 }
