@@ -281,8 +281,10 @@ impl UModelController {
     /// solves together take at most the settings' `sample_budget` steps: the restart gets
     /// what the first left. A model linear in u (N = 1) is not restarted once its solve has
     /// converged: ½‖G(u) − x‖² is then a convex quadratic on a convex box, so every
-    /// converged stop is at its minimum, and a restart could only find the same value again.
-    /// Also returns whether the budget ran out.
+    /// converged stop is at its minimum, and a restart could only find the same value again
+    /// (where B_1 is singular, possibly at another minimiser, which the rule below took
+    /// whenever round-off made its residual the smaller: the command jumped between
+    /// equally good solutions). Also returns whether the budget ran out.
     fn invert(
         &self,
         target: &umv_inverse::Vector,
