@@ -220,7 +220,29 @@ fn step<const R: usize, const N: usize>(
         0.0
     };
     let step = if damping == 0.0 && R == N && set.count == N {
-        newton_solve(j, e, ratio)?
+        // Newton (Eq. 17): J Δ = e, by Cramer's rule for a well-conditioned 2 × 2 or 3 × 3 J
+        // (the size tests are compile-time constants), by LU otherwise.
+        let square = SMatrix::<f64, N, N>::from_fn(|i, k| if i < R { j[(i, k)] } else { 0.0 });
+        let rhs = SVector::<f64, N>::from_fn(|i, _| if i < R { e[i] } else { 0.0 });
+        let cramer = match N {
+            2 => cramer_solve2(
+                &SMatrix::from_fn(|i, k| square[(i, k)]),
+                &SVector::from_fn(|i, _| rhs[i]),
+                ratio,
+            )
+            .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
+            3 => cramer_solve3(
+                &SMatrix::from_fn(|i, k| square[(i, k)]),
+                &SVector::from_fn(|i, _| rhs[i]),
+                ratio,
+            )
+            .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
+            _ => None,
+        };
+        match cramer {
+            Some(x) => x,
+            None => lu_solve(&square, &rhs, ratio)?,
+        }
     } else if R >= set.count {
         // Gauss–Newton / Levenberg–Marquardt: (J_FᵀJ_F + μI) Δ = J_Fᵀe, with the held inputs'
         // rows and columns replaced by s (so their Δ is 0 and the pivot scale is kept).
@@ -267,37 +289,6 @@ fn step<const R: usize, const N: usize>(
         })
     };
     is_finite(step.as_slice()).then_some(step)
-}
-
-/// The Newton step of a square problem (`R = N`), `J Δ = e` (Eq. 17): by Cramer's rule for a
-/// well-conditioned 2 × 2 or 3 × 3 `J` (the size tests are compile-time constants), by LU
-/// with partial pivoting otherwise; `None` if LU finds `J` (numerically) singular.
-fn newton_solve<const R: usize, const N: usize>(
-    j: &SMatrix<f64, R, N>,
-    e: &SVector<f64, R>,
-    singular_pivot_ratio: f64,
-) -> Option<SVector<f64, N>> {
-    let square = SMatrix::<f64, N, N>::from_fn(|i, k| if i < R { j[(i, k)] } else { 0.0 });
-    let rhs = SVector::<f64, N>::from_fn(|i, _| if i < R { e[i] } else { 0.0 });
-    let cramer = match N {
-        2 => cramer_solve2(
-            &SMatrix::from_fn(|i, k| square[(i, k)]),
-            &SVector::from_fn(|i, _| rhs[i]),
-            singular_pivot_ratio,
-        )
-        .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
-        3 => cramer_solve3(
-            &SMatrix::from_fn(|i, k| square[(i, k)]),
-            &SVector::from_fn(|i, _| rhs[i]),
-            singular_pivot_ratio,
-        )
-        .map(|x| SVector::<f64, N>::from_fn(|i, _| x[i])),
-        _ => None,
-    };
-    match cramer {
-        Some(x) => Some(x),
-        None => lu_solve(&square, &rhs, singular_pivot_ratio),
-    }
 }
 
 /// Whether to accept the trial: it reduces `‖e‖²`, computed as
@@ -373,25 +364,6 @@ pub(crate) fn solve<const R: usize, const N: usize>(
     // Swapped (as references) when a trial is accepted: no copies.
     let (mut current, mut candidate) = (&mut first, &mut second);
     current.evaluate(problem, &mut scratch, &u)?;
-    let linear = R == N && problem.polynomial.is_some_and(|p| p.degree() == 1);
-    if linear
-        && current.residual_norm_sq > residual_tolerance_sq
-        && let Some(solution) = direct_linear(
-            problem,
-            &u,
-            (&lower, &upper),
-            &mut scratch,
-            (current, candidate),
-            residual_tolerance_sq,
-        )
-    {
-        return Ok(report(
-            &solution,
-            1,
-            candidate.residual_norm_sq,
-            StopReason::ResidualTolerance,
-        ));
-    }
     // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
     let mut damping = 0.0;
     let mut iterations = 0_u32;
@@ -434,77 +406,17 @@ pub(crate) fn solve<const R: usize, const N: usize>(
             damping * settings.damping_increase
         };
     };
-    Ok(report(&u, iterations, current.residual_norm_sq, stop))
-}
-
-/// For a square model linear in u (degree 1, `R = N`: checked by the caller): `G(u) = c + B u` and `J = B` everywhere,
-/// so one Newton step (Eq. 17) from the warm start `u₀` lands on the solution,
-/// `u* = u₀ + B⁻¹ e₀ = B⁻¹(x − c)`. When `u*` lies in the box and meets the residual
-/// tolerance there, it is returned after that step (evaluated into `trial`) without the
-/// iteration's active set, projection and acceptance test; otherwise `None`, and the
-/// iteration runs from `u₀` (`current`, its evaluation, is left as it was), as it does for a
-/// step below the step tolerance (where it stops at `u₀`). Tried only from a
-/// warm start strictly inside the box: one on a limit (the last command saturated) most
-/// often stays there, where `u*` lies outside and the iteration is needed anyway. Not taken
-/// with `max_iterations = 0`, which asks for the warm start's evaluation only.
-fn direct_linear<const R: usize, const N: usize>(
-    problem: &Problem<'_>,
-    warm_start: &SVector<f64, N>,
-    (lower, upper): (&SVector<f64, N>, &SVector<f64, N>),
-    scratch: &mut Scratch,
-    (current, trial): (&Evaluation<R, N>, &mut Evaluation<R, N>),
-    residual_tolerance_sq: f64,
-) -> Option<SVector<f64, N>> {
-    // Branch-free, and false for a NaN entry.
-    let inside = |u: &SVector<f64, N>, strictly: bool| {
-        (0..N).fold(true, |inside, i| {
-            let (above, below) = if strictly {
-                (u[i] > lower[i], u[i] < upper[i])
-            } else {
-                (u[i] >= lower[i], u[i] <= upper[i])
-            };
-            inside & above & below
-        })
-    };
-    if problem.max_iterations == 0 || !inside(warm_start, true) {
-        return None;
-    }
-    let step = newton_solve(
-        &current.jacobian,
-        &current.residual,
-        problem.settings.singular_pivot_ratio,
-    )?;
-    // A step below the step tolerance stops the iteration at the warm start: so does this.
-    let step_tolerance_sq = problem.settings.step_tolerance * problem.settings.step_tolerance;
-    if step.norm_squared() <= step_tolerance_sq * (1.0 + warm_start.norm_squared()) {
-        return None;
-    }
-    let u = warm_start + step;
-    if !inside(&u, false) {
-        return None;
-    }
-    trial.evaluate(problem, scratch, &u).ok()?;
-    (trial.residual_norm_sq <= residual_tolerance_sq).then_some(u)
-}
-
-/// The solution padded to [`Vector`] and its report.
-fn report<const N: usize>(
-    u: &SVector<f64, N>,
-    iterations: u32,
-    residual_norm_sq: f64,
-    stop: StopReason,
-) -> (Vector, SolveReport) {
     let mut solution = Vector::zeros();
-    solution.fixed_rows_mut::<N>(0).copy_from(u);
-    (
+    solution.fixed_rows_mut::<N>(0).copy_from(&u);
+    Ok((
         solution,
         SolveReport {
             iterations,
-            residual_norm: Float::sqrt(residual_norm_sq),
+            residual_norm: Float::sqrt(current.residual_norm_sq),
             converged: stop.is_converged(),
             stop,
         },
-    )
+    ))
 }
 
 #[cfg(test)]

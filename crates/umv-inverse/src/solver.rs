@@ -52,12 +52,6 @@ pub struct SolveReport {
 /// Solves `G(u) = x` for the input `u` inside box limits — the U-model's control law
 /// (paper Eq. 17). Holds only its settings: no heap, no scratch.
 ///
-/// The warm start is returned when it meets the residual tolerance. A square model linear
-/// in u (degree 1, `r = n`: `G(u) = c + B u`) is then solved directly when the warm start
-/// lies strictly inside the box: one Newton step (Eq. 17) gives `u* = B⁻¹(x − c)`, and if
-/// `u*` is in the box and meets the residual tolerance there it is returned after that step.
-/// Otherwise, and for every other model, the iteration runs from the warm start.
-///
 /// Each iteration, with residual `e = x − G(u)`, Jacobian `J = J(u)` and damping `μ ≥ 0`:
 ///
 /// 1. **Active set.** An input at a limit whose descent direction `(Jᵀe)_i` points out of

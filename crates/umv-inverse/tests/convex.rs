@@ -1,5 +1,4 @@
-//! Models linear in u (degree 1). A square one is solved directly, `u* = B⁻¹(x − c)`, when
-//! that lies in the box. And `½‖x − c − B u‖²` is a convex quadratic on a convex box,
+//! Models linear in u (degree 1): `½‖x − c − B u‖²` is a convex quadratic on a convex box,
 //! so every converged solve ends at its minimum, whatever the warm start. The U-model
 //! controller relies on this to skip its restart from the centre of the limits for such a
 //! model (umv-control, `UModelController::invert`). The minimum is found independently by
@@ -9,10 +8,10 @@
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use rand::RngExt;
-use umv_inverse::{Limits, MAX_DIM, PolynomialModel, Solver, StopReason, Vector};
+use umv_inverse::{Limits, MAX_DIM, PolynomialModel, Solver, Vector};
 
 use crate::common::{
-    block, check_admissible, naive_residual_norm, naive_value, random_vector, rng, well_conditioned,
+    block, check_admissible, naive_residual_norm, random_vector, rng, well_conditioned,
 };
 
 /// The least residual `‖x − c − B u‖` over the box: some minimiser has free columns that are
@@ -93,40 +92,5 @@ proptest! {
             reached <= minimum * (1.0 + 1e-9) + 1e-12,
             "residual {reached:e} above the minimum {minimum:e} ({report:?})"
         );
-    }
-}
-
-proptest! {
-    /// Square linear models of every size, a known solution u* inside the box and a warm
-    /// start strictly inside it: the solve takes the direct step, one step to the residual
-    /// tolerance, and returns u* to 1e-12 (u* drawn in ±0.8, the box ±1, B diagonally
-    /// dominant). From a warm start on a limit the iteration runs instead and reaches the
-    /// same u*; with no step allowed (`solve_within` with 0 steps) the warm start is returned.
-    #[test]
-    fn a_square_linear_model_is_solved_in_one_step(n in 1..=MAX_DIM, seed in any::<u64>()) {
-        let mut rng = rng(seed);
-        let model = well_conditioned(&mut rng, n, n, 1);
-        let u_star = random_vector(&mut rng, n, 0.8);
-        let target = naive_value(&model, n, n, &u_star);
-        let limits = Limits::symmetric(n, 1.0).expect("valid");
-        let interior = random_vector(&mut rng, n, 0.9);
-        let mut on_a_limit = interior;
-        on_a_limit[rng.random_range(0..n)] = 1.0;
-        for (warm_start, direct) in [(interior, true), (on_a_limit, false)] {
-            let (u, report) = Solver::default()
-                .solve(&model, &target, &warm_start, &limits)
-                .expect("finite problem");
-            prop_assert_eq!(report.stop, StopReason::ResidualTolerance);
-            if direct {
-                prop_assert_eq!(report.iterations, 1);
-            }
-            let error = (0..n).map(|i| (u[i] - u_star[i]).abs()).fold(0.0, f64::max);
-            prop_assert!(error <= 1e-12, "|u − u*| = {error:e} (direct: {direct})");
-        }
-        let (u, report) = Solver::default()
-            .solve_within(&model, &target, &interior, &limits, 0)
-            .expect("finite problem");
-        prop_assert_eq!(report.iterations, 0);
-        prop_assert_eq!(u, interior);
     }
 }

@@ -105,11 +105,9 @@ fn unreachable_target_stops_on_the_limit() {
 /// start 10⁶ − 10⁻³, the Newton step 10⁻³ is below `10⁻⁸ · √(1 + 10¹²) ≈ 10⁻²`, so the solve
 /// stops there with [`StopReason::StepTolerance`] (the residual and gradient tests are off);
 /// with an absolute tolerance of 10⁻⁸ it would take the step and meet the target exactly.
-/// (`G` is given as a polynomial of degree 2 with no u² term: one of degree 1 is solved
-/// directly, without steps.)
 #[test]
 fn the_step_tolerance_is_relative_to_the_iterate() {
-    let model = crate::siso::scalar_model(0.0, &[1.0, 0.0]);
+    let model = crate::siso::scalar_model(0.0, &[1.0]);
     let settings = SolverSettings {
         step_tolerance: 1e-8,
         residual_tolerance: 0.0,
