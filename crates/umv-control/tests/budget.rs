@@ -83,18 +83,7 @@ fn more_budget_is_never_worse() {
 /// out of the box): stationary after one step, and the sample reports one step, not two.
 #[test]
 fn a_wide_model_does_not_restart_from_where_it_started() {
-    let config = crate::gate::one_output_config(2, 1, true, 0.1);
-    let mut settings = UModelSettings::paper(config);
-    settings.adaptive = false;
-    let mut controller = UModelController::new(
-        settings,
-        H,
-        umv_control::CommandLimits::symmetric(2, 5.0).expect("limits"),
-    )
-    .expect("valid");
-    controller
-        .set_initial_parameters(&[0.9, 0.0, 0.1, 0.1])
-        .expect("finite");
+    let mut controller = frozen_one_output(2, 1, &[0.9, 0.0, 0.1, 0.1]);
     let mut u = [0.0; 2];
     controller
         .step(&[10.0], &[0.0], &mut u)
@@ -120,18 +109,7 @@ fn a_linear_model_is_not_restarted_after_a_converged_solve() {
         (1, &[0.9, 0.0, 0.1][..], 0),
         (2, &[0.9, 0.0, 0.1, 0.0][..], 1),
     ] {
-        let mut settings =
-            UModelSettings::paper(crate::gate::one_output_config(1, degree, true, 0.1));
-        settings.adaptive = false;
-        let mut controller = UModelController::new(
-            settings,
-            H,
-            umv_control::CommandLimits::symmetric(1, 5.0).expect("limits"),
-        )
-        .expect("valid");
-        controller
-            .set_initial_parameters(parameters)
-            .expect("finite");
+        let mut controller = frozen_one_output(1, degree, parameters);
         let mut u = [0.0];
         for (sample, residual, expected_steps) in [(0, 9.5, 1), (1, 10.0, second_sample_steps)] {
             controller
@@ -146,4 +124,20 @@ fn a_linear_model_is_not_restarted_after_a_converged_solve() {
             );
         }
     }
+}
+
+/// A frozen one-output U-model controller with `inputs` inputs, y⁺ = a y + b +
+/// Σ_{j ≤ degree} B_j u^{∘j} for θ = `theta` = [a, b, B_1, …, B_degree], commands in [−5, 5].
+fn frozen_one_output(inputs: usize, degree: usize, theta: &[f64]) -> UModelController {
+    let mut settings =
+        UModelSettings::paper(crate::gate::one_output_config(inputs, degree, true, 0.1));
+    settings.adaptive = false;
+    let mut controller = UModelController::new(
+        settings,
+        H,
+        umv_control::CommandLimits::symmetric(inputs, 5.0).expect("limits"),
+    )
+    .expect("valid");
+    controller.set_initial_parameters(theta).expect("finite");
+    controller
 }

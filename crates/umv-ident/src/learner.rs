@@ -232,11 +232,7 @@ impl OnlineLearner {
         if learning {
             let (ring, len, p) = (&self.ring, self.len, self.model.row_len());
             let pairs = &self.pairs;
-            let report = self
-                .observation
-                .update
-                .get_or_insert_with(|| UpdateReport::empty(rows));
-            report.clear();
+            let report = self.observation.update.insert(UpdateReport::empty(rows));
             result = self.nlms.update_predicted(
                 &mut self.model,
                 |row| ring_row(ring, len, p, pairs.slots[row], row),

@@ -45,16 +45,6 @@ impl UpdateReport {
         }
     }
 
-    /// Puts every entry back at zero (`rows` stays).
-    pub(crate) fn clear(&mut self) {
-        self.prediction = [0.0; MAX_DIM];
-        self.error = [0.0; MAX_DIM];
-        self.step = [0.0; MAX_DIM];
-        self.regressor_norm_sq = [0.0; MAX_DIM];
-        self.active = [false; MAX_DIM];
-        self.updated = [false; MAX_DIM];
-    }
-
     /// μ_ρ‖Φ_ρ‖² of one row: the quantity the Eq. 58 bound keeps inside (0, 2).
     pub fn step_times_norm(&self, row: usize) -> f64 {
         self.step[row] * self.regressor_norm_sq[row]

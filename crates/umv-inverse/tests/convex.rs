@@ -40,11 +40,9 @@ fn minimum_residual(
             }
             rest /= 3;
         }
-        let fixed = DMatrix::from_fn(n, 1, |i, _| u[i]);
-        let mut remaining = &rhs - &b * &fixed;
-        for &i in &free {
-            remaining += b.column(i) * u[i];
-        }
+        // The free inputs are still 0 here: only the held ones enter.
+        let held = DMatrix::from_fn(n, 1, |i, _| u[i]);
+        let remaining = &rhs - &b * &held;
         if !free.is_empty() {
             let columns = DMatrix::from_fn(r, free.len(), |row, k| b[(row, free[k])]);
             let Ok(solution) = columns.svd(true, true).solve(&remaining, 1e-12) else {
