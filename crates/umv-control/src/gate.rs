@@ -29,6 +29,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::{ControlError, MAX_CHANNELS, validate};
 
+mod window;
+
+use window::InnovationWindow;
+
 /// Largest ring of innovations a gate keeps per channel.
 pub const MAX_GATE_WINDOW: usize = 64;
 
@@ -134,12 +138,9 @@ impl Verdict {
 pub struct InnovationGate {
     settings: GateSettings,
     channels: usize,
-    ring: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
-    filled: [usize; MAX_CHANNELS],
-    head: [usize; MAX_CHANNELS],
-    /// Each ring's innovations in ascending order (`sorted[i][..filled[i]]`), kept as they
-    /// come and go, so that the medians need no sort.
-    sorted: [[f64; MAX_GATE_WINDOW]; MAX_CHANNELS],
+    /// Each channel's last `window` accepted innovations, with their extremes and, when a
+    /// median is needed, their ascending order.
+    windows: [InnovationWindow; MAX_CHANNELS],
     consecutive: u32,
     /// Per channel, the centre and robust scale of the ring the last re-centring forgot
     /// (centre 0 and the floor before any): the gate the channel had while it last judged
@@ -170,10 +171,7 @@ impl InnovationGate {
         Ok(Self {
             settings,
             channels,
-            ring: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
-            filled: [0; MAX_CHANNELS],
-            head: [0; MAX_CHANNELS],
-            sorted: [[0.0; MAX_GATE_WINDOW]; MAX_CHANNELS],
+            windows: core::array::from_fn(|_| InnovationWindow::new(settings.window)),
             consecutive: 0,
             before_recentring: [(0.0, settings.floor); MAX_CHANNELS],
             recent: 0,
@@ -203,7 +201,10 @@ impl InnovationGate {
     /// narrowest gate the channel can have. Always `false` for a disabled gate.
     pub fn is_unjudged_jump(&self, i: usize, nu: f64) -> bool {
         self.settings.enabled
-            && self.filled.get(i).is_some_and(|&filled| filled < WARM_UP)
+            && self
+                .windows
+                .get(i)
+                .is_some_and(|window| window.len() < WARM_UP)
             && Float::abs(nu) > self.settings.threshold * self.settings.floor
     }
 
@@ -262,7 +263,7 @@ impl InnovationGate {
         };
         for (i, nu) in innovations.iter().enumerate().take(channels) {
             if let Some(nu) = nu.filter(|nu| nu.is_finite()) {
-                self.push(i, nu);
+                self.windows[i].push(nu);
             }
         }
         verdict
@@ -279,66 +280,37 @@ impl InnovationGate {
     }
 
     /// Whether the finite innovation `nu` of channel `i` lies beyond the gate.
-    fn is_outlier(&self, i: usize, nu: f64) -> bool {
-        let filled = self.filled[i];
-        if filled < WARM_UP {
+    fn is_outlier(&mut self, i: usize, nu: f64) -> bool {
+        let (threshold, floor) = (self.settings.threshold, self.settings.floor);
+        let window = &mut self.windows[i];
+        if window.len() < WARM_UP {
             return false;
         }
-        let sorted = &self.sorted[i][..filled];
         // The centre lies between the ring's extremes and the scale is at least the floor,
         // so an innovation within `threshold · floor` of both extremes passes whatever the
         // medians are: the common case of a loop that tracks.
-        let narrowest = self.settings.threshold * self.settings.floor;
-        if (nu - sorted[0]).abs() <= narrowest && (nu - sorted[filled - 1]).abs() <= narrowest {
+        let narrowest = threshold * floor;
+        let (lowest, highest) = window.extremes();
+        if (nu - lowest).abs() <= narrowest && (nu - highest).abs() <= narrowest {
             return false;
         }
-        let (centre, scale) = median_and_scale(sorted, self.settings.floor);
+        let (centre, scale) = median_and_scale(window.sorted(), floor);
         // Finite − finite is never NaN; an overflow to ±∞ is an outlier.
-        (nu - centre).abs() > self.settings.threshold * scale
+        (nu - centre).abs() > threshold * scale
     }
 
     /// [`median_and_scale`] of channel `i`'s ring, once it holds [`WARM_UP`] innovations.
-    fn centre_and_scale(&self, i: usize) -> Option<(f64, f64)> {
-        let filled = self.filled[i];
-        (filled >= WARM_UP)
-            .then(|| median_and_scale(&self.sorted[i][..filled], self.settings.floor))
-    }
-
-    /// Records an accepted innovation: until the ring is full `head == filled`, so the
-    /// valid entries are always `ring[i][..filled]`; the sorted copy drops the innovation
-    /// the ring overwrites and takes the new one in its place.
-    fn push(&mut self, i: usize, nu: f64) {
-        let window = self.settings.window;
-        let head = self.head[i];
-        let filled = self.filled[i];
-        let sorted = &mut self.sorted[i];
-        // Ring values are finite, so `<` orders them. The new innovation takes its rank
-        // (found by bisection) and only the entries between it and the slot it frees (the
-        // overwritten innovation's, when the ring is full) move by one.
-        let below = sorted[..filled].partition_point(|&v| v < nu);
-        if filled == window {
-            let old = self.ring[i][head];
-            let freed = sorted[..filled].partition_point(|&v| v < old);
-            if freed < below {
-                sorted.copy_within(freed + 1..below, freed);
-                sorted[below - 1] = nu;
-            } else {
-                sorted.copy_within(below..freed, below + 1);
-                sorted[below] = nu;
-            }
-        } else {
-            sorted.copy_within(below..filled, below + 1);
-            sorted[below] = nu;
-        }
-        self.ring[i][head] = nu;
-        self.head[i] = if head + 1 == window { 0 } else { head + 1 };
-        self.filled[i] = (filled + 1).min(window);
+    fn centre_and_scale(&mut self, i: usize) -> Option<(f64, f64)> {
+        let floor = self.settings.floor;
+        let window = &mut self.windows[i];
+        (window.len() >= WARM_UP).then(|| median_and_scale(window.sorted(), floor))
     }
 
     /// Empties every channel's ring.
     fn forget_rings(&mut self) {
-        self.filled = [0; MAX_CHANNELS];
-        self.head = [0; MAX_CHANNELS];
+        for window in &mut self.windows {
+            window.clear();
+        }
     }
 }
 
