@@ -117,6 +117,10 @@ pub struct UModelController {
     initial_parameters: Vec<f64>,
     solver: Solver,
     polynomial: PolynomialModel,
+    /// Whether `polynomial` holds the input coefficients of the current θ. They change
+    /// only when the learner updates θ or θ is set or reset, so a frozen model's are
+    /// loaded once, and each sample loads only the free response.
+    coefficients_loaded: bool,
     limits: CommandLimits,
     /// The command limits in the model's scaled input units.
     scaled_limits: Limits,
@@ -181,6 +185,7 @@ impl UModelController {
             initial_parameters,
             solver,
             polynomial,
+            coefficients_loaded: false,
             limits,
             scaled_limits,
             filter_pole,
@@ -231,6 +236,7 @@ impl UModelController {
     /// then.
     pub fn set_initial_parameters(&mut self, theta: &[f64]) -> Result<(), ControlError> {
         self.learner.set_parameters(theta)?;
+        self.coefficients_loaded = false;
         self.initial_parameters.copy_from_slice(theta);
         Ok(())
     }
@@ -262,15 +268,46 @@ impl UModelController {
 
     /// Loads the frozen model's polynomial in u_k into the inverse's model, row by row: row
     /// ρ's constant is the free response c_ρ and its coefficients are the input part
-    /// [B_{1,ρ} | … | B_{N,ρ}] of θ_ρ (Eq. 12).
+    /// [B_{1,ρ} | … | B_{N,ρ}] of θ_ρ (Eq. 12); only the constants when the coefficients
+    /// loaded before are still θ's.
     fn load_polynomial(&mut self) -> Result<(), InverseError> {
+        let free_response = self.learner.free_response_scaled();
+        if self.coefficients_loaded {
+            debug_assert!(
+                self.loaded_coefficients_are_thetas(),
+                "the inverse's B_j are not θ's"
+            );
+            let constant = umv_inverse::Vector::from_fn(|row, _| {
+                free_response.get(row).copied().unwrap_or(0.0)
+            });
+            return self.polynomial.set_constant(&constant);
+        }
         let model = self.learner.model();
         let free = model.layout().free_len();
-        for (row, &c) in self.learner.free_response_scaled().iter().enumerate() {
+        for (row, &c) in free_response.iter().enumerate() {
             let coefficients = model.row_parameters(row).get(free..).unwrap_or(&[]);
             self.polynomial.set_row(row, c, coefficients)?;
         }
+        self.coefficients_loaded = true;
         Ok(())
+    }
+
+    /// Whether the inverse's coefficients B_j are, bit for bit, the input part of θ (what
+    /// `coefficients_loaded` claims; checked in debug builds, so every test of an adapting
+    /// controller checks it at every sample).
+    fn loaded_coefficients_are_thetas(&self) -> bool {
+        let model = self.learner.model();
+        let layout = model.layout();
+        (1..=layout.degree).all(|power| {
+            self.polynomial.coefficient(power).is_some_and(|b| {
+                (0..layout.outputs).all(|row| {
+                    (0..layout.inputs).all(|input| {
+                        b[(row, input)].to_bits()
+                            == model.input_coefficient(power, row, input).to_bits()
+                    })
+                })
+            })
+        })
     }
 
     /// Solves G(u) = x from the warm start (the previous command, as the paper; the centre of
@@ -417,6 +454,7 @@ impl UModelController {
             }
             if let Some(update) = &observation.update {
                 self.diagnostics.flags.adapted = update.updated[..r].iter().any(|&u| u);
+                self.coefficients_loaded &= !self.diagnostics.flags.adapted;
                 for i in 0..r {
                     self.diagnostics.learning_rate[i] = update.step[i];
                     self.diagnostics.regressor_norm_sq[i] = update.regressor_norm_sq[i];
@@ -552,6 +590,7 @@ impl Controller for UModelController {
         self.learner.clear_signals();
         // The initial parameters were validated when they were set.
         let _restored = self.learner.set_parameters(&self.initial_parameters);
+        self.coefficients_loaded = false;
         self.limits.zero_command(&mut self.last_command);
         self.filter_started = false;
         self.filter_state = [0.0; MAX_CHANNELS];

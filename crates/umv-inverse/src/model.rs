@@ -182,8 +182,7 @@ impl PolynomialModel {
     /// `B_j[(row, i)]`, given power after power in `coefficients` =
     /// `[B_1[(row, 0..n)] | B_2[(row, 0..n)] | … | B_N[(row, 0..n)]]` (`N·n` entries: the
     /// layout of the input part of a U-model parameter row, Eq. 12). One row at a time is how
-    /// a controller reloads the model from its identifier every sample without building
-    /// matrices.
+    /// a controller reloads the model from its identifier without building matrices.
     ///
     /// # Errors
     ///
