@@ -46,6 +46,7 @@ const MUTANT_FILES: &[&str] = &[
     "crates/umv-inverse/src/*.rs",
     "crates/umv-control/src/umodel.rs",
     "crates/umv-control/src/gate.rs",
+    "crates/umv-control/src/gate/window.rs",
 ];
 
 /// Crates that must build without the standard library: the controller core must run on a
