@@ -228,6 +228,25 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// The copy falls behind by at most MAX_PENDING pushes before it is rebuilt by sorting
+    /// (the bound on what bringing it up to date costs).
+    #[test]
+    fn the_copy_is_rebuilt_only_after_more_than_max_pending_pushes() {
+        let mut window = InnovationWindow::new(WARM_UP);
+        for k in 0..3 * WARM_UP {
+            window.push(k as f64);
+        }
+        window.sorted();
+        for k in 0..MAX_PENDING {
+            window.push(-(k as f64));
+            assert!(!window.stale, "stale after {} pushes", k + 1);
+        }
+        window.push(100.0);
+        assert!(window.stale);
+        assert_eq!(window.sorted().len(), WARM_UP);
+        assert!(!window.stale);
+    }
+
     proptest! {
         /// Whatever the pushes and however often the copy is asked for, the extremes are
         /// the ring's and the ascending copy is the ring sorted.
