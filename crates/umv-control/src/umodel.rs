@@ -645,3 +645,30 @@ fn scale_limits(limits: &CommandLimits, input_scale: &[f64]) -> Result<Limits, C
     }
     Ok(Limits::new(&lower[..n], &upper[..n])?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use umv_ident::RbfConfig;
+
+    /// The debug check behind `coefficients_loaded` can fail: after θ changes behind the
+    /// controller's back (the learner's parameters set directly, the flag left as it was),
+    /// the loaded B_j are no longer θ's.
+    #[test]
+    fn the_coefficient_check_sees_a_theta_that_moved() {
+        let settings = UModelSettings::paper(UModelConfig::paper(2, 2, RbfConfig::paper_usv()));
+        let limits = CommandLimits::new(vec![-1.0; 2], vec![1.0; 2]).expect("valid");
+        let mut controller = UModelController::new(settings, 0.1, limits).expect("valid");
+        let mut command = [0.0; 2];
+        controller
+            .step(&[0.5, 0.5], &[0.0, 0.0], &mut command)
+            .expect("steps");
+        assert!(controller.coefficients_loaded);
+        assert!(controller.loaded_coefficients_are_thetas());
+        let mut theta = controller.learner().model().parameters().to_vec();
+        let last = theta.len() - 1;
+        theta[last] += 1.0;
+        controller.learner.set_parameters(&theta).expect("finite");
+        assert!(!controller.loaded_coefficients_are_thetas());
+    }
+}
