@@ -279,7 +279,9 @@ impl InnovationGate {
         self.recentred = 0;
     }
 
-    /// Whether the finite innovation `nu` of channel `i` lies beyond the gate.
+    /// Whether the finite innovation `nu` of channel `i` lies beyond the gate (`&mut`: when
+    /// the extremes do not decide, the channel's ascending order is brought up to date for
+    /// the medians).
     fn is_outlier(&mut self, i: usize, nu: f64) -> bool {
         let (threshold, floor) = (self.settings.threshold, self.settings.floor);
         let window = &mut self.windows[i];
