@@ -27,6 +27,20 @@ pub struct UModel {
     output_scale: Vec<f64>,
     /// [`UModel::history_depth`], fixed by the configuration.
     history_depth: usize,
+    /// The linear features z of every row, F after F (r·F entries), in their order in Φ.
+    linear_features: Vec<LinearFeature>,
+}
+
+/// One entry of the linear features z_k of a row (Eq. 13's A_ρ z_k), resolved from the
+/// configuration once: which output it reads and what it divides by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LinearFeature {
+    /// The output it reads.
+    source: usize,
+    /// What it reads: y_{k−lag} of `source`, or (`None`) its difference y_k − y_{k−1}.
+    lag: Option<usize>,
+    /// The output scale (a lagged output) or the difference scale (a velocity).
+    divisor: f64,
 }
 
 impl UModel {
@@ -53,6 +67,7 @@ impl UModel {
             theta: vec![config.initial_parameter; layout.len()],
             rbf: config.free_response.rbf.as_ref().map(Rbf::new),
             history_depth: history_depth(&config),
+            linear_features: linear_features(&config, &output_scale),
             layout,
             config,
             input_scale,
@@ -177,41 +192,26 @@ impl UModel {
                 got: history.depth(),
             });
         }
-        let free = &self.config.free_response;
-        let p = self.row_len();
+        let (neurons, features) = (self.layout.neurons, self.layout.features);
         // The two newest measurements, looked up once for every row's velocity features.
         let (newest, previous) = (history.lagged(0), history.lagged(1));
-        for (row, phi_row) in phi.chunks_exact_mut(p).enumerate() {
-            let (rbf_part, rest) = phi_row.split_at_mut(self.layout.neurons);
-            if let (Some(rbf), Some(config)) = (&self.rbf, &free.rbf) {
-                rbf.activations(history.get(config.lag, row), rbf_part);
+        for (row, phi_row) in phi.chunks_exact_mut(self.row_len()).enumerate() {
+            if let (Some(rbf), Some(config)) = (&self.rbf, &self.config.free_response.rbf) {
+                rbf.activations(history.get(config.lag, row), &mut phi_row[..neurons]);
             }
-            let (linear_part, rest) = rest.split_at_mut(self.layout.features);
-            if let Some(linear) = &free.linear {
-                let mut out = linear_part.iter_mut();
-                let sources = if linear.coupled {
-                    0..self.outputs()
-                } else {
-                    row..row + 1
+            let row_features = &self.linear_features[row * features..(row + 1) * features];
+            for (slot, feature) in phi_row[neurons..neurons + features]
+                .iter_mut()
+                .zip(row_features)
+            {
+                let source = feature.source;
+                *slot = match feature.lag {
+                    Some(lag) => history.get(lag, source) / feature.divisor,
+                    None => (newest[source] - previous[source]) / feature.divisor,
                 };
-                for source in sources {
-                    let scale = self.output_scale[source];
-                    for lag in 0..=linear.lags {
-                        if let Some(slot) = out.next() {
-                            *slot = history.get(lag, source) / scale;
-                        }
-                    }
-                    // The slot is taken only when there is a velocity feature: without
-                    // one, the next slot is the next output's y_k.
-                    if let Some(&difference_scale) = linear.difference_scale.get(source)
-                        && let Some(slot) = out.next()
-                    {
-                        *slot = (newest[source] - previous[source]) / difference_scale;
-                    }
-                }
             }
             if self.layout.bias {
-                rest[0] = 1.0;
+                phi_row[neurons + features] = 1.0;
             }
         }
         Ok(())
@@ -356,6 +356,39 @@ impl UModel {
         }
         Ok(())
     }
+}
+
+/// The linear features of every row of a validated `config` (r·F entries, row after row):
+/// per output it reads (every output with `coupled`, else the row's own), y_k, …,
+/// y_{k−lags} scaled by the output scale, then the velocity (y_k − y_{k−1}) /
+/// difference_scale when there is one.
+fn linear_features(config: &UModelConfig, output_scale: &[f64]) -> Vec<LinearFeature> {
+    let Some(linear) = &config.free_response.linear else {
+        return Vec::new();
+    };
+    let mut features = Vec::new();
+    for row in 0..config.outputs {
+        let sources = if linear.coupled {
+            0..config.outputs
+        } else {
+            row..row + 1
+        };
+        for source in sources {
+            features.extend((0..=linear.lags).map(|lag| LinearFeature {
+                source,
+                lag: Some(lag),
+                divisor: output_scale[source],
+            }));
+            if let Some(&divisor) = linear.difference_scale.get(source) {
+                features.push(LinearFeature {
+                    source,
+                    lag: None,
+                    divisor,
+                });
+            }
+        }
+    }
+    features
 }
 
 /// How many past measurements the free response of `config` needs, including the newest.

@@ -63,12 +63,7 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
 
     /// Evaluates the model at `u` into `self` and checks that the residual and Jacobian are
     /// finite (on error, `self` holds the non-finite values).
-    fn evaluate(
-        &mut self,
-        problem: &Problem<'_>,
-        scratch: &mut Scratch,
-        u: &SVector<f64, N>,
-    ) -> Result<(), InverseError> {
+    fn evaluate(&mut self, problem: &Problem<'_>, u: &SVector<f64, N>) -> Result<(), InverseError> {
         if let Some(polynomial) = problem.polynomial {
             polynomial.residual_and_jacobian(
                 u,
@@ -84,6 +79,11 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
         }
         let mut padded = Vector::zeros();
         padded.fixed_rows_mut::<N>(0).copy_from(u);
+        // Zeroed here, not once per solve: a polynomial's evaluation never needs them.
+        let mut scratch = Scratch {
+            value: Vector::zeros(),
+            jacobian: Matrix::zeros(),
+        };
         problem
             .model
             .value_and_jacobian(&padded, &mut scratch.value, &mut scratch.jacobian);
@@ -103,7 +103,7 @@ impl<const R: usize, const N: usize> Evaluation<R, N> {
             finite &= e.is_finite();
         }
         if !finite {
-            return Err(non_finite::<R, N>(scratch, &self.residual));
+            return Err(non_finite::<R, N>(&scratch, &self.residual));
         }
         self.finish()
     }
@@ -356,14 +356,10 @@ pub(crate) fn solve<const R: usize, const N: usize>(
     let mut u = SVector::<f64, N>::from_fn(|i, _| problem.warm_start[i]);
     project(&mut u, &lower, &upper);
 
-    let mut scratch = Scratch {
-        value: Vector::zeros(),
-        jacobian: Matrix::zeros(),
-    };
     let (mut first, mut second) = (Evaluation::<R, N>::zeros(), Evaluation::<R, N>::zeros());
     // Swapped (as references) when a trial is accepted: no copies.
     let (mut current, mut candidate) = (&mut first, &mut second);
-    current.evaluate(problem, &mut scratch, &u)?;
+    current.evaluate(problem, &u)?;
     // μ, the Levenberg–Marquardt shift in units of J², 0 for undamped steps.
     let mut damping = 0.0;
     let mut iterations = 0_u32;
@@ -387,7 +383,7 @@ pub(crate) fn solve<const R: usize, const N: usize>(
             let mut trial = u + step;
             project(&mut trial, &lower, &upper);
             let accepted = is_finite(trial.as_slice())
-                && candidate.evaluate(problem, &mut scratch, &trial).is_ok()
+                && candidate.evaluate(problem, &trial).is_ok()
                 && accepts(current, candidate, &set);
             if accepted {
                 u = trial;
