@@ -2,8 +2,8 @@
 //! samples of `learner_samples` (the paper's 3×3 structure, N = 3, K = 5, H = 1, the same
 //! signals, rate and projection radius) in fixed-size arrays, with nothing else: no
 //! reports, no missing or stale samples, no per-row horizons, no checks. Not the learner:
-//! a measurement of how much of its time is arithmetic (docs/PERFORMANCE.md, "A floor for
-//! a fixed-size learner kernel").
+//! a measurement of how much of its time is arithmetic (docs/PERFORMANCE.md, "Floors for a
+//! fixed-size learner kernel and for the ROV step").
 //!
 //! ```text
 //! cargo build --profile bench -p umv-ident --example learner_floor
@@ -100,7 +100,9 @@ impl Floor {
                 let d = z - self.centres[m];
                 self.current[row][m] = exp::exp_non_positive(-(d * d) * self.inv_width_sq);
             }
-            self.free[row] = (0..K).map(|m| self.theta[row][m] * self.current[row][m]).sum();
+            self.free[row] = (0..K)
+                .map(|m| self.theta[row][m] * self.current[row][m])
+                .sum();
         }
     }
 
