@@ -3,7 +3,8 @@
 //! signals, rate and projection radius) in fixed-size arrays, with nothing else: no
 //! reports, no missing or stale samples, no per-row horizons, no checks. Not the learner:
 //! a measurement of how much of its time is arithmetic (docs/PERFORMANCE.md, "Floors for a
-//! fixed-size learner kernel and for the ROV step").
+//! fixed-size learner kernel and for the ROV step"). Before the timed loop it runs beside
+//! the real learner and must reproduce its parameters bit for bit.
 //!
 //! ```text
 //! cargo build --profile bench -p umv-ident --example learner_floor
@@ -15,7 +16,10 @@
 
 use std::hint::black_box;
 
-use umv_ident::DEFAULT_PROJECTION_FACTOR;
+use umv_ident::{
+    Adaptation, DEFAULT_PROJECTION_FACTOR, IdentError, OnlineLearner, RbfConfig, UModel,
+    UModelConfig,
+};
 
 #[path = "../src/exp.rs"]
 #[allow(dead_code)]
@@ -31,6 +35,10 @@ const DEGREE: usize = 3;
 const P: usize = K + DEGREE * INPUTS;
 /// The four independent partial sums of the learner's.
 const LANES: usize = 4;
+/// Samples of the side-by-side check before timing.
+const CHECK_SAMPLES: usize = 2_000;
+/// The command of every sample, as `learner_samples`'s.
+const COMMAND: [f64; INPUTS] = [0.3, -0.2, 0.1];
 
 /// The state of the specialised learner: θ, its anchor θ₀, Φ_{k−1} and Φ_k.
 struct Floor {
@@ -40,7 +48,7 @@ struct Floor {
     current: [[f64; P]; R],
     centres: [f64; K],
     inv_width_sq: f64,
-    radius_sq: f64,
+    radius: f64,
     free: [f64; R],
 }
 
@@ -57,7 +65,7 @@ impl Floor {
             current: [[0.0; P]; R],
             centres: [0.0, 2.5, 5.0, 7.5, 10.0],
             inv_width_sq: 1.0 / (2.5 * 2.5),
-            radius_sq: radius * radius,
+            radius,
             free: [0.0; R],
         }
     }
@@ -86,8 +94,8 @@ impl Floor {
                 distance_sq[i % LANES] += d * d;
             }
             let distance_sq = (distance_sq[0] + distance_sq[1]) + (distance_sq[2] + distance_sq[3]);
-            if distance_sq > self.radius_sq {
-                let shrink = (self.radius_sq / distance_sq).sqrt();
+            if distance_sq > self.radius * self.radius {
+                let shrink = self.radius / distance_sq.sqrt();
                 for (c, &a) in candidate.iter_mut().zip(anchor) {
                     *c = a + (*c - a) * shrink;
                 }
@@ -124,17 +132,43 @@ impl Floor {
     }
 }
 
-fn main() {
+/// Runs the floor beside the learner of `learner_samples` on the same signals and checks
+/// after every sample that θ is the learner's, bit for bit (the floor must do the
+/// learner's arithmetic, or it is no floor of it).
+fn check_against_the_learner(signals: &[[f64; R]]) -> Result<(), IdentError> {
+    let model = UModel::new(UModelConfig::paper(R, INPUTS, RbfConfig::paper_rov()))?;
+    let mut learner = OnlineLearner::new(model, Adaptation::paper())?;
+    let mut floor = Floor::new();
+    for (k, y) in signals.iter().cycle().take(CHECK_SAMPLES).enumerate() {
+        learner.observe(y)?;
+        learner.commit(&COMMAND)?;
+        floor.observe(y);
+        floor.commit(&COMMAND);
+        let theta = learner.model().parameters();
+        let same = floor
+            .theta
+            .iter()
+            .flatten()
+            .zip(theta)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "sample {k}: the floor's θ is not the learner's");
+    }
+    Ok(())
+}
+
+fn main() -> Result<(), IdentError> {
     let samples: usize = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(10_000);
     let signals = signals::signals();
+    check_against_the_learner(&signals)?;
     let mut floor = Floor::new();
     for k in 0..samples {
         floor.observe(black_box(&signals[k % signals.len()]));
         black_box(&floor.free);
-        floor.commit(black_box(&[0.3, -0.2, 0.1]));
+        floor.commit(black_box(&COMMAND));
     }
     println!("{:?}", &floor.theta[0][..3]);
+    Ok(())
 }

@@ -63,11 +63,14 @@ impl UModel {
         };
         let input_scale = resolve(&config.input_scale, config.inputs);
         let output_scale = resolve(&config.output_scale, config.outputs);
+        let linear_features = linear_features(&config, &output_scale);
+        // The layout counts the features of a row as the list lists them.
+        debug_assert_eq!(linear_features.len(), layout.outputs * layout.features);
         Ok(Self {
             theta: vec![config.initial_parameter; layout.len()],
             rbf: config.free_response.rbf.as_ref().map(Rbf::new),
             history_depth: history_depth(&config),
-            linear_features: linear_features(&config, &output_scale),
+            linear_features,
             layout,
             config,
             input_scale,
